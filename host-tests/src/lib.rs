@@ -1,0 +1,1 @@
+//! Host-side tools and test support for soleguard (std).

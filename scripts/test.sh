@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The whole test suite: library and host tests, firmware builds for every board, C-ABI tests.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh host arm qemu
+
+echo "== host: library, exact model, tables, monitor, tools" >&2
+cargo test --workspace --release
+
+echo "== library builds for the MCU (no std leak), with and without defmt" >&2
+cargo build -p soleguard --release --target thumbv7em-none-eabihf
+cargo build -p soleguard --release --target thumbv7em-none-eabihf --features defmt

@@ -1,0 +1,18 @@
+//! soleguard: tells, for every ankle force/torque sample of a biped robot, whether the supporting
+//! foot is about to tip over (ZMP leaves the sole) or slip — translationally, rotationally about
+//! the vertical, and with the force–moment coupling of distributed friction.
+//!
+//! The [`model`] is the exact `f64` contact model of the paper; `build.rs` compiles the same
+//! source to precompute friction-limit tables that the per-sample monitor interpolates in `f32`.
+#![no_std]
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod model;
+
+pub use model::contact::{
+    Contact, ContactError, CorFriction, FrictionWrench, Limits, PressureLaw, Spin,
+};
+pub use model::real::Real;
+pub use model::sole::{Sole, SoleError};
+pub use model::wrench::{Mounting, MountingError, Wrench};
