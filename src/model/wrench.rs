@@ -30,7 +30,8 @@ impl<T: Real> Wrench<T> {
     /// sole origin (Eq. 4), or `None` when `Fz ≤ 0` or the result is not finite.
     pub fn zmp(&self) -> Option<[T; 2]> {
         let fz = self.force[2];
-        if !(fz > T::ZERO) {
+        // Written so that a NaN Fz also yields None.
+        if fz.partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
             return None;
         }
         let p = [-self.moment[1] / fz, self.moment[0] / fz];
