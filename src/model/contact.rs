@@ -8,7 +8,7 @@ use super::sole::Sole;
 
 /// Which normal-pressure law the contact uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
 pub enum PressureLaw {
     /// `ρ = a x + b y + ρ0` (Eqs. 6–12); only valid for a ZMP in the kern.
     Linear,
@@ -18,7 +18,7 @@ pub enum PressureLaw {
 
 /// Sense of the sole's rotation about the centre of rotation, seen from above.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
 pub enum Spin {
     /// Counter-clockwise, `s = +1`.
     Ccw,
@@ -28,7 +28,7 @@ pub enum Spin {
 
 /// Why a contact or a query on it is not defined.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
 pub enum ContactError {
     /// An input is NaN or infinite.
     NonFinite,

@@ -4,7 +4,7 @@ use super::real::Real;
 
 /// A rigid flat sole, centred on the sole frame origin `o` (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
 pub enum Sole<T = f64> {
     /// Rectangle `x ∈ [-l, l]`, `y ∈ [-w, w]`: half-length `l` and half-width `w` (m).
     Rectangle {
@@ -22,7 +22,7 @@ pub enum Sole<T = f64> {
 
 /// Why a sole could not be built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
 pub enum SoleError {
     /// A size is NaN or infinite.
     NonFinite,
