@@ -10,7 +10,6 @@ fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     // The model derives `defmt::Format` under this cfg rather than `feature = "defmt"`, because
     // this build script compiles the model too and has no defmt.
-    println!("cargo::rustc-check-cfg=cfg(soleguard_defmt)");
     if std::env::var_os("CARGO_FEATURE_DEFMT").is_some() {
         println!("cargo::rustc-cfg=soleguard_defmt");
     }
