@@ -9,6 +9,7 @@
 #![deny(missing_docs)]
 
 pub mod model;
+pub mod slip_limit;
 
 pub use model::contact::{
     Contact, ContactError, CorFriction, FrictionWrench, Limits, PressureLaw, Spin,
@@ -16,3 +17,4 @@ pub use model::contact::{
 pub use model::real::Real;
 pub use model::sole::{Sole, SoleError};
 pub use model::wrench::{Mounting, MountingError, Wrench};
+pub use slip_limit::{SlipLimit, SlipQuery};
