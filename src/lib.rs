@@ -8,6 +8,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod limit_table;
 pub mod model;
 pub mod slip_limit;
 

@@ -1,0 +1,253 @@
+//! The whole table pipeline: model → node values → fixed point → certification → refinement →
+//! guard band → final certification. No allocation: the caller provides every buffer
+//! ([`Sizes`]); a [`Runner`] lets a std host spread the per-ZMP work over threads.
+
+use super::certify::{self, CheckGrid, Distribution, Worst};
+use super::generate::{self, GenError};
+use super::surface::LimitSurface;
+use super::table::Table;
+
+/// Runs the per-ZMP jobs of the pipeline, sequentially or in parallel.
+pub trait Runner {
+    /// Calls `f(i, chunk_i)` for every `chunk`-long piece of `out`; the first error wins.
+    fn chunks<T: Send, E: Send>(
+        &self,
+        out: &mut [T],
+        chunk: usize,
+        f: &(dyn Fn(usize, &mut [T]) -> Result<(), E> + Sync),
+    ) -> Result<(), E>;
+}
+
+/// One chunk after the other, on the calling thread.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Sequential;
+
+impl Runner for Sequential {
+    fn chunks<T: Send, E: Send>(
+        &self,
+        out: &mut [T],
+        chunk: usize,
+        f: &(dyn Fn(usize, &mut [T]) -> Result<(), E> + Sync),
+    ) -> Result<(), E> {
+        for (i, c) in out.chunks_mut(chunk.max(1)).enumerate() {
+            f(i, c)?;
+        }
+        Ok(())
+    }
+}
+
+/// The accuracy a table must reach.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Budget {
+    /// Largest allowed `u_table − u_exact` at `u_exact = u_max`.
+    pub max_error: f64,
+    /// Largest utilization the budget is stated for (errors scale linearly with `u`).
+    pub u_max: f64,
+    /// Check points per table cell and axis (`≥ 4`).
+    pub sub: usize,
+    /// Node-centring passes before the guard band.
+    pub refine_passes: usize,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Budget {
+            max_error: 0.01,
+            u_max: 2.0,
+            sub: 4,
+            refine_passes: 2,
+        }
+    }
+}
+
+/// Buffer lengths the pipeline needs for a table geometry.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sizes {
+    /// `rotation_inv`: one per ZMP node.
+    pub rotation_inv: usize,
+    /// `values` (and the `f32` scratch `nodes`).
+    pub values: usize,
+    /// `exact` and `errors`: one per check point.
+    pub checks: usize,
+    /// `ranges`: one per table cell.
+    pub cells: usize,
+}
+
+impl Sizes {
+    /// Lengths for `geometry` (only its shape and axes are read) checked with `sub` points per cell.
+    pub fn of(geometry: &Table, sub: usize) -> Self {
+        Sizes {
+            rotation_inv: geometry.rotation_dims()[0] * geometry.rotation_dims()[1],
+            values: geometry.values_len(),
+            checks: CheckGrid::new(geometry, sub).len(),
+            cells: certify::cell_count(geometry),
+        }
+    }
+}
+
+/// Caller-provided storage, lengths from [`Sizes`].
+pub struct Buffers<'b> {
+    /// Output: `1/σ` per ZMP node.
+    pub rotation_inv: &'b mut [f32],
+    /// Output: the fixed-point node values.
+    pub values: &'b mut [u16],
+    /// Scratch, `Sizes::values` long.
+    pub nodes: &'b mut [f32],
+    /// Scratch, `Sizes::checks` long.
+    pub exact: &'b mut [f32],
+    /// Scratch, `Sizes::checks` long.
+    pub errors: &'b mut [f32],
+    /// Scratch, `Sizes::cells` long.
+    pub ranges: &'b mut [(f32, f32)],
+}
+
+/// What the certification measured on the finished table, errors at `u_exact = u_max`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Certificate {
+    /// Check points.
+    pub points: usize,
+    /// `value_scale` of the table.
+    pub value_scale: f32,
+    /// Largest `u_table − u_exact` at `u_max`.
+    pub max_error: f64,
+    /// 99th percentile of `u_table − u_exact` at `u_max`.
+    pub p99_error: f64,
+    /// Smallest `u_table − u_exact` at `u_max` (`≥ 0` once certified).
+    pub min_error: f64,
+    /// The point of the largest error (its `error` at `u_exact = 1`).
+    pub worst: Worst,
+    /// Error band `max − min` at `u_max` of the plain interpolant, before refinement and guard.
+    pub raw_band: f64,
+}
+
+/// Why a table could not be built or certified.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BuildError {
+    /// Node generation failed.
+    Generate(GenError),
+    /// The model failed at a check point (`error` is NaN).
+    Check(Worst),
+    /// A buffer has the wrong length, or the geometry is invalid.
+    Buffer,
+    /// The guard band overflowed the 16-bit storage.
+    Overflow,
+    /// The certified table misses its budget.
+    Budget(Certificate),
+}
+
+impl From<GenError> for BuildError {
+    fn from(e: GenError) -> Self {
+        BuildError::Generate(e)
+    }
+}
+
+/// Builds and certifies the table of `geometry` (shape and axes; its data slices are ignored)
+/// for `model`, into `buf`. Returns the `value_scale` and the certificate.
+pub fn build<S: LimitSurface, R: Runner>(
+    geometry: &Table,
+    model: &S,
+    budget: &Budget,
+    buf: Buffers,
+    runner: &R,
+) -> Result<Certificate, BuildError> {
+    let sizes = Sizes::of(geometry, budget.sub);
+    let ok_len = buf.rotation_inv.len() == sizes.rotation_inv
+        && buf.values.len() == sizes.values
+        && buf.nodes.len() == sizes.values
+        && buf.exact.len() == sizes.checks
+        && buf.errors.len() == sizes.checks
+        && buf.ranges.len() == sizes.cells;
+    if !ok_len || budget.sub < 1 || sizes.checks == 0 || geometry.rotation_sub == 0 {
+        return Err(BuildError::Buffer);
+    }
+    let Buffers {
+        rotation_inv,
+        values,
+        nodes,
+        exact,
+        errors,
+        ranges,
+    } = buf;
+
+    runner.chunks(rotation_inv, 1, &|k, c: &mut [f32]| {
+        c[0] = generate::rotation_inv_node(geometry, model, k)?;
+        Ok::<(), GenError>(())
+    })?;
+    let rotation_inv: &[f32] = rotation_inv;
+    let mut table = Table {
+        rotation_inv,
+        value_scale: 1.0,
+        values: &[],
+        ..*geometry
+    };
+    table.validate_geometry().map_err(|_| BuildError::Buffer)?;
+    let nd = table.direction.nodes();
+    runner.chunks(nodes, 3 * nd * nd, &|k, c: &mut [f32]| {
+        generate::values_at_zmp_node(&table, model, k, c)
+    })?;
+    let max = nodes.iter().fold(0.0f32, |m, &v| m.max(v));
+    let scale = generate::value_scale(max, 0.25);
+    generate::quantise(nodes, scale, values)?;
+    table.value_scale = scale;
+
+    let grid = CheckGrid::new(&table, budget.sub);
+    let dn = grid.direction_count();
+    runner.chunks(exact, dn, &|iz, c: &mut [f32]| {
+        certify::exact_at_zmp(&table, &grid, model, iz, c)
+    })
+    .map_err(BuildError::Check)?;
+    let exact: &[f32] = exact;
+
+    let pass = |values: &[u16], errors: &mut [f32]| -> Distribution {
+        let t = Table { values, ..table };
+        let _ = runner.chunks(errors, dn, &|iz, c: &mut [f32]| {
+            let e = &exact[iz * dn..(iz + 1) * dn];
+            certify::errors_at_zmp(&t, &grid, iz, e, c);
+            Ok::<(), ()>(())
+        });
+        certify::distribution(&t, &grid, errors)
+    };
+    let band = |d: &Distribution| d.max.error - d.min.error;
+
+    // Refinement: centre each cell's error band on zero, keep the best pass.
+    let first = pass(values, errors);
+    let raw_band = band(&first) * budget.u_max;
+    let mut best = band(&first);
+    for (n, v) in nodes.iter_mut().zip(values.iter()) {
+        *n = *v as f32;
+    }
+    for _ in 0..budget.refine_passes {
+        certify::cell_ranges(&Table { values, ..table }, &grid, exact, errors, ranges);
+        certify::centre_nodes(&table, ranges, values);
+        let d = pass(values, errors);
+        if band(&d) < best {
+            best = band(&d);
+            for (n, v) in nodes.iter_mut().zip(values.iter()) {
+                *n = *v as f32;
+            }
+        }
+    }
+    for (v, n) in values.iter_mut().zip(nodes.iter()) {
+        *v = *n as u16;
+    }
+
+    // Guard band: lift every node by its cells' worst under-report.
+    pass(values, errors);
+    certify::cell_ranges(&Table { values, ..table }, &grid, exact, errors, ranges);
+    certify::guard_nodes(&table, ranges, values).map_err(|_| BuildError::Overflow)?;
+
+    let d = pass(values, errors);
+    let cert = Certificate {
+        points: d.points,
+        value_scale: scale,
+        max_error: d.max.error * budget.u_max,
+        p99_error: d.p99 * budget.u_max,
+        min_error: d.min.error * budget.u_max,
+        worst: d.max,
+        raw_band,
+    };
+    if !(d.min.error >= 0.0 && cert.max_error <= budget.max_error) {
+        return Err(BuildError::Budget(cert));
+    }
+    Ok(cert)
+}

@@ -1,0 +1,374 @@
+//! Certification of a table against the model on a grid `m ≥ 4` times finer than the table in
+//! every dimension (each cell split `m` ways: the nodes, where a refined or guarded table is
+//! furthest below the model, and `m − 1` off-grid points, the midpoint among them for even `m`,
+//! where the plain interpolant is furthest above it), node refinement, and the guard band that
+//! makes the lookup never under-report utilization at a checked point.
+//!
+//! Every check point is a point of the limit surface itself (`u_exact = 1`): the fine-grid
+//! direction `d` at the fine-grid ZMP, scaled by `1/u_exact(d)`. By homogeneity the error at
+//! load scale `u` is `u` times the error there. Each point is fed through the full lookup
+//! ([`Table::utilization`]), after a symmetry transform that sends it to another quadrant
+//! (rectangle) or another ZMP angle (circle), so the folds are certified too.
+
+use super::direction::from_face;
+use super::generate::{norm, wrench_of};
+use super::surface::{LimitSurface, LoadedSurface};
+use super::table::Table;
+
+/// The fine check grid of a table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CheckGrid {
+    /// Sub-points per table cell along every axis.
+    pub sub: usize,
+    /// Fine ZMP points along each ZMP axis (1 for an axis without cells).
+    pub zmp_points: [usize; 2],
+    /// Fine points along each in-face direction axis.
+    pub face_points: usize,
+}
+
+/// Where the error was largest.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Worst {
+    /// Folded ZMP table coordinates.
+    pub zmp: [f64; 2],
+    /// Unit direction of the normalised wrench `(fx, fy, c)`.
+    pub direction: [f64; 3],
+    /// Error `u_table − u_exact` at `u_exact = 1`.
+    pub error: f64,
+}
+
+/// The error distribution over all check points, at `u_exact = 1`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Distribution {
+    /// Number of check points.
+    pub points: usize,
+    /// Largest `u_table − u_exact`.
+    pub max: Worst,
+    /// Smallest `u_table − u_exact` (negative: under-report).
+    pub min: Worst,
+    /// 99th percentile of `u_table − u_exact` (histogram resolution `HIST_BIN`).
+    pub p99: f64,
+}
+
+/// Histogram bin width of [`Distribution::p99`] (at `u = 1`).
+pub const HIST_BIN: f64 = 1e-5;
+const HIST_BINS: usize = 4096;
+const HIST_LO: f64 = -(HIST_BINS as f64) * HIST_BIN / 2.0;
+
+impl CheckGrid {
+    /// The grid with `sub` points per table cell and axis.
+    pub fn new(table: &Table, sub: usize) -> Self {
+        let fine = |cells: usize| if cells == 0 { 1 } else { cells * sub + 1 };
+        CheckGrid {
+            sub,
+            zmp_points: [fine(table.zmp[0].cells()), fine(table.zmp[1].cells())],
+            face_points: fine(table.direction.cells()),
+        }
+    }
+
+    /// Number of fine ZMP points.
+    pub fn zmp_count(&self) -> usize {
+        self.zmp_points[0] * self.zmp_points[1]
+    }
+
+    /// Number of fine directions per ZMP.
+    pub fn direction_count(&self) -> usize {
+        3 * self.face_points * self.face_points
+    }
+
+    /// Total number of check points.
+    pub fn len(&self) -> usize {
+        self.zmp_count() * self.direction_count()
+    }
+
+    /// `true` when there is no check point.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn fine(&self, axis: &super::grid::Axis, i: usize) -> (usize, f64) {
+        if axis.cells() == 0 {
+            return (0, 0.0);
+        }
+        let (cell, s) = (i / self.sub, i % self.sub);
+        if cell >= axis.cells() {
+            return (axis.cells() - 1, axis.end() as f64);
+        }
+        let (lo, hi) = axis.cell_bounds(cell);
+        if s == 0 {
+            return (cell, lo as f64);
+        }
+        let f = s as f64 / self.sub as f64;
+        (cell, lo as f64 + (hi as f64 - lo as f64) * f)
+    }
+
+    /// Folded ZMP table coordinates of fine ZMP `iz`, and its table cell `(c0, c1)`.
+    pub fn zmp(&self, table: &Table, iz: usize) -> ([f64; 2], [usize; 2]) {
+        let (c0, z0) = self.fine(&table.zmp[0], iz / self.zmp_points[1]);
+        let (c1, z1) = self.fine(&table.zmp[1], iz % self.zmp_points[1]);
+        ([z0, z1], [c0, c1])
+    }
+
+    /// Face, in-face coordinates and direction cell `(face, a, b)` of fine direction `id`.
+    pub fn direction(&self, table: &Table, id: usize) -> (usize, [f64; 2], [usize; 2]) {
+        let n = self.face_points;
+        let face = id / (n * n);
+        let (a, x) = self.fine(&table.direction, (id / n) % n);
+        let (b, y) = self.fine(&table.direction, id % n);
+        (face, [x, y], [a, b])
+    }
+
+    /// Table cell index of check point `(iz, id)` (see [`cell_count`]).
+    pub fn cell(&self, table: &Table, iz: usize, id: usize) -> usize {
+        let (_, [c0, c1]) = self.zmp(table, iz);
+        let (face, _, [a, b]) = self.direction(table, id);
+        let cc1 = table.zmp[1].cells().max(1);
+        let cd = table.direction.cells();
+        (((c0 * cc1 + c1) * 3 + face) * cd + a) * cd + b
+    }
+}
+
+/// Number of table cells (the ZMP axis without cells counts as one).
+pub fn cell_count(table: &Table) -> usize {
+    let cd = table.direction.cells();
+    table.zmp[0].cells() * table.zmp[1].cells().max(1) * 3 * cd * cd
+}
+
+/// The check point `(iz, id)` in the canonical frame: ZMP table coordinates, reference-sole
+/// ZMP, the wrench `(fx, fy, mz)` along the fine direction (not yet on the surface) and its
+/// normalised direction vector `d`.
+fn canonical(
+    table: &Table,
+    grid: &CheckGrid,
+    iz: usize,
+    id: usize,
+) -> Option<([f64; 2], [f64; 2], [f64; 3], [f64; 3])> {
+    let (z, _) = grid.zmp(table, iz);
+    let pos = table.zmp_position(z);
+    let rot = table.rotation_inv_interp([z[0] as f32, z[1] as f32])? as f64;
+    let (face, [x, y], _) = grid.direction(table, id);
+    let d = from_face(face, x, y);
+    Some((z, pos, wrench_of(pos, d, rot), d))
+}
+
+/// Exact utilization of the fine-grid wrenches of check ZMP `iz` into `out` (length
+/// `direction_count`): the expensive part, done once per table.
+pub fn exact_at_zmp<S: LimitSurface>(
+    table: &Table,
+    grid: &CheckGrid,
+    model: &S,
+    iz: usize,
+    out: &mut [f32],
+) -> Result<(), Worst> {
+    let (z, _) = grid.zmp(table, iz);
+    let fail = |d: [f64; 3]| Worst {
+        zmp: z,
+        direction: d,
+        error: f64::NAN,
+    };
+    let loaded = model.load(table.zmp_position(z)).ok_or(fail([0.0; 3]))?;
+    for (id, slot) in out.iter_mut().enumerate() {
+        let (_, _, w, d) = canonical(table, grid, iz, id).ok_or(fail([0.0; 3]))?;
+        let u = loaded
+            .utilization([w[0], w[1]], w[2])
+            .filter(|u| u.is_finite() && *u > 0.0)
+            .ok_or(fail(d))?;
+        *slot = u as f32;
+    }
+    Ok(())
+}
+
+/// The lookup input `(zmp, force, mz)` of surface point `(iz, id)` with exact utilization `g`
+/// of its fine-grid wrench, after the symmetry transform of that point.
+fn lookup_input(
+    table: &Table,
+    grid: &CheckGrid,
+    iz: usize,
+    id: usize,
+    g: f32,
+) -> Option<([f32; 2], [f32; 2], f32)> {
+    let nd = grid.direction_count();
+    let (z, _, w, _) = canonical(table, grid, iz, id)?;
+    {
+        let g = g as f64;
+        let (fx, fy, mz) = (w[0] / g, w[1] / g, w[2] / g);
+        let h = iz * nd + id;
+        let (zmp, f, m) = match table.shape {
+            super::table::TableShape::Rectangle { .. } => {
+                let (sx, sy) = (
+                    if h & 1 == 0 { 1.0 } else { -1.0 },
+                    if h & 2 == 0 { 1.0 } else { -1.0 },
+                );
+                ([sx * z[0], sy * z[1]], [sx * fx, sy * fy], sx * sy * mz)
+            }
+            super::table::TableShape::Circle => {
+                // Golden-angle sequence of ZMP directions: the rotation fold is exercised.
+                let th = (h % 7919) as f64 * 2.399_963_229_728_653;
+                let (s, c) = (libm::sin(th), libm::cos(th));
+                (
+                    [c * z[0], s * z[0]],
+                    [c * fx - s * fy, s * fx + c * fy],
+                    mz,
+                )
+            }
+        };
+        Some((
+            [zmp[0] as f32, zmp[1] as f32],
+            [f[0] as f32, f[1] as f32],
+            m as f32,
+        ))
+    }
+}
+
+/// Lookup error `u_table − 1` at the surface points of check ZMP `iz` into `out`, given the
+/// exact utilizations `exact` of [`exact_at_zmp`]. A point the lookup rejects scores `+∞`.
+pub fn errors_at_zmp(table: &Table, grid: &CheckGrid, iz: usize, exact: &[f32], out: &mut [f32]) {
+    for (id, (slot, &g)) in out.iter_mut().zip(exact).enumerate() {
+        *slot = lookup_input(table, grid, iz, id, g)
+            .and_then(|(z, f, m)| table.utilization(z, f, m))
+            .map_or(f32::INFINITY, |u| u - 1.0);
+    }
+}
+
+/// Per-cell error range in raw node units: `(min, max)` of `(u_table − 1) / (|q| · scale)`.
+pub fn cell_ranges(
+    table: &Table,
+    grid: &CheckGrid,
+    exact: &[f32],
+    errors: &[f32],
+    ranges: &mut [(f32, f32)],
+) {
+    for r in ranges.iter_mut() {
+        *r = (f32::INFINITY, f32::NEG_INFINITY);
+    }
+    let nd = grid.direction_count();
+    let cc1 = table.zmp[1].cells().max(1);
+    let cd = table.direction.cells();
+    for (i, (&e, &g)) in errors.iter().zip(exact).enumerate() {
+        let (iz, id) = (i / nd, i % nd);
+        // The cell the lookup itself used (a face edge belongs to two faces).
+        let Some(hit) = lookup_input(table, grid, iz, id, g)
+            .and_then(|(z, f, m)| table.cell_of(&table.fold(z, f, m)))
+        else {
+            continue;
+        };
+        let raw = (e as f64 / (hit.norm as f64 * table.value_scale as f64)) as f32;
+        let cell = (((hit.zmp[0].0 * cc1 + hit.zmp[1].0) * 3 + hit.face) * cd
+            + hit.direction[0].0)
+            * cd
+            + hit.direction[1].0;
+        if let Some(r) = ranges.get_mut(cell) {
+            r.0 = r.0.min(raw);
+            r.1 = r.1.max(raw);
+        }
+    }
+}
+
+/// For every node, the cells it belongs to, as a callback over cell indices.
+fn for_node_cells(table: &Table, node: usize, mut f: impl FnMut(usize)) {
+    let [_, n1, nd] = table.dims();
+    let (c0n, c1n, cd) = (
+        table.zmp[0].cells(),
+        table.zmp[1].cells().max(1),
+        table.direction.cells(),
+    );
+    let j1 = node % nd;
+    let j0 = (node / nd) % nd;
+    let face = (node / (nd * nd)) % 3;
+    let zk = node / (3 * nd * nd);
+    let (i0, i1) = (zk / n1, zk % n1);
+    let adj = |i: usize, n: usize| [i.wrapping_sub(1), i].into_iter().filter(move |&c| c < n);
+    for c0 in adj(i0, c0n) {
+        for c1 in adj(i1, c1n) {
+            for a in adj(j0, cd) {
+                for b in adj(j1, cd) {
+                    f((((c0 * c1n + c1) * 3 + face) * cd + a) * cd + b);
+                }
+            }
+        }
+    }
+}
+
+/// Shifts every node by minus the mean mid-range of its cells' errors (so that each cell's
+/// error band is centred on zero), in raw units; saturates at the storage limits.
+pub fn centre_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) {
+    for (node, v) in values.iter_mut().enumerate() {
+        let (mut sum, mut n) = (0.0f32, 0u32);
+        for_node_cells(table, node, |c| {
+            if let Some(&(lo, hi)) = ranges.get(c) {
+                if lo.is_finite() && hi.is_finite() {
+                    sum += 0.5 * (lo + hi);
+                    n += 1;
+                }
+            }
+        });
+        if n > 0 {
+            let shifted = *v as f32 - libm::roundf(sum / n as f32);
+            *v = shifted.clamp(0.0, 65535.0) as u16;
+        }
+    }
+}
+
+/// Raises every node by the largest under-report of its cells (rounded up, plus one unit), so
+/// that every checked point is lifted to `u_table ≥ u_exact`. `Err` if a value overflows.
+pub fn guard_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) -> Result<(), ()> {
+    for (node, v) in values.iter_mut().enumerate() {
+        let mut need = 0.0f32;
+        for_node_cells(table, node, |c| {
+            if let Some(&(lo, _)) = ranges.get(c) {
+                need = need.max(-lo);
+            }
+        });
+        let raised = *v as f32 + libm::ceilf(need) + 1.0;
+        if !(raised <= 65535.0) {
+            return Err(());
+        }
+        *v = raised as u16;
+    }
+    Ok(())
+}
+
+/// The error distribution of `errors` (from [`errors_at_zmp`] over all check ZMPs).
+pub fn distribution(table: &Table, grid: &CheckGrid, errors: &[f32]) -> Distribution {
+    let mut hist = [0u32; HIST_BINS];
+    let nd = grid.direction_count();
+    let mut max = (f32::NEG_INFINITY, 0usize);
+    let mut min = (f32::INFINITY, 0usize);
+    for (i, &e) in errors.iter().enumerate() {
+        if !(e <= max.0) {
+            max = (e, i);
+        }
+        if !(e >= min.0) {
+            min = (e, i);
+        }
+        let b = ((e as f64 - HIST_LO) / HIST_BIN).clamp(0.0, (HIST_BINS - 1) as f64) as usize;
+        hist[b] += 1;
+    }
+    let target = libm::ceil(errors.len() as f64 * 0.99) as u64;
+    let (mut acc, mut p99) = (0u64, f64::INFINITY);
+    for (b, &c) in hist.iter().enumerate() {
+        acc += c as u64;
+        if acc >= target {
+            p99 = HIST_LO + (b + 1) as f64 * HIST_BIN;
+            break;
+        }
+    }
+    let worst = |(e, i): (f32, usize)| {
+        let (iz, id) = (i / nd.max(1), i % nd.max(1));
+        let (z, _) = grid.zmp(table, iz);
+        let (face, [x, y], _) = grid.direction(table, id);
+        let d = from_face(face, x, y);
+        let n = norm(d);
+        Worst {
+            zmp: z,
+            direction: [d[0] / n, d[1] / n, d[2] / n],
+            error: e as f64,
+        }
+    };
+    Distribution {
+        points: errors.len(),
+        max: worst(max),
+        min: worst(min),
+        p99,
+    }
+}

@@ -1,0 +1,38 @@
+//! The two float helpers the table lookup needs on a Cortex-M4F without a hardware square root
+//! in `libm`: a reciprocal square root by bit trick and two Newton steps (about ten instructions,
+//! relative error below 5e-6) and the Euclidean norm built on it. Deterministic IEEE `f32`, so the
+//! build script's certification sees exactly what the firmware computes.
+
+/// `1/√x` for finite `x > 0`, relative error below 5e-6 (always from below).
+#[inline]
+pub fn rsqrt(x: f32) -> f32 {
+    let y = f32::from_bits(0x5f37_5a86u32.wrapping_sub(x.to_bits() >> 1));
+    let h = 0.5 * x;
+    let y = y * (1.5 - h * y * y);
+    y * (1.5 - h * y * y)
+}
+
+/// `√x` for finite `x > 0` as `x · rsqrt(x)`, relative error below 5e-6.
+#[inline]
+pub fn sqrt(x: f32) -> f32 {
+    x * rsqrt(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rsqrt_error_bound() {
+        let mut worst = 0.0f64;
+        let mut x = 1e-12f32;
+        while x < 1e12 {
+            let exact = 1.0 / (x as f64).sqrt();
+            let rel = (rsqrt(x) as f64 - exact) / exact;
+            worst = worst.max(rel.abs());
+            x *= 1.0137;
+        }
+        assert!(worst < 5e-6, "worst relative error {worst}");
+        assert!((sqrt(4.0) - 2.0).abs() < 1e-5);
+    }
+}

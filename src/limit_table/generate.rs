@@ -1,0 +1,120 @@
+//! Node values of a table from a limit-surface model: `1/σ` per ZMP node and `1/r` per
+//! (ZMP, direction) node, the latter in `f32` before quantisation.
+
+use super::direction::from_face;
+use super::surface::{LimitSurface, LoadedSurface};
+use super::table::Table;
+
+/// Why a table could not be built.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GenError {
+    /// The model gave no answer at this ZMP (reference-sole lengths) and direction `q`.
+    Model {
+        /// ZMP on the reference sole.
+        zmp: [f64; 2],
+        /// Normalised wrench direction `(fx, fy, c)`, or zero for the rotation limit.
+        direction: [f64; 3],
+    },
+    /// A buffer has the wrong length.
+    Buffer,
+    /// A node value does not fit the 16-bit storage.
+    Overflow,
+}
+
+/// Folded table coordinates of ZMP node `k` (`zmp[0]` major).
+pub fn zmp_node(table: &Table, k: usize) -> [f64; 2] {
+    let n1 = table.zmp[1].nodes();
+    [
+        table.zmp[0].node(k / n1) as f64,
+        table.zmp[1].node(k % n1) as f64,
+    ]
+}
+
+/// `1/σ` at node `k` of the refined ZMP grid ([`Table::rotation_node`]).
+pub fn rotation_inv_node<S: LimitSurface>(
+    table: &Table,
+    model: &S,
+    k: usize,
+) -> Result<f32, GenError> {
+    let [z0, z1] = table.rotation_node(k);
+    let zmp = table.zmp_position([z0 as f64, z1 as f64]);
+    let err = GenError::Model {
+        zmp,
+        direction: [0.0; 3],
+    };
+    let sigma = model
+        .load(zmp)
+        .ok_or(err)?
+        .rotation_moment()
+        .filter(|s| s.is_finite() && *s > 0.0)
+        .ok_or(err)?;
+    Ok((1.0 / sigma) as f32)
+}
+
+/// `1/r` at every direction node of ZMP node `k` into `out` (length `3 · nd²`), using the
+/// table's `rotation_inv[k]` as the moment normalisation (exactly what the lookup will use).
+pub fn values_at_zmp_node<S: LimitSurface>(
+    table: &Table,
+    model: &S,
+    k: usize,
+    out: &mut [f32],
+) -> Result<(), GenError> {
+    let nd = table.direction.nodes();
+    if out.len() != 3 * nd * nd {
+        return Err(GenError::Buffer);
+    }
+    let z = zmp_node(table, k);
+    let zmp = table.zmp_position(z);
+    let rot = table
+        .rotation_inv_interp([z[0] as f32, z[1] as f32])
+        .ok_or(GenError::Buffer)? as f64;
+    let loaded = model.load(zmp).ok_or(GenError::Model {
+        zmp,
+        direction: [0.0; 3],
+    })?;
+    for (i, slot) in out.iter_mut().enumerate() {
+        let (face, j0, j1) = (i / (nd * nd), (i / nd) % nd, i % nd);
+        let x = table.direction.node(j0) as f64;
+        let y = table.direction.node(j1) as f64;
+        let q = from_face(face, x, y);
+        let [fx, fy, mz] = wrench_of(zmp, q, rot);
+        let u = loaded
+            .utilization([fx, fy], mz)
+            .filter(|u| u.is_finite() && *u > 0.0)
+            .ok_or(GenError::Model { zmp, direction: q })?;
+        *slot = (u / norm(q)) as f32;
+    }
+    Ok(())
+}
+
+/// The friction wrench `(fx, fy, mz about o)` whose normalised table vector is `q` at ZMP `zmp`
+/// with moment normalisation `rotation_inv`.
+pub fn wrench_of(zmp: [f64; 2], q: [f64; 3], rotation_inv: f64) -> [f64; 3] {
+    let tau = q[2] / rotation_inv;
+    [q[0], q[1], tau + zmp[0] * q[1] - zmp[1] * q[0]]
+}
+
+/// Euclidean norm.
+pub fn norm(q: [f64; 3]) -> f64 {
+    libm::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2])
+}
+
+/// The 16-bit scale for node values up to `max` with `headroom` (e.g. 0.25) left for refinement.
+pub fn value_scale(max: f32, headroom: f32) -> f32 {
+    max * (1.0 + headroom) / 65535.0
+}
+
+/// Rounds `nodes` (`1/r`) to the nearest fixed-point value of `scale`.
+pub fn quantise(nodes: &[f32], scale: f32, out: &mut [u16]) -> Result<(), GenError> {
+    if nodes.len() != out.len() {
+        return Err(GenError::Buffer);
+    }
+    for (o, &v) in out.iter_mut().zip(nodes) {
+        let raw = libm::roundf(v / scale);
+        if !(0.0..=65535.0).contains(&raw) {
+            return Err(GenError::Overflow);
+        }
+        *o = raw as u16;
+    }
+    Ok(())
+}

@@ -1,0 +1,63 @@
+//! Friction-limit tables: the limit surface of a sole, precomputed with the exact model and
+//! read back per sample by multilinear interpolation in `f32` (paper Sect. 2.3–2.4).
+//!
+//! This module is `core` + `libm` only and is compiled both into the crate and into `build.rs`
+//! (by `#[path]`), so the build script certifies the very lookup the firmware runs, and host
+//! tools build tables for any sole at run time with the same generator.
+//!
+//! # What is tabulated, and why this parametrisation
+//! The friction wrench set `W` of a sole scales with `μ Fz` (forces) and `μ Fz L` (moments),
+//! is convex and centrally symmetric, and depends only on the sole shape (rectangle: the aspect
+//! ratio `w/l`) and the normalised ZMP. The utilization is its gauge, `u = |q| / r(q̂)`, `r` the
+//! radial function of `W` along the unit direction `q̂`. Choices, each to keep the tabulated
+//! function smooth and close to constant, so few nodes give a small interpolation error:
+//! - **Moment about the ZMP**, `τ = Moz − (px Fy − py Fx)`: pure translations (the paper's
+//!   Eqs. 14–18) then all sit at `τ = 0`, and `W` is centred on the force plane instead of
+//!   sheared by the ZMP.
+//! - **`τ` normalised by the pure-rotation limit `σ(ZMP)`** (the largest `|Moz|` at `F = 0`,
+//!   tabulated per ZMP node and interpolated like everything else): the surface then passes
+//!   through `|F| = 1` on the equator and `c = ±1` at the poles at every ZMP, from the centre
+//!   to 95 % of the way to the edge where `σ` shrinks by an order of magnitude. Without it the
+//!   surface flattens towards the edge and its radial function becomes steep.
+//! - **`1/r` rather than the gauge on a face**: in these coordinates `W` is close to the unit
+//!   ball, so `1/r` varies by some ten percent where the face gauge `|q|∞ · g(face point)` would
+//!   carry the ball's whole curvature. `|q|` is the Euclidean norm, from a bit-trick reciprocal
+//!   square root with two Newton steps ([`fastmath`]), not `libm::sqrtf`.
+//! - **Cube map of the direction** ([`direction`]): the face is the largest component, the
+//!   coordinates are the other two divided by it — one division, no trigonometry — and the face
+//!   edges (where the map folds) are grid lines. Central symmetry (`W = −W`) leaves 3 faces.
+//! - **Symmetry folds of the ZMP**: rectangle — the mirrors `x → −x` (`Fx, τ → −Fx, −τ`) and
+//!   `y → −y` put the ZMP in the first quadrant (table axes `px/l`, `py/w`); circle — rotating the
+//!   load so that the ZMP lies on `+x` leaves one ZMP axis, `|p|/R`.
+//! - **ZMP axes as runs of uniform segments** ([`grid`]): denser near the edge where the clipped
+//!   pressure patch shrinks and `W` changes fastest, yet a cell is found without a search.
+//! - **Fixed point**: node values are `u16` with one scale per table; `1/σ` is `f32` (one per
+//!   ZMP node).
+//!
+//! # Certified, not hoped
+//! [`builder::build`] checks the finished table on a grid `sub ≥ 4` times finer than the table
+//! in every dimension (cell-centred sub-points, never a node), centres each cell's error band
+//! by shifting nodes, then raises every node by the worst under-report of the cells it touches:
+//! at every check point `u_table ≥ u_exact`. A table whose band exceeds the budget is an error
+//! naming the worst point.
+//!
+//! # The lookup, operation by operation ([`table::Table::utilization`])
+//! Moment about the ZMP and the fold (a few multiply-adds, sign flips; circle: one `rsqrt` and a
+//! 2×2 rotation), two uniform-segment cell searches for the ZMP, `1/σ` bilinear (4 loads), the
+//! norm (`rsqrt`), the cube face (3 compares, 1 division), two cell searches on the face, 16
+//! (rectangle) or 8 (circle) `u16` loads and 15 or 7 lerps, one multiply. No `sqrtf`, no trig.
+
+pub mod builder;
+pub mod certify;
+pub mod direction;
+pub mod fastmath;
+pub mod generate;
+pub mod grid;
+pub mod surface;
+pub mod table;
+
+pub use grid::{Axis, Segment};
+pub use table::{Table, TableError, TableShape};
+
+#[cfg(test)]
+mod tests;

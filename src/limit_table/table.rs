@@ -1,0 +1,338 @@
+//! A friction-limit table and its lookup: the utilization `u` of a tangential wrench by
+//! multilinear interpolation of the inverse radial function of the limit surface, in `f32`.
+//!
+//! The firmware and the build script's certification run this very code.
+
+use super::direction::to_face;
+use super::fastmath::rsqrt;
+use super::grid::Axis;
+
+/// The sole family a table serves (its limit surface depends on nothing else).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TableShape {
+    /// Any circular sole.
+    Circle,
+    /// Rectangles of this aspect ratio `w / l` (half-width over half-length).
+    Rectangle {
+        /// `w / l`.
+        aspect: f32,
+    },
+}
+
+/// A friction-limit table in flash (or in a host tool's buffers).
+///
+/// Normalised units: forces in `μ Fz`, moments in `μ Fz L` with `L = l` (rectangle) or `R`
+/// (circle), the ZMP per axis (`px / l`, `py / w`; circle `px / R`, `py / R`).
+///
+/// Tabulated: at ZMP node `z` (rectangle `(px/l, py/w)` folded into the first quadrant by the
+/// mirror symmetries; circle `|p|/R` with the load rotated so that the ZMP lies on `+x`),
+/// `values = 1 / r(q̂)` on the three cube faces of the direction of
+/// `q = (fx, fy, τ · rotation_inv(z))`, where `τ = Moz − (px Fy − py Fx)` is the moment about the
+/// ZMP and `r` the radial function of the limit surface; `u = |q| / r(q̂)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Table<'a> {
+    /// Sole family.
+    pub shape: TableShape,
+    /// ZMP axes: rectangle `[px/l, py/w]` on `[0, ≤ 1)`; circle `[|p|/R, single node]`.
+    pub zmp: [Axis<'a>; 2],
+    /// In-face coordinate axis of the direction cube, on `[-1, 1]` (both face coordinates).
+    pub direction: Axis<'a>,
+    /// `1/σ` is tabulated on the ZMP grid refined `rotation_sub` times per cell and axis.
+    pub rotation_sub: u16,
+    /// Per node of the refined ZMP grid (`zmp[0]` major): `1 / σ`, `σ` the pure-rotation moment
+    /// limit (units of `μ Fz L`).
+    pub rotation_inv: &'a [f32],
+    /// Scale of `values`: `1/r = raw · value_scale`.
+    pub value_scale: f32,
+    /// `1/r` in fixed point, index `[[[[z0] z1] face] d0] d1`.
+    pub values: &'a [u16],
+}
+
+/// Where a load falls in a table ([`Table::cell_of`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellHit {
+    /// ZMP cell index and fraction per axis.
+    pub zmp: [(usize, f32); 2],
+    /// Cube face.
+    pub face: usize,
+    /// Direction cell index and fraction per in-face axis.
+    pub direction: [(usize, f32); 2],
+    /// `|q|` of the normalised load.
+    pub norm: f32,
+}
+
+/// Why a table is inconsistent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TableError {
+    /// An axis is malformed, or the direction axis does not span `[-1, 1]`.
+    Axis,
+    /// `rotation_inv` or `values` has the wrong length, or a scale is not finite and positive.
+    Data,
+}
+
+/// The normalised load the table is indexed by, after the symmetry folds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Folded {
+    /// ZMP table coordinates.
+    pub zmp: [f32; 2],
+    /// Force `(fx, fy)` in the folded frame (units of `μ Fz`).
+    pub force: [f32; 2],
+    /// Moment about the ZMP in the folded frame (units of `μ Fz L`).
+    pub tau: f32,
+}
+
+impl Table<'_> {
+    /// Number of nodes along each ZMP axis and along the direction axis.
+    pub fn dims(&self) -> [usize; 3] {
+        [
+            self.zmp[0].nodes(),
+            self.zmp[1].nodes(),
+            self.direction.nodes(),
+        ]
+    }
+
+    /// Number of ZMP nodes.
+    pub fn zmp_nodes(&self) -> usize {
+        let [n0, n1, _] = self.dims();
+        n0 * n1
+    }
+
+    /// Nodes of the refined ZMP grid of `rotation_inv` along each axis.
+    pub fn rotation_dims(&self) -> [usize; 2] {
+        let k = self.rotation_sub.max(1) as usize;
+        [self.zmp[0].cells() * k + 1, self.zmp[1].cells() * k + 1]
+    }
+
+    /// Folded ZMP table coordinates of node `i` of the refined ZMP grid (`zmp[0]` major).
+    pub fn rotation_node(&self, i: usize) -> [f32; 2] {
+        let [_, m1] = self.rotation_dims();
+        let k = self.rotation_sub.max(1) as usize;
+        let coord = |axis: &Axis, j: usize| {
+            let (c, s) = (j / k, j % k);
+            if c >= axis.cells() {
+                return axis.end();
+            }
+            let (lo, hi) = axis.cell_bounds(c);
+            lo + (hi - lo) * (s as f32 / k as f32)
+        };
+        [coord(&self.zmp[0], i / m1), coord(&self.zmp[1], i % m1)]
+    }
+
+    /// Length `values` must have.
+    pub fn values_len(&self) -> usize {
+        let [_, _, nd] = self.dims();
+        self.zmp_nodes() * 3 * nd * nd
+    }
+
+    /// Index in `values` of ZMP node `(i0, i1)`, face `k`, direction node `(j0, j1)`.
+    pub fn index(&self, i0: usize, i1: usize, k: usize, j0: usize, j1: usize) -> usize {
+        let [_, n1, nd] = self.dims();
+        (((i0 * n1 + i1) * 3 + k) * nd + j0) * nd + j1
+    }
+
+    /// Checks the shape and the axes (not the data).
+    pub fn validate_geometry(&self) -> Result<(), TableError> {
+        for a in [&self.zmp[0], &self.zmp[1], &self.direction] {
+            a.validate().map_err(|_| TableError::Axis)?;
+        }
+        let shape_ok = match self.shape {
+            TableShape::Circle => self.zmp[1].cells() == 0,
+            TableShape::Rectangle { aspect } => aspect.is_finite() && aspect > 0.0,
+        };
+        if !shape_ok
+            || self.zmp[0].cells() == 0
+            || self.zmp[0].start() < 0.0
+            || self.zmp[1].start() < 0.0
+            || self.direction.start() != -1.0
+            || self.direction.end() != 1.0
+        {
+            return Err(TableError::Axis);
+        }
+        Ok(())
+    }
+
+    /// Checks geometry and data lengths, so that a table built at run time is safe to use.
+    pub fn validate(&self) -> Result<(), TableError> {
+        self.validate_geometry()?;
+        let scale_ok = self.value_scale.is_finite() && self.value_scale > 0.0;
+        let rot_ok = self
+            .rotation_inv
+            .iter()
+            .all(|x| x.is_finite() && *x > 0.0);
+        if !scale_ok
+            || !rot_ok
+            || self.rotation_sub == 0
+            || self.rotation_inv.len() != self.rotation_dims()[0] * self.rotation_dims()[1]
+            || self.values.len() != self.values_len()
+        {
+            return Err(TableError::Data);
+        }
+        Ok(())
+    }
+
+    /// Applies the symmetry folds: moment about the ZMP, then mirror (rectangle) or rotation
+    /// (circle) so that the ZMP lands in the tabulated range.
+    #[inline]
+    pub fn fold(&self, zmp: [f32; 2], force: [f32; 2], mz: f32) -> Folded {
+        let [t0, t1] = zmp;
+        let [fx, fy] = force;
+        match self.shape {
+            TableShape::Rectangle { aspect } => {
+                // ZMP in units of l: (t0, aspect · t1).
+                let mut tau = mz - (t0 * fy - aspect * t1 * fx);
+                let (mut z0, mut z1, mut gx, mut gy) = (t0, t1, fx, fy);
+                if z0 < 0.0 {
+                    z0 = -z0;
+                    gx = -gx;
+                    tau = -tau;
+                }
+                if z1 < 0.0 {
+                    z1 = -z1;
+                    gy = -gy;
+                    tau = -tau;
+                }
+                Folded {
+                    zmp: [z0, z1],
+                    force: [gx, gy],
+                    tau,
+                }
+            }
+            TableShape::Circle => {
+                let tau = mz - (t0 * fy - t1 * fx);
+                let r2 = t0 * t0 + t1 * t1;
+                if r2 > 1e-20 {
+                    let inv = rsqrt(r2);
+                    let (c, s) = (t0 * inv, t1 * inv);
+                    Folded {
+                        zmp: [r2 * inv, 0.0],
+                        force: [c * fx + s * fy, c * fy - s * fx],
+                        tau,
+                    }
+                } else {
+                    Folded {
+                        zmp: [0.0, 0.0],
+                        force,
+                        tau,
+                    }
+                }
+            }
+        }
+    }
+
+    /// Utilization `u` (at `μ = 1`, i.e. `μ_required`) of the normalised load: ZMP `zmp` (table
+    /// axes), force `force` (units of `Fz`), moment `mz` about the sole centre (units of `Fz L`).
+    /// `None` for non-finite input or a ZMP beyond the table's range.
+    #[inline]
+    pub fn utilization(&self, zmp: [f32; 2], force: [f32; 2], mz: f32) -> Option<f32> {
+        if !(zmp[0] + zmp[1] + force[0] + force[1] + mz).is_finite() {
+            return None;
+        }
+        self.utilization_folded(&self.fold(zmp, force, mz))
+    }
+
+    /// The table cell a folded load falls in: ZMP cell and fractions, face, direction cell and
+    /// fractions, and `|q|`. `None` outside the table or for a zero or NaN load.
+    #[inline]
+    pub fn cell_of(&self, l: &Folded) -> Option<CellHit> {
+        let (i0, w0) = self.zmp[0].locate(l.zmp[0])?;
+        let (i1, w1) = self.zmp[1].locate(l.zmp[1])?;
+        let c = l.tau * self.rotation_inv_at(i0, w0, i1, w1)?;
+        let q = [l.force[0], l.force[1], c];
+        let n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
+        if !(n2 > 1e-30) {
+            return None;
+        }
+        let norm = n2 * rsqrt(n2);
+        let (face, x, y) = to_face(q)?;
+        let (j0, v0) = self.direction.locate_clamped(x)?;
+        let (j1, v1) = self.direction.locate_clamped(y)?;
+        Some(CellHit {
+            zmp: [(i0, w0), (i1, w1)],
+            face,
+            direction: [(j0, v0), (j1, v1)],
+            norm,
+        })
+    }
+
+    /// [`Table::utilization`] after [`Table::fold`].
+    #[inline]
+    pub fn utilization_folded(&self, l: &Folded) -> Option<f32> {
+        let Some(hit) = self.cell_of(l) else {
+            let zero = l.force[0] == 0.0 && l.force[1] == 0.0 && l.tau == 0.0;
+            return if zero && self.zmp[0].locate(l.zmp[0]).is_some() && self.zmp[1].locate(l.zmp[1]).is_some() {
+                Some(0.0)
+            } else {
+                None
+            };
+        };
+        let [_, n1, nd] = self.dims();
+        let CellHit {
+            zmp: [(i0, w0), (i1, w1)],
+            face: k,
+            direction: [(j0, v0), (j1, v1)],
+            norm,
+        } = hit;
+        let s1 = if n1 > 1 { 1 } else { 0 };
+        let z00 = i0 * n1 + i1;
+        let z = [z00, z00 + s1, z00 + n1, z00 + n1 + s1];
+        let d = k * nd * nd + j0 * nd + j1;
+        let per_zmp = 3 * nd * nd;
+        let corner = |zk: usize| -> Option<f32> {
+            let b = zk * per_zmp + d;
+            let v = |i: usize| self.values.get(i).map(|&x| x as f32);
+            let a = lerp(v(b)?, v(b + 1)?, v1);
+            let bb = lerp(v(b + nd)?, v(b + nd + 1)?, v1);
+            Some(lerp(a, bb, v0))
+        };
+        let t0 = lerp(corner(z[0])?, corner(z[1])?, w1);
+        let t1 = lerp(corner(z[2])?, corner(z[3])?, w1);
+        Some(norm * lerp(t0, t1, w0) * self.value_scale)
+    }
+}
+
+impl Table<'_> {
+    /// Interpolated `1/σ` in ZMP cell `(i0, i1)` at fractions `(w0, w1)`, on the refined grid.
+    #[inline]
+    fn rotation_inv_at(&self, i0: usize, w0: f32, i1: usize, w1: f32) -> Option<f32> {
+        let k = self.rotation_sub as usize;
+        let kf = self.rotation_sub as f32;
+        let fine = |i: usize, w: f32| {
+            let x = w * kf;
+            let s = (x as usize).min(k.saturating_sub(1));
+            (i * k + s, x - s as f32)
+        };
+        let (a0, v0) = fine(i0, w0);
+        let (a1, v1, s1) = if self.zmp[1].segments.is_empty() {
+            (0, 0.0, 0)
+        } else {
+            let (a, v) = fine(i1, w1);
+            (a, v, 1)
+        };
+        let m1 = self.zmp[1].cells() * k + 1;
+        let b = a0 * m1 + a1;
+        let rot = |k: usize| self.rotation_inv.get(k).copied();
+        let r0 = lerp(rot(b)?, rot(b + s1)?, v1);
+        let r1 = lerp(rot(b + m1)?, rot(b + m1 + s1)?, v1);
+        Some(lerp(r0, r1, v0))
+    }
+
+    /// `1/σ` as the lookup interpolates it at folded ZMP table coordinates `zmp`.
+    pub fn rotation_inv_interp(&self, zmp: [f32; 2]) -> Option<f32> {
+        let (i0, w0) = self.zmp[0].locate(zmp[0])?;
+        let (i1, w1) = self.zmp[1].locate(zmp[1])?;
+        self.rotation_inv_at(i0, w0, i1, w1)
+    }
+
+    /// ZMP on the reference sole (lengths in `L`) of folded table coordinates `z`.
+    pub fn zmp_position(&self, z: [f64; 2]) -> [f64; 2] {
+        match self.shape {
+            TableShape::Rectangle { aspect } => [z[0], aspect as f64 * z[1]],
+            TableShape::Circle => [z[0], 0.0],
+        }
+    }
+}
+
+#[inline(always)]
+fn lerp(a: f32, b: f32, t: f32) -> f32 {
+    a + (b - a) * t
+}

@@ -1,0 +1,281 @@
+//! The pipeline on stand-in analytic limit surfaces (convex, centrally symmetric, with the
+//! sole's mirror or rotation symmetry) whose gauge is known in closed form.
+
+use super::builder::{Budget, BuildError, Buffers, Sequential, Sizes, build};
+use super::grid::{Axis, Segment};
+use super::surface::{LimitSurface, LoadedSurface};
+use super::table::{Table, TableShape};
+extern crate std;
+use std::vec;
+use std::vec::Vec;
+
+/// Rectangle stand-in: `g = √(qᵀ A(p) q) + 0.1 √(fx² + c²)`, `c = τ / s(p)`.
+struct RectStandIn {
+    aspect: f64,
+}
+struct RectLoaded {
+    p: [f64; 2],
+    s: f64,
+}
+impl LimitSurface for RectStandIn {
+    type Loaded = RectLoaded;
+    fn load(&self, p: [f64; 2]) -> Option<RectLoaded> {
+        let r2 = p[0] * p[0] + (p[1] / self.aspect).powi(2);
+        Some(RectLoaded {
+            p,
+            s: 0.4 * (1.0 - 0.3 * r2),
+        })
+    }
+}
+impl RectLoaded {
+    fn gauge(&self, f: [f64; 2], mz: f64) -> f64 {
+        let [px, py] = self.p;
+        let tau = mz - (px * f[1] - py * f[0]);
+        let c = tau / self.s;
+        let a = 1.0 + 0.2 * px * px;
+        let quad = f[0] * f[0] + a * f[1] * f[1] + c * c + 0.3 * px * f[1] * c + 0.3 * py * f[0] * c;
+        quad.sqrt() + 0.1 * (f[0] * f[0] + c * c).sqrt()
+    }
+}
+impl LoadedSurface for RectLoaded {
+    fn rotation_moment(&self) -> Option<f64> {
+        Some(self.s / 1.1)
+    }
+    fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64> {
+        Some(self.gauge(f, mz))
+    }
+}
+
+/// Circle stand-in: rotation invariant, `g = √(|f|² + c² + 0.4 (p×f) c) + 0.1 √((p·f)² + c²)`.
+struct CircleStandIn;
+struct CircleLoaded {
+    p: [f64; 2],
+    s: f64,
+}
+impl LimitSurface for CircleStandIn {
+    type Loaded = CircleLoaded;
+    fn load(&self, p: [f64; 2]) -> Option<CircleLoaded> {
+        let r2 = p[0] * p[0] + p[1] * p[1];
+        Some(CircleLoaded {
+            p,
+            s: 0.6 * (1.0 - 0.5 * r2),
+        })
+    }
+}
+impl CircleLoaded {
+    fn gauge(&self, f: [f64; 2], mz: f64) -> f64 {
+        let [px, py] = self.p;
+        let cross = px * f[1] - py * f[0];
+        let dot = px * f[0] + py * f[1];
+        let c = (mz - cross) / self.s;
+        (f[0] * f[0] + f[1] * f[1] + c * c + 0.4 * cross * c).sqrt() + 0.1 * (dot * dot + c * c).sqrt()
+    }
+}
+impl LoadedSurface for CircleLoaded {
+    fn rotation_moment(&self) -> Option<f64> {
+        Some(self.s / 1.1)
+    }
+    fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64> {
+        Some(self.gauge(f, mz))
+    }
+}
+
+struct Owned {
+    rotation_inv: Vec<f32>,
+    values: Vec<u16>,
+}
+
+fn run<S: LimitSurface>(geometry: &Table, model: &S, budget: &Budget) -> (Owned, Result<super::builder::Certificate, BuildError>) {
+    let sz = Sizes::of(geometry, budget.sub);
+    let mut o = Owned {
+        rotation_inv: vec![0.0; sz.rotation_inv],
+        values: vec![0; sz.values],
+    };
+    let mut nodes = vec![0.0; sz.values];
+    let mut exact = vec![0.0; sz.checks];
+    let mut errors = vec![0.0; sz.checks];
+    let mut ranges = vec![(0.0, 0.0); sz.cells];
+    let r = build(
+        geometry,
+        model,
+        budget,
+        Buffers {
+            rotation_inv: &mut o.rotation_inv,
+            values: &mut o.values,
+            nodes: &mut nodes,
+            exact: &mut exact,
+            errors: &mut errors,
+            ranges: &mut ranges,
+        },
+        &Sequential,
+    );
+    (o, r)
+}
+
+/// Deterministic pseudo-random numbers in `[0, 1)`.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn sym(&mut self) -> f64 {
+        2.0 * self.next() - 1.0
+    }
+}
+
+const RECT_X: [Segment; 2] = [Segment::new(0.0, 0.6, 3), Segment::new(0.6, 0.95, 3)];
+const RECT_Y: [Segment; 1] = [Segment::new(0.0, 0.95, 5)];
+const DIR: [Segment; 1] = [Segment::new(-1.0, 1.0, 10)];
+const CIRC_R: [Segment; 1] = [Segment::new(0.0, 0.95, 6)];
+
+#[test]
+fn rectangle_stand_in_certifies_and_never_under_reports() {
+    let aspect = 0.68f32;
+    let geometry = Table {
+        shape: TableShape::Rectangle { aspect },
+        zmp: [Axis { segments: &RECT_X }, Axis { segments: &RECT_Y }],
+        direction: Axis { segments: &DIR },
+        rotation_sub: 4,
+        rotation_inv: &[],
+        value_scale: 1.0,
+        values: &[],
+    };
+    let model = RectStandIn { aspect: aspect as f64 };
+    let budget = Budget::default();
+    let (o, cert) = run(&geometry, &model, &budget);
+    let cert = cert.expect("stand-in table within budget");
+    assert!(cert.min_error >= 0.0, "{cert:?}");
+    assert!(cert.max_error <= 0.01 && cert.p99_error <= cert.max_error + 1e-4, "{cert:?}");
+    assert!(cert.raw_band > 0.0);
+    let t = Table {
+        rotation_inv: &o.rotation_inv,
+        value_scale: cert.value_scale,
+        values: &o.values,
+        ..geometry
+    };
+    t.validate().unwrap();
+    // Random points off the check grid, anywhere in the covered range, any quadrant, u in [0.2, 2].
+    let mut rng = Lcg(7);
+    let mut worst_low = 0.0f64;
+    let mut worst_high = 0.0f64;
+    for _ in 0..20000 {
+        let z = [0.95 * rng.sym(), 0.95 * rng.sym()];
+        let p = [z[0], aspect as f64 * z[1]];
+        let loaded = model.load(p).unwrap();
+        let w = [rng.sym(), rng.sym(), 0.3 * rng.sym()];
+        let g = loaded.gauge([w[0], w[1]], w[2]);
+        let scale = (0.2 + 1.8 * rng.next()) / g;
+        let w = [w[0] * scale, w[1] * scale, w[2] * scale];
+        let ue = loaded.gauge([w[0], w[1]], w[2]);
+        let ut = t
+            .utilization([z[0] as f32, z[1] as f32], [w[0] as f32, w[1] as f32], w[2] as f32)
+            .unwrap() as f64;
+        worst_low = worst_low.min(ut - ue);
+        worst_high = worst_high.max(ut - ue);
+    }
+    // Certified at the check points; between them the guard band still holds to a small slack.
+    assert!(worst_low > -1e-3, "under-report {worst_low}");
+    assert!(worst_high <= 0.01, "over-report {worst_high}");
+    // Outside the covered ZMP range: no answer.
+    assert_eq!(t.utilization([0.96, 0.0], [0.1, 0.0], 0.0), None);
+    assert_eq!(t.utilization([0.0, -0.97], [0.1, 0.0], 0.0), None);
+    assert_eq!(t.utilization([0.0, 0.0], [f32::NAN, 0.0], 0.0), None);
+    assert_eq!(t.utilization([0.0, 0.0], [0.0, 0.0], 0.0), Some(0.0));
+}
+
+#[test]
+fn circle_stand_in_certifies_and_is_rotation_invariant() {
+    let geometry = Table {
+        shape: TableShape::Circle,
+        zmp: [Axis { segments: &CIRC_R }, Axis::POINT],
+        direction: Axis { segments: &DIR },
+        rotation_sub: 4,
+        rotation_inv: &[],
+        value_scale: 1.0,
+        values: &[],
+    };
+    let (o, cert) = run(&geometry, &CircleStandIn, &Budget::default());
+    let cert = cert.expect("stand-in table within budget");
+    assert!(cert.min_error >= 0.0 && cert.max_error <= 0.01, "{cert:?}");
+    let t = Table {
+        rotation_inv: &o.rotation_inv,
+        value_scale: cert.value_scale,
+        values: &o.values,
+        ..geometry
+    };
+    let mut rng = Lcg(11);
+    let mut worst_low = 0.0f64;
+    for _ in 0..20000 {
+        let (r, th) = (0.95 * rng.next().sqrt(), 6.283 * rng.next());
+        let p = [r * th.cos(), r * th.sin()];
+        let loaded = CircleStandIn.load(p).unwrap();
+        let w = [rng.sym(), rng.sym(), 0.5 * rng.sym()];
+        let ue = loaded.gauge([w[0], w[1]], w[2]);
+        let ut = t
+            .utilization([p[0] as f32, p[1] as f32], [w[0] as f32, w[1] as f32], w[2] as f32)
+            .unwrap() as f64;
+        worst_low = worst_low.min((ut - ue) / ue);
+    }
+    assert!(worst_low > -5e-4, "relative under-report {worst_low}");
+    assert_eq!(t.utilization([0.7, 0.7], [0.1, 0.0], 0.0), None);
+}
+
+#[test]
+fn impossible_budget_fails_with_the_worst_point() {
+    let geometry = Table {
+        shape: TableShape::Circle,
+        zmp: [Axis { segments: &CIRC_R }, Axis::POINT],
+        direction: Axis {
+            segments: &[Segment::new(-1.0, 1.0, 2)],
+        },
+        rotation_sub: 4,
+        rotation_inv: &[],
+        value_scale: 1.0,
+        values: &[],
+    };
+    let budget = Budget {
+        max_error: 1e-4,
+        ..Budget::default()
+    };
+    match run(&geometry, &CircleStandIn, &budget).1 {
+        Err(BuildError::Budget(c)) => {
+            assert!(c.max_error > 1e-4);
+            assert!(c.worst.error * budget.u_max == c.max_error);
+            assert!(c.worst.zmp[0] > 0.0 && c.worst.zmp[0] < 0.95);
+        }
+        other => panic!("expected a budget failure, got {other:?}"),
+    }
+}
+
+#[test]
+fn lookup_reproduces_node_values() {
+    let geometry = Table {
+        shape: TableShape::Circle,
+        zmp: [Axis { segments: &CIRC_R }, Axis::POINT],
+        direction: Axis { segments: &DIR },
+        rotation_sub: 4,
+        rotation_inv: &[],
+        value_scale: 1.0,
+        values: &[],
+    };
+    let (o, cert) = run(&geometry, &CircleStandIn, &Budget::default());
+    let cert = cert.unwrap();
+    let t = Table {
+        rotation_inv: &o.rotation_inv,
+        value_scale: cert.value_scale,
+        values: &o.values,
+        ..geometry
+    };
+    // At a ZMP node on +x and a direction node on face 0 the lookup returns |q| · raw · scale.
+    let (i0, j0, j1) = (2, 1, 4);
+    let z = t.zmp[0].node(i0);
+    let rot = t.rotation_inv_interp([z, 0.0]).unwrap();
+    let (x, y) = (t.direction.node(j0), t.direction.node(j1));
+    let q = [1.0f32, x, y];
+    let tau = y / rot;
+    let mz = tau + z * x;
+    let u = t.utilization([z, 0.0], [1.0, x], mz).unwrap();
+    let expect = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt() * o.values[t.index(i0, 0, 0, j0, j1)] as f32 * cert.value_scale;
+    assert!((u - expect).abs() < 1e-5 * expect, "{u} vs {expect}");
+}
