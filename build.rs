@@ -1,17 +1,524 @@
-//! Precomputes the friction-limit tables with the exact model: the same `src/model` source the
-//! crate exports, included here by path.
+//! Precomputes the friction-limit tables with the exact model — the same `src/model` source the
+//! crate exports, and the same `src/limit_table` generator, certifier and lookup, included here
+//! by path — from the specs in `tables/*.toml` (plus `$SOLEGUARD_TABLES_DIR/*.toml` if set).
+//!
+//! Output: `$OUT_DIR/tables.rs` (included by `src/tables.rs`), one `$OUT_DIR/table_<name>.rs`
+//! per spec, and `REPORT.md` beside the specs (written only when its content changes).
+//! A spec whose certified error exceeds its budget fails the build with the worst point.
 
 #[allow(dead_code)]
 #[path = "src/model/mod.rs"]
 mod model;
 
+#[allow(dead_code)]
+#[path = "src/limit_table/mod.rs"]
+mod limit_table;
+
+use limit_table::builder::{
+    Budget, Buffers, BuildError, Certificate, ChunkJob, Runner, Sizes, build,
+};
+use limit_table::surface::ExactSurface;
+use limit_table::{Axis, Segment, Table, TableShape};
+use serde::Deserialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant, SystemTime};
+
+/// One `tables/*.toml` file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Spec {
+    /// One line for the generated static's doc comment.
+    description: String,
+    /// `"circle"` or `"rectangle"`.
+    shape: String,
+    /// Rectangle half-length (m); with `w` gives the aspect ratio `w / l` the table serves.
+    l: Option<f64>,
+    /// Rectangle half-width (m).
+    w: Option<f64>,
+    grid: GridSpec,
+    budget: BudgetSpec,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GridSpec {
+    /// Segments of the first ZMP axis (rectangle `px / l`, circle `|p| / R`), from 0.
+    zmp_x: Vec<SegSpec>,
+    /// Segments of the second ZMP axis (rectangle `py / w`), from 0; absent for a circle.
+    #[serde(default)]
+    zmp_y: Vec<SegSpec>,
+    /// Segments of the in-face direction axis, from -1 to 1.
+    direction: Vec<SegSpec>,
+    /// Refinement of the ZMP grid for the pure-rotation normalisation `1/σ`.
+    rotation_sub: u16,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SegSpec {
+    to: f32,
+    cells: u16,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BudgetSpec {
+    /// Largest `u_table − u_exact` at `u_exact = u_max`.
+    max_error: f64,
+    /// Largest utilization the budget holds for.
+    u_max: f64,
+    /// Check points per table cell and axis (at least 4).
+    check_sub: usize,
+    /// Node-centring passes before the guard band.
+    refine_passes: usize,
+    /// Flash budget for the table data (bytes).
+    max_bytes: usize,
+}
+
+/// A spec turned into a table geometry.
+struct Job {
+    name: String,
+    spec_path: String,
+    spec: Spec,
+    shape: TableShape,
+    segs: [Vec<Segment>; 3],
+}
+
+/// The pipeline's per-ZMP jobs on a fixed number of threads.
+struct Threads(usize);
+
+impl Runner for Threads {
+    fn chunks<T: Send, E: Send>(
+        &self,
+        out: &mut [T],
+        chunk: usize,
+        f: &ChunkJob<'_, T, E>,
+    ) -> Result<(), E> {
+        let queue = Mutex::new(out.chunks_mut(chunk.max(1)).enumerate());
+        let first_err: Mutex<Option<E>> = Mutex::new(None);
+        std::thread::scope(|s| {
+            for _ in 0..self.0 {
+                s.spawn(|| {
+                    loop {
+                        let Some((i, c)) = queue.lock().unwrap().next() else {
+                            break;
+                        };
+                        if let Err(e) = f(i, c) {
+                            first_err.lock().unwrap().get_or_insert(e);
+                            break;
+                        }
+                    }
+                });
+            }
+        });
+        match first_err.into_inner().unwrap() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+fn segments(from: f32, specs: &[SegSpec]) -> Vec<Segment> {
+    let mut start = from;
+    specs
+        .iter()
+        .map(|s| {
+            let seg = Segment::new(start, s.to, s.cells);
+            start = s.to;
+            seg
+        })
+        .collect()
+}
+
+fn job(path: &Path) -> Job {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("table spec {}: {e}", path.display()));
+    let spec: Spec =
+        toml::from_str(&text).unwrap_or_else(|e| panic!("table spec {}: {e}", path.display()));
+    let stem = path.file_stem().unwrap().to_string_lossy();
+    let name = stem.to_uppercase().replace('-', "_");
+    assert!(
+        name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && name.starts_with(|c: char| c.is_ascii_alphabetic()),
+        "table spec {}: the file name must make a Rust identifier",
+        path.display()
+    );
+    let shape = match (spec.shape.as_str(), spec.l, spec.w) {
+        ("circle", None, None) => TableShape::Circle,
+        ("rectangle", Some(l), Some(w)) if l > 0.0 && w > 0.0 => TableShape::Rectangle {
+            aspect: (w / l) as f32,
+        },
+        _ => panic!(
+            "table spec {}: shape must be \"circle\" (no l, w) or \"rectangle\" with l, w > 0",
+            path.display()
+        ),
+    };
+    let segs = [
+        segments(0.0, &spec.grid.zmp_x),
+        segments(0.0, &spec.grid.zmp_y),
+        segments(-1.0, &spec.grid.direction),
+    ];
+    Job {
+        name,
+        spec_path: path.display().to_string(),
+        spec,
+        shape,
+        segs,
+    }
+}
+
+fn geometry(j: &Job) -> Table<'_> {
+    Table {
+        shape: j.shape,
+        zmp: [
+            Axis {
+                segments: &j.segs[0],
+            },
+            Axis {
+                segments: &j.segs[1],
+            },
+        ],
+        direction: Axis {
+            segments: &j.segs[2],
+        },
+        rotation_sub: j.spec.grid.rotation_sub,
+        rotation_inv: &[],
+        value_scale: 1.0,
+        values: &[],
+    }
+}
+
+/// A built table: data, certificate, flash bytes.
+struct Built {
+    rotation_inv: Vec<f32>,
+    values: Vec<u16>,
+    cert: Certificate,
+    bytes: usize,
+    seconds: f64,
+}
+
+fn run(j: &Job) -> Built {
+    let t0 = Instant::now();
+    let g = geometry(j);
+    if let Err(e) = g.validate_geometry() {
+        panic!("table spec {}: bad grid ({e:?})", j.spec_path);
+    }
+    let b = &j.spec.budget;
+    let budget = Budget {
+        max_error: b.max_error,
+        u_max: b.u_max,
+        sub: b.check_sub,
+        refine_passes: b.refine_passes,
+    };
+    assert!(
+        budget.sub >= 4,
+        "table spec {}: check_sub must be at least 4",
+        j.spec_path
+    );
+    let sz = Sizes::of(&g, budget.sub);
+    let bytes =
+        sz.values * 2 + sz.rotation_inv * 4 + 16 * j.segs.iter().map(Vec::len).sum::<usize>();
+    assert!(
+        bytes <= b.max_bytes,
+        "table spec {}: {bytes} bytes of table data exceed max_bytes = {}",
+        j.spec_path,
+        b.max_bytes
+    );
+    let model = ExactSurface::new(j.shape).expect("reference sole");
+    let mut rotation_inv = vec![0.0f32; sz.rotation_inv];
+    let mut values = vec![0u16; sz.values];
+    let mut nodes = vec![0.0f32; sz.values];
+    let mut exact = vec![0.0f32; sz.checks];
+    let mut errors = vec![0.0f32; sz.checks];
+    let mut ranges = vec![(0.0f32, 0.0f32); sz.cells];
+    let r = build(
+        &g,
+        &model,
+        &budget,
+        Buffers {
+            rotation_inv: &mut rotation_inv,
+            values: &mut values,
+            nodes: &mut nodes,
+            exact: &mut exact,
+            errors: &mut errors,
+            ranges: &mut ranges,
+        },
+        &Threads(2),
+    );
+    let cert = match r {
+        Ok(c) => c,
+        Err(BuildError::Budget(c)) => panic!(
+            "table spec {} misses its budget: max error {:.5} at u = {} (budget {}), min {:.2e}; \
+             worst at ZMP {:?} (table coordinates), direction {:?}",
+            j.spec_path,
+            c.max_error,
+            b.u_max,
+            b.max_error,
+            c.min_error,
+            c.worst.zmp,
+            c.worst.direction
+        ),
+        Err(e) => panic!("table spec {}: {e:?}", j.spec_path),
+    };
+    Built {
+        rotation_inv,
+        values,
+        cert,
+        bytes,
+        seconds: t0.elapsed().as_secs_f64(),
+    }
+}
+
+fn f32_lit(x: f32) -> String {
+    format!("f32::from_bits(0x{:08x})", x.to_bits())
+}
+
+fn axis_lit(segs: &[Segment]) -> String {
+    if segs.is_empty() {
+        return "Axis::POINT".into();
+    }
+    let mut s = String::from("Axis { segments: &[");
+    for g in segs {
+        write!(
+            s,
+            "Segment {{ start: {}, end: {}, cells: {}, inv_h: {} }}, ",
+            f32_lit(g.start),
+            f32_lit(g.end),
+            g.cells,
+            f32_lit(g.inv_h)
+        )
+        .unwrap();
+    }
+    s.push_str("] }");
+    s
+}
+
+fn grid_text(j: &Job) -> String {
+    let axis = |segs: &[Segment]| {
+        segs.iter()
+            .map(|s| format!("[{}, {}]/{}", s.start, s.end, s.cells))
+            .collect::<Vec<_>>()
+            .join(" + ")
+    };
+    let zmp = if j.segs[1].is_empty() {
+        format!("|p|/R {}", axis(&j.segs[0]))
+    } else {
+        format!("px/l {}, py/w {}", axis(&j.segs[0]), axis(&j.segs[1]))
+    };
+    format!("{zmp}; 3 faces × ({})²", axis(&j.segs[2]))
+}
+
+fn code(j: &Job, b: &Built) -> String {
+    let n = &j.name;
+    let c = &b.cert;
+    let shape = match j.shape {
+        TableShape::Circle => "TableShape::Circle".to_string(),
+        TableShape::Rectangle { aspect } => {
+            format!("TableShape::Rectangle {{ aspect: {} }}", f32_lit(aspect))
+        }
+    };
+    let mut s = format!(
+        "// @generated by soleguard's build.rs from {} — do not edit; change the spec.\n",
+        j.spec_path
+    );
+    writeln!(
+        s,
+        "/// {} Grid: {}. {} bytes; certified on {} points: \
+         `u_table − u_exact ∈ [{:.5}, {:.5}]` at `u = {}` (p99 {:.5}).",
+        j.spec.description,
+        grid_text(j),
+        b.bytes,
+        c.points,
+        c.min_error,
+        c.max_error,
+        j.spec.budget.u_max,
+        c.p99_error
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "pub static {n}: Table<'static> = Table {{\n    shape: {shape},\n    zmp: [{}, {}],\n    \
+         direction: {},\n    rotation_sub: {},\n    rotation_inv: &{n}_ROTATION_INV,\n    \
+         value_scale: {},\n    values: &{n}_VALUES,\n}};",
+        axis_lit(&j.segs[0]),
+        axis_lit(&j.segs[1]),
+        axis_lit(&j.segs[2]),
+        j.spec.grid.rotation_sub,
+        f32_lit(c.value_scale)
+    )
+    .unwrap();
+    write!(
+        s,
+        "static {n}_ROTATION_INV: [f32; {}] = [",
+        b.rotation_inv.len()
+    )
+    .unwrap();
+    for (i, x) in b.rotation_inv.iter().enumerate() {
+        if i % 4 == 0 {
+            s.push_str("\n    ");
+        }
+        write!(s, "{}, ", f32_lit(*x)).unwrap();
+    }
+    write!(s, "\n];\nstatic {n}_VALUES: [u16; {}] = [", b.values.len()).unwrap();
+    for (i, x) in b.values.iter().enumerate() {
+        if i % 16 == 0 {
+            s.push_str("\n    ");
+        }
+        write!(s, "{x}, ").unwrap();
+    }
+    s.push_str("\n];\n");
+    s
+}
+
+fn report(jobs: &[(Job, Built)], folder: &str) -> String {
+    let mut s = String::from(
+        "<!-- Generated by build.rs from the table specs in this folder on every build: do not edit. -->\n\
+         # Friction-limit tables\n\n\
+         Error = `u_table − u_exact` of the firmware's lookup against the exact model (clipped \
+         pressure), stated at `u_exact = u_max` (it scales with `u`), over check points on a grid \
+         `check_sub` times finer than the table in every dimension (nodes and off-grid points, \
+         all quadrants / ZMP angles), ZMPs from the centre to the table's edge (95 % of the way to \
+         the sole's edge). After the guard band every check point has `u_table ≥ u_exact`. \
+         Bytes = node values (`u16`) + `1/σ` (`f32`) + axis segments, in flash.\n\n\
+         | table | spec | grid | bytes | check points | max error | p99 error | min error | band before refinement |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (j, b) in jobs {
+        let c = &b.cert;
+        writeln!(
+            s,
+            "| `{}` | `{}` | {} | {} | {} | {:.5} | {:.5} | {:.5} | {:.5} |",
+            j.name,
+            Path::new(&j.spec_path)
+                .file_name()
+                .unwrap()
+                .to_string_lossy(),
+            grid_text(j),
+            b.bytes,
+            c.points,
+            c.max_error,
+            c.p99_error,
+            c.min_error,
+            c.raw_band
+        )
+        .unwrap();
+    }
+    s.push_str(
+        "\nWorst points (folded ZMP in table coordinates, unit direction of `(fx, fy, τ/σ)`):\n\n",
+    );
+    for (j, b) in jobs {
+        let w = &b.cert.worst;
+        writeln!(
+            s,
+            "- `{}`: max error {:.5} at `u = {}`, ZMP ({:.4}, {:.4}), direction ({:.4}, {:.4}, {:.4}); budget {} at `u = {}`.",
+            j.name,
+            b.cert.max_error,
+            j.spec.budget.u_max,
+            w.zmp[0],
+            w.zmp[1],
+            w.direction[0],
+            w.direction[1],
+            w.direction[2],
+            j.spec.budget.max_error,
+            j.spec.budget.u_max
+        )
+        .unwrap();
+    }
+    let _ = folder;
+    s
+}
+
+/// Writes `text` to `path` only if it differs, and then back-dates the file so that cargo's
+/// `rerun-if-changed` on the spec folder does not see it as a new change.
+fn write_if_changed(path: &Path, text: &str, started: SystemTime) {
+    if std::fs::read_to_string(path).ok().as_deref() == Some(text) {
+        return;
+    }
+    // A read-only source tree (a registry checkout) just keeps its report.
+    if std::fs::write(path, text).is_ok()
+        && let Ok(f) = std::fs::File::options().write(true).open(path)
+    {
+        let _ = f.set_modified(started - Duration::from_secs(10));
+    }
+}
+
+fn spec_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("table spec folder {}: {e}", dir.display()))
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    v.sort();
+    v
+}
+
 fn main() {
-    println!("cargo:rerun-if-changed=src/model");
+    let started = SystemTime::now();
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=src/model");
+    println!("cargo:rerun-if-changed=src/limit_table");
+    println!("cargo:rerun-if-changed=tables");
+    println!("cargo:rerun-if-env-changed=SOLEGUARD_TABLES_DIR");
     // The model derives `defmt::Format` under this cfg rather than `feature = "defmt"`, because
     // this build script compiles the model too and has no defmt.
     if std::env::var_os("CARGO_FEATURE_DEFMT").is_some() {
         println!("cargo::rustc-cfg=soleguard_defmt");
     }
-    let _ = model::sole::Sole::<f64>::circle(0.12);
+
+    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
+    let out = PathBuf::from(std::env::var("OUT_DIR").unwrap());
+    let mut folders = vec![manifest.join("tables")];
+    if let Some(extra) = std::env::var_os("SOLEGUARD_TABLES_DIR") {
+        let extra = PathBuf::from(extra);
+        println!("cargo:rerun-if-changed={}", extra.display());
+        folders.push(extra);
+    }
+
+    let mut index = String::from(
+        "// @generated by soleguard's build.rs from the table specs tables/*.toml \
+         (and $SOLEGUARD_TABLES_DIR/*.toml) — do not edit.\n",
+    );
+    let mut all = Vec::new();
+    let mut names = std::collections::BTreeSet::new();
+    for folder in &folders {
+        let mut built = Vec::new();
+        for path in spec_files(folder) {
+            let rel = path.strip_prefix(&manifest).unwrap_or(&path).to_path_buf();
+            let mut j = job(&path);
+            j.spec_path = rel.display().to_string();
+            assert!(
+                names.insert(j.name.clone()),
+                "table spec {}: a table named {} already exists",
+                j.spec_path,
+                j.name
+            );
+            let b = run(&j);
+            println!("cargo:rerun-if-changed={}", path.display());
+            let file = format!("table_{}.rs", j.name.to_lowercase());
+            std::fs::write(out.join(&file), code(&j, &b)).unwrap();
+            writeln!(index, "include!(concat!(env!(\"OUT_DIR\"), \"/{file}\"));").unwrap();
+            all.push(j.name.clone());
+            eprintln!("table {}: {:.1} s, {:?}", j.name, b.seconds, b.cert);
+            built.push((j, b));
+        }
+        if !built.is_empty() {
+            write_if_changed(
+                &folder.join("REPORT.md"),
+                &report(&built, &folder.display().to_string()),
+                started,
+            );
+        }
+    }
+    write!(
+        index,
+        "/// Every table of this build, by name.\npub static ALL: &[(&str, &Table<'static>)] = &["
+    )
+    .unwrap();
+    for n in &all {
+        write!(index, "(\"{n}\", &{n}), ").unwrap();
+    }
+    index.push_str("];\n");
+    std::fs::write(out.join("tables.rs"), index).unwrap();
 }

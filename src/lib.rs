@@ -8,10 +8,13 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod exact_limit;
 pub mod limit_table;
 pub mod model;
 pub mod slip_limit;
+pub mod tables;
 
+pub use exact_limit::ExactLimit;
 pub use model::contact::{
     Contact, ContactError, CorFriction, FrictionWrench, Limits, PressureLaw, Spin,
 };
@@ -19,3 +22,4 @@ pub use model::real::Real;
 pub use model::sole::{Sole, SoleError};
 pub use model::wrench::{Mounting, MountingError, Wrench};
 pub use slip_limit::{SlipLimit, SlipQuery};
+pub use tables::{LimitTable, LimitTableError};

@@ -7,6 +7,9 @@ use super::generate::{self, GenError};
 use super::surface::LimitSurface;
 use super::table::Table;
 
+/// A job over one chunk of an output buffer: `f(chunk index, chunk)`.
+pub type ChunkJob<'f, T, E> = dyn Fn(usize, &mut [T]) -> Result<(), E> + Sync + 'f;
+
 /// Runs the per-ZMP jobs of the pipeline, sequentially or in parallel.
 pub trait Runner {
     /// Calls `f(i, chunk_i)` for every `chunk`-long piece of `out`; the first error wins.
@@ -14,7 +17,7 @@ pub trait Runner {
         &self,
         out: &mut [T],
         chunk: usize,
-        f: &(dyn Fn(usize, &mut [T]) -> Result<(), E> + Sync),
+        f: &ChunkJob<'_, T, E>,
     ) -> Result<(), E>;
 }
 
@@ -27,7 +30,7 @@ impl Runner for Sequential {
         &self,
         out: &mut [T],
         chunk: usize,
-        f: &(dyn Fn(usize, &mut [T]) -> Result<(), E> + Sync),
+        f: &ChunkJob<'_, T, E>,
     ) -> Result<(), E> {
         for (i, c) in out.chunks_mut(chunk.max(1)).enumerate() {
             f(i, c)?;
@@ -192,10 +195,11 @@ pub fn build<S: LimitSurface, R: Runner>(
 
     let grid = CheckGrid::new(&table, budget.sub);
     let dn = grid.direction_count();
-    runner.chunks(exact, dn, &|iz, c: &mut [f32]| {
-        certify::exact_at_zmp(&table, &grid, model, iz, c)
-    })
-    .map_err(BuildError::Check)?;
+    runner
+        .chunks(exact, dn, &|iz, c: &mut [f32]| {
+            certify::exact_at_zmp(&table, &grid, model, iz, c)
+        })
+        .map_err(BuildError::Check)?;
     let exact: &[f32] = exact;
 
     let pass = |values: &[u16], errors: &mut [f32]| -> Distribution {

@@ -134,15 +134,14 @@ pub fn cell_count(table: &Table) -> usize {
     table.zmp[0].cells() * table.zmp[1].cells().max(1) * 3 * cd * cd
 }
 
+/// A check point in the canonical frame: ZMP table coordinates, reference-sole ZMP, wrench
+/// `(fx, fy, mz)` and normalised direction `d`.
+type Canonical = ([f64; 2], [f64; 2], [f64; 3], [f64; 3]);
+
 /// The check point `(iz, id)` in the canonical frame: ZMP table coordinates, reference-sole
 /// ZMP, the wrench `(fx, fy, mz)` along the fine direction (not yet on the surface) and its
 /// normalised direction vector `d`.
-fn canonical(
-    table: &Table,
-    grid: &CheckGrid,
-    iz: usize,
-    id: usize,
-) -> Option<([f64; 2], [f64; 2], [f64; 3], [f64; 3])> {
+fn canonical(table: &Table, grid: &CheckGrid, iz: usize, id: usize) -> Option<Canonical> {
     let (z, _) = grid.zmp(table, iz);
     let pos = table.zmp_position(z);
     let rot = table.rotation_inv_interp([z[0] as f32, z[1] as f32])? as f64;
@@ -205,11 +204,7 @@ fn lookup_input(
                 // Golden-angle sequence of ZMP directions: the rotation fold is exercised.
                 let th = (h % 7919) as f64 * 2.399_963_229_728_653;
                 let (s, c) = (libm::sin(th), libm::cos(th));
-                (
-                    [c * z[0], s * z[0]],
-                    [c * fx - s * fy, s * fx + c * fy],
-                    mz,
-                )
+                ([c * z[0], s * z[0]], [c * fx - s * fy, s * fx + c * fy], mz)
             }
         };
         Some((
@@ -253,8 +248,7 @@ pub fn cell_ranges(
             continue;
         };
         let raw = (e as f64 / (hit.norm as f64 * table.value_scale as f64)) as f32;
-        let cell = (((hit.zmp[0].0 * cc1 + hit.zmp[1].0) * 3 + hit.face) * cd
-            + hit.direction[0].0)
+        let cell = (((hit.zmp[0].0 * cc1 + hit.zmp[1].0) * 3 + hit.face) * cd + hit.direction[0].0)
             * cd
             + hit.direction[1].0;
         if let Some(r) = ranges.get_mut(cell) {
@@ -295,11 +289,12 @@ pub fn centre_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) {
     for (node, v) in values.iter_mut().enumerate() {
         let (mut sum, mut n) = (0.0f32, 0u32);
         for_node_cells(table, node, |c| {
-            if let Some(&(lo, hi)) = ranges.get(c) {
-                if lo.is_finite() && hi.is_finite() {
-                    sum += 0.5 * (lo + hi);
-                    n += 1;
-                }
+            if let Some(&(lo, hi)) = ranges.get(c)
+                && lo.is_finite()
+                && hi.is_finite()
+            {
+                sum += 0.5 * (lo + hi);
+                n += 1;
             }
         });
         if n > 0 {
@@ -310,8 +305,8 @@ pub fn centre_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) {
 }
 
 /// Raises every node by the largest under-report of its cells (rounded up, plus one unit), so
-/// that every checked point is lifted to `u_table ≥ u_exact`. `Err` if a value overflows.
-pub fn guard_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) -> Result<(), ()> {
+/// that every checked point is lifted to `u_table ≥ u_exact`. `Err(node)` if a value overflows.
+pub fn guard_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) -> Result<(), usize> {
     for (node, v) in values.iter_mut().enumerate() {
         let mut need = 0.0f32;
         for_node_cells(table, node, |c| {
@@ -321,7 +316,7 @@ pub fn guard_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) -> 
         });
         let raised = *v as f32 + libm::ceilf(need) + 1.0;
         if !(raised <= 65535.0) {
-            return Err(());
+            return Err(node);
         }
         *v = raised as u16;
     }

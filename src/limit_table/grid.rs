@@ -171,7 +171,11 @@ mod tests {
                 let t = lo + (hi - lo) * f;
                 let (k, w) = a.locate(t).unwrap();
                 // A node may be found as the end of the previous cell.
-                let (k, w) = if k + 1 == i && w > 0.9999 { (i, 0.0) } else { (k, w) };
+                let (k, w) = if k + 1 == i && w > 0.9999 {
+                    (i, 0.0)
+                } else {
+                    (k, w)
+                };
                 assert_eq!(k, i, "t = {t}");
                 assert!((w - f).abs() < 1e-4, "t = {t}: {w} vs {f}");
             }

@@ -47,6 +47,9 @@
 //! norm (`rsqrt`), the cube face (3 compares, 1 division), two cell searches on the face, 16
 //! (rectangle) or 8 (circle) `u16` loads and 15 or 7 lerps, one multiply. No `sqrtf`, no trig.
 
+// `!(x >= y)` is used on purpose throughout: it is also true for NaN, which must be rejected.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod builder;
 pub mod certify;
 pub mod direction;
@@ -57,7 +60,7 @@ pub mod surface;
 pub mod table;
 
 pub use grid::{Axis, Segment};
-pub use table::{Table, TableError, TableShape};
+pub use table::{Table, TableShape};
 
 #[cfg(test)]
 mod tests;

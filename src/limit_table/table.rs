@@ -155,10 +155,7 @@ impl Table<'_> {
     pub fn validate(&self) -> Result<(), TableError> {
         self.validate_geometry()?;
         let scale_ok = self.value_scale.is_finite() && self.value_scale > 0.0;
-        let rot_ok = self
-            .rotation_inv
-            .iter()
-            .all(|x| x.is_finite() && *x > 0.0);
+        let rot_ok = self.rotation_inv.iter().all(|x| x.is_finite() && *x > 0.0);
         if !scale_ok
             || !rot_ok
             || self.rotation_sub == 0
@@ -259,7 +256,10 @@ impl Table<'_> {
     pub fn utilization_folded(&self, l: &Folded) -> Option<f32> {
         let Some(hit) = self.cell_of(l) else {
             let zero = l.force[0] == 0.0 && l.force[1] == 0.0 && l.tau == 0.0;
-            return if zero && self.zmp[0].locate(l.zmp[0]).is_some() && self.zmp[1].locate(l.zmp[1]).is_some() {
+            return if zero
+                && self.zmp[0].locate(l.zmp[0]).is_some()
+                && self.zmp[1].locate(l.zmp[1]).is_some()
+            {
                 Some(0.0)
             } else {
                 None

@@ -1,7 +1,7 @@
 //! The pipeline on stand-in analytic limit surfaces (convex, centrally symmetric, with the
 //! sole's mirror or rotation symmetry) whose gauge is known in closed form.
 
-use super::builder::{Budget, BuildError, Buffers, Sequential, Sizes, build};
+use super::builder::{Budget, Buffers, BuildError, Sequential, Sizes, build};
 use super::grid::{Axis, Segment};
 use super::surface::{LimitSurface, LoadedSurface};
 use super::table::{Table, TableShape};
@@ -33,7 +33,8 @@ impl RectLoaded {
         let tau = mz - (px * f[1] - py * f[0]);
         let c = tau / self.s;
         let a = 1.0 + 0.2 * px * px;
-        let quad = f[0] * f[0] + a * f[1] * f[1] + c * c + 0.3 * px * f[1] * c + 0.3 * py * f[0] * c;
+        let quad =
+            f[0] * f[0] + a * f[1] * f[1] + c * c + 0.3 * px * f[1] * c + 0.3 * py * f[0] * c;
         quad.sqrt() + 0.1 * (f[0] * f[0] + c * c).sqrt()
     }
 }
@@ -68,7 +69,8 @@ impl CircleLoaded {
         let cross = px * f[1] - py * f[0];
         let dot = px * f[0] + py * f[1];
         let c = (mz - cross) / self.s;
-        (f[0] * f[0] + f[1] * f[1] + c * c + 0.4 * cross * c).sqrt() + 0.1 * (dot * dot + c * c).sqrt()
+        (f[0] * f[0] + f[1] * f[1] + c * c + 0.4 * cross * c).sqrt()
+            + 0.1 * (dot * dot + c * c).sqrt()
     }
 }
 impl LoadedSurface for CircleLoaded {
@@ -85,7 +87,11 @@ struct Owned {
     values: Vec<u16>,
 }
 
-fn run<S: LimitSurface>(geometry: &Table, model: &S, budget: &Budget) -> (Owned, Result<super::builder::Certificate, BuildError>) {
+fn run<S: LimitSurface>(
+    geometry: &Table,
+    model: &S,
+    budget: &Budget,
+) -> (Owned, Result<super::builder::Certificate, BuildError>) {
     let sz = Sizes::of(geometry, budget.sub);
     let mut o = Owned {
         rotation_inv: vec![0.0; sz.rotation_inv],
@@ -116,7 +122,10 @@ fn run<S: LimitSurface>(geometry: &Table, model: &S, budget: &Budget) -> (Owned,
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
     fn sym(&mut self) -> f64 {
@@ -141,12 +150,17 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
         value_scale: 1.0,
         values: &[],
     };
-    let model = RectStandIn { aspect: aspect as f64 };
+    let model = RectStandIn {
+        aspect: aspect as f64,
+    };
     let budget = Budget::default();
     let (o, cert) = run(&geometry, &model, &budget);
     let cert = cert.expect("stand-in table within budget");
     assert!(cert.min_error >= 0.0, "{cert:?}");
-    assert!(cert.max_error <= 0.01 && cert.p99_error <= cert.max_error + 1e-4, "{cert:?}");
+    assert!(
+        cert.max_error <= 0.01 && cert.p99_error <= cert.max_error + 1e-4,
+        "{cert:?}"
+    );
     assert!(cert.raw_band > 0.0);
     let t = Table {
         rotation_inv: &o.rotation_inv,
@@ -169,7 +183,11 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
         let w = [w[0] * scale, w[1] * scale, w[2] * scale];
         let ue = loaded.gauge([w[0], w[1]], w[2]);
         let ut = t
-            .utilization([z[0] as f32, z[1] as f32], [w[0] as f32, w[1] as f32], w[2] as f32)
+            .utilization(
+                [z[0] as f32, z[1] as f32],
+                [w[0] as f32, w[1] as f32],
+                w[2] as f32,
+            )
             .unwrap() as f64;
         worst_low = worst_low.min(ut - ue);
         worst_high = worst_high.max(ut - ue);
@@ -207,13 +225,20 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
     let mut rng = Lcg(11);
     let mut worst_low = 0.0f64;
     for _ in 0..20000 {
-        let (r, th) = (0.95 * rng.next().sqrt(), 6.283 * rng.next());
+        let (r, th) = (
+            0.95 * rng.next().sqrt(),
+            core::f64::consts::TAU * rng.next(),
+        );
         let p = [r * th.cos(), r * th.sin()];
         let loaded = CircleStandIn.load(p).unwrap();
         let w = [rng.sym(), rng.sym(), 0.5 * rng.sym()];
         let ue = loaded.gauge([w[0], w[1]], w[2]);
         let ut = t
-            .utilization([p[0] as f32, p[1] as f32], [w[0] as f32, w[1] as f32], w[2] as f32)
+            .utilization(
+                [p[0] as f32, p[1] as f32],
+                [w[0] as f32, w[1] as f32],
+                w[2] as f32,
+            )
             .unwrap() as f64;
         worst_low = worst_low.min((ut - ue) / ue);
     }
@@ -276,6 +301,8 @@ fn lookup_reproduces_node_values() {
     let tau = y / rot;
     let mz = tau + z * x;
     let u = t.utilization([z, 0.0], [1.0, x], mz).unwrap();
-    let expect = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt() * o.values[t.index(i0, 0, 0, j0, j1)] as f32 * cert.value_scale;
+    let expect = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt()
+        * o.values[t.index(i0, 0, 0, j0, j1)] as f32
+        * cert.value_scale;
     assert!((u - expect).abs() < 1e-5 * expect, "{u} vs {expect}");
 }
