@@ -303,7 +303,7 @@ fn grid_text(j: &Job) -> String {
             .join(" + ")
     };
     let zmp = if j.segs[1].is_empty() {
-        format!("|p|/R {}", axis(&j.segs[0]))
+        format!("r/R {}", axis(&j.segs[0]))
     } else {
         format!("px/l {}, py/w {}", axis(&j.segs[0]), axis(&j.segs[1]))
     };

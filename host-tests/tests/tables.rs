@@ -1,0 +1,134 @@
+//! Tables against the exact model on random soles, ZMPs and wrenches (proptest): the shipped
+//! tables for random sole sizes, and tables built at run time for random rectangle aspect ratios.
+//! Prints the measured error distribution `u_table − u_exact` (run with `--nocapture`).
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
+use soleguard::limit_table::builder::Budget;
+use soleguard::{Contact, LimitTable, PressureLaw, Sole, tables};
+use soleguard_host_tests::table_build::build_for;
+use std::cell::RefCell;
+
+/// A random load: ZMP as a fraction of the covered range, wrench direction, target utilization.
+fn load() -> impl Strategy<Value = ([f64; 2], [f64; 3], f64)> {
+    (
+        [-1.0f64..1.0, -1.0f64..1.0],
+        [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
+        0.2f64..2.0,
+    )
+}
+
+/// `u_table − u_exact` for sole `sole` (μ = 0.6, Fz = 176.4 N) at the load `(frac, dir, u)`:
+/// the ZMP is `frac` times 95 % of the way to the edge, the wrench is `dir` scaled to
+/// utilization `u` (moments in units of the sole's size).
+fn error(sole: Sole, table: &LimitTable, frac: [f64; 2], dir: [f64; 3], u: f64) -> Option<f64> {
+    let (mu, fz) = (0.6, 176.4);
+    let (zmp, size) = match sole {
+        Sole::Rectangle { l, w } => ([0.95 * frac[0] * l, 0.95 * frac[1] * w], l),
+        Sole::Circle { r } => {
+            // Uniform in the disc of radius 0.95 R.
+            let (rad, th) = (0.95 * r * frac[0].abs().sqrt(), std::f64::consts::PI * frac[1]);
+            ([rad * th.cos(), rad * th.sin()], r)
+        }
+    };
+    let c = Contact::new(sole, mu, fz, zmp, PressureLaw::Clipped).ok()?;
+    let w = [dir[0] * mu * fz, dir[1] * mu * fz, dir[2] * mu * fz * size * 0.5];
+    let g = c.utilization([w[0], w[1]], w[2]).ok()?;
+    if !(g > 1e-9) {
+        return None;
+    }
+    let s = u / g;
+    let (f, mz) = ([w[0] * s, w[1] * s], w[2] * s);
+    let exact = c.utilization(f, mz).ok()?;
+    let ut = table.utilization(
+        [zmp[0] as f32, zmp[1] as f32],
+        [f[0] as f32, f[1] as f32],
+        mz as f32,
+        fz as f32,
+    )?;
+    // The table answers at μ = 1: μ_required = u μ.
+    Some(ut as f64 / mu - exact)
+}
+
+fn summary(name: &str, errs: &mut [f64]) -> (f64, f64, f64) {
+    errs.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let n = errs.len();
+    let (min, max) = (errs[0], errs[n - 1]);
+    let p99 = errs[((n as f64 * 0.99) as usize).min(n - 1)];
+    println!(
+        "{name}: {n} random loads, u_table − u_exact (u_exact in [0.2, 2]): \
+         max {max:.5}, p99 {p99:.5}, median {:.5}, min {min:.6}",
+        errs[n / 2]
+    );
+    (min, p99, max)
+}
+
+#[test]
+fn shipped_tables_match_the_exact_model_on_random_soles() {
+    for (name, sizes) in [
+        ("CIRCLE", vec![0.05, 0.12, 0.3]),
+        ("RECT_PAPER", vec![0.104, 0.05, 0.2]),
+    ] {
+        let errs = RefCell::new(Vec::new());
+        let mut runner = TestRunner::new(Config {
+            cases: 3000,
+            failure_persistence: None,
+            ..Config::default()
+        });
+        runner
+            .run(&(0..sizes.len(), load()), |(k, (frac, dir, u))| {
+                let sole = match name {
+                    "CIRCLE" => Sole::circle(sizes[k]).unwrap(),
+                    _ => Sole::rectangle(sizes[k], sizes[k] * 0.0708 / 0.104).unwrap(),
+                };
+                let table = match name {
+                    "CIRCLE" => &tables::CIRCLE,
+                    _ => &tables::RECT_PAPER,
+                };
+                let lt = LimitTable::for_sole(table, sole).unwrap();
+                let e = error(sole, &lt, frac, dir, u).expect("covered load");
+                errs.borrow_mut().push(e);
+                prop_assert!(e <= 0.0105, "over-report {e} at {frac:?} {dir:?} u = {u}");
+                prop_assert!(e >= -1e-3, "under-report {e} at {frac:?} {dir:?} u = {u}");
+                Ok(())
+            })
+            .unwrap();
+        let (min, _, max) = summary(name, &mut errs.borrow_mut());
+        assert!(min >= -1e-3 && max <= 0.0105);
+    }
+}
+
+#[test]
+fn run_time_tables_for_random_rectangles() {
+    let budget = Budget::default();
+    let mut runner = TestRunner::new(Config {
+        cases: 2,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&(0.3f64..1.0, 0.03f64..0.2), |(aspect, l)| {
+            let sole = Sole::rectangle(l, aspect * l).unwrap();
+            let owned = build_for(sole, &budget).expect("certified run-time table");
+            let t = owned.table();
+            let lt = LimitTable::for_sole(&t, sole).unwrap();
+            let mut errs = Vec::new();
+            let mut inner = TestRunner::new(Config {
+                cases: 1000,
+                failure_persistence: None,
+                ..Config::default()
+            });
+            inner
+                .run(&load(), |(frac, dir, u)| {
+                    let e = error(sole, &lt, frac, dir, u).expect("covered load");
+                    errs.push(e);
+                    Ok(())
+                })
+                .unwrap();
+            let (min, _, max) = summary(&format!("rectangle w/l = {aspect:.3}"), &mut errs);
+            println!("  certificate: {:?}", owned.certificate);
+            prop_assert!(min >= -1e-3 && max <= 0.0105);
+            Ok(())
+        })
+        .unwrap();
+}
