@@ -73,6 +73,8 @@ struct BudgetSpec {
     check_sub: usize,
     /// Node-centring passes before the guard band.
     refine_passes: usize,
+    /// Surface sweep density per check ZMP, in multiples of the fine points per face axis.
+    sweep: usize,
     /// Flash budget for the table data (bytes).
     max_bytes: usize,
 }
@@ -211,6 +213,7 @@ fn run(j: &Job) -> Built {
         u_max: b.u_max,
         sub: b.check_sub,
         refine_passes: b.refine_passes,
+        sweep: b.sweep,
     };
     assert!(
         budget.sub >= 4,
@@ -230,7 +233,7 @@ fn run(j: &Job) -> Built {
     let mut rotation_inv = vec![0.0f32; sz.rotation_inv];
     let mut values = vec![0u16; sz.values];
     let mut nodes = vec![0.0f32; sz.values];
-    let mut exact = vec![0.0f32; sz.checks];
+    let mut samples = vec![[0.0f32; 4]; sz.checks];
     let mut errors = vec![0.0f32; sz.checks];
     let mut ranges = vec![(0.0f32, 0.0f32); sz.cells];
     let r = build(
@@ -241,7 +244,7 @@ fn run(j: &Job) -> Built {
             rotation_inv: &mut rotation_inv,
             values: &mut values,
             nodes: &mut nodes,
-            exact: &mut exact,
+            samples: &mut samples,
             errors: &mut errors,
             ranges: &mut ranges,
         },
@@ -251,14 +254,15 @@ fn run(j: &Job) -> Built {
         Ok(c) => c,
         Err(BuildError::Budget(c)) => panic!(
             "table spec {} misses its budget: max error {:.5} at u = {} (budget {}), min {:.2e}; \
-             worst at ZMP {:?} (table coordinates), direction {:?}",
+             worst at ZMP {:?} (table coordinates), direction {:?}; {:?}",
             j.spec_path,
             c.max_error,
             b.u_max,
             b.max_error,
             c.min_error,
             c.worst.zmp,
-            c.worst.direction
+            c.worst.direction,
+            c
         ),
         Err(e) => panic!("table spec {}: {e:?}", j.spec_path),
     };

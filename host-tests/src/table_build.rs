@@ -103,7 +103,7 @@ pub fn build_like(
     let mut rotation_inv = vec![0.0; sz.rotation_inv];
     let mut values = vec![0; sz.values];
     let mut nodes = vec![0.0; sz.values];
-    let mut exact = vec![0.0; sz.checks];
+    let mut samples = vec![[0.0; 4]; sz.checks];
     let mut errors = vec![0.0; sz.checks];
     let mut ranges = vec![(0.0, 0.0); sz.cells];
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -115,7 +115,7 @@ pub fn build_like(
             rotation_inv: &mut rotation_inv,
             values: &mut values,
             nodes: &mut nodes,
-            exact: &mut exact,
+            samples: &mut samples,
             errors: &mut errors,
             ranges: &mut ranges,
         },

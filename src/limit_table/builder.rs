@@ -50,6 +50,9 @@ pub struct Budget {
     pub sub: usize,
     /// Node-centring passes before the guard band.
     pub refine_passes: usize,
+    /// Sweep density per check ZMP, in multiples of the fine points per face axis
+    /// ([`LoadedSurface::sweep`](super::surface::LoadedSurface::sweep) gets `n = sweep · that`).
+    pub sweep: usize,
 }
 
 impl Default for Budget {
@@ -59,6 +62,7 @@ impl Default for Budget {
             u_max: 2.0,
             sub: 4,
             refine_passes: 2,
+            sweep: 2,
         }
     }
 }
@@ -70,7 +74,7 @@ pub struct Sizes {
     pub rotation_inv: usize,
     /// `values` (and the `f32` scratch `nodes`).
     pub values: usize,
-    /// `exact` and `errors`: one per check point.
+    /// `samples` and `errors`: one per check point.
     pub checks: usize,
     /// `ranges`: one per table cell.
     pub cells: usize,
@@ -97,7 +101,7 @@ pub struct Buffers<'b> {
     /// Scratch, `Sizes::values` long.
     pub nodes: &'b mut [f32],
     /// Scratch, `Sizes::checks` long.
-    pub exact: &'b mut [f32],
+    pub samples: &'b mut [certify::Sample],
     /// Scratch, `Sizes::checks` long.
     pub errors: &'b mut [f32],
     /// Scratch, `Sizes::cells` long.
@@ -121,6 +125,8 @@ pub struct Certificate {
     pub worst: Worst,
     /// Error band `max − min` at `u_max` of the plain interpolant, before refinement and guard.
     pub raw_band: f64,
+    /// Check points solved exactly because the sweep left their fine cell empty.
+    pub solved: usize,
 }
 
 /// Why a table could not be built or certified.
@@ -157,7 +163,7 @@ pub fn build<S: LimitSurface, R: Runner>(
     let ok_len = buf.rotation_inv.len() == sizes.rotation_inv
         && buf.values.len() == sizes.values
         && buf.nodes.len() == sizes.values
-        && buf.exact.len() == sizes.checks
+        && buf.samples.len() == sizes.checks
         && buf.errors.len() == sizes.checks
         && buf.ranges.len() == sizes.cells;
     if !ok_len || budget.sub < 1 || sizes.checks == 0 || geometry.rotation_sub == 0 {
@@ -167,7 +173,7 @@ pub fn build<S: LimitSurface, R: Runner>(
         rotation_inv,
         values,
         nodes,
-        exact,
+        samples,
         errors,
         ranges,
     } = buf;
@@ -195,21 +201,25 @@ pub fn build<S: LimitSurface, R: Runner>(
 
     let grid = CheckGrid::new(&table, budget.sub);
     let dn = grid.direction_count();
+    let solved = core::sync::atomic::AtomicUsize::new(0);
+    let sweep = budget.sweep.max(1) * grid.face_points;
     runner
-        .chunks(exact, dn, &|iz, c: &mut [f32]| {
-            certify::exact_at_zmp(&table, &grid, model, iz, c)
+        .chunks(samples, dn, &|iz, c: &mut [certify::Sample]| {
+            let n = certify::samples_at_zmp(&table, &grid, model, iz, sweep, c)?;
+            solved.fetch_add(n, core::sync::atomic::Ordering::Relaxed);
+            Ok(())
         })
         .map_err(BuildError::Check)?;
-    let exact: &[f32] = exact;
+    let samples: &[certify::Sample] = samples;
 
     let pass = |values: &[u16], errors: &mut [f32]| -> Distribution {
         let t = Table { values, ..table };
         let _ = runner.chunks(errors, dn, &|iz, c: &mut [f32]| {
-            let e = &exact[iz * dn..(iz + 1) * dn];
-            certify::errors_at_zmp(&t, &grid, iz, e, c);
+            let s = &samples[iz * dn..(iz + 1) * dn];
+            certify::errors_at_zmp(&t, &grid, iz, s, c);
             Ok::<(), ()>(())
         });
-        certify::distribution(&t, &grid, errors)
+        certify::distribution(&t, &grid, samples, errors)
     };
     let band = |d: &Distribution| d.max.error - d.min.error;
 
@@ -221,7 +231,7 @@ pub fn build<S: LimitSurface, R: Runner>(
         *n = *v as f32;
     }
     for _ in 0..budget.refine_passes {
-        certify::cell_ranges(&Table { values, ..table }, &grid, exact, errors, ranges);
+        certify::cell_ranges(&Table { values, ..table }, &grid, samples, errors, ranges);
         certify::centre_nodes(&table, ranges, values);
         let d = pass(values, errors);
         if band(&d) < best {
@@ -237,7 +247,7 @@ pub fn build<S: LimitSurface, R: Runner>(
 
     // Guard band: lift every node by its cells' worst under-report.
     pass(values, errors);
-    certify::cell_ranges(&Table { values, ..table }, &grid, exact, errors, ranges);
+    certify::cell_ranges(&Table { values, ..table }, &grid, samples, errors, ranges);
     certify::guard_nodes(&table, ranges, values).map_err(|_| BuildError::Overflow)?;
 
     let d = pass(values, errors);
@@ -249,6 +259,7 @@ pub fn build<S: LimitSurface, R: Runner>(
         min_error: d.min.error * budget.u_max,
         worst: d.max,
         raw_band,
+        solved: solved.load(core::sync::atomic::Ordering::Relaxed),
     };
     if !(d.min.error >= 0.0 && cert.max_error <= budget.max_error) {
         return Err(BuildError::Budget(cert));

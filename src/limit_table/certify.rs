@@ -4,9 +4,11 @@
 //! where the plain interpolant is furthest above it), node refinement, and the guard band that
 //! makes the lookup never under-report utilization at a checked point.
 //!
-//! Every check point is a point of the limit surface itself (`u_exact = 1`): the fine-grid
-//! direction `d` at the fine-grid ZMP, scaled by `1/u_exact(d)`. By homogeneity the error at
-//! load scale `u` is `u` times the error there. Each point is fed through the full lookup
+//! Every check point is a point of the limit surface itself (`u_exact = 1`) at a fine-grid ZMP:
+//! for each fine-grid direction, the nearest point of a dense sweep of forward model evaluations
+//! (friction for a CoR: closed form, cheap) within half a fine spacing, or else the fine-grid
+//! direction scaled by `1/u_exact` (a root-finding solve, costly, so only where the sweep leaves
+//! a gap). By homogeneity the error at load scale `u` is `u` times the error there. Each point is fed through the full lookup
 //! ([`Table::utilization`]), after a symmetry transform that sends it to another quadrant
 //! (rectangle) or another ZMP angle (circle), so the folds are certified too.
 
@@ -150,78 +152,155 @@ fn canonical(table: &Table, grid: &CheckGrid, iz: usize, id: usize) -> Option<Ca
     Some((z, pos, wrench_of(pos, d, rot), d))
 }
 
-/// Exact utilization of the fine-grid wrenches of check ZMP `iz` into `out` (length
-/// `direction_count`): the expensive part, done once per table.
-pub fn exact_at_zmp<S: LimitSurface>(
+/// A check point: the canonical-frame surface wrench `(fx, fy, mz about o)` on the reference
+/// sole (`u_exact = 1`), and its squared distance from its fine grid point in units of the fine
+/// spacing (0 for a point solved exactly at the fine grid point).
+pub type Sample = [f32; 4];
+
+/// Nearest fine index along the direction axis and the offset from it (fine-spacing units);
+/// a coordinate slightly beyond the axis maps to the end point with its true offset.
+fn fine_index(axis: &super::grid::Axis, sub: usize, x: f32) -> Option<(usize, f32)> {
+    let segs = axis.segments;
+    let (first, last) = (segs.first()?, segs.last()?);
+    if x < first.start {
+        return Some((0, (x - first.start) * first.inv_h * sub as f32));
+    }
+    if x > last.end {
+        let n = axis.cells() * sub;
+        return Some((n, (x - last.end) * last.inv_h * sub as f32));
+    }
+    let (cell, frac) = axis.locate(x)?;
+    let f = frac * sub as f32;
+    let s = libm::roundf(f);
+    Some((cell * sub + s as usize, f - s))
+}
+
+/// The check points of check ZMP `iz` into `out` (length `direction_count`): for every fine
+/// direction, the surface point of the model's sweep ([`LoadedSurface::sweep`], cheap forward
+/// evaluations) nearest to it in table coordinates; where no sweep point falls within half a fine
+/// spacing of it along both face axes, the exact surface point at the fine direction itself
+/// (one `utilization` solve). Returns how many were solved exactly.
+pub fn samples_at_zmp<S: LimitSurface>(
     table: &Table,
     grid: &CheckGrid,
     model: &S,
     iz: usize,
-    out: &mut [f32],
-) -> Result<(), Worst> {
+    sweep: usize,
+    out: &mut [Sample],
+) -> Result<usize, Worst> {
     let (z, _) = grid.zmp(table, iz);
+    let pos = table.zmp_position(z);
     let fail = |d: [f64; 3]| Worst {
         zmp: z,
         direction: d,
         error: f64::NAN,
     };
-    let loaded = model.load(table.zmp_position(z)).ok_or(fail([0.0; 3]))?;
-    for (id, slot) in out.iter_mut().enumerate() {
+    let loaded = model.load(pos).ok_or(fail([0.0; 3]))?;
+    let rot = table
+        .rotation_inv_interp([z[0] as f32, z[1] as f32])
+        .ok_or(fail([0.0; 3]))? as f64;
+    for o in out.iter_mut() {
+        *o = [f32::NAN, f32::NAN, f32::NAN, f32::INFINITY];
+    }
+    let n = grid.face_points;
+    loaded.sweep(sweep, &mut |w: [f64; 3]| {
+        let tau = w[2] - (pos[0] * w[1] - pos[1] * w[0]);
+        let q = [w[0] as f32, w[1] as f32, (tau * rot) as f32];
+        // Bin on every face whose edge region the point reaches (edges belong to two faces).
+        for face in 0..3 {
+            let (m, u, v) = match face {
+                0 => (q[0], q[1], q[2]),
+                1 => (q[1], q[2], q[0]),
+                _ => (q[2], q[0], q[1]),
+            };
+            if m == 0.0 {
+                continue;
+            }
+            let (x, y) = (u / m, v / m);
+            let (Some((a, da)), Some((b, db))) = (
+                fine_index(&table.direction, grid.sub, x),
+                fine_index(&table.direction, grid.sub, y),
+            ) else {
+                continue;
+            };
+            let d2 = da * da + db * db;
+            if da.abs() <= 0.5
+                && db.abs() <= 0.5
+                && let Some(o) = out.get_mut((face * n + a) * n + b)
+                && d2 < o[3]
+            {
+                *o = [w[0] as f32, w[1] as f32, w[2] as f32, d2];
+            }
+        }
+    });
+    let mut solved = 0;
+    for (id, o) in out.iter_mut().enumerate() {
+        // Within half a fine spacing along each axis: inside the fine point's own cell.
+        if o[3] <= 0.5 {
+            continue;
+        }
         let (_, _, w, d) = canonical(table, grid, iz, id).ok_or(fail([0.0; 3]))?;
         let u = loaded
             .utilization([w[0], w[1]], w[2])
             .filter(|u| u.is_finite() && *u > 0.0)
             .ok_or(fail(d))?;
-        *slot = u as f32;
+        *o = [(w[0] / u) as f32, (w[1] / u) as f32, (w[2] / u) as f32, 0.0];
+        solved += 1;
     }
-    Ok(())
+    Ok(solved)
 }
 
-/// The lookup input `(zmp, force, mz)` of surface point `(iz, id)` with exact utilization `g`
-/// of its fine-grid wrench, after the symmetry transform of that point.
+/// The lookup input `(zmp, force, mz)` of check point `(iz, id)` with canonical surface wrench
+/// `sample`, after the symmetry transform of that point.
 fn lookup_input(
     table: &Table,
     grid: &CheckGrid,
     iz: usize,
     id: usize,
-    g: f32,
-) -> Option<([f32; 2], [f32; 2], f32)> {
+    sample: &Sample,
+) -> ([f32; 2], [f32; 2], f32) {
     let nd = grid.direction_count();
-    let (z, _, w, _) = canonical(table, grid, iz, id)?;
-    {
-        let g = g as f64;
-        let (fx, fy, mz) = (w[0] / g, w[1] / g, w[2] / g);
-        let h = iz * nd + id;
-        let (zmp, f, m) = match table.shape {
-            super::table::TableShape::Rectangle { .. } => {
-                let (sx, sy) = (
-                    if h & 1 == 0 { 1.0 } else { -1.0 },
-                    if h & 2 == 0 { 1.0 } else { -1.0 },
-                );
-                ([sx * z[0], sy * z[1]], [sx * fx, sy * fy], sx * sy * mz)
-            }
-            super::table::TableShape::Circle => {
-                // Golden-angle sequence of ZMP directions: the rotation fold is exercised.
-                let th = (h % 7919) as f64 * 2.399_963_229_728_653;
-                let (s, c) = (libm::sin(th), libm::cos(th));
-                ([c * z[0], s * z[0]], [c * fx - s * fy, s * fx + c * fy], mz)
-            }
-        };
-        Some((
-            [zmp[0] as f32, zmp[1] as f32],
-            [f[0] as f32, f[1] as f32],
-            m as f32,
-        ))
-    }
+    let (z, _) = grid.zmp(table, iz);
+    let (fx, fy, mz) = (sample[0] as f64, sample[1] as f64, sample[2] as f64);
+    let h = iz * nd + id;
+    let (zmp, f, m) = match table.shape {
+        super::table::TableShape::Rectangle { .. } => {
+            let (sx, sy) = (
+                if h & 1 == 0 { 1.0 } else { -1.0 },
+                if h & 2 == 0 { 1.0 } else { -1.0 },
+            );
+            ([sx * z[0], sy * z[1]], [sx * fx, sy * fy], sx * sy * mz)
+        }
+        super::table::TableShape::Circle => {
+            // Golden-angle sequence of ZMP directions: the rotation fold is exercised.
+            let th = (h % 7919) as f64 * 2.399_963_229_728_653;
+            let (s, c) = (libm::sin(th), libm::cos(th));
+            (
+                [c * z[0], s * z[0]],
+                [c * fx - s * fy, s * fx + c * fy],
+                mz,
+            )
+        }
+    };
+    (
+        [zmp[0] as f32, zmp[1] as f32],
+        [f[0] as f32, f[1] as f32],
+        m as f32,
+    )
 }
 
-/// Lookup error `u_table − 1` at the surface points of check ZMP `iz` into `out`, given the
-/// exact utilizations `exact` of [`exact_at_zmp`]. A point the lookup rejects scores `+∞`.
-pub fn errors_at_zmp(table: &Table, grid: &CheckGrid, iz: usize, exact: &[f32], out: &mut [f32]) {
-    for (id, (slot, &g)) in out.iter_mut().zip(exact).enumerate() {
-        *slot = lookup_input(table, grid, iz, id, g)
-            .and_then(|(z, f, m)| table.utilization(z, f, m))
-            .map_or(f32::INFINITY, |u| u - 1.0);
+/// Lookup error `u_table − 1` at the check points `samples` of check ZMP `iz` into `out`.
+/// A point the lookup rejects scores `+∞`.
+pub fn errors_at_zmp(
+    table: &Table,
+    grid: &CheckGrid,
+    iz: usize,
+    samples: &[Sample],
+    out: &mut [f32],
+) {
+    for (id, (slot, s)) in out.iter_mut().zip(samples).enumerate() {
+        let (z, f, m) = lookup_input(table, grid, iz, id, s);
+        *slot = table.utilization(z, f, m).map_or(f32::INFINITY, |u| u - 1.0);
     }
 }
 
@@ -229,7 +308,7 @@ pub fn errors_at_zmp(table: &Table, grid: &CheckGrid, iz: usize, exact: &[f32], 
 pub fn cell_ranges(
     table: &Table,
     grid: &CheckGrid,
-    exact: &[f32],
+    samples: &[Sample],
     errors: &[f32],
     ranges: &mut [(f32, f32)],
 ) {
@@ -239,12 +318,11 @@ pub fn cell_ranges(
     let nd = grid.direction_count();
     let cc1 = table.zmp[1].cells().max(1);
     let cd = table.direction.cells();
-    for (i, (&e, &g)) in errors.iter().zip(exact).enumerate() {
+    for (i, (&e, smp)) in errors.iter().zip(samples).enumerate() {
         let (iz, id) = (i / nd, i % nd);
         // The cell the lookup itself used (a face edge belongs to two faces).
-        let Some(hit) = lookup_input(table, grid, iz, id, g)
-            .and_then(|(z, f, m)| table.cell_of(&table.fold(z, f, m)))
-        else {
+        let (z, f, m) = lookup_input(table, grid, iz, id, smp);
+        let Some(hit) = table.cell_of(&table.fold(z, f, m)) else {
             continue;
         };
         let raw = (e as f64 / (hit.norm as f64 * table.value_scale as f64)) as f32;
@@ -324,7 +402,12 @@ pub fn guard_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) -> 
 }
 
 /// The error distribution of `errors` (from [`errors_at_zmp`] over all check ZMPs).
-pub fn distribution(table: &Table, grid: &CheckGrid, errors: &[f32]) -> Distribution {
+pub fn distribution(
+    table: &Table,
+    grid: &CheckGrid,
+    samples: &[Sample],
+    errors: &[f32],
+) -> Distribution {
     let mut hist = [0u32; HIST_BINS];
     let nd = grid.direction_count();
     let mut max = (f32::NEG_INFINITY, 0usize);
@@ -349,10 +432,16 @@ pub fn distribution(table: &Table, grid: &CheckGrid, errors: &[f32]) -> Distribu
         }
     }
     let worst = |(e, i): (f32, usize)| {
-        let (iz, id) = (i / nd.max(1), i % nd.max(1));
+        let iz = i / nd.max(1);
         let (z, _) = grid.zmp(table, iz);
-        let (face, [x, y], _) = grid.direction(table, id);
-        let d = from_face(face, x, y);
+        let pos = table.zmp_position(z);
+        let rot = table
+            .rotation_inv_interp([z[0] as f32, z[1] as f32])
+            .unwrap_or(f32::NAN) as f64;
+        let w = samples.get(i).map_or([f64::NAN; 3], |s| {
+            [s[0] as f64, s[1] as f64, s[2] as f64]
+        });
+        let d = [w[0], w[1], (w[2] - (pos[0] * w[1] - pos[1] * w[0])) * rot];
         let n = norm(d);
         Worst {
             zmp: z,

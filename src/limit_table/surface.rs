@@ -4,7 +4,7 @@
 //! `w = aspect`; circle `R = 1`): forces in `μ Fz`, moments in `μ Fz L`, lengths in `L`.
 
 use super::table::TableShape;
-use crate::model::contact::{Contact, PressureLaw};
+use crate::model::contact::{Contact, PressureLaw, Spin};
 use crate::model::sole::Sole;
 
 /// A family of limit surfaces indexed by the ZMP.
@@ -21,6 +21,9 @@ pub trait LoadedSurface {
     fn rotation_moment(&self) -> Option<f64>;
     /// Utilization (gauge) of the friction wrench `(f, mz)`, `mz` about the sole centre.
     fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64>;
+    /// Calls `f` with points `(fx, fy, mz)` of the limit surface spread over all of it, about
+    /// `4 n²` of them, each from a cheap forward evaluation.
+    fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3]));
 }
 
 /// The exact model (clipped pressure) on the reference sole of a table shape.
@@ -58,5 +61,30 @@ impl LoadedSurface for Contact {
     }
     fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64> {
         Contact::utilization(self, f, mz).ok()
+    }
+    /// CoRs on a polar grid about the pure-rotation CoR, radius `ρ = 2σ t/(1 − t)` for `n`
+    /// values of `t` in `(0, 1)` and `2n` angles, both spins, plus `2n` pure translations.
+    fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3])) {
+        let Ok(lim) = self.limits([0.0, 0.0]) else {
+            return;
+        };
+        let (centre, scale) = (lim.cor_max, 2.0 * lim.mz_max / (self.mu() * self.fz()));
+        let m = 2 * n;
+        for j in 0..m {
+            let th = core::f64::consts::TAU * (j as f64 + 0.5) / m as f64;
+            let (s, c) = (libm::sin(th), libm::cos(th));
+            for i in 0..n {
+                let t = (i as f64 + 0.5) / n as f64;
+                let rho = scale * t / (1.0 - t);
+                let cor = [centre[0] + rho * c, centre[1] + rho * s];
+                for spin in [Spin::Ccw, Spin::Cw] {
+                    let w = self.friction_at_cor(cor, spin);
+                    f([w.fx, w.fy, w.mz]);
+                }
+            }
+            if let Ok(w) = self.translation([c, s]) {
+                f([w.fx, w.fy, w.mz]);
+            }
+        }
     }
 }

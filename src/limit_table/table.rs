@@ -284,8 +284,15 @@ impl Table<'_> {
             let bb = lerp(v(b + nd)?, v(b + nd + 1)?, v1);
             Some(lerp(a, bb, v0))
         };
-        let t0 = lerp(corner(z[0])?, corner(z[1])?, w1);
-        let t1 = lerp(corner(z[2])?, corner(z[3])?, w1);
+        let (t0, t1) = if s1 == 0 {
+            // One ZMP axis (circle): 8 nodes.
+            (corner(z[0])?, corner(z[2])?)
+        } else {
+            (
+                lerp(corner(z[0])?, corner(z[1])?, w1),
+                lerp(corner(z[2])?, corner(z[3])?, w1),
+            )
+        };
         Some(norm * lerp(t0, t1, w0) * self.value_scale)
     }
 }

@@ -45,6 +45,9 @@ impl LoadedSurface for RectLoaded {
     fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64> {
         Some(self.gauge(f, mz))
     }
+    fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3])) {
+        sweep_dirs(n, self.p, self.s, &|a, b| self.gauge(a, b), f)
+    }
 }
 
 /// Circle stand-in: rotation invariant, `g = √(|f|² + c² + 0.4 (p×f) c) + 0.1 √((p·f)² + c²)`.
@@ -80,6 +83,24 @@ impl LoadedSurface for CircleLoaded {
     fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64> {
         Some(self.gauge(f, mz))
     }
+    fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3])) {
+        sweep_dirs(n, self.p, self.s, &|a, b| self.gauge(a, b), f)
+    }
+}
+
+
+/// Lat-long directions of `(fx, fy, c)`, `c = τ / s`, scaled onto the surface.
+fn sweep_dirs(n: usize, p: [f64; 2], s: f64, gauge: &dyn Fn([f64; 2], f64) -> f64, f: &mut dyn FnMut([f64; 3])) {
+    for i in 0..2 * n {
+        let lat = core::f64::consts::PI * ((i as f64 + 0.5) / (2 * n) as f64 - 0.5);
+        for j in 0..2 * n {
+            let lon = core::f64::consts::PI * (j as f64 + 0.5) / n as f64;
+            let q = [lat.cos() * lon.cos(), lat.cos() * lon.sin(), lat.sin()];
+            let mz = q[2] * s + p[0] * q[1] - p[1] * q[0];
+            let g = gauge([q[0], q[1]], mz);
+            f([q[0] / g, q[1] / g, mz / g]);
+        }
+    }
 }
 
 struct Owned {
@@ -98,7 +119,7 @@ fn run<S: LimitSurface>(
         values: vec![0; sz.values],
     };
     let mut nodes = vec![0.0; sz.values];
-    let mut exact = vec![0.0; sz.checks];
+    let mut samples = vec![[0.0; 4]; sz.checks];
     let mut errors = vec![0.0; sz.checks];
     let mut ranges = vec![(0.0, 0.0); sz.cells];
     let r = build(
@@ -109,7 +130,7 @@ fn run<S: LimitSurface>(
             rotation_inv: &mut o.rotation_inv,
             values: &mut o.values,
             nodes: &mut nodes,
-            exact: &mut exact,
+            samples: &mut samples,
             errors: &mut errors,
             ranges: &mut ranges,
         },
