@@ -5,3 +5,14 @@ pub mod contact;
 pub mod real;
 pub mod sole;
 pub mod wrench;
+
+mod elliptic;
+mod friction;
+mod friction_circle;
+mod friction_polygon;
+mod gauss;
+mod limits;
+mod pressure;
+
+#[cfg(test)]
+mod model_tests;

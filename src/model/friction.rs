@@ -1,0 +1,139 @@
+//! The friction integrals for one CoR `c` (Eqs. 19–22, with `μ = 1`, `s = +1` factored out):
+//! `iu = ∫ρ (p−c)/|p−c|`, `ir = ∫ρ |p−c|`, `im = ∫ρ p·(p−c)/|p−c|` and the derivative matrix
+//! `k = ∫ρ (I − û ûᵀ)/|p−c|` (`∂iu/∂c = −k`). Dispatches to the closed forms (polygon fan,
+//! elliptic integrals), the arc quadrature of the circular segment, or, for a far CoR, a smooth
+//! area quadrature that avoids the cancellation of the closed forms.
+
+use super::friction_circle;
+use super::friction_polygon;
+use super::pressure::{Pressure, Region};
+
+/// A CoR farther than this many lever arms from `o` is handled by area quadrature.
+pub(crate) const FAR_FIELD: f64 = 4.0;
+
+/// The friction integrals of one CoR, `μ = 1`, `s = +1`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct CorIntegrals {
+    /// `∫ρ (p−c)/|p−c| dA` (N).
+    pub iu: [f64; 2],
+    /// `∫ρ |p−c| dA` (N·m).
+    pub ir: f64,
+    /// `∫ρ p·(p−c)/|p−c| dA` (N·m).
+    pub im: f64,
+    /// `∫ρ (I − ûûᵀ)/|p−c| dA` as `[kxx, kxy, kyy]` (N/m); zero unless asked for.
+    pub k: [f64; 3],
+}
+
+impl CorIntegrals {
+    /// Accumulates a point contribution `w ρ` at `q = p − c` (used by the quadratures).
+    #[inline]
+    pub(crate) fn add_point(&mut self, wr: f64, p: [f64; 2], q: [f64; 2], want_k: bool) {
+        let r = libm::sqrt(q[0] * q[0] + q[1] * q[1]);
+        if r == 0.0 {
+            return;
+        }
+        let inv = 1.0 / r;
+        let u = [q[0] * inv, q[1] * inv];
+        self.iu[0] += wr * u[0];
+        self.iu[1] += wr * u[1];
+        self.ir += wr * r;
+        self.im += wr * (p[0] * u[0] + p[1] * u[1]);
+        if want_k {
+            let s = wr * inv;
+            self.k[0] += s * u[1] * u[1];
+            self.k[1] -= s * u[0] * u[1];
+            self.k[2] += s * u[0] * u[0];
+        }
+    }
+}
+
+/// The friction integrals of `pressure` for the CoR `cor` (m); `lever` is the sole's lever arm (m).
+pub(crate) fn cor_integrals(
+    pressure: &Pressure,
+    cor: [f64; 2],
+    lever: f64,
+    want_k: bool,
+) -> CorIntegrals {
+    let far = cor[0] * cor[0] + cor[1] * cor[1] > (FAR_FIELD * lever) * (FAR_FIELD * lever);
+    if far {
+        return far_field(pressure, cor, want_k);
+    }
+    // ρ = alpha + beta·(p − c) on the patch.
+    let alpha = pressure.affine(cor);
+    let beta = [pressure.a, pressure.b];
+    let mut out = match pressure.region {
+        Region::Polygon { v, n } => {
+            let mut acc = CorIntegrals::default();
+            for i in 0..n {
+                let a = v[i];
+                let b = v[(i + 1) % n];
+                friction_polygon::edge(
+                    [a[0] - cor[0], a[1] - cor[1]],
+                    [b[0] - cor[0], b[1] - cor[1]],
+                    alpha,
+                    beta,
+                    want_k,
+                    &mut acc,
+                );
+            }
+            acc
+        }
+        Region::Segment { r, e, u0 } => {
+            if u0 <= -r && !want_k {
+                friction_circle::disc_elliptic(r, cor, alpha, beta)
+            } else {
+                friction_circle::segment_fan(r, e, u0, cor, alpha, beta, want_k)
+            }
+        }
+    };
+    out.im = out.ir + cor[0] * out.iu[0] + cor[1] * out.iu[1];
+    out
+}
+
+/// Area quadrature for a CoR far from the patch: the integrand is smooth (analytic) there.
+fn far_field(pressure: &Pressure, cor: [f64; 2], want_k: bool) -> CorIntegrals {
+    let mut acc = CorIntegrals::default();
+    match pressure.region {
+        Region::Polygon { v, n } => {
+            if n < 3 {
+                return acc;
+            }
+            // Triangle fan from v[0], each triangle by the collapsed-square (Duffy) map.
+            let v0 = v[0];
+            for i in 1..n - 1 {
+                let (v1, v2) = (v[i], v[i + 1]);
+                let e1 = [v1[0] - v0[0], v1[1] - v0[1]];
+                let e2 = [v2[0] - v1[0], v2[1] - v1[1]];
+                let jac = e1[0] * e2[1] - e1[1] * e2[0];
+                if jac == 0.0 {
+                    continue;
+                }
+                super::gauss::gl16(0.0, 1.0, |s, ws| {
+                    super::gauss::gl16(0.0, 1.0, |t, wt| {
+                        let p = [
+                            v0[0] + s * (e1[0] + t * e2[0]),
+                            v0[1] + s * (e1[1] + t * e2[1]),
+                        ];
+                        let wr = ws * wt * s * jac * pressure.affine(p);
+                        acc.add_point(wr, p, [p[0] - cor[0], p[1] - cor[1]], want_k);
+                    });
+                });
+            }
+        }
+        Region::Segment { r, e, u0 } => {
+            // u = r cos φ, v = r sin φ · t, φ ∈ [0, θ], t ∈ [−1, 1]; dA = r² sin²φ dφ dt.
+            let th = libm::acos((u0 / r).clamp(-1.0, 1.0));
+            super::gauss::gl16(0.0, th, |ph, wp| {
+                let (sn, cs) = (libm::sin(ph), libm::cos(ph));
+                super::gauss::gl16(-1.0, 1.0, |t, wt| {
+                    let u = r * cs;
+                    let vv = r * sn * t;
+                    let p = [u * e[0] - vv * e[1], u * e[1] + vv * e[0]];
+                    let wr = wp * wt * r * r * sn * sn * pressure.affine(p);
+                    acc.add_point(wr, p, [p[0] - cor[0], p[1] - cor[1]], want_k);
+                });
+            });
+        }
+    }
+    acc
+}
