@@ -36,7 +36,7 @@ fi
 for w in "${want[@]}"; do
   if [ "$w" = defmt ]; then
     # Pinned to the defmt 1.x in use by the boards.
-    DEFMT_PRINT_VERSION=1.0.0
+    DEFMT_PRINT_VERSION=1.2.0
     if ! command -v defmt-print >/dev/null || ! defmt-print --version 2>/dev/null | grep -q "$DEFMT_PRINT_VERSION"; then
       echo "setup: installing defmt-print $DEFMT_PRINT_VERSION (takes a few minutes once)" >&2
       cargo install --locked defmt-print --version "$DEFMT_PRINT_VERSION" >&2

@@ -10,3 +10,8 @@ cargo test --workspace --release
 echo "== library builds for the MCU (no std leak), with and without defmt" >&2
 cargo build -p soleguard --release --target thumbv7em-none-eabihf
 cargo build -p soleguard --release --target thumbv7em-none-eabihf --features defmt
+
+echo "== firmware builds for every board" >&2
+for b in boards/*/; do
+  [ -f "$b/Cargo.toml" ] && (cd "$b" && cargo build --release)
+done

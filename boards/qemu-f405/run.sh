@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Cargo runner: boots the firmware ELF on QEMU's netduinoplus2 (STM32F405, Cortex-M4F) and decodes
+# its defmt log on the host. The exit status is the firmware's (semihosting exit), or 124 when the
+# 120 s timeout fired, or defmt-print's if decoding failed.
+#   -icount shift=0: one guest instruction per nanosecond of virtual time, so SysTick counts
+#   executed instructions repeatably (see src/cycles.rs).
+set -uo pipefail
+elf="${1:?usage: run.sh <elf>}"
+command -v qemu-system-arm >/dev/null || { echo "run.sh: qemu-system-arm missing; run scripts/setup.sh qemu" >&2; exit 127; }
+command -v defmt-print >/dev/null || { echo "run.sh: defmt-print missing; run scripts/setup.sh defmt" >&2; exit 127; }
+start=$(date +%s%N)
+timeout 120 qemu-system-arm -cpu cortex-m4 -machine netduinoplus2 -nographic \
+  -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" \
+  | defmt-print -e "$elf"
+status=("${PIPESTATUS[@]}")
+ms=$(( ($(date +%s%N) - start) / 1000000 ))
+printf "run.sh: qemu exit status %s, wall time %d.%03d s\n" "${status[0]}" $((ms / 1000)) $((ms % 1000)) >&2
+[ "${status[0]}" -ne 0 ] && exit "${status[0]}"
+exit "${status[1]}"
