@@ -68,7 +68,7 @@ impl Ctx<'_> {
         let param = if t <= 0.9 { Param::Disc } else { Param::Polar };
         // Initial parameters.
         let mut x = match (guess, param) {
-            (Some(g), _) => param.from_cor(g, z, le),
+            (Some(g), _) => param.params_of(g, z, le),
             (None, Param::Disc) => [t * nhat[0], t * nhat[1]],
             (None, Param::Polar) => [(1.0 - t * t) / (t * t), libm::atan2(nhat[1], nhat[0])],
         };
@@ -253,7 +253,7 @@ impl Param {
         }
     }
 
-    fn from_cor(self, c: [f64; 2], z: [f64; 2], le: f64) -> [f64; 2] {
+    fn params_of(self, c: [f64; 2], z: [f64; 2], le: f64) -> [f64; 2] {
         let v = [(c[0] - z[0]) / le, (c[1] - z[1]) / le];
         let n2 = v[0] * v[0] + v[1] * v[1];
         match self {

@@ -302,7 +302,7 @@ fn fit_circle(r: f64, fz: f64, zmp: [f64; 2]) -> Option<(f64, f64, f64)> {
     }
     let u0 = 0.5 * (lo + hi);
     let (i0, _) = ints(u0);
-    if !(i0 > 0.0) {
+    if i0.is_nan() || i0 <= 0.0 {
         return None;
     }
     let kappa = fz / i0;
@@ -323,10 +323,11 @@ fn solve3(mut h: [[f64; 3]; 3], mut g: [f64; 3]) -> Option<[f64; 3]> {
         }
         h.swap(k, p);
         g.swap(k, p);
+        let pivot = h[k];
         for i in k + 1..3 {
-            let f = h[i][k] / h[k][k];
-            for j in k..3 {
-                h[i][j] -= f * h[k][j];
+            let f = h[i][k] / pivot[k];
+            for (hij, pj) in h[i].iter_mut().zip(pivot.iter()).skip(k) {
+                *hij -= f * pj;
             }
             g[i] -= f * g[k];
         }
