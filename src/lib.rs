@@ -9,6 +9,7 @@
 #![deny(missing_docs)]
 
 pub mod model;
+pub mod monitor;
 pub mod slip_limit;
 
 pub use model::contact::{
@@ -17,4 +18,5 @@ pub use model::contact::{
 pub use model::real::Real;
 pub use model::sole::{Sole, SoleError};
 pub use model::wrench::{Mounting, MountingError, Wrench};
+pub use monitor::{Config, ConfigError, Event, Fault, Monitor, Sample, SlipKind, State, Status};
 pub use slip_limit::{SlipLimit, SlipQuery};

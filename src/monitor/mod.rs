@@ -1,0 +1,331 @@
+//! The per-sample tip and slip monitor: one [`Monitor::update`] per F/T sample, constant time,
+//! no allocation, no panic, `f32` only.
+//!
+//! Per sample: range check of the raw channels (NaN, ±inf, saturation) → timestamp check →
+//! sensor → sole transform (Eqs. 1–2) → contact test on `Fz` (with hysteresis) → ZMP (Eq. 4) →
+//! tip margin (Eq. 5) → translational utilization `|F|/(μFz)` → coupled utilization from the
+//! [`SlipLimit`] (Sect. 2.4) → debounced tip and slip levels → [`State`], plus an [`Event`] in
+//! the queue when the state changed.
+
+pub mod config;
+pub mod debounce;
+pub mod events;
+pub mod fast_sqrt;
+pub mod frame;
+pub mod status;
+pub mod tip;
+pub mod yaw;
+
+pub use config::{
+    Config, ConfigError, ContactThresholds, Debounce, SensorLimits, SlipThresholds, TipThresholds,
+};
+pub use events::{Event, EventQueue};
+pub use status::{Fault, Sample, SlipKind, State, Status};
+pub use yaw::{YawCompensation, YawError, YawModel};
+
+use crate::model::sole::Sole;
+use crate::model::wrench::Wrench;
+use crate::slip_limit::{SlipLimit, SlipQuery};
+use debounce::{Debounced, level_at_or_above, level_below};
+use frame::SensorToSole;
+use tip::SoleGeometry;
+
+/// Default capacity of the event queue.
+pub const DEFAULT_EVENT_CAPACITY: usize = 8;
+
+/// `s = u_t/u` at or above which a slip is [`SlipKind::Translational`] (`cos 30°`).
+pub const TRANSLATIONAL_SHARE: f32 = 0.866_025_4;
+/// `s = u_t/u` at or below which a slip is [`SlipKind::Rotational`] (`cos 60°`).
+pub const ROTATIONAL_SHARE: f32 = 0.5;
+/// A `μ_required` above this from the slip limit is treated as not covered (keeps `u` finite).
+const MAX_MU_REQUIRED: f32 = 1.0e30;
+
+/// The tip and slip monitor of one foot, with the slip limit `L` and an event queue of `Q` entries.
+#[derive(Clone, Debug)]
+pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY> {
+    limit: L,
+    frame: SensorToSole,
+    geometry: SoleGeometry,
+    sole: Sole<f32>,
+    mu: f32,
+    inv_mu: f32,
+    contact: ContactThresholds,
+    tip_thresholds: TipThresholds,
+    slip_thresholds: SlipThresholds,
+    debounce: Debounce,
+    sensor: SensorLimits,
+    last_t: Option<u32>,
+    in_contact: bool,
+    tip: Debounced,
+    slip: Debounced,
+    slip_kind: SlipKind,
+    state: State,
+    events: EventQueue<Q>,
+}
+
+impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
+    /// Validates `config` and builds the monitor, in state [`State::NoContact`] with no history.
+    pub fn new(config: Config<L>) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(Self {
+            frame: SensorToSole::new(&config.mounting),
+            geometry: SoleGeometry::new(&config.sole),
+            sole: config.sole,
+            mu: config.mu,
+            inv_mu: 1.0 / config.mu,
+            contact: config.contact,
+            tip_thresholds: config.tip,
+            slip_thresholds: config.slip,
+            debounce: config.debounce,
+            sensor: config.sensor,
+            last_t: None,
+            in_contact: false,
+            tip: Debounced::default(),
+            slip: Debounced::default(),
+            slip_kind: SlipKind::Coupled,
+            state: State::NoContact,
+            events: EventQueue::new(),
+            limit: config.limit,
+        })
+    }
+
+    /// Judges one sample: returns its status and queues an [`Event`] if the state changed.
+    pub fn update(&mut self, sample: Sample) -> Status {
+        let t = sample.t;
+        let time_fault = self.check_time(t);
+
+        // One comparison per channel catches NaN, ±inf and saturation alike.
+        if sample.saturated || !self.in_range(&sample.wrench) {
+            let reason = if sample.wrench.is_finite() {
+                Fault::Saturated
+            } else {
+                Fault::NonFinite
+            };
+            return self.fault(Status::empty(t, State::Fault(reason)));
+        }
+        if time_fault == Some(Fault::Timestamp) {
+            return self.fault(Status::empty(t, State::Fault(Fault::Timestamp)));
+        }
+        let stale = time_fault == Some(Fault::Stale);
+        if stale {
+            self.forget_history();
+        }
+
+        let wrench = self.frame.ground_reaction(&sample.wrench);
+        let fz = wrench.force[2];
+        if fz < -self.contact.fz_pull {
+            let mut status = Status::empty(t, State::Fault(Fault::Pulling));
+            status.wrench = wrench;
+            return self.fault(status);
+        }
+        self.in_contact = if self.in_contact {
+            fz >= self.contact.fz_leave
+        } else {
+            fz > self.contact.fz_enter
+        };
+        if !self.in_contact {
+            self.tip.reset();
+            self.slip.reset();
+            let state = if stale {
+                State::Fault(Fault::Stale)
+            } else {
+                State::NoContact
+            };
+            let mut status = Status::empty(t, state);
+            status.wrench = wrench;
+            self.transition(&status);
+            return status;
+        }
+
+        let mut status = self.measure(t, wrench);
+        self.judge(&mut status);
+        if stale {
+            status.state = State::Fault(Fault::Stale);
+        }
+        self.transition(&status);
+        status
+    }
+
+    /// The last judged state.
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// Removes and returns the oldest queued event.
+    pub fn pop_event(&mut self) -> Option<Event> {
+        self.events.pop()
+    }
+
+    /// Removes and yields the queued events, oldest first.
+    pub fn drain_events(&mut self) -> impl Iterator<Item = Event> + '_ {
+        core::iter::from_fn(move || self.events.pop())
+    }
+
+    /// Number of queued events.
+    pub fn pending_events(&self) -> usize {
+        self.events.len()
+    }
+
+    /// Events lost because the queue was full when they happened (saturating).
+    pub fn dropped_events(&self) -> u32 {
+        self.events.dropped()
+    }
+
+    /// Forgets the sample history (last time, contact, debounce), keeping the queued events;
+    /// the next sample is judged as the first one.
+    pub fn reset(&mut self) {
+        self.forget_history();
+        self.last_t = None;
+    }
+
+    /// The slip limit in use.
+    pub fn limit(&self) -> &L {
+        &self.limit
+    }
+
+    /// The sole (m).
+    pub fn sole(&self) -> Sole<f32> {
+        self.sole
+    }
+
+    /// The friction coefficient `μ`.
+    pub fn mu(&self) -> f32 {
+        self.mu
+    }
+
+    /// `Stale` for a gap beyond the limit, `Timestamp` for a repeat or a step back; remembers `t`.
+    fn check_time(&mut self, t: u32) -> Option<Fault> {
+        let fault = self.last_t.and_then(|last| {
+            let dt = t.wrapping_sub(last);
+            if dt == 0 || dt >= 1 << 31 {
+                Some(Fault::Timestamp)
+            } else if dt > self.sensor.max_gap_us {
+                Some(Fault::Stale)
+            } else {
+                None
+            }
+        });
+        self.last_t = Some(t);
+        fault
+    }
+
+    /// `true` iff every channel is strictly within its full scale (false for NaN and ±inf).
+    fn in_range(&self, w: &Wrench<f32>) -> bool {
+        let (f, m) = (&self.sensor.force_max, &self.sensor.moment_max);
+        (w.force[0].abs() < f[0])
+            & (w.force[1].abs() < f[1])
+            & (w.force[2].abs() < f[2])
+            & (w.moment[0].abs() < m[0])
+            & (w.moment[1].abs() < m[1])
+            & (w.moment[2].abs() < m[2])
+    }
+
+    fn forget_history(&mut self) {
+        self.in_contact = false;
+        self.tip.reset();
+        self.slip.reset();
+    }
+
+    fn fault(&mut self, status: Status) -> Status {
+        self.forget_history();
+        self.transition(&status);
+        status
+    }
+
+    /// ZMP, tip margin and utilizations of a contact sample (`Fz ≥ fz_leave > 0`).
+    fn measure(&self, t: u32, wrench: Wrench<f32>) -> Status {
+        let [fx, fy, fz] = wrench.force;
+        let inv_fz = 1.0 / fz;
+        let zmp = [-wrench.moment[1] * inv_fz, wrench.moment[0] * inv_fz];
+        let (tip_margin, tip_margin_normalized) = self.geometry.tip_margin(zmp);
+        let traction = fast_sqrt::sqrt(fx * fx + fy * fy) * inv_fz; // |F|/Fz
+        let translational_utilization = traction * self.inv_mu;
+
+        let mut coupled = None;
+        if tip_margin_normalized > 0.0 {
+            let query = SlipQuery {
+                zmp,
+                force: [fx, fy],
+                mz: wrench.moment[2],
+                fz,
+            };
+            if let Some(mu_req) = self.limit.mu_required(&query)
+                && (0.0..=MAX_MU_REQUIRED).contains(&mu_req)
+            {
+                coupled = Some(mu_req);
+            }
+        }
+        let (mu_required, is_coupled) = match coupled {
+            Some(mu_req) => (mu_req, true),
+            None => (traction, false),
+        };
+        Status {
+            t,
+            state: self.state,
+            wrench,
+            zmp,
+            tip_margin,
+            tip_margin_normalized,
+            translational_utilization,
+            utilization: mu_required * self.inv_mu,
+            mu_required,
+            coupled: is_coupled,
+        }
+    }
+
+    /// Feeds the debounce filters and sets `status.state`.
+    fn judge(&mut self, status: &mut Status) {
+        let (tip, slip) = (&self.tip_thresholds, &self.slip_thresholds);
+        let m = status.tip_margin_normalized;
+        let u = status.utilization;
+        self.tip.update(
+            level_below(m, tip.risk_enter, 0.0),
+            level_below(m, tip.risk_leave, tip.tipping_leave),
+            &self.debounce,
+        );
+        let slip_changed = self.slip.update(
+            level_at_or_above(u, slip.risk_enter, slip.slipping_enter),
+            level_at_or_above(u, slip.risk_leave, slip.slipping_leave),
+            &self.debounce,
+        );
+        if slip_changed && self.slip.level() == 2 {
+            self.slip_kind = classify_slip(status.translational_utilization, u);
+        }
+        status.state = match (self.tip.level(), self.slip.level()) {
+            (2, _) => State::Tipping,
+            (_, 2) => State::Slipping(self.slip_kind),
+            (1, _) => State::TipRisk,
+            (_, 1) => State::SlipRisk,
+            _ => State::Stable,
+        };
+    }
+
+    fn transition(&mut self, status: &Status) {
+        if status.state != self.state {
+            self.events.push(Event {
+                t: status.t,
+                from: self.state,
+                to: status.state,
+                zmp: status.zmp,
+                utilization: status.utilization,
+                mu_required: status.mu_required,
+            });
+            self.state = status.state;
+        }
+    }
+}
+
+/// The kind of a slip from the translational `u_t` and coupled `u` utilization (see [`SlipKind`]).
+pub fn classify_slip(translational_utilization: f32, utilization: f32) -> SlipKind {
+    let (ut, u) = (translational_utilization, utilization);
+    if ut >= 1.0 || ut >= TRANSLATIONAL_SHARE * u {
+        SlipKind::Translational
+    } else if ut <= ROTATIONAL_SHARE * u {
+        SlipKind::Rotational
+    } else {
+        SlipKind::Coupled
+    }
+}
+
+#[cfg(test)]
+mod tests;

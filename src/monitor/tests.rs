@@ -1,0 +1,374 @@
+//! Behaviour of the monitor on constructed samples: states, hysteresis, debounce, bad input, events.
+
+use super::*;
+use crate::model::wrench::Mounting;
+
+/// Ellipsoid limit surface of a disc of radius `R` (Howe & Cutkosky), moment about the ZMP,
+/// `Mz_max = (2/3) R Fz` at `μ = 1`: a stand-in for the tables.
+#[derive(Clone, Copy, Debug)]
+struct Ellipsoid {
+    r: f32,
+}
+
+impl SlipLimit for Ellipsoid {
+    fn mu_required(&self, q: &SlipQuery) -> Option<f32> {
+        let f = (q.force[0] * q.force[0] + q.force[1] * q.force[1]) / (q.fz * q.fz);
+        let mz = q.mz - (q.zmp[0] * q.force[1] - q.zmp[1] * q.force[0]);
+        let m = mz / (2.0 / 3.0 * self.r * q.fz);
+        Some(libm::sqrtf(f + m * m))
+    }
+}
+
+/// A misbehaving limit: returns whatever it was built with.
+#[derive(Clone, Copy, Debug)]
+struct Fixed(Option<f32>);
+
+impl SlipLimit for Fixed {
+    fn mu_required(&self, _: &SlipQuery) -> Option<f32> {
+        self.0
+    }
+}
+
+const R: f32 = 0.12;
+const MU: f32 = 0.5;
+
+fn config<L>(limit: L) -> Config<L> {
+    let mut c = Config::new(limit, Sole::circle(R).unwrap(), MU, Mounting::aligned(0.0));
+    c.debounce = Debounce { enter: 2, leave: 3 };
+    c.sensor.max_gap_us = 10_000;
+    c
+}
+
+fn monitor() -> Monitor<Ellipsoid> {
+    Monitor::new(config(Ellipsoid { r: R })).unwrap()
+}
+
+/// A sample whose ground reaction (sole frame, about o) is `force`, `moment`; sensor at o, aligned.
+fn ground(t: u32, force: [f32; 3], moment: [f32; 3]) -> Sample {
+    let m = Mounting::<f32>::aligned(0.0);
+    Sample {
+        t,
+        wrench: m.sensor_reading(&Wrench::new(force, moment)),
+        saturated: false,
+    }
+}
+
+/// Ground reaction `fz` at the ZMP `p`, with tangential force `f` and moment `mz` about o.
+fn at_zmp(t: u32, fz: f32, p: [f32; 2], f: [f32; 2], mz: f32) -> Sample {
+    ground(t, [f[0], f[1], fz], [p[1] * fz, -p[0] * fz, mz])
+}
+
+fn states(m: &mut Monitor<impl SlipLimit, 8>) -> heapless::Vec<(State, State), 8> {
+    m.drain_events().map(|e| (e.from, e.to)).collect()
+}
+
+#[test]
+fn centred_push_is_stable_with_exact_numbers() {
+    let mut m = monitor();
+    let s = m.update(at_zmp(1000, 200.0, [0.03, -0.04], [30.0, 40.0], 0.0));
+    assert_eq!(s.state, State::Stable);
+    assert!((s.zmp[0] - 0.03).abs() < 1e-6 && (s.zmp[1] + 0.04).abs() < 1e-6);
+    assert!((s.tip_margin - (R - 0.05)).abs() < 1e-6);
+    assert!((s.tip_margin_normalized - (1.0 - 0.05 / R)).abs() < 1e-5);
+    assert!((s.translational_utilization - 50.0 / (MU * 200.0)).abs() < 1e-5);
+    assert!(s.coupled);
+    // Ellipsoid: Mz about the ZMP is -(px Fy - py Fx) = -(0.03·40 + 0.04·30) = -2.4 N·m.
+    let mz = -2.4f32 / (2.0 / 3.0 * R * 200.0);
+    let want = libm::sqrtf(0.25f32 * 0.25 + mz * mz);
+    assert!((s.mu_required - want).abs() < 1e-5, "{}", s.mu_required);
+    assert!((s.utilization - want / MU).abs() < 1e-5);
+    assert_eq!(s.wrench.force, [30.0, 40.0, 200.0]);
+    let e = m.pop_event().unwrap();
+    assert_eq!((e.t, e.from, e.to), (1000, State::NoContact, State::Stable));
+    assert!(m.pop_event().is_none());
+}
+
+#[test]
+fn contact_threshold_with_hysteresis() {
+    let mut m = monitor(); // enter above 20 N, leave below 10 N
+    let c = |t, fz| at_zmp(t, fz, [0.0; 2], [0.0; 2], 0.0);
+    assert_eq!(m.update(c(1, 15.0)).state, State::NoContact);
+    assert_eq!(m.update(c(2, 20.0)).state, State::NoContact);
+    assert_eq!(m.update(c(3, 25.0)).state, State::Stable);
+    assert_eq!(m.update(c(4, 15.0)).state, State::Stable);
+    assert_eq!(m.update(c(5, 10.0)).state, State::Stable);
+    let s = m.update(c(6, 9.0));
+    assert_eq!(s.state, State::NoContact);
+    // Without contact the wrench is reported, nothing else.
+    assert!((s.wrench.force[2] - 9.0).abs() < 1e-5);
+    assert_eq!((s.zmp, s.utilization, s.mu_required), ([0.0; 2], 0.0, 0.0));
+    assert_eq!(
+        states(&mut m)[..],
+        [
+            (State::NoContact, State::Stable),
+            (State::Stable, State::NoContact)
+        ]
+    );
+}
+
+#[test]
+fn negative_fz_is_no_contact_until_it_is_a_pull() {
+    let mut m = monitor(); // fz_pull = 50 N
+    let c = |t, fz| at_zmp(t, fz, [0.0; 2], [0.0; 2], 0.0);
+    assert_eq!(m.update(c(1, -3.0)).state, State::NoContact);
+    assert_eq!(m.update(c(2, -50.0)).state, State::NoContact);
+    let s = m.update(c(3, -60.0));
+    assert_eq!(s.state, State::Fault(Fault::Pulling));
+    assert!((s.wrench.force[2] + 60.0).abs() < 1e-4);
+    assert_eq!(m.update(c(4, 100.0)).state, State::Stable);
+}
+
+#[test]
+fn non_finite_components_fault_and_report_zeros() {
+    for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        for i in 0..6 {
+            let mut m = monitor();
+            m.update(at_zmp(1, 100.0, [0.0; 2], [0.0; 2], 0.0));
+            let mut s = at_zmp(2, 100.0, [0.0; 2], [0.0; 2], 0.0);
+            if i < 3 {
+                s.wrench.force[i] = bad;
+            } else {
+                s.wrench.moment[i - 3] = bad;
+            }
+            let st = m.update(s);
+            assert_eq!(st.state, State::Fault(Fault::NonFinite), "{bad} in {i}");
+            assert!(st.is_finite());
+            assert_eq!(st, Status::empty(2, st.state));
+            // The next good sample is judged again.
+            let ok = m.update(at_zmp(3, 100.0, [0.0; 2], [0.0; 2], 0.0));
+            assert_eq!(ok.state, State::Stable);
+        }
+    }
+}
+
+#[test]
+fn saturation_by_flag_or_full_scale() {
+    let mut m = monitor(); // Mini45 ranges: 580 N in x, 20 N·m
+    let mut s = at_zmp(1, 100.0, [0.0; 2], [0.0; 2], 0.0);
+    s.saturated = true;
+    assert_eq!(m.update(s).state, State::Fault(Fault::Saturated));
+    let mut s = at_zmp(2, 100.0, [0.0; 2], [0.0; 2], 0.0);
+    s.wrench.force[0] = -580.0;
+    assert_eq!(m.update(s).state, State::Fault(Fault::Saturated));
+    s.t = 3;
+    s.wrench.force[0] = -579.9;
+    assert_eq!(m.update(s).state, State::Stable);
+    let mut s = at_zmp(4, 100.0, [0.0; 2], [0.0; 2], 0.0);
+    s.wrench.moment[2] = 20.0;
+    assert_eq!(m.update(s).state, State::Fault(Fault::Saturated));
+}
+
+#[test]
+fn repeated_and_backward_timestamps_fault_and_resync() {
+    let mut m = monitor();
+    let c = |t| at_zmp(t, 100.0, [0.0; 2], [0.0; 2], 0.0);
+    assert_eq!(m.update(c(5000)).state, State::Stable);
+    assert_eq!(m.update(c(5000)).state, State::Fault(Fault::Timestamp));
+    assert_eq!(m.update(c(5001)).state, State::Stable);
+    assert_eq!(m.update(c(4000)).state, State::Fault(Fault::Timestamp));
+    // Timed from the rejected sample: a clock reset costs one sample.
+    assert_eq!(m.update(c(4001)).state, State::Stable);
+    // Wrapping the u32 microsecond counter is a step forward.
+    let mut m = monitor();
+    assert_eq!(m.update(c(u32::MAX - 100)).state, State::Stable);
+    assert_eq!(m.update(c(400)).state, State::Stable);
+    // A step of 2³¹ µs or more reads as backwards.
+    assert_eq!(
+        m.update(c(400u32.wrapping_add(1 << 31))).state,
+        State::Fault(Fault::Timestamp)
+    );
+}
+
+#[test]
+fn a_gap_is_stale_and_restarts_the_debounce() {
+    let mut m = monitor(); // max gap 10 ms, enter after 2
+    let slip = |t| at_zmp(t, 100.0, [0.0; 2], [60.0, 0.0], 0.0); // u = 1.2
+    m.update(slip(1000));
+    assert_eq!(m.update(slip(2000)).state, State::Slipping(SlipKind::Translational));
+    let s = m.update(slip(13_000));
+    assert_eq!(s.state, State::Fault(Fault::Stale));
+    // The stale sample's numbers are valid.
+    assert!((s.translational_utilization - 1.2).abs() < 1e-5 && s.coupled);
+    // It counted as the first of a fresh history: one more confirms.
+    assert_eq!(m.update(slip(14_000)).state, State::Slipping(SlipKind::Translational));
+    // A gap of exactly max_gap is not stale.
+    assert_eq!(m.update(slip(24_000)).state, State::Slipping(SlipKind::Translational));
+}
+
+#[test]
+fn zmp_outside_the_sole_is_tipping_after_debounce() {
+    let mut m = monitor(); // enter after 2, leave after 3; tipping left at margin ≥ 0.05
+    let p = |t, x| at_zmp(t, 150.0, [x, 0.0], [0.0; 2], 0.0);
+    assert_eq!(m.update(p(1, 0.0)).state, State::Stable);
+    let s = m.update(p(2, 0.13));
+    assert_eq!(s.state, State::Stable); // one sample is not enough
+    assert!(s.tip_margin < 0.0 && !s.coupled && s.is_finite());
+    assert_eq!(m.update(p(3, 0.13)).state, State::Tipping);
+    // Back inside but within 5 % of the edge: still tipping (hysteresis).
+    for t in 4..10 {
+        assert_eq!(m.update(p(t, 0.118)).state, State::Tipping);
+    }
+    // Well inside for 3 samples: stable again.
+    assert_eq!(m.update(p(10, 0.0)).state, State::Tipping);
+    assert_eq!(m.update(p(11, 0.0)).state, State::Tipping);
+    assert_eq!(m.update(p(12, 0.0)).state, State::Stable);
+    assert_eq!(
+        states(&mut m)[..],
+        [
+            (State::NoContact, State::Stable),
+            (State::Stable, State::Tipping),
+            (State::Tipping, State::Stable)
+        ]
+    );
+}
+
+#[test]
+fn tip_risk_with_hysteresis() {
+    let mut m = monitor(); // TipRisk below 0.20, left at ≥ 0.25 (normalised)
+    let p = |t, n: f32| at_zmp(t, 150.0, [0.0, (1.0 - n) * R], [0.0; 2], 0.0);
+    m.update(p(1, 0.5));
+    m.update(p(2, 0.15));
+    assert_eq!(m.update(p(3, 0.15)).state, State::TipRisk);
+    for t in 4..8 {
+        assert_eq!(m.update(p(t, 0.22)).state, State::TipRisk);
+    }
+    m.update(p(8, 0.3));
+    m.update(p(9, 0.3));
+    assert_eq!(m.update(p(10, 0.3)).state, State::Stable);
+}
+
+#[test]
+fn slip_risk_and_slipping_with_hysteresis() {
+    let mut m = monitor(); // SlipRisk ≥ 0.8 (leave < 0.7), Slipping ≥ 1.0 (leave < 0.9)
+    let f = |t, u: f32| at_zmp(t, 100.0, [0.0; 2], [u * MU * 100.0, 0.0], 0.0);
+    m.update(f(1, 0.85));
+    assert_eq!(m.update(f(2, 0.85)).state, State::SlipRisk);
+    m.update(f(3, 1.05));
+    let s = m.update(f(4, 1.05));
+    assert_eq!(s.state, State::Slipping(SlipKind::Translational));
+    // 0.95 is below the enter threshold but above the leave one: still slipping.
+    for t in 5..10 {
+        assert_eq!(
+            m.update(f(t, 0.95)).state,
+            State::Slipping(SlipKind::Translational)
+        );
+    }
+    // Below 0.9 but above 0.7 for 3 samples: back to SlipRisk, not Stable.
+    m.update(f(10, 0.75));
+    m.update(f(11, 0.75));
+    assert_eq!(m.update(f(12, 0.75)).state, State::SlipRisk);
+    m.update(f(13, 0.1));
+    m.update(f(14, 0.1));
+    assert_eq!(m.update(f(15, 0.1)).state, State::Stable);
+}
+
+#[test]
+fn slip_kinds() {
+    // Pure yaw moment at the centre: rotational.
+    let mut m = monitor();
+    let mz = 1.2 * MU * 2.0 / 3.0 * R * 100.0; // u = 1.2
+    for t in 1..3 {
+        m.update(at_zmp(t, 100.0, [0.0; 2], [0.0; 2], mz));
+    }
+    assert_eq!(m.state(), State::Slipping(SlipKind::Rotational));
+    // Equal shares of force and moment: s = 1/√2, coupled.
+    let mut m = monitor();
+    let k = 1.2 / core::f32::consts::SQRT_2;
+    for t in 1..3 {
+        m.update(at_zmp(
+            t,
+            100.0,
+            [0.0; 2],
+            [k * MU * 100.0, 0.0],
+            k * MU * 2.0 / 3.0 * R * 100.0,
+        ));
+    }
+    assert_eq!(m.state(), State::Slipping(SlipKind::Coupled));
+    // The rule itself.
+    assert_eq!(classify_slip(1.0, 3.0), SlipKind::Translational);
+    assert_eq!(classify_slip(0.9, 1.0), SlipKind::Translational);
+    assert_eq!(classify_slip(0.5, 1.0), SlipKind::Rotational);
+    assert_eq!(classify_slip(0.7, 1.0), SlipKind::Coupled);
+}
+
+#[test]
+fn tipping_takes_precedence_over_slipping() {
+    let mut m = monitor();
+    for t in 1..4 {
+        m.update(at_zmp(t, 80.0, [0.13, 0.0], [60.0, 0.0], 0.0));
+    }
+    assert_eq!(m.state(), State::Tipping);
+}
+
+#[test]
+fn a_limit_that_does_not_cover_the_query_falls_back_to_the_lower_bound() {
+    for answer in [None, Some(f32::NAN), Some(f32::INFINITY), Some(-1.0), Some(1.0e35)] {
+        let mut m: Monitor<Fixed> = Monitor::new(config(Fixed(answer))).unwrap();
+        let s = m.update(at_zmp(1, 100.0, [0.0; 2], [30.0, 0.0], 0.5));
+        assert!(!s.coupled && s.is_finite(), "{answer:?}");
+        assert!((s.utilization - 0.6).abs() < 1e-5 && (s.mu_required - 0.3).abs() < 1e-5);
+    }
+    let mut m: Monitor<Fixed> = Monitor::new(config(Fixed(Some(0.45)))).unwrap();
+    let s = m.update(at_zmp(1, 100.0, [0.0; 2], [30.0, 0.0], 0.5));
+    assert!(s.coupled && (s.utilization - 0.9).abs() < 1e-6);
+}
+
+#[test]
+fn event_overflow_is_counted() {
+    let mut m: Monitor<Ellipsoid, 2> = Monitor::new(config(Ellipsoid { r: R })).unwrap();
+    for t in 0..10u32 {
+        let fz = if t % 2 == 0 { 100.0 } else { 0.0 };
+        m.update(at_zmp(t + 1, fz, [0.0; 2], [0.0; 2], 0.0));
+    }
+    assert_eq!(m.pending_events(), 2);
+    assert_eq!(m.dropped_events(), 8);
+    // The newest two survive.
+    let ts: heapless::Vec<u32, 2> = m.drain_events().map(|e| e.t).collect();
+    assert_eq!(ts[..], [9, 10]);
+}
+
+#[test]
+fn the_mounting_and_the_foot_mass_are_applied() {
+    // Sensor 0.08 m above o, rotated 90° about z, 0.5 kg below it at (0.01, 0, 0.02).
+    let mounting = Mounting {
+        rotation: [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+        offset: [0.0, 0.0, 0.08],
+        mass_below: 0.5,
+        mass_centre: [0.01, 0.0, 0.02],
+    };
+    let mut c = config(Ellipsoid { r: R });
+    c.mounting = mounting;
+    let mut m: Monitor<Ellipsoid> = Monitor::new(c).unwrap();
+    let g = Wrench::new([5.0, -3.0, 180.0], [1.8, -2.7, 0.3]);
+    let sensor = mounting.sensor_reading(&g);
+    let s = m.update(Sample {
+        t: 1,
+        wrench: sensor,
+        saturated: false,
+    });
+    for i in 0..3 {
+        assert!((s.wrench.force[i] - g.force[i]).abs() < 1e-3);
+        assert!((s.wrench.moment[i] - g.moment[i]).abs() < 1e-4);
+    }
+    assert!((s.zmp[0] - 2.7 / 180.0).abs() < 1e-5 && (s.zmp[1] - 1.8 / 180.0).abs() < 1e-5);
+}
+
+#[test]
+fn bad_configs_are_rejected_by_new() {
+    let mut c = config(Ellipsoid { r: R });
+    c.mu = 0.0;
+    assert_eq!(Monitor::<_>::new(c).err(), Some(ConfigError::Mu));
+    let mut c = config(Ellipsoid { r: R });
+    c.slip.risk_enter = 2.0;
+    assert_eq!(Monitor::<_>::new(c).err(), Some(ConfigError::Slip));
+}
+
+#[test]
+fn reset_forgets_history_but_keeps_events() {
+    let mut m = monitor();
+    m.update(at_zmp(10, 100.0, [0.0; 2], [0.0; 2], 0.0));
+    m.reset();
+    // An earlier time is accepted after a reset.
+    assert_eq!(m.update(at_zmp(5, 100.0, [0.0; 2], [0.0; 2], 0.0)).state, State::Stable);
+    assert_eq!(m.pending_events(), 1);
+}
