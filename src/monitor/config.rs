@@ -275,7 +275,11 @@ impl ContactThresholds {
             && self.fz_leave >= MIN_FZ_LEAVE
             && self.fz_leave <= self.fz_enter
             && self.fz_pull > 0.0;
-        if ok { Ok(()) } else { Err(ConfigError::Contact) }
+        if ok {
+            Ok(())
+        } else {
+            Err(ConfigError::Contact)
+        }
     }
 }
 
@@ -350,7 +354,10 @@ mod tests {
         let mut c = good();
         c.sole = Sole::Circle { r: -0.1 };
         assert_eq!(c.validate(), Err(ConfigError::Sole(SoleError::NonPositive)));
-        c.sole = Sole::Rectangle { l: 0.1, w: f32::NAN };
+        c.sole = Sole::Rectangle {
+            l: 0.1,
+            w: f32::NAN,
+        };
         assert_eq!(c.validate(), Err(ConfigError::Sole(SoleError::NonFinite)));
         c.sole = Sole::Circle { r: 1.0e-4 };
         assert_eq!(c.validate(), Err(ConfigError::SoleSize));

@@ -44,7 +44,10 @@ mod tests {
             worst = worst.max(rel_err(f32::from_bits(bits)));
             bits += 97;
         }
-        assert!(worst <= MAX_REL_ERROR as f64, "worst relative error {worst:e}");
+        assert!(
+            worst <= MAX_REL_ERROR as f64,
+            "worst relative error {worst:e}"
+        );
         // The bound is not loose by orders of magnitude.
         assert!(worst > MAX_REL_ERROR as f64 / 10.0, "worst {worst:e}");
     }

@@ -184,15 +184,24 @@ fn a_gap_is_stale_and_restarts_the_debounce() {
     let mut m = monitor(); // max gap 10 ms, enter after 2
     let slip = |t| at_zmp(t, 100.0, [0.0; 2], [60.0, 0.0], 0.0); // u = 1.2
     m.update(slip(1000));
-    assert_eq!(m.update(slip(2000)).state, State::Slipping(SlipKind::Translational));
+    assert_eq!(
+        m.update(slip(2000)).state,
+        State::Slipping(SlipKind::Translational)
+    );
     let s = m.update(slip(13_000));
     assert_eq!(s.state, State::Fault(Fault::Stale));
     // The stale sample's numbers are valid.
     assert!((s.translational_utilization - 1.2).abs() < 1e-5 && s.coupled);
     // It counted as the first of a fresh history: one more confirms.
-    assert_eq!(m.update(slip(14_000)).state, State::Slipping(SlipKind::Translational));
+    assert_eq!(
+        m.update(slip(14_000)).state,
+        State::Slipping(SlipKind::Translational)
+    );
     // A gap of exactly max_gap is not stale.
-    assert_eq!(m.update(slip(24_000)).state, State::Slipping(SlipKind::Translational));
+    assert_eq!(
+        m.update(slip(24_000)).state,
+        State::Slipping(SlipKind::Translational)
+    );
 }
 
 #[test]
@@ -302,7 +311,13 @@ fn tipping_takes_precedence_over_slipping() {
 
 #[test]
 fn a_limit_that_does_not_cover_the_query_falls_back_to_the_lower_bound() {
-    for answer in [None, Some(f32::NAN), Some(f32::INFINITY), Some(-1.0), Some(1.0e35)] {
+    for answer in [
+        None,
+        Some(f32::NAN),
+        Some(f32::INFINITY),
+        Some(-1.0),
+        Some(1.0e35),
+    ] {
         let mut m: Monitor<Fixed> = Monitor::new(config(Fixed(answer))).unwrap();
         let s = m.update(at_zmp(1, 100.0, [0.0; 2], [30.0, 0.0], 0.5));
         assert!(!s.coupled && s.is_finite(), "{answer:?}");
@@ -369,6 +384,9 @@ fn reset_forgets_history_but_keeps_events() {
     m.update(at_zmp(10, 100.0, [0.0; 2], [0.0; 2], 0.0));
     m.reset();
     // An earlier time is accepted after a reset.
-    assert_eq!(m.update(at_zmp(5, 100.0, [0.0; 2], [0.0; 2], 0.0)).state, State::Stable);
+    assert_eq!(
+        m.update(at_zmp(5, 100.0, [0.0; 2], [0.0; 2], 0.0)).state,
+        State::Stable
+    );
     assert_eq!(m.pending_events(), 1);
 }

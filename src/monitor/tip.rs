@@ -75,7 +75,10 @@ mod tests {
                     let p = [i as f32 * 0.011, j as f32 * 0.007];
                     let (m, n) = g.tip_margin(p);
                     assert!((m - sole.tip_margin(p)).abs() < 1e-6, "{sole:?} {p:?}");
-                    assert!((n - sole.normalized_tip_margin(p)).abs() < 1e-5, "{sole:?} {p:?}");
+                    assert!(
+                        (n - sole.normalized_tip_margin(p)).abs() < 1e-5,
+                        "{sole:?} {p:?}"
+                    );
                     assert_eq!(m >= 0.0, sole.contains(p), "{sole:?} {p:?}");
                 }
             }
