@@ -10,3 +10,17 @@ cargo test --workspace --release
 echo "== library builds for the MCU (no std leak), with and without defmt" >&2
 cargo build -p soleguard --release --target thumbv7em-none-eabihf
 cargo build -p soleguard --release --target thumbv7em-none-eabihf --features defmt
+
+echo "== the monitor's update path has no panic (link check, boards/panic-check)" >&2
+(cd boards/panic-check && cargo build --release)
+# ... and the check can fail: a deliberate out-of-bounds index must break the link.
+if out=$(cd boards/panic-check && cargo build --release --features self-test 2>&1); then
+  echo "panic-check: the self-test linked, so the check proves nothing" >&2
+  exit 1
+elif grep -q soleguard_panic_path_survived <<<"$out"; then
+  echo "panic-check: the self-test correctly failed to link" >&2
+else
+  echo "$out" >&2
+  echo "panic-check: the self-test failed for another reason" >&2
+  exit 1
+fi

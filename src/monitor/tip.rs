@@ -48,7 +48,7 @@ impl SoleGeometry {
         match *self {
             Self::Rectangle { l, w, inv_l, inv_w } => {
                 let (mx, my) = (l - p[0].abs(), w - p[1].abs());
-                (mx.min(my), (mx * inv_l).min(my * inv_w))
+                (min(mx, my), min(mx * inv_l, my * inv_w))
             }
             Self::Circle { r, inv_r } => {
                 let d = sqrt(p[0] * p[0] + p[1] * p[1]);
@@ -56,6 +56,12 @@ impl SoleGeometry {
             }
         }
     }
+}
+
+/// Smaller of two finite values; `f32::min` is a `fminf` call on the Cortex-M4F.
+#[inline]
+fn min(a: f32, b: f32) -> f32 {
+    if b < a { b } else { a }
 }
 
 #[cfg(test)]

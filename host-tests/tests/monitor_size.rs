@@ -1,0 +1,28 @@
+//! The monitor's RAM budget (issue 5: `Monitor` state ≤ 512 B): prints and checks the sizes.
+//! Host sizes are an upper bound of the Cortex-M4F ones (`usize` is 8 bytes here, 4 there);
+//! `boards/panic-check` asserts the same budget at compile time for the MCU.
+
+use core::mem::size_of;
+
+use soleguard::monitor::{Event, Monitor, Sample, Status};
+
+#[test]
+fn monitor_and_status_fit_the_budget() {
+    // The monitor's own state, without the slip limit it holds.
+    let own = size_of::<Monitor<()>>();
+    // With a limit that is a reference to static table data (a fat pointer: the worst case).
+    let with_ref = size_of::<Monitor<&'static [f32]>>();
+    println!(
+        "size_of: Monitor<()> = {own} B, Monitor<&'static [f32]> = {with_ref} B, Status = {} B, \
+         Event = {} B, Sample = {} B",
+        size_of::<Status>(),
+        size_of::<Event>(),
+        size_of::<Sample>()
+    );
+    assert!(with_ref <= 512, "Monitor is {with_ref} B");
+    assert!(
+        size_of::<Status>() <= 64,
+        "Status is {} B",
+        size_of::<Status>()
+    );
+}
