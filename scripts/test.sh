@@ -11,9 +11,13 @@ echo "== library builds for the MCU (no std leak), with and without defmt" >&2
 cargo build -p soleguard --release --target thumbv7em-none-eabihf
 cargo build -p soleguard --release --target thumbv7em-none-eabihf --features defmt
 
-echo "== the monitor's update path has no panic (link check, boards/panic-check)" >&2
-(cd boards/panic-check && cargo build --release)
-# ... and the check can fail: a deliberate out-of-bounds index must break the link.
+echo "== firmware builds for every board" >&2
+for b in boards/*/; do
+  [ -f "$b/Cargo.toml" ] && (cd "$b" && cargo build --release)
+done
+
+# boards/panic-check linking (above) proves the monitor's update path has no panic;
+# the check can fail: a deliberate out-of-bounds index must break the link.
 if out=$(cd boards/panic-check && cargo build --release --features self-test 2>&1); then
   echo "panic-check: the self-test linked, so the check proves nothing" >&2
   exit 1
