@@ -26,17 +26,13 @@ struct Ellipsoid {
 
 impl SlipLimit for Ellipsoid {
     fn mu_required(&self, q: &SlipQuery) -> Option<f32> {
-        if !(q.fz > 0.0) {
+        if q.fz.is_nan() || q.fz <= 0.0 {
             return None;
         }
         let f = (q.force[0] * q.force[0] + q.force[1] * q.force[1]) / (q.fz * q.fz);
         let m = q.mz / (2.0 / 3.0 * self.radius * q.fz);
-        Some(libm_free_sqrt(f + m * m))
+        Some(soleguard::monitor::fast_sqrt::sqrt(f + m * m))
     }
-}
-
-fn libm_free_sqrt(x: f32) -> f32 {
-    soleguard::monitor::fast_sqrt::sqrt(x)
 }
 
 // The RAM budget of issue 5, on the MCU itself (the host test prints the host sizes).
@@ -51,7 +47,9 @@ pub extern "C" fn _start() -> ! {
         Mounting::aligned(0.05),
     ));
     let Ok(mut monitor) = Monitor::<_, 8>::new(config) else {
-        loop {}
+        loop {
+            core::hint::spin_loop();
+        }
     };
     let mut t = 0u32;
     loop {
