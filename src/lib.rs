@@ -11,6 +11,7 @@
 pub mod exact_limit;
 pub mod limit_table;
 pub mod model;
+pub mod monitor;
 pub mod slip_limit;
 pub mod tables;
 
@@ -21,5 +22,6 @@ pub use model::contact::{
 pub use model::real::Real;
 pub use model::sole::{Sole, SoleError};
 pub use model::wrench::{Mounting, MountingError, Wrench};
+pub use monitor::{Config, ConfigError, Event, Fault, Monitor, Sample, SlipKind, State, Status};
 pub use slip_limit::{SlipLimit, SlipQuery};
 pub use tables::{LimitTable, LimitTableError};
