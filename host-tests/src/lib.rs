@@ -1,1 +1,6 @@
 //! Host-side tools and test support for soleguard (std).
+
+pub mod mounting_file;
+pub mod plots;
+pub mod trace;
+pub mod tracegen;
