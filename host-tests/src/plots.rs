@@ -143,21 +143,23 @@ pub fn line_chart(
     for s in series {
         let color = s.color;
         let style = color.stroke_width(2);
-        let pts = s
+        // A non-finite point breaks the curve (e.g. no contact); the legend names the first piece.
+        let segments = s
             .points
-            .iter()
-            .copied()
-            .filter(|p| p.0.is_finite() && p.1.is_finite());
-        if s.dashed {
-            chart
-                .draw_series(DashedLineSeries::new(pts, 8, 5, style))?
-                .label(s.name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color));
-        } else {
-            chart
-                .draw_series(LineSeries::new(pts, style))?
-                .label(s.name.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color));
+            .split(|p| !(p.0.is_finite() && p.1.is_finite()))
+            .filter(|seg| !seg.is_empty());
+        for (k, seg) in segments.enumerate() {
+            let pts = seg.iter().copied();
+            let drawn = if s.dashed {
+                chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?
+            } else {
+                chart.draw_series(LineSeries::new(pts, style))?
+            };
+            if k == 0 {
+                drawn
+                    .label(s.name.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], color));
+            }
         }
     }
     chart

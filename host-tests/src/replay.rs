@@ -1,0 +1,707 @@
+//! Replays an F/T trace through the exact model (and, side by side, the firmware's monitor with its
+//! tables) and summarises what happened: states over time, first slip and tip, peak utilization.
+
+use crate::trace::TraceSample;
+use serde::Serialize;
+use soleguard::{Contact, Mounting, PressureLaw, Sole, Wrench};
+use std::collections::BTreeMap;
+
+/// Parses `--sole` text: `circle:R` or `rect:LxW` (half-length × half-width), metres.
+pub fn parse_sole(s: &str) -> Result<Sole, String> {
+    let num = |t: &str| {
+        t.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("`{t}` in `--sole {s}` is not a number"))
+    };
+    let sole = if let Some(r) = s.strip_prefix("circle:") {
+        Sole::circle(num(r)?)
+    } else if let Some(lw) = s.strip_prefix("rect:") {
+        let (l, w) = lw
+            .split_once('x')
+            .ok_or_else(|| format!("`--sole {s}`: expected rect:LxW, e.g. rect:0.104x0.0708"))?;
+        Sole::rectangle(num(l)?, num(w)?)
+    } else {
+        return Err(format!(
+            "`--sole {s}`: expected circle:R or rect:LxW (metres; L, W half-length and half-width)"
+        ));
+    };
+    sole.map_err(|e| format!("`--sole {s}`: {e:?}"))
+}
+
+/// How the trace's columns relate to the sole frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum InputFrame {
+    /// Sensor readings (the wrench the leg exerts on the foot, sensor axes), turned into the
+    /// ground reaction by the mounting (Eqs. 1–2).
+    Sensor(Mounting),
+    /// Already the ground-reaction wrench on the foot, as a force plate reports it: the columns are
+    /// turned into sole axes by `axes` and the moments moved to the sole centre `origin`.
+    Ground {
+        /// Rotation input axes → sole axes (row-major).
+        axes: [[f64; 3]; 3],
+        /// Where the sole centre is, in sole axes relative to the data's origin (m), on `z = 0`.
+        origin: Origin,
+    },
+}
+
+/// The sole centre for ground-frame data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Origin {
+    /// At this point `(x, y)` (m, sole axes, relative to the data origin).
+    At([f64; 2]),
+    /// The centre of the bounding box of the centre of pressure over the samples with
+    /// `Fz` above a quarter of its peak (a foot on a force plate).
+    Auto,
+}
+
+/// Parses `--axes` text like `y,-x,z`: sole x = input y, sole y = −input x, sole z = input z.
+pub fn parse_axes(s: &str) -> Result<[[f64; 3]; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "`{s}`: expected three comma-separated axes like `y,-x,z`"
+        ));
+    }
+    let mut q = [[0.0; 3]; 3];
+    for (row, p) in parts.iter().enumerate() {
+        let (sign, name) = match p.strip_prefix('-') {
+            Some(n) => (-1.0, n),
+            None => (1.0, p.strip_prefix('+').unwrap_or(p)),
+        };
+        let col = match name {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            _ => return Err(format!("`{p}`: an axis is x, y or z with an optional sign")),
+        };
+        q[row][col] = sign;
+    }
+    let m = Mounting {
+        rotation: q,
+        ..Mounting::aligned(0.0)
+    };
+    m.validate()
+        .map_err(|_| format!("`{s}` is not a right-handed set of axes"))?;
+    Ok(q)
+}
+
+/// Replay settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReplayOptions {
+    /// The sole.
+    pub sole: Sole,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Input frame.
+    pub frame: InputFrame,
+    /// Contact threshold: below this `Fz` (N) there is no contact.
+    pub fz_min: f64,
+}
+
+/// The exact model's verdict on one sample (no debounce, no hysteresis).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+pub enum ExactState {
+    /// `Fz ≤ fz_min`.
+    NoContact,
+    /// In contact, ZMP strictly inside, `u ≤ 1`.
+    Stable,
+    /// ZMP on or outside the sole boundary (Eq. 5).
+    Tipping,
+    /// `u > 1`: the tangential wrench is outside the limit surface (Sect. 2.4).
+    Slipping,
+}
+
+/// One replayed sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Record {
+    /// Time (s).
+    pub t: f64,
+    /// Ground-reaction wrench on the foot about the sole centre, sole axes (N, N·m).
+    pub ground: Wrench,
+    /// ZMP (m) when in contact.
+    pub zmp: Option<[f64; 2]>,
+    /// Exact state.
+    pub exact: ExactState,
+    /// Exact utilization `u` when defined (contact, ZMP inside).
+    pub u: Option<f64>,
+    /// Translational utilization `|F|/(μFz)` when in contact.
+    pub u_translational: Option<f64>,
+}
+
+/// What the firmware's monitor said about one sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MonitorRecord {
+    /// Debounced state, as its `Debug` text (`Stable`, `Slipping(Rotational)`, …).
+    pub state: String,
+    /// `true` for a slipping state.
+    pub slipping: bool,
+    /// `true` for the tipping state.
+    pub tipping: bool,
+    /// Utilization `u` from the tables.
+    pub u: f64,
+    /// Friction coefficient required, from the tables.
+    pub mu_required: f64,
+    /// The table's instantaneous slip verdict (`u > 1`) when it could judge the sample.
+    pub table_slip: Option<bool>,
+}
+
+/// Turns trace rows into ground-reaction wrenches in the sole frame about the sole centre, and
+/// says which origin was used for ground-frame data.
+pub fn to_ground(samples: &[TraceSample], frame: &InputFrame) -> (Vec<Wrench>, Option<[f64; 2]>) {
+    match frame {
+        InputFrame::Sensor(m) => (
+            samples
+                .iter()
+                .map(|s| m.ground_reaction(&s.wrench))
+                .collect(),
+            None,
+        ),
+        InputFrame::Ground { axes, origin } => {
+            let rot = |v: [f64; 3]| soleguard::model::wrench::rotate(axes, v);
+            let rotated: Vec<Wrench> = samples
+                .iter()
+                .map(|s| Wrench::new(rot(s.wrench.force), rot(s.wrench.moment)))
+                .collect();
+            let c = match origin {
+                Origin::At(c) => *c,
+                Origin::Auto => cop_centre(&rotated),
+            };
+            let r = [c[0], c[1], 0.0];
+            let moved = rotated
+                .iter()
+                .map(|w| {
+                    let rxf = soleguard::model::wrench::cross(r, w.force);
+                    Wrench::new(
+                        w.force,
+                        [
+                            w.moment[0] - rxf[0],
+                            w.moment[1] - rxf[1],
+                            w.moment[2] - rxf[2],
+                        ],
+                    )
+                })
+                .collect();
+            (moved, Some(c))
+        }
+    }
+}
+
+/// Centre of the bounding box of the CoP over samples with `Fz > 0.25 max Fz` (m).
+pub fn cop_centre(w: &[Wrench]) -> [f64; 2] {
+    let peak = w.iter().map(|w| w.force[2]).fold(0.0, f64::max);
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in w
+        .iter()
+        .filter(|w| w.force[2] > 0.25 * peak && peak > 0.0)
+        .filter_map(Wrench::zmp)
+    {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    if lo[0].is_finite() {
+        [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0]
+    } else {
+        [0.0, 0.0]
+    }
+}
+
+/// The exact model's verdict on one ground-reaction wrench.
+pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
+    let fz = g.force[2];
+    let mut rec = Record {
+        t,
+        ground: *g,
+        zmp: None,
+        exact: ExactState::NoContact,
+        u: None,
+        u_translational: None,
+    };
+    if fz.is_nan() || fz <= opts.fz_min {
+        return rec;
+    }
+    let Some(zmp) = g.zmp() else {
+        return rec;
+    };
+    rec.zmp = Some(zmp);
+    let f = [g.force[0], g.force[1]];
+    let ut = (f[0] * f[0] + f[1] * f[1]).sqrt() / (opts.mu * fz);
+    rec.u_translational = Some(ut);
+    if opts.sole.tip_margin(zmp) <= 0.0 {
+        rec.exact = ExactState::Tipping;
+        return rec;
+    }
+    let u = Contact::new(opts.sole, opts.mu, fz, zmp, PressureLaw::Clipped)
+        .and_then(|c| c.utilization(f, g.moment[2]))
+        .ok();
+    rec.u = u;
+    let slip = match u {
+        Some(u) => u > 1.0,
+        None => ut >= 1.0,
+    };
+    rec.exact = if slip {
+        ExactState::Slipping
+    } else {
+        ExactState::Stable
+    };
+    rec
+}
+
+/// The yaw-moment limits `[Mz_min, Mz_max]` (N·m about `o`) friction can resist together with the
+/// sample's tangential force, by the exact model (Sect. 2.4); `None` without contact or beyond it.
+pub fn yaw_limits(opts: &ReplayOptions, r: &Record) -> Option<(f64, f64)> {
+    let zmp = r.zmp?;
+    if r.exact == ExactState::Tipping {
+        return None;
+    }
+    let g = &r.ground;
+    let c = Contact::new(opts.sole, opts.mu, g.force[2], zmp, PressureLaw::Clipped).ok()?;
+    let l = c.limits([g.force[0], g.force[1]]).ok()?;
+    Some((l.mz_min, l.mz_max))
+}
+
+/// Runs the firmware's monitor over the same samples and attaches its verdicts.
+/// (Wired to `soleguard::Monitor` once it is on main; until then the replay is exact-only.)
+pub fn attach_monitor(replay: &mut Replay, samples: &[TraceSample]) -> Result<(), String> {
+    let _ = (replay, samples);
+    Ok(())
+}
+
+/// The summary `--json` prints (exactly these keys).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JsonSummary {
+    /// Number of samples.
+    pub samples: usize,
+    /// Time (s) of the first slipping sample, or null.
+    pub first_slip_s: Option<f64>,
+    /// Time (s) of the first tipping sample, or null.
+    pub first_tip_s: Option<f64>,
+    /// Largest utilization `u`.
+    pub max_utilization: f64,
+    /// Largest friction coefficient required.
+    pub max_mu_required: f64,
+    /// Seconds spent in each state.
+    pub seconds_in_state: BTreeMap<String, f64>,
+    /// Samples where the tables' slip verdict differs from the exact model's.
+    pub table_exact_disagreements: usize,
+}
+
+/// Everything a replay found.
+#[derive(Clone, Debug)]
+pub struct Replay {
+    /// The options used.
+    pub options: ReplayOptions,
+    /// The sole-centre origin used for ground-frame data.
+    pub origin: Option<[f64; 2]>,
+    /// Per-sample exact verdicts.
+    pub records: Vec<Record>,
+    /// Per-sample monitor verdicts, when the monitor ran.
+    pub monitor: Option<Vec<MonitorRecord>>,
+}
+
+/// The duration each sample stands for (s): the step to the next sample, the last one repeating
+/// the previous step.
+pub fn sample_durations(t: &[f64]) -> Vec<f64> {
+    let n = t.len();
+    (0..n)
+        .map(|i| {
+            if i + 1 < n {
+                (t[i + 1] - t[i]).max(0.0)
+            } else if n >= 2 {
+                (t[n - 1] - t[n - 2]).max(0.0)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// Summary of the exact model's verdicts alone.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExactSummary {
+    /// First slipping sample (s).
+    pub first_slip_s: Option<f64>,
+    /// First tipping sample (s).
+    pub first_tip_s: Option<f64>,
+    /// Largest `u` (contact, ZMP inside).
+    pub max_utilization: f64,
+    /// Time of the largest `u` (s).
+    pub max_utilization_t: f64,
+    /// Seconds per exact state.
+    pub seconds_in_state: BTreeMap<String, f64>,
+    /// Number of slipping samples.
+    pub slipping_samples: usize,
+}
+
+impl Replay {
+    /// Runs the exact model over the trace (the monitor is attached separately).
+    pub fn exact(samples: &[TraceSample], options: ReplayOptions) -> Self {
+        Self::exact_with_progress(samples, options, |_| {})
+    }
+
+    /// [`Self::exact`], calling `tick(k)` after every `k` samples judged (for a progress bar).
+    pub fn exact_with_progress(
+        samples: &[TraceSample],
+        options: ReplayOptions,
+        mut tick: impl FnMut(u64),
+    ) -> Self {
+        let (ground, origin) = to_ground(samples, &options.frame);
+        let mut records = Vec::with_capacity(samples.len());
+        for (i, (s, g)) in samples.iter().zip(&ground).enumerate() {
+            records.push(judge_exact(&options, s.t, g));
+            if i % 256 == 255 {
+                tick(256);
+            }
+        }
+        tick((samples.len() % 256) as u64);
+        Replay {
+            options,
+            origin,
+            records,
+            monitor: None,
+        }
+    }
+
+    /// The exact model's summary.
+    pub fn exact_summary(&self) -> ExactSummary {
+        let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
+        let dt = sample_durations(&t);
+        let mut seconds = BTreeMap::new();
+        let mut s = ExactSummary {
+            first_slip_s: None,
+            first_tip_s: None,
+            max_utilization: 0.0,
+            max_utilization_t: 0.0,
+            seconds_in_state: BTreeMap::new(),
+            slipping_samples: 0,
+        };
+        for (r, d) in self.records.iter().zip(&dt) {
+            *seconds.entry(format!("{:?}", r.exact)).or_insert(0.0) += d;
+            match r.exact {
+                ExactState::Slipping => {
+                    s.slipping_samples += 1;
+                    s.first_slip_s.get_or_insert(r.t);
+                }
+                ExactState::Tipping => {
+                    s.first_tip_s.get_or_insert(r.t);
+                }
+                _ => {}
+            }
+            if let Some(u) = r.u
+                && u > s.max_utilization
+            {
+                s.max_utilization = u;
+                s.max_utilization_t = r.t;
+            }
+        }
+        s.seconds_in_state = seconds;
+        s
+    }
+
+    /// The `--json` summary: the monitor's verdicts when it ran, else the exact model's.
+    pub fn json_summary(&self) -> JsonSummary {
+        let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
+        let dt = sample_durations(&t);
+        let mut seconds = BTreeMap::new();
+        match &self.monitor {
+            Some(m) => {
+                for name in ["NoContact", "Stable", "TipRisk", "Tipping", "SlipRisk"] {
+                    seconds.insert(name.to_string(), 0.0);
+                }
+                let mut first_slip = None;
+                let mut first_tip = None;
+                let (mut max_u, mut max_mu) = (0.0f64, 0.0f64);
+                let mut disagree = 0;
+                for ((r, m), d) in self.records.iter().zip(m).zip(&dt) {
+                    *seconds.entry(m.state.clone()).or_insert(0.0) += d;
+                    if m.slipping {
+                        first_slip.get_or_insert(r.t);
+                    }
+                    if m.tipping {
+                        first_tip.get_or_insert(r.t);
+                    }
+                    max_u = max_u.max(m.u);
+                    max_mu = max_mu.max(m.mu_required);
+                    if let (Some(table), Some(u)) = (m.table_slip, r.u)
+                        && table != (u > 1.0)
+                    {
+                        disagree += 1;
+                    }
+                }
+                JsonSummary {
+                    samples: self.records.len(),
+                    first_slip_s: first_slip,
+                    first_tip_s: first_tip,
+                    max_utilization: max_u,
+                    max_mu_required: max_mu,
+                    seconds_in_state: seconds,
+                    table_exact_disagreements: disagree,
+                }
+            }
+            None => {
+                let e = self.exact_summary();
+                for name in ["NoContact", "Stable", "Tipping", "Slipping"] {
+                    seconds.insert(name.to_string(), 0.0);
+                }
+                seconds.extend(e.seconds_in_state);
+                JsonSummary {
+                    samples: self.records.len(),
+                    first_slip_s: e.first_slip_s,
+                    first_tip_s: e.first_tip_s,
+                    max_utilization: e.max_utilization,
+                    max_mu_required: e.max_utilization * self.options.mu,
+                    seconds_in_state: seconds,
+                    table_exact_disagreements: 0,
+                }
+            }
+        }
+    }
+
+    /// State transitions as CSV: `t_s,source,from,to,zmp_x_m,zmp_y_m,utilization,mu_required`.
+    pub fn events_csv(&self) -> String {
+        let mut out = String::from("t_s,source,from,to,zmp_x_m,zmp_y_m,utilization,mu_required\n");
+        let mut rows: Vec<(f64, String)> = Vec::new();
+        let zmp_text = |r: &Record| match r.zmp {
+            Some(p) => format!("{:.4},{:.4}", p[0], p[1]),
+            None => ",".to_string(),
+        };
+        let mut prev: Option<ExactState> = None;
+        for r in &self.records {
+            if prev != Some(r.exact) {
+                let from = prev.map(|p| format!("{p:?}")).unwrap_or_default();
+                let u = r.u.or(r.u_translational).unwrap_or(0.0);
+                rows.push((
+                    r.t,
+                    format!(
+                        "{:.4},exact,{from},{:?},{},{:.4},{:.4}",
+                        r.t,
+                        r.exact,
+                        zmp_text(r),
+                        u,
+                        u * self.options.mu
+                    ),
+                ));
+                prev = Some(r.exact);
+            }
+        }
+        if let Some(m) = &self.monitor {
+            let mut prev: Option<&str> = None;
+            for (r, m) in self.records.iter().zip(m) {
+                if prev != Some(m.state.as_str()) {
+                    rows.push((
+                        r.t,
+                        format!(
+                            "{:.4},monitor,{},{},{},{:.4},{:.4}",
+                            r.t,
+                            prev.unwrap_or(""),
+                            m.state,
+                            zmp_text(r),
+                            m.u,
+                            m.mu_required
+                        ),
+                    ));
+                    prev = Some(m.state.as_str());
+                }
+            }
+        }
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (_, row) in rows {
+            out.push_str(&row);
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The human-readable summary: exact model and (when it ran) the monitor side by side.
+    pub fn summary_table(&self) -> String {
+        let e = self.exact_summary();
+        let j = self.json_summary();
+        let opt = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{t:.3} s"));
+        let mut out = String::new();
+        let o = &self.options;
+        out.push_str(&format!(
+            "sole {:?}, mu = {}, Fz_min = {} N{}\n",
+            o.sole,
+            o.mu,
+            o.fz_min,
+            self.origin
+                .map(|c| format!(
+                    ", sole centre at ({:.4}, {:.4}) m of the data origin",
+                    c[0], c[1]
+                ))
+                .unwrap_or_default()
+        ));
+        out.push_str(&format!(
+            "{:<28}{:>18}{:>18}\n",
+            "", "exact model", "monitor (tables)"
+        ));
+        let mon = self.monitor.is_some();
+        let m = |s: String| if mon { s } else { "-".into() };
+        out.push_str(&format!(
+            "{:<28}{:>18}{:>18}\n",
+            "samples",
+            self.records.len(),
+            m(j.samples.to_string())
+        ));
+        out.push_str(&format!(
+            "{:<28}{:>18}{:>18}\n",
+            "first slip",
+            opt(e.first_slip_s),
+            m(opt(j.first_slip_s))
+        ));
+        out.push_str(&format!(
+            "{:<28}{:>18}{:>18}\n",
+            "first tip",
+            opt(e.first_tip_s),
+            m(opt(j.first_tip_s))
+        ));
+        out.push_str(&format!(
+            "{:<28}{:>18}{:>18}\n",
+            "max u",
+            format!("{:.3} @ {:.3} s", e.max_utilization, e.max_utilization_t),
+            m(format!("{:.3}", j.max_utilization))
+        ));
+        out.push_str(&format!(
+            "{:<28}{:>18}{:>18}\n",
+            "max mu_required",
+            format!("{:.3}", e.max_utilization * o.mu),
+            m(format!("{:.3}", j.max_mu_required))
+        ));
+        out.push_str(&format!(
+            "{:<28}{:>18}{:>18}\n",
+            "table/exact disagreements",
+            "",
+            m(j.table_exact_disagreements.to_string())
+        ));
+        out.push_str("seconds in state:\n");
+        for (k, v) in &e.seconds_in_state {
+            out.push_str(&format!("  exact   {k:<24}{v:>10.3}\n"));
+        }
+        if mon {
+            for (k, v) in &j.seconds_in_state {
+                out.push_str(&format!("  monitor {k:<24}{v:>10.3}\n"));
+            }
+        }
+        out
+    }
+
+    /// Draws `zmp.png`, `yaw.png` and `utilization.png` into `dir`.
+    pub fn draw_plots(&self, dir: &std::path::Path, title: &str) -> crate::plots::PlotResult {
+        use crate::plots::{Series, line_chart, palette, zmp_chart};
+        std::fs::create_dir_all(dir)?;
+        let step = (self.records.len() / 3000).max(1);
+        let zmp: Vec<(f64, f64)> = self
+            .records
+            .iter()
+            .step_by(step)
+            .filter_map(|r| r.zmp.map(|p| (p[0], p[1])))
+            .collect();
+        zmp_chart(
+            &dir.join("zmp.png"),
+            &format!("{title}: ZMP in the sole"),
+            &self.options.sole,
+            &zmp,
+        )?;
+
+        let nan = (f64::NAN, f64::NAN);
+        let mut mz = Vec::new();
+        let mut hi = Vec::new();
+        let mut lo = Vec::new();
+        for r in self.records.iter().step_by(step) {
+            if r.zmp.is_some() {
+                mz.push((r.t, r.ground.moment[2]));
+            } else {
+                mz.push(nan);
+            }
+            match yaw_limits(&self.options, r) {
+                Some((a, b)) => {
+                    lo.push((r.t, a));
+                    hi.push((r.t, b));
+                }
+                None => {
+                    lo.push(nan);
+                    hi.push(nan);
+                }
+            }
+        }
+        line_chart(
+            &dir.join("yaw.png"),
+            &format!("{title}: yaw moment against the friction limit"),
+            "t (s)",
+            "Mz about the sole centre (N·m)",
+            &[
+                Series::new("Mz (ground reaction)", palette::BLUE, mz),
+                Series::new("Mz_max (exact)", palette::RED, hi),
+                Series::new("Mz_min (exact)", palette::RED, lo).dashed(),
+            ],
+            &[],
+        )?;
+
+        let u: Vec<(f64, f64)> = self
+            .records
+            .iter()
+            .step_by(step)
+            .map(|r| r.u.map_or(nan, |u| (r.t, u)))
+            .collect();
+        let mut series = vec![Series::new("u exact", palette::BLUE, u)];
+        if let Some(m) = &self.monitor {
+            let mu: Vec<(f64, f64)> = self
+                .records
+                .iter()
+                .zip(m)
+                .step_by(step)
+                .map(|(r, m)| if r.zmp.is_some() { (r.t, m.u) } else { nan })
+                .collect();
+            series.push(Series::new("u monitor (tables)", palette::ORANGE, mu).dashed());
+        }
+        line_chart(
+            &dir.join("utilization.png"),
+            &format!("{title}: friction utilization u"),
+            "t (s)",
+            "u (1 = limit surface)",
+            &series,
+            &[(1.0, palette::RED)],
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_parse_and_reject() {
+        let q = parse_axes("y,-x,z").unwrap();
+        assert_eq!(q, [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]);
+        assert!(parse_axes("x,x,z").is_err());
+        assert!(parse_axes("y,x,z").is_err()); // left-handed
+        assert!(parse_axes("x,y").is_err());
+    }
+
+    #[test]
+    fn ground_frame_moves_moments_to_the_sole_centre() {
+        // A 100 N push at plate point (0.03, -0.2) in plate axes; the foot centre is there.
+        let s = [TraceSample {
+            t: 0.0,
+            wrench: Wrench::new([0.0, 0.0, 100.0], [-20.0, -3.0, 0.0]),
+        }];
+        let frame = InputFrame::Ground {
+            axes: parse_axes("x,y,z").unwrap(),
+            origin: Origin::Auto,
+        };
+        let (g, origin) = to_ground(&s, &frame);
+        let c = origin.unwrap();
+        assert!((c[0] - 0.03).abs() < 1e-12 && (c[1] + 0.2).abs() < 1e-12);
+        let p = g[0].zmp().unwrap();
+        assert!(p[0].abs() < 1e-12 && p[1].abs() < 1e-12);
+    }
+
+    #[test]
+    fn durations() {
+        assert_eq!(sample_durations(&[0.0, 0.5, 1.5]), vec![0.5, 1.0, 1.0]);
+        assert_eq!(sample_durations(&[2.0]), vec![0.0]);
+    }
+}
