@@ -410,11 +410,11 @@ pub fn generate(scenario: Scenario, seed: u64) -> GeneratedTrace {
             None => walk_ground_wrench(t),
         };
         let mut s = mounting.sensor_reading(&g);
-        for k in 0..3 {
-            s.force[k] += bias[k] + noise.force_sigma * rng.gaussian();
+        for (x, b) in s.force.iter_mut().zip(&bias[..3]) {
+            *x += b + noise.force_sigma * rng.gaussian();
         }
-        for k in 0..3 {
-            s.moment[k] += bias[3 + k] + noise.moment_sigma * rng.gaussian();
+        for (x, b) in s.moment.iter_mut().zip(&bias[3..]) {
+            *x += b + noise.moment_sigma * rng.gaussian();
         }
         ground.push(TraceSample { t, wrench: g });
         samples.push(TraceSample { t, wrench: s });
