@@ -1,5 +1,8 @@
 //! Host-side tools and test support for soleguard (std).
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
 
+pub mod eval;
 pub mod figures;
 pub mod mounting_file;
 pub mod plots;
