@@ -2,6 +2,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod baselines;
 pub mod eval;
 pub mod figures;
 pub mod mounting_file;
