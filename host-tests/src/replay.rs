@@ -3,7 +3,8 @@
 
 use crate::trace::TraceSample;
 use serde::Serialize;
-use soleguard::{Contact, Mounting, PressureLaw, Sole, Wrench};
+use soleguard::monitor::{ContactThresholds, SensorLimits};
+use soleguard::{Config, Contact, Monitor, Mounting, PressureLaw, Sample, SlipLimit, Sole, State, Wrench};
 use std::collections::BTreeMap;
 
 /// Parses `--sole` text: `circle:R` or `rect:LxW` (half-length × half-width), metres.
@@ -262,10 +263,75 @@ pub fn yaw_limits(opts: &ReplayOptions, r: &Record) -> Option<(f64, f64)> {
     Some((l.mz_min, l.mz_max))
 }
 
-/// Runs the firmware's monitor over the same samples and attaches its verdicts.
-/// (Wired to `soleguard::Monitor` once it is on main; until then the replay is exact-only.)
-pub fn attach_monitor(replay: &mut Replay, samples: &[TraceSample]) -> Result<(), String> {
-    let _ = (replay, samples);
+/// `f64` mounting to the monitor's `f32`.
+fn mounting_f32(m: &Mounting) -> Mounting<f32> {
+    let v = |a: [f64; 3]| a.map(|x| x as f32);
+    Mounting {
+        rotation: m.rotation.map(v),
+        offset: v(m.offset),
+        mass_below: m.mass_below as f32,
+        mass_centre: v(m.mass_centre),
+    }
+}
+
+/// Runs the firmware's monitor (`soleguard::Monitor` with the slip limit `limit`, normally the
+/// build-time tables) over the same samples, exactly as the firmware would, and attaches its
+/// verdicts. Sensor-frame traces go in as they are with their mounting (and the paper's Mini45
+/// full scale); ground-frame data, already mapped and moved to the sole centre, go in through an
+/// aligned zero-height mounting with no full-scale limit. The contact threshold is `fz_min` to
+/// enter and `fz_min / 2` to leave.
+pub fn attach_monitor<L: SlipLimit>(
+    replay: &mut Replay,
+    samples: &[TraceSample],
+    limit: L,
+) -> Result<(), String> {
+    let o = replay.options;
+    let aligned = Mounting::aligned(0.0);
+    let (mounting, sensor) = match &o.frame {
+        InputFrame::Sensor(m) => (*m, SensorLimits::default()),
+        InputFrame::Ground { .. } => (
+            aligned,
+            SensorLimits {
+                force_max: [1.0e6; 3],
+                moment_max: [1.0e6; 3],
+                ..SensorLimits::default()
+            },
+        ),
+    };
+    let mut config = Config::new(limit, o.sole.cast::<f32>(), o.mu as f32, mounting_f32(&mounting));
+    config.contact = ContactThresholds {
+        fz_enter: o.fz_min as f32,
+        fz_leave: (o.fz_min / 2.0) as f32,
+        ..ContactThresholds::default()
+    };
+    config.sensor = sensor;
+    let mut monitor: Monitor<L> =
+        Monitor::new(config).map_err(|e| format!("monitor configuration: {e:?}"))?;
+    let mut out = Vec::with_capacity(samples.len());
+    for (s, r) in samples.iter().zip(&replay.records) {
+        let input = match o.frame {
+            InputFrame::Sensor(_) => s.wrench,
+            InputFrame::Ground { .. } => aligned.sensor_reading(&r.ground),
+        };
+        let wrench = Wrench::new(input.force.map(|x| x as f32), input.moment.map(|x| x as f32));
+        let t_us = (s.t * 1e6).round();
+        let status = monitor.update(Sample {
+            t: t_us.rem_euclid(4_294_967_296.0) as u32,
+            wrench,
+            saturated: false,
+        });
+        monitor.drain_events().for_each(drop);
+        out.push(MonitorRecord {
+            state: format!("{:?}", status.state),
+            slipping: matches!(status.state, State::Slipping(_)),
+            tipping: status.state == State::Tipping,
+            u: status.utilization as f64,
+            mu_required: status.mu_required as f64,
+            table_slip: (status.state.in_contact() && status.coupled)
+                .then_some(status.utilization >= 1.0),
+        });
+    }
+    replay.monitor = Some(out);
     Ok(())
 }
 
