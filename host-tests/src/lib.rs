@@ -1,1 +1,5 @@
 //! Host-side tools and test support for soleguard (std).
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod eval;

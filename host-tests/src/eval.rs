@@ -1,0 +1,463 @@
+//! The `soleguard-eval` protocol: one JSON request per input line, one JSON answer per line.
+//!
+//! A request names a loaded sole and one question about its friction (issue 2):
+//! ```text
+//! {"sole": {"rect": {"l": 0.104, "w": 0.0708}} | {"circle": {"r": 0.12}},
+//!  "mu": 0.6, "fz": 176.4, "zmp": [px, py],
+//!  "pressure": "linear" | "clipped",                  (optional, default "linear")
+//!  "model": "exact" | "table",                        (optional, default "exact")
+//!  "query": {"cor": {"c": [xc, yc], "s": 1}}          → {"fx", "fy", "mz", "m_cor"}
+//!         | {"translation": {"v": [vx, vy]}}          → {"fx", "fy", "mz"}
+//!         | {"limits": {"f": [fx, fy]}}               → {"mz_min", "mz_max", "cor_min", "cor_max"}
+//!         | {"utilization": {"f": [fx, fy], "mz": m}} → {"utilization", "mu_required"}}
+//! ```
+//! SI units: m, N, N·m. `s = +1` is counter-clockwise rotation of the sole seen from above,
+//! `s = -1` clockwise. Forces and moments are friction on the sole; moments are about the sole
+//! centre `o`, except `m_cor` (about the CoR). `v` is the sliding-velocity direction.
+//!
+//! Every input line gets exactly one answer line, in order. A line that is not a valid request
+//! gets `{"error": "..."}` saying what is wrong: malformed JSON, an unknown or missing field, a
+//! number that is not finite (JSON has no NaN; a literal like `1e400` overflows), `s ∉ {1, -1}`,
+//! `fz ≤ 0`, `mu ≤ 0`, a ZMP on or outside the sole, linear pressure with the ZMP outside the kern,
+//! `|f| ≥ μ fz` for `limits`, a zero `v`. An empty (or all-blank) line is an error line too
+//! (`"empty line"`), so that the answer count always equals the line count.
+
+use serde::Deserialize;
+use serde_json::{Value, json};
+use soleguard::{Contact, ContactError, PressureLaw, Sole, SoleError, Spin};
+use std::io::{self, BufRead, Write};
+
+/// One request line.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Request {
+    /// The sole shape.
+    pub sole: SoleSpec,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Normal force (N).
+    pub fz: f64,
+    /// ZMP in the sole frame (m).
+    pub zmp: [f64; 2],
+    /// Normal-pressure law.
+    #[serde(default)]
+    pub pressure: PressureSpec,
+    /// Which model answers.
+    #[serde(default)]
+    pub model: ModelSpec,
+    /// The question.
+    pub query: Query,
+}
+
+/// The sole shape of a request.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum SoleSpec {
+    /// Rectangle with half-length `l` and half-width `w` (m).
+    Rect(RectSpec),
+    /// Circle of radius `r` (m).
+    Circle(CircleSpec),
+}
+
+/// Rectangle half-sizes (m).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RectSpec {
+    /// Half-length along x (m).
+    pub l: f64,
+    /// Half-width along y (m).
+    pub w: f64,
+}
+
+/// Circle radius (m).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSpec {
+    /// Radius (m).
+    pub r: f64,
+}
+
+/// The pressure law of a request.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PressureSpec {
+    /// Linear law (Eqs. 6–12); ZMP in the kern.
+    #[default]
+    Linear,
+    /// Clipped (partial-contact) law; any ZMP strictly inside the sole.
+    Clipped,
+}
+
+/// The model of a request.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelSpec {
+    /// The exact f64 model.
+    #[default]
+    Exact,
+    /// The build-time tables (not available yet).
+    Table,
+}
+
+/// The question of a request.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum Query {
+    /// Friction for rotation about a CoR.
+    Cor(CorQuery),
+    /// Friction for pure translation.
+    Translation(TranslationQuery),
+    /// Moment limits for a tangential force.
+    Limits(ForceQuery),
+    /// Utilization of a tangential wrench.
+    Utilization(UtilizationQuery),
+}
+
+/// `{"c": [xc, yc], "s": ±1}`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CorQuery {
+    /// CoR (m).
+    pub c: [f64; 2],
+    /// Spin: `1` counter-clockwise, `-1` clockwise.
+    pub s: f64,
+}
+
+/// `{"v": [vx, vy]}`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TranslationQuery {
+    /// Sliding-velocity direction.
+    pub v: [f64; 2],
+}
+
+/// `{"f": [fx, fy]}`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ForceQuery {
+    /// Tangential friction force (N).
+    pub f: [f64; 2],
+}
+
+/// `{"f": [fx, fy], "mz": m}`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct UtilizationQuery {
+    /// Tangential friction force (N).
+    pub f: [f64; 2],
+    /// Friction moment about `o` (N·m).
+    pub mz: f64,
+}
+
+/// The answer line (always a JSON object) for one input line.
+pub fn answer_line(line: &str) -> Value {
+    match answer_str(line) {
+        Ok(v) => v,
+        Err(e) => json!({ "error": e }),
+    }
+}
+
+fn answer_str(line: &str) -> Result<Value, String> {
+    if line.trim().is_empty() {
+        return Err("empty line".into());
+    }
+    let req: Request = serde_json::from_str(line).map_err(|e| format!("bad request: {e}"))?;
+    answer(&req)
+}
+
+/// Answers a parsed request, or says why it cannot be answered.
+pub fn answer(req: &Request) -> Result<Value, String> {
+    check_finite(req)?;
+    let sole = match req.sole {
+        SoleSpec::Rect(RectSpec { l, w }) => Sole::rectangle(l, w),
+        SoleSpec::Circle(CircleSpec { r }) => Sole::circle(r),
+    }
+    .map_err(sole_error)?;
+    let law = match req.pressure {
+        PressureSpec::Linear => PressureLaw::Linear,
+        PressureSpec::Clipped => PressureLaw::Clipped,
+    };
+    if req.model == ModelSpec::Table {
+        return Err("model \"table\" is not available yet (only \"exact\")".into());
+    }
+    let contact = Contact::new(sole, req.mu, req.fz, req.zmp, law).map_err(contact_error)?;
+    let out = match req.query {
+        Query::Cor(CorQuery { c, s }) => {
+            let spin = if s == 1.0 {
+                Spin::Ccw
+            } else if s == -1.0 {
+                Spin::Cw
+            } else {
+                return Err(format!("query.cor.s must be 1 or -1, got {s}"));
+            };
+            let f = contact.friction_at_cor(c, spin);
+            json!({ "fx": f.fx, "fy": f.fy, "mz": f.mz, "m_cor": f.m_cor })
+        }
+        Query::Translation(TranslationQuery { v }) => {
+            let f = contact.translation(v).map_err(contact_error)?;
+            json!({ "fx": f.fx, "fy": f.fy, "mz": f.mz })
+        }
+        Query::Limits(ForceQuery { f }) => {
+            let l = contact.limits(f).map_err(contact_error)?;
+            json!({
+                "mz_min": l.mz_min,
+                "mz_max": l.mz_max,
+                "cor_min": l.cor_min,
+                "cor_max": l.cor_max,
+            })
+        }
+        Query::Utilization(UtilizationQuery { f, mz }) => {
+            let u = contact.utilization(f, mz).map_err(contact_error)?;
+            json!({ "utilization": u, "mu_required": u * req.mu })
+        }
+    };
+    // serde_json writes a non-finite f64 as null: never let that pass as an answer.
+    if !all_finite(&out) {
+        return Err(format!(
+            "internal: the model returned a non-finite value: {out}"
+        ));
+    }
+    Ok(out)
+}
+
+fn all_finite(v: &Value) -> bool {
+    match v {
+        Value::Null => false,
+        Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+        Value::Array(a) => a.iter().all(all_finite),
+        Value::Object(o) => o.values().all(all_finite),
+        _ => true,
+    }
+}
+
+/// Names the first non-finite number of the request (JSON has no NaN or infinity, but a
+/// request built in code can carry them, and serde maps overflowing literals to infinity).
+fn check_finite(req: &Request) -> Result<(), String> {
+    let mut nums: Vec<(&str, f64)> = vec![];
+    match req.sole {
+        SoleSpec::Rect(RectSpec { l, w }) => nums.extend([("sole.rect.l", l), ("sole.rect.w", w)]),
+        SoleSpec::Circle(CircleSpec { r }) => nums.push(("sole.circle.r", r)),
+    }
+    nums.extend([("mu", req.mu), ("fz", req.fz)]);
+    nums.extend([("zmp[0]", req.zmp[0]), ("zmp[1]", req.zmp[1])]);
+    match req.query {
+        Query::Cor(q) => nums.extend([("query.cor.c[0]", q.c[0]), ("query.cor.c[1]", q.c[1])]),
+        Query::Translation(q) => nums.extend([
+            ("query.translation.v[0]", q.v[0]),
+            ("query.translation.v[1]", q.v[1]),
+        ]),
+        Query::Limits(q) => {
+            nums.extend([("query.limits.f[0]", q.f[0]), ("query.limits.f[1]", q.f[1])])
+        }
+        Query::Utilization(q) => nums.extend([
+            ("query.utilization.f[0]", q.f[0]),
+            ("query.utilization.f[1]", q.f[1]),
+            ("query.utilization.mz", q.mz),
+        ]),
+    }
+    match nums.iter().find(|(_, x)| !x.is_finite()) {
+        Some((name, x)) => Err(format!("{name} is not finite ({x})")),
+        None => Ok(()),
+    }
+}
+
+fn sole_error(e: SoleError) -> String {
+    match e {
+        SoleError::NonFinite => "sole size is not finite".into(),
+        SoleError::NonPositive => "sole size must be > 0 m".into(),
+    }
+}
+
+/// A sentence for each way the model refuses a contact or a query.
+pub fn contact_error(e: ContactError) -> String {
+    match e {
+        ContactError::NonFinite => "an input is not finite".into(),
+        ContactError::NonPositiveFz => "fz must be > 0 N (no contact otherwise)".into(),
+        ContactError::NonPositiveMu => "mu must be > 0".into(),
+        ContactError::ZmpOutsideSole => "zmp is on or outside the sole boundary: the foot tips".into(),
+        ContactError::ZmpOutsideKern => {
+            "zmp is outside the kern: linear pressure would go negative (use \"pressure\": \"clipped\")"
+                .into()
+        }
+        ContactError::ForceAtLimit => {
+            "|f| >= mu fz: no centre of rotation gives this force (the foot slides)".into()
+        }
+        ContactError::ZeroVelocity => "query.translation.v must not be zero".into(),
+    }
+}
+
+/// Reads request lines from `input` until end of file and writes one answer line for each to
+/// `output`, flushing after every line. Fails only on an I/O error.
+pub fn run<R: BufRead, W: Write>(mut input: R, mut output: W) -> io::Result<()> {
+    let mut buf = Vec::new();
+    loop {
+        buf.clear();
+        if input.read_until(b'\n', &mut buf)? == 0 {
+            return Ok(());
+        }
+        if buf.last() == Some(&b'\n') {
+            buf.pop();
+            if buf.last() == Some(&b'\r') {
+                buf.pop();
+            }
+        }
+        let answer = match std::str::from_utf8(&buf) {
+            Ok(line) => answer_line(line),
+            Err(e) => json!({ "error": format!("line is not UTF-8: {e}") }),
+        };
+        writeln!(output, "{answer}")?;
+        output.flush()?;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(line: &str) -> String {
+        let v = answer_line(line);
+        v.get("error")
+            .and_then(Value::as_str)
+            .unwrap_or_else(|| panic!("expected an error for {line}, got {v}"))
+            .to_string()
+    }
+
+    const BASE: &str = r#""sole": {"rect": {"l": 0.104, "w": 0.0708}}, "mu": 0.6, "fz": 176.4, "zmp": [0.01, 0.0]"#;
+
+    #[test]
+    fn parses_a_full_request() {
+        let r: Request = serde_json::from_str(&format!(
+            r#"{{{BASE}, "pressure": "clipped", "model": "exact", "query": {{"cor": {{"c": [0.1, -0.2], "s": -1}}}}}}"#
+        ))
+        .unwrap();
+        assert_eq!(
+            r.sole,
+            SoleSpec::Rect(RectSpec {
+                l: 0.104,
+                w: 0.0708
+            })
+        );
+        assert_eq!(r.pressure, PressureSpec::Clipped);
+        assert_eq!(
+            r.query,
+            Query::Cor(CorQuery {
+                c: [0.1, -0.2],
+                s: -1.0
+            })
+        );
+        let r: Request = serde_json::from_str(
+            r#"{"sole": {"circle": {"r": 0.12}}, "mu": 0.25, "fz": 10, "zmp": [0, 0], "query": {"utilization": {"f": [1, 2], "mz": 0.5}}}"#,
+        )
+        .unwrap();
+        assert_eq!(r.pressure, PressureSpec::Linear);
+        assert_eq!(r.model, ModelSpec::Exact);
+        assert_eq!(
+            r.query,
+            Query::Utilization(UtilizationQuery {
+                f: [1.0, 2.0],
+                mz: 0.5
+            })
+        );
+    }
+
+    #[test]
+    fn malformed_and_unknown_input_is_an_error() {
+        assert_eq!(err(""), "empty line");
+        assert_eq!(err("   \t"), "empty line");
+        assert!(err("{").starts_with("bad request"));
+        assert!(err("[1, 2]").starts_with("bad request"));
+        assert!(err("not json").starts_with("bad request"));
+        let q = r#""query": {"limits": {"f": [0, 0]}}"#;
+        assert!(err(&format!("{{{BASE}, {q}, \"extra\": 1}}")).contains("unknown field `extra`"));
+        assert!(err(&format!("{{{BASE}, {q}}} {{}}")).contains("trailing"));
+        assert!(
+            err(r#"{"sole": {"rect": {"l": 0.1, "w": 0.1, "r": 1}}, "mu": 0.6, "fz": 1, "zmp": [0, 0], "query": {"limits": {"f": [0, 0]}}}"#)
+                .contains("unknown field `r`")
+        );
+        assert!(
+            err(r#"{"sole": {"square": {"l": 0.1}}, "mu": 0.6, "fz": 1, "zmp": [0, 0], "query": {"limits": {"f": [0, 0]}}}"#)
+                .contains("unknown variant `square`")
+        );
+        assert!(
+            err(&format!(
+                "{{{BASE}, \"query\": {{\"limits\": {{\"f\": [0, 0], \"g\": 1}}}}}}"
+            ))
+            .contains("unknown field `g`")
+        );
+        assert!(
+            err(&format!("{{{BASE}, \"query\": {{\"spin\": {{}}}}}}"))
+                .contains("unknown variant `spin`")
+        );
+        assert!(
+            err(&format!("{{{BASE}, \"pressure\": \"cubic\", {q}}}"))
+                .contains("unknown variant `cubic`")
+        );
+        assert!(err(&format!("{{{BASE}}}")).contains("missing field `query`"));
+        assert!(
+            err(&format!(
+                "{{{BASE}, \"query\": {{\"limits\": {{\"f\": [0]}}}}}}"
+            ))
+            .starts_with("bad request")
+        );
+    }
+
+    #[test]
+    fn non_finite_numbers_are_errors() {
+        // JSON has no NaN/Infinity literals; an overflowing literal must not slip through as inf.
+        assert!(
+            err(&format!(
+                "{{{BASE}, \"query\": {{\"limits\": {{\"f\": [NaN, 0]}}}}}}"
+            ))
+            .starts_with("bad request")
+        );
+        let e = err(&format!(
+            "{{{BASE}, \"query\": {{\"limits\": {{\"f\": [1e400, 0]}}}}}}"
+        ));
+        assert!(
+            e.contains("not finite") || e.contains("out of range"),
+            "{e}"
+        );
+        let mut r: Request = serde_json::from_str(&format!(
+            "{{{BASE}, \"query\": {{\"limits\": {{\"f\": [0, 0]}}}}}}"
+        ))
+        .unwrap();
+        r.fz = f64::NAN;
+        assert_eq!(answer(&r).unwrap_err(), "fz is not finite (NaN)");
+        r.fz = 1.0;
+        r.query = Query::Utilization(UtilizationQuery {
+            f: [0.0, 0.0],
+            mz: f64::INFINITY,
+        });
+        assert_eq!(
+            answer(&r).unwrap_err(),
+            "query.utilization.mz is not finite (inf)"
+        );
+    }
+
+    #[test]
+    fn bad_sole_and_table_model_are_errors_before_the_model_runs() {
+        let q = r#""query": {"limits": {"f": [0, 0]}}"#;
+        assert_eq!(
+            err(&format!(
+                r#"{{"sole": {{"circle": {{"r": -1}}}}, "mu": 0.6, "fz": 1, "zmp": [0, 0], {q}}}"#
+            )),
+            "sole size must be > 0 m"
+        );
+        assert!(err(&format!("{{{BASE}, \"model\": \"table\", {q}}}")).contains("not available"));
+    }
+
+    #[test]
+    fn run_answers_every_line_in_order() {
+        let input = b"\n{\r\n[]";
+        let mut out = Vec::new();
+        run(&input[..], &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "{text}");
+        assert_eq!(lines[0], r#"{"error":"empty line"}"#);
+        assert!(lines[1].contains("bad request") && lines[2].contains("bad request"));
+        let mut out = Vec::new();
+        run(&b"\xff\xfe\n"[..], &mut out).unwrap();
+        assert!(String::from_utf8(out).unwrap().contains("not UTF-8"));
+    }
+}
