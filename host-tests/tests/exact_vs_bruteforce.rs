@@ -488,26 +488,37 @@ fn plane_from_model(contact: &Contact) -> Plane {
         }
     }
     let scale = contact.fz() / sole.area();
-    // Least squares over interior points with clearly positive pressure.
+    // Least squares over interior points with clearly positive pressure, in coordinates centred
+    // on those points (the patch can be a thin strip with pressures 100× the mean).
+    let used: Vec<([f64; 2], f64)> = pts
+        .iter()
+        .copied()
+        .filter(|&(p, rho)| rho > 1e-3 * scale && sole.tip_margin(p) > 1e-9)
+        .collect();
+    let n_used = used.len() as f64;
+    let centre = [
+        used.iter().map(|u| u.0[0]).sum::<f64>() / n_used,
+        used.iter().map(|u| u.0[1]).sum::<f64>() / n_used,
+    ];
     let mut ata = [[0.0f64; 3]; 3];
     let mut atb = [0.0f64; 3];
-    for &(p, rho) in &pts {
-        if rho > 1e-3 * scale && sole.tip_margin(p) > 1e-9 {
-            let row = [p[0] / lever, p[1] / lever, 1.0];
-            for i in 0..3 {
-                for j in 0..3 {
-                    ata[i][j] += row[i] * row[j];
-                }
-                atb[i] += row[i] * rho;
+    for &(p, rho) in &used {
+        let row = [(p[0] - centre[0]) / lever, (p[1] - centre[1]) / lever, 1.0];
+        for i in 0..3 {
+            for j in 0..3 {
+                ata[i][j] += row[i] * row[j];
             }
+            atb[i] += row[i] * rho;
         }
     }
     let sol = solve3(ata, atb);
+    let (a, b) = (sol[0] / lever, sol[1] / lever);
     let plane = Plane {
-        a: sol[0] / lever,
-        b: sol[1] / lever,
-        c: sol[2],
+        a,
+        b,
+        c: sol[2] - a * centre[0] - b * centre[1],
     };
+    let peak = pts.iter().fold(scale, |m, &(_, rho)| m.max(rho));
     for &(p, rho) in &pts {
         let want = if sole.tip_margin(p) >= 0.0 {
             plane.at(p).max(0.0)
@@ -517,7 +528,7 @@ fn plane_from_model(contact: &Contact) -> Plane {
         // Points exactly on the boundary may go either way.
         if sole.tip_margin(p).abs() > 1e-12 {
             assert!(
-                (rho - want).abs() <= 1e-10 * scale,
+                (rho - want).abs() <= 1e-11 * peak,
                 "pressure_at({p:?}) = {rho}, max(0, plane) = {want} (zmp {:?})",
                 contact.zmp()
             );
