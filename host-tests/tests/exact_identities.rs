@@ -276,6 +276,24 @@ proptest! {
     }
 
     #[test]
+    fn limits_invert_friction_at_cor(s in setup(), c in cor_frac(3.0), sp in spin()) {
+        // For the force of a CoR's friction, that CoR is the limit CoR of its spin (clockwise
+        // → maximum, counter-clockwise → minimum) and its moment is the limit.
+        let contact = s.contact();
+        let lev = s.sole.lever_arm();
+        let c = scale2(c, lev);
+        let f = contact.friction_at_cor(c, sp);
+        let l = contact.limits([f.fx, f.fy]).unwrap();
+        let (m, cor) = match sp {
+            Spin::Cw => (l.mz_max, l.cor_max),
+            Spin::Ccw => (l.mz_min, l.cor_min),
+        };
+        close("limit moment of a CoR's force", m, f.mz, s.moment_scale())?;
+        let d = (cor[0] - c[0]).hypot(cor[1] - c[1]);
+        prop_assert!(d <= 1e-8 * lev, "limit CoR {cor:?} vs {c:?} ({sp:?})");
+    }
+
+    #[test]
     fn clipped_equals_linear_in_the_kern(s in setup(), c in cor_frac(3.0), sp in spin(),
                                          frac in 0.0f64..0.99, ang in 0.0f64..2.0 * PI,
                                          kf in 0.0f64..1.0, kang in 0.0f64..2.0 * PI) {

@@ -20,6 +20,7 @@
 //! required ≤ 1e-9. The largest observed errors are printed (`cargo test -- --nocapture`).
 
 use core::f64::consts::PI;
+use proptest::prelude::*;
 use soleguard::{Contact, PressureLaw, Sole, Spin};
 use std::sync::OnceLock;
 
@@ -880,4 +881,91 @@ fn clipped_pressure_matches_brute_force() {
         }
     }
     report("clipped", &err, &failures);
+}
+
+#[test]
+fn clipped_pressure_very_close_to_the_edge() {
+    // Beyond the 95 % of the main sweep: ZMPs 99 % and 99.9 % of the way to the edge, where the
+    // contact patch is a sliver (a thin strip, a small corner triangle, a small circular cap).
+    let (mu, fz) = (0.6, 176.4);
+    let mut err = MaxErr::default();
+    let mut failures = vec![];
+    for (name, sole) in soles().into_iter().take(2) {
+        for d in [[1.0, 0.0], [0.0, -1.0], [1.0, 1.0], [-0.3, 0.9]] {
+            for frac in [0.99, 0.999] {
+                let zmp = edge_point(sole, d, frac);
+                let contact = Contact::new(sole, mu, fz, zmp, PressureLaw::Clipped).unwrap();
+                let plane = plane_from_model(&contact);
+                let region = Region::new(sole, Some(plane));
+                let lever = sole.lever_arm();
+                let m = brute_moments(&region, plane, fz, lever, zmp);
+                let e = ((m[0] - fz).abs() / fz)
+                    .max((m[1] - fz * zmp[0]).abs() / (fz * lever))
+                    .max((m[2] - fz * zmp[1]).abs() / (fz * lever));
+                err.moment_fit = err.moment_fit.max(e);
+                if e > 1e-10 {
+                    failures.push(format!(
+                        "{name} zmp={zmp:?}: clipped plane {plane:?} has moments {m:?}"
+                    ));
+                }
+                failures.extend(compare(name, &contact, plane, &region, &mut err));
+            }
+        }
+    }
+    report("clipped near the edge", &err, &failures);
+}
+
+/// Random soles, ZMPs (linear in the kern, clipped up to 95 %) and CoRs within 4 lever arms.
+fn random_case() -> impl Strategy<Value = (Sole, [f64; 2], PressureLaw, [f64; 2], Spin)> {
+    (
+        any::<bool>(),
+        0.02f64..0.3,
+        0.02f64..0.3,
+        any::<bool>(),
+        0.0f64..2.0 * PI,
+        0.0f64..1.0,
+        [-4.0f64..4.0, -4.0f64..4.0],
+        any::<bool>(),
+    )
+        .prop_map(|(circle, a, b, clipped, ang, frac, c, ccw)| {
+            let sole = if circle {
+                Sole::circle(a).unwrap()
+            } else {
+                Sole::rectangle(a, b).unwrap()
+            };
+            let dir = [ang.cos(), ang.sin()];
+            let (zmp, law) = if clipped {
+                (edge_point(sole, dir, 0.95 * frac), PressureLaw::Clipped)
+            } else {
+                (kern_point(sole, dir, frac), PressureLaw::Linear)
+            };
+            let cor = [c[0] * sole.lever_arm(), c[1] * sole.lever_arm()];
+            (sole, zmp, law, cor, if ccw { Spin::Ccw } else { Spin::Cw })
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn random_cases_match_brute_force((sole, zmp, law, cor, spin) in random_case(),
+                                      mu in 0.1f64..1.0, fz in 1.0f64..2000.0) {
+        let contact = Contact::new(sole, mu, fz, zmp, law).unwrap();
+        let (plane, region) = match law {
+            PressureLaw::Linear => (linear_plane(sole, fz, zmp), Region::new(sole, None)),
+            PressureLaw::Clipped => {
+                let plane = plane_from_model(&contact);
+                (plane, Region::new(sole, Some(plane)))
+            }
+        };
+        let lever = sole.lever_arm();
+        let model = contact.friction_at_cor(cor, spin);
+        let brute = brute_friction(&region, plane, mu, fz, lever, cor, spin);
+        let got = [model.fx, model.fy, model.mz, model.m_cor];
+        for k in 0..4 {
+            let scale = if k < 2 { mu * fz } else { mu * fz * lever };
+            prop_assert!((got[k] - brute[k]).abs() <= 1e-9 * scale,
+                "component {k}: model {got:?} brute {brute:?}");
+        }
+    }
 }
