@@ -556,6 +556,37 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> [f64; 3] {
     x
 }
 
+/// A second, unrelated integrator for CoRs outside the contact patch, where every integrand is
+/// smooth: tensor Gauss–Legendre on the fan triangles of the (clipped) polygon, Duffy-mapped
+/// from the unit square. Used to cross-check the polar integrator.
+fn cartesian_friction(poly: &[[f64; 2]], plane: Plane, mu: f64, c: [f64; 2], n: usize) -> [f64; 4] {
+    let gl = gauss_legendre(n);
+    let mut acc = [0.0; 4];
+    for i in 1..poly.len() - 1 {
+        let (a, b, d) = (poly[0], poly[i], poly[i + 1]);
+        // p = a + u (b − a) + u v (d − b), u, v ∈ [0, 1], dA = u |(b − a) × (d − b)| du dv.
+        let cr = ((b[0] - a[0]) * (d[1] - b[1]) - (b[1] - a[1]) * (d[0] - b[0])).abs();
+        for &(xu, wu) in &gl {
+            let u = 0.5 * (xu + 1.0);
+            for &(xv, wv) in &gl {
+                let v = 0.5 * (xv + 1.0);
+                let p = [
+                    a[0] + u * (b[0] - a[0]) + u * v * (d[0] - b[0]),
+                    a[1] + u * (b[1] - a[1]) + u * v * (d[1] - b[1]),
+                ];
+                let w = 0.25 * wu * wv * u * cr * mu * plane.at(p);
+                let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+                let r = dx.hypot(dy);
+                acc[0] += w * dy / r;
+                acc[1] -= w * dx / r;
+                acc[2] -= w * (p[0] * dx + p[1] * dy) / r;
+                acc[3] -= w * r;
+            }
+        }
+    }
+    acc
+}
+
 fn soles() -> Vec<(&'static str, Sole)> {
     vec![
         ("rect 0.104x0.0708", Sole::rectangle(0.104, 0.0708).unwrap()),
@@ -615,6 +646,7 @@ fn cors(sole: Sole, zmp: [f64; 2]) -> Vec<(&'static str, [f64; 2])> {
         ("near edge out", edge_point(sole, [0.2, -1.0], 1.0 + 1e-7)),
         ("outside", edge_point(sole, [-1.0, 0.5], 1.5)),
         ("outside", edge_point(sole, [0.4, 1.0], 3.0)),
+        ("outside", [2.4 * lever, -3.2 * lever]),
         ("far 10x", [10.0 * lever * 0.6, -10.0 * lever * 0.8]),
         ("far 10x", [-10.0 * lever, 0.0]),
         ("far 1e3x", [1e3 * lever * 0.28, 1e3 * lever * 0.96]),
@@ -694,7 +726,7 @@ fn compare(
 
 fn report(title: &str, err: &MaxErr, failures: &[String]) {
     println!(
-        "{title}: {} cases; max rel error near (|c| ≤ 3 L): force {:.2e}, moment {:.2e}; far (10×, 1e3× L): force {:.2e}, moment {:.2e}",
+        "{title}: {} cases; max rel error near (|c| ≤ 4 L): force {:.2e}, moment {:.2e}; far (10×, 1e3× L): force {:.2e}, moment {:.2e}",
         err.cases, err.force, err.moment, err.far_force, err.far_moment
     );
     if err.moment_fit > 0.0 {
@@ -783,6 +815,37 @@ fn brute_force_is_accurate_on_known_values() {
             (f[2] - id).abs() < 1e-12 * mu * fz * d,
             "{dist}: {f:?} vs {id}"
         );
+    }
+
+    // The Cartesian integrator agrees for CoRs off a rectangle, whole or clipped to a sliver.
+    for (zmp, clip) in [
+        ([0.0, 0.0], false),
+        ([0.08, 0.05], true),
+        ([0.0707, 0.0707], true),
+    ] {
+        let plane = if clip {
+            // A plane through zero across the sole: ρ = k (y − y0) + small tilt in x.
+            let y0 = zmp[1] - 3.0 * (w - zmp[1]);
+            Plane {
+                a: 1e3,
+                b: 1e6,
+                c: -1e6 * y0,
+            }
+        } else {
+            linear_plane(r, fz, zmp)
+        };
+        let reg = Region::new(r, clip.then_some(plane));
+        for cor in [[0.3, -0.4], [-0.15, 0.0], [0.104, 0.2], [20.0, 30.0]] {
+            let a = brute_friction(&reg, plane, mu, fz, d, cor, Spin::Ccw);
+            let b = cartesian_friction(&reg.vertices, plane, mu, cor, 40);
+            let big = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for k in 0..4 {
+                assert!(
+                    (a[k] - b[k]).abs() < 1e-13 * big,
+                    "{zmp:?} {cor:?}: {a:?} vs {b:?}"
+                );
+            }
+        }
     }
 
     // The two ray labellings agree where both apply (CoRs 1.2 to 10 lever arms away), for a
@@ -883,16 +946,14 @@ fn clipped_pressure_matches_brute_force() {
     report("clipped", &err, &failures);
 }
 
-#[test]
-fn clipped_pressure_very_close_to_the_edge() {
-    // Beyond the 95 % of the main sweep: ZMPs 99 % and 99.9 % of the way to the edge, where the
-    // contact patch is a sliver (a thin strip, a small corner triangle, a small circular cap).
+/// Compares ZMPs `fracs` of the way to the edge of the paper's two soles (clipped law).
+fn compare_near_edge(title: &str, fracs: &[f64]) {
     let (mu, fz) = (0.6, 176.4);
     let mut err = MaxErr::default();
     let mut failures = vec![];
     for (name, sole) in soles().into_iter().take(2) {
         for d in [[1.0, 0.0], [0.0, -1.0], [1.0, 1.0], [-0.3, 0.9]] {
-            for frac in [0.99, 0.999] {
+            for &frac in fracs {
                 let zmp = edge_point(sole, d, frac);
                 let contact = Contact::new(sole, mu, fz, zmp, PressureLaw::Clipped).unwrap();
                 let plane = plane_from_model(&contact);
@@ -912,7 +973,20 @@ fn clipped_pressure_very_close_to_the_edge() {
             }
         }
     }
-    report("clipped near the edge", &err, &failures);
+    report(title, &err, &failures);
+}
+
+#[test]
+fn clipped_pressure_99_percent_to_the_edge() {
+    // Beyond the 95 % of the main sweep: the contact patch is a thin strip, a small corner
+    // triangle or a small circular cap.
+    compare_near_edge("clipped, 99 % to the edge", &[0.99]);
+}
+
+#[test]
+fn clipped_pressure_99_9_percent_to_the_edge() {
+    // Slivers: a strip 0.3 mm high on the rectangle, a cap 0.3 mm high on the circle.
+    compare_near_edge("clipped, 99.9 % to the edge", &[0.999]);
 }
 
 /// Random soles, ZMPs (linear in the kern, clipped up to 95 %) and CoRs within 4 lever arms.
