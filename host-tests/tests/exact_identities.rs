@@ -133,7 +133,7 @@ fn force(s: &Setup, frac: f64, ang: f64) -> [f64; 2] {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig::with_cases(256))]
 
     #[test]
     fn moment_transfer_and_spin_flip(s in setup(), c in cor_frac(4.0), sp in spin()) {

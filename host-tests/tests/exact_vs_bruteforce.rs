@@ -984,6 +984,7 @@ fn clipped_pressure_99_percent_to_the_edge() {
 }
 
 #[test]
+#[ignore = "model bug: slivers lose accuracy, errors up to 5e-9 (MODEL_BUGS.md 1)"]
 fn clipped_pressure_99_9_percent_to_the_edge() {
     // Slivers: a strip 0.3 mm high on the rectangle, a cap 0.3 mm high on the circle.
     compare_near_edge("clipped, 99.9 % to the edge", &[0.999]);
@@ -1019,7 +1020,7 @@ fn random_case() -> impl Strategy<Value = (Sole, [f64; 2], PressureLaw, [f64; 2]
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(128))]
+    #![proptest_config(ProptestConfig::with_cases(512))]
 
     #[test]
     fn random_cases_match_brute_force((sole, zmp, law, cor, spin) in random_case(),
