@@ -46,7 +46,10 @@ fn loads(rng: &mut Rng, sole: &Sole<f64>, mu: f64, n: usize) -> Vec<Load> {
             continue;
         }
         let fz = rng.range(50.0, 300.0);
-        let (mag, dir) = (rng.range(0.0, 1.1) * mu * fz, rng.range(0.0, std::f64::consts::TAU));
+        let (mag, dir) = (
+            rng.range(0.0, 1.1) * mu * fz,
+            rng.range(0.0, std::f64::consts::TAU),
+        );
         let f = [mag * dir.cos(), mag * dir.sin()];
         let mz_zmp = rng.range(-1.2, 1.2) * mz_max_centred(sole, mu, fz);
         let mz = mz_zmp + zmp[0] * f[1] - zmp[1] * f[0];
@@ -95,7 +98,10 @@ fn baselines_against_the_exact_model() {
     let circle = Sole::circle(0.12).unwrap();
     let mut rng = Rng(0x0ba5_e11e_5eed_0004);
     let mut rows = Vec::new();
-    for (name, sole) in [("rectangle 0.208 × 0.1416 m", rect), ("circle R 0.12 m", circle)] {
+    for (name, sole) in [
+        ("rectangle 0.208 × 0.1416 m", rect),
+        ("circle R 0.12 m", circle),
+    ] {
         let (mut ell, mut ell_zmp, mut cwc_inner, mut cwc_outer): (Tally, Tally, Tally, Tally) =
             Default::default();
         for load in loads(&mut rng, &sole, MU, N) {
@@ -114,7 +120,8 @@ fn baselines_against_the_exact_model() {
             // The cone's wrench about o: τx = py fz, τy = -px fz, τz = Mz (sole axes).
             let force = [load.f[0], load.f[1], load.fz];
             let tau = [load.zmp[1] * load.fz, -load.zmp[0] * load.fz, load.mz];
-            if let Some(safe) = contact_wrench_cone(&sole, MU / std::f64::consts::SQRT_2, force, tau)
+            if let Some(safe) =
+                contact_wrench_cone(&sole, MU / std::f64::consts::SQRT_2, force, tau)
             {
                 cwc_inner.add(exact_safe, safe);
             }
@@ -123,7 +130,9 @@ fn baselines_against_the_exact_model() {
             }
         }
         rows.push(ell.row(&format!("{name}: ellipsoid, centred Mz_max")));
-        rows.push(ell_zmp.row(&format!("{name}: ellipsoid, exact spin capacity at the ZMP")));
+        rows.push(ell_zmp.row(&format!(
+            "{name}: ellipsoid, exact spin capacity at the ZMP"
+        )));
         if cwc_inner.n > 0 {
             rows.push(cwc_inner.row(&format!("{name}: CWC, pyramids μ/√2")));
             rows.push(cwc_outer.row(&format!("{name}: CWC, pyramids μ")));
@@ -148,7 +157,10 @@ fn where_the_baselines_are_exact_and_where_not() {
     let mz_max = mz_max_centred(&rect, mu, fz);
     // Pure spin at the centre: exact and ellipsoid both put the limit at the closed form.
     let u = c.utilization([0.0, 0.0], mz_max).unwrap();
-    assert!((u - 1.0).abs() < 1e-6, "exact u at the closed-form Mz_max: {u}");
+    assert!(
+        (u - 1.0).abs() < 1e-6,
+        "exact u at the closed-form Mz_max: {u}"
+    );
     // Pure translation: both at |F| = μFz.
     let u = c.utilization([mu * fz, 0.0], 0.0).unwrap();
     assert!((u - 1.0).abs() < 1e-6, "exact u at pure translation: {u}");
