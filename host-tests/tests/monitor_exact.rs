@@ -1,0 +1,156 @@
+//! The monitor end to end against the exact model: random ground-reaction loads are turned into
+//! sensor readings (through a tilted, offset sensor with mass below it), fed to `Monitor::update`
+//! with the exact model as its slip limit, and the status is compared with `Contact::utilization`
+//! and the tip margin computed independently in `f64`.
+
+use soleguard::model::sole::Sole;
+use soleguard::model::wrench::{Mounting, Wrench};
+use soleguard::monitor::{
+    Config, Debounce, Monitor, Sample, SlipThresholds, State, TipThresholds, classify_slip,
+};
+use soleguard::{Contact, PressureLaw, SlipLimit, SlipQuery};
+
+/// The exact model at `μ = 1` as a slip limit (clipped pressure law).
+#[derive(Clone, Copy)]
+struct Exact(Sole<f64>);
+
+impl SlipLimit for Exact {
+    fn mu_required(&self, q: &SlipQuery) -> Option<f32> {
+        let zmp = [q.zmp[0] as f64, q.zmp[1] as f64];
+        let c = Contact::new(self.0, 1.0, q.fz as f64, zmp, PressureLaw::Clipped).ok()?;
+        let u = c.utilization([q.force[0] as f64, q.force[1] as f64], q.mz as f64);
+        u.ok().map(|u| u as f32)
+    }
+}
+
+struct Rng(u64);
+
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.unit()
+    }
+}
+
+const MU: f64 = 0.6;
+
+fn mounting() -> Mounting<f64> {
+    // Sensor 0.06 m above the sole centre, 1 cm forward, rotated 30° about z; 0.35 kg below it.
+    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    Mounting {
+        rotation: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+        offset: [0.01, 0.0, 0.06],
+        mass_below: 0.35,
+        mass_centre: [0.005, 0.0, 0.03],
+    }
+}
+
+#[test]
+fn monitor_status_and_state_match_the_exact_model() {
+    let mut rng = Rng(0xe4ac_7000_0000_0004);
+    for sole in [
+        Sole::rectangle(0.104, 0.0708).unwrap(),
+        Sole::circle(0.12).unwrap(),
+    ] {
+        let m64 = mounting();
+        let m32 = Mounting {
+            rotation: m64.rotation.map(|r| r.map(|x| x as f32)),
+            offset: m64.offset.map(|x| x as f32),
+            mass_below: m64.mass_below as f32,
+            mass_centre: m64.mass_centre.map(|x| x as f32),
+        };
+        let mut config = Config::new(Exact(sole), sole.cast(), MU as f32, m32);
+        config.sensor.force_max = [2000.0; 3];
+        config.sensor.moment_max = [200.0; 3];
+        // Memoryless: every sample is judged on its own, so the expected state is a function of it.
+        config.debounce = Debounce { enter: 1, leave: 1 };
+        config.tip = TipThresholds {
+            risk_enter: 0.2,
+            risk_leave: 0.2,
+            tipping_leave: 0.0,
+        };
+        config.slip = SlipThresholds {
+            risk_enter: 0.8,
+            risk_leave: 0.8,
+            slipping_enter: 1.0,
+            slipping_leave: 1.0,
+        };
+        let mut monitor: Monitor<Exact> = Monitor::new(config).unwrap();
+        let (mut checked, mut slipping, mut previous) = (0, 0, State::NoContact);
+        for i in 0..3000u32 {
+            let (a, b) = match sole {
+                Sole::Rectangle { l, w } => (l, w),
+                Sole::Circle { r } => (r, r),
+            };
+            let zmp = [
+                rng.range(-0.95 * a, 0.95 * a),
+                rng.range(-0.95 * b, 0.95 * b),
+            ];
+            if sole.normalized_tip_margin(zmp) < 0.02 {
+                continue;
+            }
+            let fz = rng.range(60.0, 300.0);
+            let (mag, dir) = (rng.range(0.0, 1.1) * MU * fz, rng.range(0.0, 6.283));
+            let f = [mag * dir.cos(), mag * dir.sin()];
+            let mz = rng.range(-1.0, 1.0) * 0.06 * MU * fz + zmp[0] * f[1] - zmp[1] * f[0];
+            let ground = Wrench::new([f[0], f[1], fz], [zmp[1] * fz, -zmp[0] * fz, mz]);
+            let sensor = m64.sensor_reading(&ground);
+            let status = monitor.update(Sample {
+                t: 1000 * (i + 1),
+                wrench: Wrench::new(
+                    sensor.force.map(|x| x as f32),
+                    sensor.moment.map(|x| x as f32),
+                ),
+                saturated: false,
+            });
+
+            let contact = Contact::new(sole, MU, fz, zmp, PressureLaw::Clipped).unwrap();
+            let u = contact.utilization(f, mz).unwrap();
+            let ut = f[0].hypot(f[1]) / (MU * fz);
+            let margin = sole.normalized_tip_margin(zmp);
+            assert!(status.coupled && status.is_finite(), "{status:?}");
+            let close = |a: f32, b: f64, tol: f64| (a as f64 - b).abs() <= tol * (1.0 + b.abs());
+            assert!(
+                close(status.utilization, u, 2e-3),
+                "u {} vs exact {u}",
+                status.utilization
+            );
+            assert!(close(status.mu_required, u * MU, 2e-3));
+            assert!(close(status.translational_utilization, ut, 1e-4));
+            assert!(close(status.zmp[0], zmp[0], 1e-4) && close(status.zmp[1], zmp[1], 1e-4));
+            assert!(close(status.tip_margin_normalized, margin, 1e-4));
+
+            // Skip loads within rounding distance of a threshold; judge the rest.
+            let near = |x: f64, t: f64| (x - t).abs() < 5e-3;
+            if near(u, 1.0) || near(u, 0.8) || near(margin, 0.2) {
+                previous = status.state;
+                continue;
+            }
+            let expected = if u >= 1.0 {
+                match (previous, status.state) {
+                    // The kind is fixed when Slipping is entered.
+                    (State::Slipping(_), State::Slipping(kind)) => State::Slipping(kind),
+                    _ => State::Slipping(classify_slip(ut as f32, u as f32)),
+                }
+            } else if margin < 0.2 {
+                State::TipRisk
+            } else if u >= 0.8 {
+                State::SlipRisk
+            } else {
+                State::Stable
+            };
+            assert_eq!(status.state, expected, "u={u} margin={margin} {status:?}");
+            slipping += matches!(expected, State::Slipping(_)) as usize;
+            checked += 1;
+            previous = status.state;
+        }
+        println!("{sole:?}: {checked} samples judged as the exact model, {slipping} slipping");
+        assert!(checked > 2000 && slipping > 300, "{checked} {slipping}");
+    }
+}
