@@ -688,7 +688,30 @@ fn compare(
     let sole = contact.sole();
     let (mu, fz, lever) = (contact.mu(), contact.fz(), sole.lever_arm());
     let mut failures = vec![];
-    for (what, cor) in cors(sole, contact.zmp()) {
+    let mut all = cors(sole, contact.zmp());
+    if region.halfplanes.len() > 4 || (region.disk.is_some() && !region.halfplanes.is_empty()) {
+        // Clipped: CoRs at the patch's corners, on the zero-pressure line and just off it.
+        let (n, h) = *region.halfplanes.last().unwrap();
+        for &v in &region.vertices {
+            all.push(("patch corner", v));
+        }
+        let tip = [h * n[0], h * n[1]]; // foot of the perpendicular from o on the line
+        if sole.tip_margin(tip) > 0.0 {
+            all.push(("on zero-pressure line", tip));
+            let off = 1e-7 * lever;
+            all.push((
+                "near zero-pressure line",
+                [tip[0] + off * n[0], tip[1] + off * n[1]],
+            ));
+        }
+        if let [a, b, ..] = region.vertices[..] {
+            all.push((
+                "patch edge",
+                [0.3 * a[0] + 0.7 * b[0], 0.3 * a[1] + 0.7 * b[1]],
+            ));
+        }
+    }
+    for (what, cor) in all {
         for spin in [Spin::Ccw, Spin::Cw] {
             let model = contact.friction_at_cor(cor, spin);
             let brute = brute_friction(region, plane, mu, fz, lever, cor, spin);
