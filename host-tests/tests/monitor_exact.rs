@@ -96,7 +96,10 @@ fn monitor_status_and_state_match_the_exact_model() {
                 continue;
             }
             let fz = rng.range(60.0, 300.0);
-            let (mag, dir) = (rng.range(0.0, 1.1) * MU * fz, rng.range(0.0, 6.283));
+            let (mag, dir) = (
+                rng.range(0.0, 1.1) * MU * fz,
+                rng.range(0.0, std::f64::consts::TAU),
+            );
             let f = [mag * dir.cos(), mag * dir.sin()];
             let mz = rng.range(-1.0, 1.0) * 0.06 * MU * fz + zmp[0] * f[1] - zmp[1] * f[0];
             let ground = Wrench::new([f[0], f[1], fz], [zmp[1] * fz, -zmp[0] * fz, mz]);
