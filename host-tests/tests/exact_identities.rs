@@ -242,6 +242,30 @@ proptest! {
     }
 
     #[test]
+    fn utilization_scales_the_load_onto_the_surface(s in setup(), fx in -2.0f64..2.0,
+                                                    fy in -2.0f64..2.0, mz in -2.0f64..2.0) {
+        // w / u(w) lies on the limit surface: its moment is one of the two limits of its force.
+        let contact = s.contact();
+        let f = [fx * s.force_scale(), fy * s.force_scale()];
+        let m = mz * s.moment_scale();
+        let u = contact.utilization(f, m).unwrap();
+        let g = scale2(f, 1.0 / u);
+        let n = g[0].hypot(g[1]) / s.force_scale();
+        prop_assert!(n <= 1.0 + TOL, "|F|/u = {n} μFz");
+        if n < 1.0 - 1e-6 {
+            let l = contact.limits(g).unwrap();
+            let mu = m / u;
+            let d = (mu - l.mz_max).abs().min((mu - l.mz_min).abs());
+            prop_assert!(d <= TOL * s.moment_scale(),
+                "u = {u}: w/u = ({g:?}, {mu}) vs limits [{}, {}]", l.mz_min, l.mz_max);
+        } else {
+            // At the rim the only moment is the translation moment px Fy − py Fx.
+            let t = s.zmp[0] * g[1] - s.zmp[1] * g[0];
+            prop_assert!((m / u - t).abs() <= 1e-3 * s.moment_scale());
+        }
+    }
+
+    #[test]
     fn utilization_agrees_with_the_limits(s in setup(), frac in 0.0f64..0.98,
                                           ang in 0.0f64..2.0 * PI, pos in 0.01f64..0.99) {
         // Inside [Mz_min, Mz_max] u < 1, at the ends u = 1, beyond them u > 1.
