@@ -219,6 +219,7 @@ pub fn zmp_chart(path: &Path, title: &str, sole: &Sole, zmp: &[(f64, f64)]) -> P
         .label_font(("sans-serif", 15))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
         .draw()?;
     root.present()?;
     Ok(())

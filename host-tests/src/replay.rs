@@ -4,7 +4,9 @@
 use crate::trace::TraceSample;
 use serde::Serialize;
 use soleguard::monitor::{ContactThresholds, SensorLimits};
-use soleguard::{Config, Contact, Monitor, Mounting, PressureLaw, Sample, SlipLimit, Sole, State, Wrench};
+use soleguard::{
+    Config, Contact, Monitor, Mounting, PressureLaw, Sample, SlipLimit, Sole, State, Wrench,
+};
 use std::collections::BTreeMap;
 
 /// Parses `--sole` text: `circle:R` or `rect:LxW` (half-length × half-width), metres.
@@ -298,7 +300,12 @@ pub fn attach_monitor<L: SlipLimit>(
             },
         ),
     };
-    let mut config = Config::new(limit, o.sole.cast::<f32>(), o.mu as f32, mounting_f32(&mounting));
+    let mut config = Config::new(
+        limit,
+        o.sole.cast::<f32>(),
+        o.mu as f32,
+        mounting_f32(&mounting),
+    );
     config.contact = ContactThresholds {
         fz_enter: o.fz_min as f32,
         fz_leave: (o.fz_min / 2.0) as f32,
@@ -313,7 +320,10 @@ pub fn attach_monitor<L: SlipLimit>(
             InputFrame::Sensor(_) => s.wrench,
             InputFrame::Ground { .. } => aligned.sensor_reading(&r.ground),
         };
-        let wrench = Wrench::new(input.force.map(|x| x as f32), input.moment.map(|x| x as f32));
+        let wrench = Wrench::new(
+            input.force.map(|x| x as f32),
+            input.moment.map(|x| x as f32),
+        );
         let t_us = (s.t * 1e6).round();
         let status = monitor.update(Sample {
             t: t_us.rem_euclid(4_294_967_296.0) as u32,
@@ -468,6 +478,14 @@ impl Replay {
 
     /// The `--json` summary: the monitor's verdicts when it ran, else the exact model's.
     pub fn json_summary(&self) -> JsonSummary {
+        let mut j = self.json_summary_raw();
+        for v in j.seconds_in_state.values_mut() {
+            *v = (*v * 1e6).round() / 1e6;
+        }
+        j
+    }
+
+    fn json_summary_raw(&self) -> JsonSummary {
         let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
         let dt = sample_durations(&t);
         let mut seconds = BTreeMap::new();

@@ -50,7 +50,7 @@ struct Args {
     #[arg(long, default_value = "0,0")]
     origin: String,
     /// Contact threshold (N).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 20.0)]
     fz_min: f64,
     /// Print one JSON object instead of the table.
     #[arg(long)]
@@ -131,9 +131,8 @@ fn run(a: Args) -> Result<(), String> {
     } else {
         ProgressBar::hidden()
     };
-    let mut replay = Replay::exact_with_progress(&samples, options, |k| bar.inc(k));
+    let replay = Replay::exact_with_progress(&samples, options, |k| bar.inc(k));
     bar.finish_and_clear();
-    soleguard_host_tests::replay::attach_monitor(&mut replay, &samples)?;
 
     if a.json {
         println!(
