@@ -265,6 +265,20 @@ pub fn yaw_limits(opts: &ReplayOptions, r: &Record) -> Option<(f64, f64)> {
     Some((l.mz_min, l.mz_max))
 }
 
+/// A [`SlipLimit`] answered by the exact model (clipped pressure, `μ = 1` so that `u = μ_required`):
+/// lets the monitor run on host where no table covers the sole.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExactSlipLimit(pub Sole);
+
+impl SlipLimit for ExactSlipLimit {
+    fn mu_required(&self, q: &soleguard::SlipQuery) -> Option<f32> {
+        let zmp = q.zmp.map(f64::from);
+        let c = Contact::new(self.0, 1.0, q.fz as f64, zmp, PressureLaw::Clipped).ok()?;
+        let u = c.utilization(q.force.map(f64::from), q.mz as f64).ok()?;
+        u.is_finite().then_some(u as f32)
+    }
+}
+
 /// `f64` mounting to the monitor's `f32`.
 fn mounting_f32(m: &Mounting) -> Mounting<f32> {
     let v = |a: [f64; 3]| a.map(|x| x as f32);
@@ -286,6 +300,7 @@ pub fn attach_monitor<L: SlipLimit>(
     replay: &mut Replay,
     samples: &[TraceSample],
     limit: L,
+    limit_name: &str,
 ) -> Result<(), String> {
     let o = replay.options;
     let aligned = Mounting::aligned(0.0);
@@ -342,6 +357,7 @@ pub fn attach_monitor<L: SlipLimit>(
         });
     }
     replay.monitor = Some(out);
+    replay.monitor_limit = limit_name.to_string();
     Ok(())
 }
 
@@ -375,6 +391,8 @@ pub struct Replay {
     pub records: Vec<Record>,
     /// Per-sample monitor verdicts, when the monitor ran.
     pub monitor: Option<Vec<MonitorRecord>>,
+    /// Which slip limit the monitor ran with (e.g. `tables`, `exact`).
+    pub monitor_limit: String,
 }
 
 /// The duration each sample stands for (s): the step to the next sample, the last one repeating
@@ -437,6 +455,7 @@ impl Replay {
             origin,
             records,
             monitor: None,
+            monitor_limit: String::new(),
         }
     }
 

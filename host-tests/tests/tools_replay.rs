@@ -133,6 +133,10 @@ fn bundled_traces_through_the_tool() {
             "{}: {total}",
             s.name()
         );
+        // The monitor's slip-limit verdicts agree with the exact model's (tables are certified
+        // conservative, so they may only flag a few samples right at u = 1).
+        let k = v["table_exact_disagreements"].as_u64().unwrap() as usize;
+        assert!(k * 100 <= n, "{}: {k} disagreements", s.name());
         let u = v["max_utilization"].as_f64().unwrap();
         let m = v["max_mu_required"].as_f64().unwrap();
         assert!(

@@ -6,7 +6,8 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use soleguard_host_tests::mounting_file::parse_mounting;
 use soleguard_host_tests::replay::{
-    InputFrame, Origin, Replay, ReplayOptions, parse_axes, parse_sole,
+    ExactSlipLimit, InputFrame, Origin, Replay, ReplayOptions, attach_monitor, parse_axes,
+    parse_sole,
 };
 use soleguard_host_tests::trace::read_trace;
 use std::io::BufReader;
@@ -131,8 +132,9 @@ fn run(a: Args) -> Result<(), String> {
     } else {
         ProgressBar::hidden()
     };
-    let replay = Replay::exact_with_progress(&samples, options, |k| bar.inc(k));
+    let mut replay = Replay::exact_with_progress(&samples, options, |k| bar.inc(k));
     bar.finish_and_clear();
+    attach_monitor(&mut replay, &samples, ExactSlipLimit(sole), "exact limit")?;
 
     if a.json {
         println!(
