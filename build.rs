@@ -353,6 +353,16 @@ fn code(j: &Job, b: &Built) -> String {
         f32_lit(c.value_scale)
     )
     .unwrap();
+    writeln!(
+        s,
+        "/// Error budget of [`{n}`] from its spec: `u_table − u_exact ≤` this at `u = {n}_U_MAX`.\n\
+         pub const {n}_MAX_ERROR: f32 = {:?};\n\
+         /// Utilization at which [`{n}_MAX_ERROR`] is stated.\n\
+         pub const {n}_U_MAX: f32 = {:?};",
+        j.spec.budget.max_error as f32,
+        j.spec.budget.u_max as f32
+    )
+    .unwrap();
     write!(
         s,
         "static {n}_ROTATION_INV: [f32; {}] = [",

@@ -4,4 +4,10 @@
 
 pub mod baselines;
 pub mod eval;
+pub mod figures;
+pub mod mounting_file;
+pub mod plots;
+pub mod replay;
 pub mod table_build;
+pub mod trace;
+pub mod tracegen;

@@ -2,7 +2,7 @@
 //! certifier (the code `build.rs` runs), spread over the machine's cores.
 
 use soleguard::limit_table::builder::{
-    Budget, BuildError, Buffers, Certificate, ChunkJob, Runner, Sizes, build,
+    Budget, Buffers, BuildError, Certificate, ChunkJob, Runner, Sizes, build,
 };
 use soleguard::limit_table::surface::ExactSurface;
 use soleguard::limit_table::{Axis, Segment, Table, TableShape};

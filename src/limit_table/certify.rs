@@ -52,9 +52,12 @@ pub struct Distribution {
     pub p99: f64,
 }
 
+/// Extra guard, as a fraction of a cell's error band, for the points between check points.
+pub const GUARD_BAND_FRACTION: f32 = 0.1;
+
 /// Histogram bin width of [`Distribution::p99`] (at `u = 1`).
 pub const HIST_BIN: f64 = 1e-5;
-const HIST_BINS: usize = 4096;
+const HIST_BINS: usize = 8192;
 const HIST_LO: f64 = -(HIST_BINS as f64) * HIST_BIN / 2.0;
 
 impl CheckGrid {
@@ -275,11 +278,7 @@ fn lookup_input(
             // Golden-angle sequence of ZMP directions: the rotation fold is exercised.
             let th = (h % 7919) as f64 * 2.399_963_229_728_653;
             let (s, c) = (libm::sin(th), libm::cos(th));
-            (
-                [c * z[0], s * z[0]],
-                [c * fx - s * fy, s * fx + c * fy],
-                mz,
-            )
+            ([c * z[0], s * z[0]], [c * fx - s * fy, s * fx + c * fy], mz)
         }
     };
     (
@@ -300,7 +299,9 @@ pub fn errors_at_zmp(
 ) {
     for (id, (slot, s)) in out.iter_mut().zip(samples).enumerate() {
         let (z, f, m) = lookup_input(table, grid, iz, id, s);
-        *slot = table.utilization(z, f, m).map_or(f32::INFINITY, |u| u - 1.0);
+        *slot = table
+            .utilization(z, f, m)
+            .map_or(f32::INFINITY, |u| u - 1.0);
     }
 }
 
@@ -382,14 +383,19 @@ pub fn centre_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) {
     }
 }
 
-/// Raises every node by the largest under-report of its cells (rounded up, plus one unit), so
-/// that every checked point is lifted to `u_table ≥ u_exact`. `Err(node)` if a value overflows.
+/// Raises every node by the largest under-report of its cells plus a tenth of that cell's error
+/// band (rounded up, plus one unit), so that every checked point is lifted to
+/// `u_table ≥ u_exact` and points between check points (where the error can dip by about
+/// `band / 16` for a check grid four times finer) keep a margin. `Err(node)` if a value overflows.
 pub fn guard_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) -> Result<(), usize> {
     for (node, v) in values.iter_mut().enumerate() {
         let mut need = 0.0f32;
         for_node_cells(table, node, |c| {
-            if let Some(&(lo, _)) = ranges.get(c) {
-                need = need.max(-lo);
+            if let Some(&(lo, hi)) = ranges.get(c)
+                && lo.is_finite()
+                && hi.is_finite()
+            {
+                need = need.max(-lo + GUARD_BAND_FRACTION * (hi - lo));
             }
         });
         let raised = *v as f32 + libm::ceilf(need) + 1.0;
@@ -438,9 +444,9 @@ pub fn distribution(
         let rot = table
             .rotation_inv_interp([z[0] as f32, z[1] as f32])
             .unwrap_or(f32::NAN) as f64;
-        let w = samples.get(i).map_or([f64::NAN; 3], |s| {
-            [s[0] as f64, s[1] as f64, s[2] as f64]
-        });
+        let w = samples
+            .get(i)
+            .map_or([f64::NAN; 3], |s| [s[0] as f64, s[1] as f64, s[2] as f64]);
         let d = [w[0], w[1], (w[2] - (pos[0] * w[1] - pos[1] * w[0])) * rot];
         let n = norm(d);
         Worst {
