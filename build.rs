@@ -75,6 +75,8 @@ struct BudgetSpec {
     refine_passes: usize,
     /// Surface sweep density per check ZMP, in multiples of the fine points per face axis.
     sweep: usize,
+    /// Extra guard between check points, as a fraction of each cell's error band.
+    guard_fraction: f32,
     /// Flash budget for the table data (bytes).
     max_bytes: usize,
 }
@@ -214,6 +216,7 @@ fn run(j: &Job) -> Built {
         sub: b.check_sub,
         refine_passes: b.refine_passes,
         sweep: b.sweep,
+        guard_fraction: b.guard_fraction,
     };
     assert!(
         budget.sub >= 4,

@@ -50,6 +50,8 @@ pub struct Budget {
     pub sub: usize,
     /// Node-centring passes before the guard band.
     pub refine_passes: usize,
+    /// Extra guard for the points between check points, as a fraction of each cell's error band.
+    pub guard_fraction: f32,
     /// Sweep density per check ZMP, in multiples of the fine points per face axis
     /// ([`LoadedSurface::sweep`](super::surface::LoadedSurface::sweep) gets `n = sweep · that`).
     pub sweep: usize,
@@ -62,6 +64,7 @@ impl Default for Budget {
             u_max: 2.0,
             sub: 4,
             refine_passes: 2,
+            guard_fraction: 0.1,
             sweep: 2,
         }
     }
@@ -248,7 +251,8 @@ pub fn build<S: LimitSurface, R: Runner>(
     // Guard band: lift every node by its cells' worst under-report.
     pass(values, errors);
     certify::cell_ranges(&Table { values, ..table }, &grid, samples, errors, ranges);
-    certify::guard_nodes(&table, ranges, values).map_err(|_| BuildError::Overflow)?;
+    certify::guard_nodes(&table, ranges, budget.guard_fraction, values)
+        .map_err(|_| BuildError::Overflow)?;
 
     let d = pass(values, errors);
     let cert = Certificate {

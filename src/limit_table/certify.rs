@@ -52,9 +52,6 @@ pub struct Distribution {
     pub p99: f64,
 }
 
-/// Extra guard, as a fraction of a cell's error band, for the points between check points.
-pub const GUARD_BAND_FRACTION: f32 = 0.1;
-
 /// Histogram bin width of [`Distribution::p99`] (at `u = 1`).
 pub const HIST_BIN: f64 = 1e-5;
 const HIST_BINS: usize = 8192;
@@ -383,11 +380,16 @@ pub fn centre_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) {
     }
 }
 
-/// Raises every node by the largest under-report of its cells plus a tenth of that cell's error
-/// band (rounded up, plus one unit), so that every checked point is lifted to
-/// `u_table ≥ u_exact` and points between check points (where the error can dip by about
-/// `band / 16` for a check grid four times finer) keep a margin. `Err(node)` if a value overflows.
-pub fn guard_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) -> Result<(), usize> {
+/// Raises every node by the largest under-report of its cells plus `fraction` of that cell's
+/// error band (rounded up, plus one unit), so that every checked point is lifted to
+/// `u_table ≥ u_exact` and points between check points (where the error can dip below the
+/// checked minimum by a part of the band) keep a margin. `Err(node)` if a value overflows.
+pub fn guard_nodes(
+    table: &Table,
+    ranges: &[(f32, f32)],
+    fraction: f32,
+    values: &mut [u16],
+) -> Result<(), usize> {
     for (node, v) in values.iter_mut().enumerate() {
         let mut need = 0.0f32;
         for_node_cells(table, node, |c| {
@@ -395,7 +397,7 @@ pub fn guard_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) -> 
                 && lo.is_finite()
                 && hi.is_finite()
             {
-                need = need.max(-lo + GUARD_BAND_FRACTION * (hi - lo));
+                need = need.max(-lo + fraction * (hi - lo));
             }
         });
         let raised = *v as f32 + libm::ceilf(need) + 1.0;
