@@ -5,7 +5,8 @@
 //! {"sole": {"rect": {"l": 0.104, "w": 0.0708}} | {"circle": {"r": 0.12}},
 //!  "mu": 0.6, "fz": 176.4, "zmp": [px, py],
 //!  "pressure": "linear" | "clipped",                  (optional, default "linear")
-//!  "model": "exact" | "table",                        (optional, default "exact")
+//!  "model": "exact" | "table",                        (optional, default "exact";
+//!                                                      "table": limits and utilization only)
 //!  "query": {"cor": {"c": [xc, yc], "s": 1}}          → {"fx", "fy", "mz", "m_cor"}
 //!         | {"translation": {"v": [vx, vy]}}          → {"fx", "fy", "mz"}
 //!         | {"limits": {"f": [fx, fy]}}               → {"mz_min", "mz_max", "cor_min", "cor_max"}
@@ -95,7 +96,7 @@ pub enum ModelSpec {
     /// The exact f64 model.
     #[default]
     Exact,
-    /// The build-time tables (not available yet).
+    /// The friction-limit tables, through the firmware's lookup (`limits`, `utilization`).
     Table,
 }
 
@@ -177,10 +178,10 @@ pub fn answer(req: &Request) -> Result<Value, String> {
         PressureSpec::Linear => PressureLaw::Linear,
         PressureSpec::Clipped => PressureLaw::Clipped,
     };
-    if req.model == ModelSpec::Table {
-        return Err("model \"table\" is not available yet (only \"exact\")".into());
-    }
     let contact = Contact::new(sole, req.mu, req.fz, req.zmp, law).map_err(contact_error)?;
+    if req.model == ModelSpec::Table {
+        return crate::eval_table::answer(sole, req.mu, req.fz, req.zmp, &req.query);
+    }
     let out = match req.query {
         Query::Cor(CorQuery { c, s }) => {
             let spin = if s == 1.0 {
@@ -443,7 +444,8 @@ mod tests {
             )),
             "sole size must be > 0 m"
         );
-        assert!(err(&format!("{{{BASE}, \"model\": \"table\", {q}}}")).contains("not available"));
+        let cor = r#""query": {"cor": {"c": [0.1, 0], "s": 1}}"#;
+        assert!(err(&format!("{{{BASE}, \"model\": \"table\", {cor}}}")).contains("table"));
     }
 
     #[test]

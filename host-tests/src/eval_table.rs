@@ -1,0 +1,166 @@
+//! `soleguard-eval` with `"model": "table"`: `limits` and `utilization` answered through the
+//! firmware's table lookup. Circles use the shipped `CIRCLE` table, rectangles of the paper's
+//! aspect ratio `RECT_PAPER`; any other rectangle gets a table built and certified at run time
+//! on the shipped rectangle's grid (cached per aspect ratio for the life of the process).
+
+use crate::eval::Query;
+use crate::table_build::{OwnedTable, build_for, shape_of};
+use serde_json::{Value, json};
+use soleguard::limit_table::builder::Budget;
+use soleguard::limit_table::{Table, TableShape};
+use soleguard::{LimitTable, Sole, tables};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Run-time tables by aspect-ratio bits.
+fn cache() -> &'static Mutex<HashMap<u32, Arc<OwnedTable>>> {
+    static CACHE: OnceLock<Mutex<HashMap<u32, Arc<OwnedTable>>>> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// Calls `f` with the table lookup bound to `sole`.
+fn with_table<R>(sole: Sole, f: impl FnOnce(&LimitTable) -> R) -> Result<R, String> {
+    if let Some(t) = soleguard::tables::shipped_for(sole) {
+        return Ok(f(&t));
+    }
+    let TableShape::Rectangle { aspect } = shape_of(sole) else {
+        return Err("no table for this sole".into());
+    };
+    let owned = {
+        let mut c = cache().lock().map_err(|_| "table cache poisoned")?;
+        match c.get(&aspect.to_bits()) {
+            Some(t) => t.clone(),
+            None => {
+                let budget = Budget {
+                    max_error: 1.5 * tables::RECT_PAPER_MAX_ERROR as f64,
+                    guard_fraction: 0.3,
+                    ..Budget::default()
+                };
+                let t = Arc::new(
+                    build_for(sole, &budget)
+                        .map_err(|e| format!("no certified table for w/l = {aspect}: {e:?}"))?,
+                );
+                c.insert(aspect.to_bits(), t.clone());
+                t
+            }
+        }
+    };
+    let view: Table = owned.table();
+    let lt = LimitTable::for_sole(&view, sole).map_err(|e| format!("{e:?}"))?;
+    Ok(f(&lt))
+}
+
+const RANGE: &str = "the ZMP is beyond the table's range (95 % of the way to the edge)";
+
+/// Answers `limits` or `utilization` for `sole` (μ `mu`, normal force `fz` N, ZMP `zmp` m) from
+/// the tables; other queries are errors.
+pub fn answer(sole: Sole, mu: f64, fz: f64, zmp: [f64; 2], query: &Query) -> Result<Value, String> {
+    let z = [zmp[0] as f32, zmp[1] as f32];
+    match *query {
+        Query::Utilization(q) => with_table(sole, |t| {
+            let f = [q.f[0] as f32, q.f[1] as f32];
+            let mu_required = t.utilization(z, f, q.mz as f32, fz as f32).ok_or(RANGE)? as f64;
+            Ok(json!({ "utilization": mu_required / mu, "mu_required": mu_required }))
+        })?,
+        Query::Limits(q) => with_table(sole, |t| {
+            if q.f[0].hypot(q.f[1]) >= mu * fz {
+                return Err("|f| >= mu fz: no moment can be resisted".to_string());
+            }
+            let f = [q.f[0] as f32, q.f[1] as f32];
+            // u(mz) / μ is convex in mz; the pure-translation moment px Fy − py Fx lies inside
+            // the resisted interval unless the table says the force alone slips.
+            let u = |mz: f64| -> Option<f64> {
+                t.utilization(z, f, mz as f32, fz as f32)
+                    .map(|x| x as f64 / mu)
+            };
+            let mid = zmp[0] * q.f[1] - zmp[1] * q.f[0];
+            if u(mid).ok_or(RANGE)? > 1.0 {
+                return Err("the table says this force alone slips (|f| near mu fz)".into());
+            }
+            let size = sole.lever_arm();
+            let edge = |dir: f64| -> Result<f64, String> {
+                let (mut inside, mut step) = (mid, 0.01 * mu * fz * size);
+                let mut outside = mid + dir * step;
+                while u(outside).ok_or(RANGE)? <= 1.0 {
+                    inside = outside;
+                    step *= 2.0;
+                    outside = mid + dir * step;
+                }
+                for _ in 0..60 {
+                    let m = 0.5 * (inside + outside);
+                    if u(m).ok_or(RANGE)? <= 1.0 {
+                        inside = m;
+                    } else {
+                        outside = m;
+                    }
+                }
+                Ok(0.5 * (inside + outside))
+            };
+            Ok(json!({ "mz_min": edge(-1.0)?, "mz_max": edge(1.0)? }))
+        })?,
+        _ => Err(
+            "model \"table\" answers only \"limits\" and \"utilization\" (use \"exact\")".into(),
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::eval::answer_line;
+
+    fn get(line: &str, key: &str) -> f64 {
+        let v = answer_line(line);
+        v.get(key)
+            .and_then(|x| x.as_f64())
+            .unwrap_or_else(|| panic!("{line} → {v}"))
+    }
+
+    #[test]
+    fn table_limits_bracket_the_exact_ones_and_utilization_agrees() {
+        for sole in [
+            r#"{"rect": {"l": 0.104, "w": 0.0708}}"#,
+            r#"{"circle": {"r": 0.12}}"#,
+        ] {
+            let base = format!(
+                r#""sole": {sole}, "mu": 0.6, "fz": 176.4, "zmp": [0.02, -0.01], "pressure": "clipped""#
+            );
+            let lim = r#""query": {"limits": {"f": [20, -30]}}"#;
+            let exact_max = get(&format!("{{{base}, {lim}}}"), "mz_max");
+            let exact_min = get(&format!("{{{base}, {lim}}}"), "mz_min");
+            let line = format!(r#"{{{base}, "model": "table", {lim}}}"#);
+            let (tmin, tmax) = (get(&line, "mz_min"), get(&line, "mz_max"));
+            // Conservative: the table's interval lies inside the exact one, and is not far off.
+            assert!(
+                tmax <= exact_max && tmin >= exact_min,
+                "{sole}: {tmin} {tmax} vs {exact_min} {exact_max}"
+            );
+            assert!(tmax - tmin > 0.8 * (exact_max - exact_min), "{sole}");
+            let util = format!(
+                r#""query": {{"utilization": {{"f": [20, -30], "mz": {}}}}}"#,
+                0.5 * exact_max
+            );
+            let ue = get(&format!("{{{base}, {util}}}"), "utilization");
+            let ut = get(
+                &format!(r#"{{{base}, "model": "table", {util}}}"#),
+                "utilization",
+            );
+            assert!(ut >= ue - 1e-3 && ut <= ue + 0.05, "{sole}: {ut} vs {ue}");
+        }
+    }
+
+    #[test]
+    fn table_errors() {
+        let base = r#""sole": {"circle": {"r": 0.12}}, "mu": 0.6, "fz": 176.4, "model": "table", "pressure": "clipped""#;
+        let v = answer_line(&format!(
+            r#"{{{base}, "zmp": [0.116, 0], "query": {{"utilization": {{"f": [1, 0], "mz": 0}}}}}}"#
+        ));
+        assert!(
+            v["error"].as_str().unwrap().contains("beyond the table"),
+            "{v}"
+        );
+        let v = answer_line(&format!(
+            r#"{{{base}, "zmp": [0, 0], "query": {{"translation": {{"v": [1, 0]}}}}}}"#
+        ));
+        assert!(v["error"].as_str().unwrap().contains("only"), "{v}");
+    }
+}
