@@ -53,7 +53,9 @@ pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY> {
     tip_thresholds: TipThresholds,
     slip_thresholds: SlipThresholds,
     debounce: Debounce,
-    sensor: SensorLimits,
+    max_gap_us: u32,
+    /// Bit patterns of the positive full scales `force_max`, `moment_max`.
+    full_scale_bits: [u32; 6],
     last_t: Option<u32>,
     in_contact: bool,
     tip: Debounced,
@@ -77,7 +79,11 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
             tip_thresholds: config.tip,
             slip_thresholds: config.slip,
             debounce: config.debounce,
-            sensor: config.sensor,
+            max_gap_us: config.sensor.max_gap_us,
+            full_scale_bits: {
+                let (f, m) = (config.sensor.force_max, config.sensor.moment_max);
+                [f[0], f[1], f[2], m[0], m[1], m[2]].map(f32::to_bits)
+            },
             last_t: None,
             in_contact: false,
             tip: Debounced::default(),
@@ -199,7 +205,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
             let dt = t.wrapping_sub(last);
             if dt == 0 || dt >= 1 << 31 {
                 Some(Fault::Timestamp)
-            } else if dt > self.sensor.max_gap_us {
+            } else if dt > self.max_gap_us {
                 Some(Fault::Stale)
             } else {
                 None
@@ -210,14 +216,19 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
     }
 
     /// `true` iff every channel is strictly within its full scale (false for NaN and ±inf).
+    ///
+    /// Compares IEEE bit patterns as integers: for non-negative floats their order is the
+    /// numeric order, and `|NaN|`, `inf` have larger patterns than any finite full scale; this
+    /// avoids six FPU compare + status-transfer pairs.
     fn in_range(&self, w: &Wrench<f32>) -> bool {
-        let (f, m) = (&self.sensor.force_max, &self.sensor.moment_max);
-        (w.force[0].abs() < f[0])
-            & (w.force[1].abs() < f[1])
-            & (w.force[2].abs() < f[2])
-            & (w.moment[0].abs() < m[0])
-            & (w.moment[1].abs() < m[1])
-            & (w.moment[2].abs() < m[2])
+        const ABS: u32 = 0x7fff_ffff;
+        let l = &self.full_scale_bits;
+        ((w.force[0].to_bits() & ABS) < l[0])
+            & ((w.force[1].to_bits() & ABS) < l[1])
+            & ((w.force[2].to_bits() & ABS) < l[2])
+            & ((w.moment[0].to_bits() & ABS) < l[3])
+            & ((w.moment[1].to_bits() & ABS) < l[4])
+            & ((w.moment[2].to_bits() & ABS) < l[5])
     }
 
     fn forget_history(&mut self) {
