@@ -10,7 +10,7 @@ want=("$@")
 need_apt=()
 for w in "${want[@]}"; do
   case "$w" in
-    host) ;;
+    host) [ -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ] || need_apt+=(fonts-dejavu-core) ;;  # plot labels
     arm) command -v arm-none-eabi-gcc >/dev/null || need_apt+=(gcc-arm-none-eabi binutils-arm-none-eabi libnewlib-arm-none-eabi) ;;
     qemu) command -v qemu-system-arm >/dev/null || need_apt+=(qemu-system-arm) ;;
     defmt) ;;

@@ -15,6 +15,7 @@
 //! byte for byte on any machine.
 
 use crate::trace::TraceSample;
+use soleguard::monitor::YawModel;
 use soleguard::{Mounting, Sole, Wrench};
 use std::f64::consts::PI;
 
@@ -335,11 +336,14 @@ pub fn turn_ground_wrench(p: &TurnParams, t: f64, phases: [f64; 2]) -> Wrench {
     let fz = share * weight;
 
     // Yaw moment (Eqs. 39–41).
-    let mut mz = p.yaw_inertia * a1;
-    if let Some((js, cap)) = p.compensation {
-        let a2 = (-p.yaw_inertia * a1 / js).clamp(-cap, cap);
-        mz += js * a2;
-    }
+    // With compensation, the firmware's own helper (soleguard::monitor::YawModel, f32) picks
+    // the capped swing-foot acceleration and gives the residual moment.
+    let mut mz = match p.compensation {
+        None => p.yaw_inertia * a1,
+        Some((js, cap)) => YawModel::new(p.yaw_inertia as f32, js as f32, cap as f32)
+            .map(|m| m.compensate(a1 as f32).residual_moment as f64)
+            .unwrap_or(p.yaw_inertia * a1),
+    };
     let tau = t - p.turn_start;
     if tau > 0.0 && tau < p.turn_time {
         let win = libm::sin(PI * (tau / 0.3).min(1.0) / 2.0)
