@@ -234,8 +234,10 @@ fn every_line_gets_its_answer_in_order() {
         Want::Error("sole size must be > 0"),
     );
     add(
-        format!(r#"{{{RECT}, "mu": 0.6, "fz": 100, "zmp": [0, 0], "model": "table", {q}}}"#),
-        Want::Error("not available"),
+        format!(
+            r#"{{{RECT}, "mu": 0.6, "fz": 100, "zmp": [0, 0], "model": "table", "query": {{"cor": {{"c": [0.1, 0], "s": 1}}}}}}"#
+        ),
+        Want::Error("answers only"),
     );
     add(
         format!(r#"{{{RECT}, "mu": 0.6, "fz": 100, "zmp": [0, 0], "pressure": "quadratic", {q}}}"#),
