@@ -59,6 +59,8 @@ pub struct CellHit {
     pub direction: [(usize, f32); 2],
     /// `|q|` of the normalised load.
     pub norm: f32,
+    /// [`Table::dims`].
+    pub dims: [usize; 3],
 }
 
 /// Why a table is inconsistent.
@@ -231,9 +233,10 @@ impl Table<'_> {
     /// fractions, and `|q|`. `None` outside the table or for a zero or NaN load.
     #[inline]
     pub fn cell_of(&self, l: &Folded) -> Option<CellHit> {
+        let dims = self.dims();
         let (i0, w0) = self.zmp[0].locate(l.zmp[0])?;
         let (i1, w1) = self.zmp[1].locate(l.zmp[1])?;
-        let c = l.tau * self.rotation_inv_at(i0, w0, i1, w1)?;
+        let c = l.tau * self.rotation_inv_at(i0, w0, i1, w1, dims[1])?;
         let q = [l.force[0], l.force[1], c];
         let n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
         if !(n2 > 1e-30) {
@@ -248,6 +251,7 @@ impl Table<'_> {
             face,
             direction: [(j0, v0), (j1, v1)],
             norm,
+            dims,
         })
     }
 
@@ -265,12 +269,12 @@ impl Table<'_> {
                 None
             };
         };
-        let [_, n1, nd] = self.dims();
         let CellHit {
             zmp: [(i0, w0), (i1, w1)],
             face: k,
             direction: [(j0, v0), (j1, v1)],
             norm,
+            dims: [_, n1, nd],
         } = hit;
         let s1 = if n1 > 1 { 1 } else { 0 };
         let z00 = i0 * n1 + i1;
@@ -279,9 +283,11 @@ impl Table<'_> {
         let per_zmp = 3 * nd * nd;
         let corner = |zk: usize| -> Option<f32> {
             let b = zk * per_zmp + d;
-            let v = |i: usize| self.values.get(i).map(|&x| x as f32);
-            let a = lerp(v(b)?, v(b + 1)?, v1);
-            let bb = lerp(v(b + nd)?, v(b + nd + 1)?, v1);
+            // One bounds check for the four direction corners.
+            let v = self.values.get(b..=b + nd + 1)?;
+            let at = |i: usize| v.get(i).map(|&x| x as f32);
+            let a = lerp(at(0)?, at(1)?, v1);
+            let bb = lerp(at(nd)?, at(nd + 1)?, v1);
             Some(lerp(a, bb, v0))
         };
         let (t0, t1) = if s1 == 0 {
@@ -300,7 +306,7 @@ impl Table<'_> {
 impl Table<'_> {
     /// Interpolated `1/σ` in ZMP cell `(i0, i1)` at fractions `(w0, w1)`, on the refined grid.
     #[inline]
-    fn rotation_inv_at(&self, i0: usize, w0: f32, i1: usize, w1: f32) -> Option<f32> {
+    fn rotation_inv_at(&self, i0: usize, w0: f32, i1: usize, w1: f32, n1: usize) -> Option<f32> {
         let k = self.rotation_sub as usize;
         let kf = self.rotation_sub as f32;
         let fine = |i: usize, w: f32| {
@@ -309,17 +315,19 @@ impl Table<'_> {
             (i * k + s, x - s as f32)
         };
         let (a0, v0) = fine(i0, w0);
-        let (a1, v1, s1) = if self.zmp[1].segments.is_empty() {
+        let (a1, v1, s1) = if n1 <= 1 {
             (0, 0.0, 0)
         } else {
             let (a, v) = fine(i1, w1);
             (a, v, 1)
         };
-        let m1 = self.zmp[1].cells() * k + 1;
+        let m1 = (n1 - 1) * k + 1;
         let b = a0 * m1 + a1;
-        let rot = |k: usize| self.rotation_inv.get(k).copied();
-        let r0 = lerp(rot(b)?, rot(b + s1)?, v1);
-        let r1 = lerp(rot(b + m1)?, rot(b + m1 + s1)?, v1);
+        // One bounds check for the four corners.
+        let r = self.rotation_inv.get(b..=b + m1 + s1)?;
+        let at = |i: usize| r.get(i).copied();
+        let r0 = lerp(at(0)?, at(s1)?, v1);
+        let r1 = lerp(at(m1)?, at(m1 + s1)?, v1);
         Some(lerp(r0, r1, v0))
     }
 
@@ -327,7 +335,7 @@ impl Table<'_> {
     pub fn rotation_inv_interp(&self, zmp: [f32; 2]) -> Option<f32> {
         let (i0, w0) = self.zmp[0].locate(zmp[0])?;
         let (i1, w1) = self.zmp[1].locate(zmp[1])?;
-        self.rotation_inv_at(i0, w0, i1, w1)
+        self.rotation_inv_at(i0, w0, i1, w1, self.zmp[1].nodes())
     }
 
     /// ZMP on the reference sole (lengths in `L`) of folded table coordinates `z`.
