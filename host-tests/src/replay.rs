@@ -3,6 +3,7 @@
 
 use crate::trace::TraceSample;
 use serde::Serialize;
+use soleguard::limit_table::builder::Budget;
 use soleguard::monitor::{ContactThresholds, SensorLimits};
 use soleguard::{
     Config, Contact, Monitor, Mounting, PressureLaw, Sample, SlipLimit, Sole, State, Wrench,
@@ -265,20 +266,6 @@ pub fn yaw_limits(opts: &ReplayOptions, r: &Record) -> Option<(f64, f64)> {
     Some((l.mz_min, l.mz_max))
 }
 
-/// A [`SlipLimit`] answered by the exact model (clipped pressure, `μ = 1` so that `u = μ_required`):
-/// lets the monitor run on host where no table covers the sole.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ExactSlipLimit(pub Sole);
-
-impl SlipLimit for ExactSlipLimit {
-    fn mu_required(&self, q: &soleguard::SlipQuery) -> Option<f32> {
-        let zmp = q.zmp.map(f64::from);
-        let c = Contact::new(self.0, 1.0, q.fz as f64, zmp, PressureLaw::Clipped).ok()?;
-        let u = c.utilization(q.force.map(f64::from), q.mz as f64).ok()?;
-        u.is_finite().then_some(u as f32)
-    }
-}
-
 /// `f64` mounting to the monitor's `f32`.
 fn mounting_f32(m: &Mounting) -> Mounting<f32> {
     let v = |a: [f64; 3]| a.map(|x| x as f32);
@@ -288,6 +275,47 @@ fn mounting_f32(m: &Mounting) -> Mounting<f32> {
         mass_below: m.mass_below as f32,
         mass_centre: v(m.mass_centre),
     }
+}
+
+/// Which slip limit the monitor runs with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LimitChoice {
+    /// The firmware's tables: the shipped one for the sole's shape, or one built and certified
+    /// at run time on the shipped grid for another rectangle aspect ratio.
+    Tables,
+    /// The exact model (`soleguard::ExactLimit`).
+    Exact,
+}
+
+/// Runs the monitor with the chosen slip limit (see [`attach_monitor`]).
+pub fn attach_monitor_with(
+    replay: &mut Replay,
+    samples: &[TraceSample],
+    choice: LimitChoice,
+) -> Result<(), String> {
+    let sole = replay.options.sole;
+    if choice == LimitChoice::Exact {
+        return attach_monitor(
+            replay,
+            samples,
+            soleguard::ExactLimit::new(sole),
+            "exact limit",
+        );
+    }
+    if let Some(t) = soleguard::tables::shipped_for(sole) {
+        return attach_monitor(replay, samples, t, "tables");
+    }
+    let budget = Budget {
+        max_error: 1.5 * soleguard::tables::RECT_PAPER_MAX_ERROR as f64,
+        guard_fraction: 0.3,
+        ..Budget::default()
+    };
+    eprintln!("no shipped table for {sole:?}: building and certifying one (takes ~30 s)");
+    let owned = crate::table_build::build_for(sole, &budget)
+        .map_err(|e| format!("no certified table for {sole:?}: {e:?} (try --limit exact)"))?;
+    let view = owned.table();
+    let table = soleguard::LimitTable::for_sole(&view, sole).map_err(|e| format!("{e:?}"))?;
+    attach_monitor(replay, samples, table, "run-time table")
 }
 
 /// Runs the firmware's monitor (`soleguard::Monitor` with the slip limit `limit`, normally the

@@ -6,7 +6,7 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use soleguard_host_tests::mounting_file::parse_mounting;
 use soleguard_host_tests::replay::{
-    ExactSlipLimit, InputFrame, Origin, Replay, ReplayOptions, attach_monitor, parse_axes,
+    InputFrame, LimitChoice, Origin, Replay, ReplayOptions, attach_monitor_with, parse_axes,
     parse_sole,
 };
 use soleguard_host_tests::trace::read_trace;
@@ -20,6 +20,23 @@ enum Frame {
     Sensor,
     /// Ground-reaction wrench on the foot (force plate), mapped by `--axes` and `--origin`.
     Ground,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Limit {
+    /// The firmware's tables.
+    Tables,
+    /// The exact model.
+    Exact,
+}
+
+impl From<Limit> for LimitChoice {
+    fn from(l: Limit) -> Self {
+        match l {
+            Limit::Tables => LimitChoice::Tables,
+            Limit::Exact => LimitChoice::Exact,
+        }
+    }
 }
 
 #[derive(Parser)]
@@ -50,6 +67,10 @@ struct Args {
     /// or `auto` (centre of the centre-of-pressure's bounding box while loaded).
     #[arg(long, default_value = "0,0")]
     origin: String,
+    /// Slip limit for the monitor: `tables` (the firmware's; built at run time for a rectangle
+    /// of another aspect ratio) or `exact`.
+    #[arg(long, value_enum, default_value = "tables")]
+    limit: Limit,
     /// Contact threshold (N).
     #[arg(long, default_value_t = 20.0)]
     fz_min: f64,
@@ -134,7 +155,7 @@ fn run(a: Args) -> Result<(), String> {
     };
     let mut replay = Replay::exact_with_progress(&samples, options, |k| bar.inc(k));
     bar.finish_and_clear();
-    attach_monitor(&mut replay, &samples, ExactSlipLimit(sole), "exact limit")?;
+    attach_monitor_with(&mut replay, &samples, a.limit.into())?;
 
     if a.json {
         println!(
