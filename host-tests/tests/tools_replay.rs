@@ -1,7 +1,7 @@
 //! The replay tool on the bundled synthetic traces (expected outcomes under the exact model) and
 //! on real human force-plate data.
 //!
-//! Real data: `../shared/data/real/walk_*.csv`, single-foot ground-reaction wrenches from the
+//! Real data: `data/real/walk_*.csv`, single-foot ground-reaction wrenches from the
 //! Kinetics Toolkit sample trial `data/walk.c3d` (GitHub `kineticstoolkit/kineticstoolkit`,
 //! Félix Chénier, Apache-2.0), converted to CSV as described in that folder's README.
 //! Its axes: +y walking direction, +x the walker's right, +z up, moments about the plate centre;
@@ -186,7 +186,7 @@ fn events_and_plots_are_written() {
 }
 
 fn real_files() -> Vec<PathBuf> {
-    let dir = repo().join("../shared/data/real");
+    let dir = repo().join("data/real");
     let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().path())
