@@ -97,6 +97,8 @@ pub struct Contact {
     zmp: [f64; 2],
     law: PressureLaw,
     pressure: Pressure,
+    /// `Mz_max(0)` (N·m), the yaw capacity without tangential load (cached for `utilization`).
+    mz_max0: f64,
 }
 
 impl Contact {
@@ -150,14 +152,22 @@ impl Contact {
                 Pressure::clipped(sole, fz, zmp).ok_or(ContactError::ZmpOutsideSole)?
             }
         };
-        Ok(Contact {
+        let mut contact = Contact {
             sole,
             mu,
             fz,
             zmp,
             law,
             pressure,
-        })
+            mz_max0: 0.0,
+        };
+        contact.mz_max0 = contact.ctx().upper([0.0, 0.0], None).mz;
+        Ok(contact)
+    }
+
+    #[cfg(test)]
+    pub(crate) fn pressure(&self) -> &Pressure {
+        &self.pressure
     }
 
     fn ctx(&self) -> Ctx<'_> {
@@ -213,7 +223,7 @@ impl Contact {
                 m_cor: f64::NAN,
             };
         }
-        let i = cor_integrals(&self.pressure, cor, self.sole.lever_arm(), false);
+        let i = cor_integrals(&self.pressure, cor, false);
         let s = match spin {
             Spin::Ccw => self.mu,
             Spin::Cw => -self.mu,
@@ -279,6 +289,6 @@ impl Contact {
         if !(f[0].is_finite() && f[1].is_finite() && mz.is_finite()) {
             return Err(ContactError::NonFinite);
         }
-        Ok(self.ctx().utilization(f, mz))
+        Ok(self.ctx().utilization(f, mz, self.mz_max0))
     }
 }

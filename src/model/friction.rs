@@ -8,7 +8,9 @@ use super::friction_circle;
 use super::friction_polygon;
 use super::pressure::{Pressure, Region};
 
-/// A CoR farther than this many lever arms from `o` is handled by area quadrature.
+/// A CoR farther than this many patch radii from the patch's centre is handled by area
+/// quadrature (the closed forms lose ~(distance/size)² ε to cancellation; the quadrature's
+/// error is below 1e-16 from 3 radii out).
 pub(crate) const FAR_FIELD: f64 = 4.0;
 
 /// The friction integrals of one CoR, `μ = 1`, `s = +1`.
@@ -47,17 +49,21 @@ impl CorIntegrals {
     }
 }
 
-/// The friction integrals of `pressure` for the CoR `cor` (m); `lever` is the sole's lever arm (m).
-pub(crate) fn cor_integrals(
-    pressure: &Pressure,
-    cor: [f64; 2],
-    lever: f64,
-    want_k: bool,
-) -> CorIntegrals {
-    let far = cor[0] * cor[0] + cor[1] * cor[1] > (FAR_FIELD * lever) * (FAR_FIELD * lever);
+/// The friction integrals of `pressure` for the CoR `cor` (m).
+pub(crate) fn cor_integrals(pressure: &Pressure, cor: [f64; 2], want_k: bool) -> CorIntegrals {
+    let d = [cor[0] - pressure.centre[0], cor[1] - pressure.centre[1]];
+    let reach = FAR_FIELD * pressure.radius;
+    let far = d[0] * d[0] + d[1] * d[1] > reach * reach;
     if far {
-        return far_field(pressure, cor, want_k);
+        far_field(pressure, cor, want_k)
+    } else {
+        near_field(pressure, cor, want_k)
     }
+}
+
+/// The closed forms (and the arc quadrature), valid for any CoR; they lose about
+/// `log10(|c|/size)` digits to cancellation for far CoRs.
+pub(crate) fn near_field(pressure: &Pressure, cor: [f64; 2], want_k: bool) -> CorIntegrals {
     // ρ = alpha + beta·(p − c) on the patch.
     let alpha = pressure.affine(cor);
     let beta = [pressure.a, pressure.b];
@@ -79,8 +85,12 @@ pub(crate) fn cor_integrals(
             acc
         }
         Region::Segment { r, e, u0 } => {
-            if u0 <= -r && !want_k {
-                friction_circle::disc_elliptic(r, cor, alpha, beta)
+            if u0 <= -r {
+                let mut out = friction_circle::disc_elliptic(r, cor, alpha, beta);
+                if want_k {
+                    out.k = disc_k_by_differences(pressure, r, cor);
+                }
+                out
             } else {
                 friction_circle::segment_fan(r, e, u0, cor, alpha, beta, want_k)
             }
@@ -90,8 +100,25 @@ pub(crate) fn cor_integrals(
     out
 }
 
+/// `k = −∂iu/∂c` for the whole disc by central differences of the elliptic closed form (step
+/// `1e-5 r`: relative error ~1e-10 away from the rim, ample for Newton's Jacobian).
+fn disc_k_by_differences(pressure: &Pressure, r: f64, cor: [f64; 2]) -> [f64; 3] {
+    let h = 1e-5 * r;
+    let beta = [pressure.a, pressure.b];
+    let iu = |c: [f64; 2]| friction_circle::disc_elliptic(r, c, pressure.affine(c), beta).iu;
+    let xp = iu([cor[0] + h, cor[1]]);
+    let xm = iu([cor[0] - h, cor[1]]);
+    let yp = iu([cor[0], cor[1] + h]);
+    let ym = iu([cor[0], cor[1] - h]);
+    let s = -0.5 / h;
+    let kxx = s * (xp[0] - xm[0]);
+    let kyy = s * (yp[1] - ym[1]);
+    let kxy = 0.5 * s * ((xp[1] - xm[1]) + (yp[0] - ym[0]));
+    [kxx, kxy, kyy]
+}
+
 /// Area quadrature for a CoR far from the patch: the integrand is smooth (analytic) there.
-fn far_field(pressure: &Pressure, cor: [f64; 2], want_k: bool) -> CorIntegrals {
+pub(crate) fn far_field(pressure: &Pressure, cor: [f64; 2], want_k: bool) -> CorIntegrals {
     let mut acc = CorIntegrals::default();
     match pressure.region {
         Region::Polygon { v, n } => {

@@ -39,7 +39,7 @@ pub(crate) struct CcwSolution {
 
 impl Ctx<'_> {
     fn eval(&self, c: [f64; 2], want_k: bool) -> CorIntegrals {
-        cor_integrals(self.pressure, c, self.lever, want_k)
+        cor_integrals(self.pressure, c, want_k)
     }
 
     /// Standard deviation (m) of the contact patch along the unit direction `d`.
@@ -150,14 +150,13 @@ impl Ctx<'_> {
     }
 
     /// Utilization of the friction wrench `(f, mz)`: `min {t > 0 : (f, mz)/t ∈ W}`.
-    pub(crate) fn utilization(&self, f: [f64; 2], mz: f64) -> f64 {
+    /// `mz0` is `Mz_max(0)` (N·m).
+    pub(crate) fn utilization(&self, f: [f64; 2], mz: f64, mz0: f64) -> f64 {
         let mf = self.mu * self.fz;
         let fn_ = libm::hypot(f[0], f[1]);
         if fn_ == 0.0 && mz == 0.0 {
             return 0.0;
         }
-        let top0 = self.upper([0.0, 0.0], None);
-        let mz0 = top0.mz; // Mz_max(0) = −Mz_min(0) > 0
         if fn_ == 0.0 {
             return libm::fabs(mz) / mz0;
         }

@@ -93,7 +93,7 @@ fn adaptive(
     a: f64,
     b: f64,
     whole: [f64; 4],
-    tol: f64,
+    tol: [f64; 4],
     depth: u32,
 ) -> [f64; 4] {
     let m = 0.5 * (a + b);
@@ -108,10 +108,8 @@ fn adaptive(
         s
     };
     let (l, r) = (half(a, m), half(m, b));
-    let err = (0..4)
-        .map(|i| (l[i] + r[i] - whole[i]).abs())
-        .fold(0.0, f64::max);
-    if err <= tol * (b - a) || depth > 24 {
+    let ok = (0..4).all(|i| (l[i] + r[i] - whole[i]).abs() <= tol[i] * (b - a));
+    if ok || depth > 18 {
         return [l[0] + r[0], l[1] + r[1], l[2] + r[2], l[3] + r[3]];
     }
     let x = adaptive(c, cor, a, m, l, tol, depth + 1);
@@ -124,11 +122,23 @@ fn adaptive(
 fn brute(c: &Contact, cor: [f64; 2]) -> [f64; 4] {
     let tau = 2.0 * core::f64::consts::PI;
     let mut acc = [0.0; 4];
-    let n = 16;
-    // Absolute error per radian of angle.
-    let tol = 1e-13 * c.fz() * c.sole().lever_arm();
+    let n = 64;
+    // Outside the sole's bounding circle only a cone of directions meets the sole.
+    let (lev, dc) = (c.sole().lever_arm(), libm::hypot(cor[0], cor[1]));
+    let (start, tau) = if dc > 1.01 * lev {
+        let half = libm::asin(lev / dc);
+        (libm::atan2(-cor[1], -cor[0]) - half, 2.0 * half)
+    } else {
+        (0.0, tau)
+    };
+    // Absolute error per radian of angle (∫ρr grows with the CoR's distance).
+    let t0 = 1e-13 * c.fz() * lev / tau;
+    let tol = [t0, t0, t0 * (1.0 + dc / lev), t0];
     for k in 0..n {
-        let (a, b) = (tau * k as f64 / n as f64, tau * (k + 1) as f64 / n as f64);
+        let (a, b) = (
+            start + tau * k as f64 / n as f64,
+            start + tau * (k + 1) as f64 / n as f64,
+        );
         let mut whole = [0.0; 4];
         gl16(a, b, |phi, w| {
             let r = ray(c, cor, phi);
@@ -436,5 +446,199 @@ fn utilization_is_one_on_the_surface_and_scales() {
         let f = [0.3 * mf, -0.4 * mf];
         let mtr = c.zmp()[0] * f[1] - c.zmp()[1] * f[0];
         assert!((c.utilization(f, mtr).unwrap() - 0.5).abs() < 1e-12);
+    }
+}
+
+/// Prints the largest deviation from the brute force over a sweep of CoRs (run with
+/// `cargo test --release --lib accuracy_sweep -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn accuracy_sweep() {
+    extern crate std;
+    let mut worst = [0.0f64; 4];
+    for law in [PressureLaw::Linear, PressureLaw::Clipped] {
+        for sole in [rect(), circ()] {
+            let zs: [[f64; 2]; 3] = match (sole, law) {
+                (Sole::Rectangle { l, w }, PressureLaw::Linear) => {
+                    [[0.0, 0.0], [0.1 * l, -0.15 * w], [-0.2 * l, 0.1 * w]]
+                }
+                (Sole::Rectangle { l, w }, _) => [
+                    [0.55 * l, 0.4 * w],
+                    [-0.9 * l, 0.05 * w],
+                    [0.97 * l, -0.97 * w],
+                ],
+                (Sole::Circle { r }, PressureLaw::Linear) => {
+                    [[0.0, 0.0], [0.1 * r, 0.12 * r], [-0.24 * r, 0.0]]
+                }
+                (Sole::Circle { r }, _) => [[-0.5 * r, 0.4 * r], [0.9 * r, 0.0], [0.0, -0.98 * r]],
+            };
+            let s = sole.lever_arm();
+            for z in zs {
+                let c = Contact::new(sole, MU, FZ, z, law).unwrap();
+                let mut cs = std::vec::Vec::new();
+                for cor in cors(sole) {
+                    cs.push(cor);
+                }
+                for d in [3.9, 4.1, 10.0, 30.0] {
+                    cs.push([0.6 * d * s, -0.8 * d * s]);
+                    cs.push([-d * s, 0.1 * s]);
+                }
+                for cor in cs {
+                    let b = brute(&c, cor);
+                    let f = c.friction_at_cor(cor, Spin::Ccw);
+                    let mf = MU * FZ;
+                    let ml = mf * s;
+                    let got = [f.fx, f.fy, f.m_cor, f.mz];
+                    let want = [MU * b[1], -MU * b[0], -MU * b[2], -MU * b[3]];
+                    let scale = [mf, mf, ml * (1.0 + libm::hypot(cor[0], cor[1]) / s), ml];
+                    for i in 0..4 {
+                        let e = (got[i] - want[i]).abs() / scale[i];
+                        if e > worst[i] {
+                            worst[i] = e;
+                            std::println!(
+                                "new worst comp {i}: {e:e} {sole:?} {law:?} z {z:?} cor {cor:?}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    std::println!("worst relative errors fx, fy, m_cor (to μFz(L+|c|)), mz: {worst:?}");
+    far_field_agrees_with_closed_forms_far_away();
+}
+
+/// Far away the brute force above loses accuracy; there the two independent evaluations of the
+/// model (closed forms, which lose ~log10(D/L) digits, and the area quadrature) must agree.
+#[test]
+fn far_field_agrees_with_closed_forms_far_away() {
+    use super::friction::{far_field, near_field};
+    let mut worst = 0.0f64;
+    for law in [PressureLaw::Linear, PressureLaw::Clipped] {
+        for sole in [rect(), circ()] {
+            let s = sole.lever_arm();
+            let z = match law {
+                PressureLaw::Linear => [0.05 * s, -0.04 * s],
+                PressureLaw::Clipped => [0.5 * s, 0.3 * s],
+            };
+            let c = Contact::new(sole, MU, FZ, z, law).unwrap();
+            for d in [4.1, 10.0, 30.0] {
+                for dir in [[0.6, -0.8], [-1.0, 0.01], [0.0, 1.0]] {
+                    let cor = [dir[0] * d * s, dir[1] * d * s];
+                    let a = near_field(c.pressure(), cor, false);
+                    let b = far_field(c.pressure(), cor, false);
+                    // Closed-form cancellation: allow ~1e-15 per unit of D/L.
+                    let tol = 1e-13 * (1.0 + d) * (1.0 + d);
+                    for (x, y) in [(a.iu[0], b.iu[0]), (a.iu[1], b.iu[1])] {
+                        let e = (x - y).abs() / FZ;
+                        worst = worst.max(e / (1.0 + d));
+                        assert!(e <= tol, "{sole:?} {law:?} d={d}: {x} vs {y}");
+                    }
+                    // im = ir + c·iu in the closed forms cancels twice: ~(D/L)².
+                    let e = (a.im - b.im).abs() / (FZ * s);
+                    let tol_im = 1e-13 * (1.0 + d) * (1.0 + d);
+                    assert!(
+                        e <= tol_im,
+                        "{sole:?} {law:?} d={d} im: {} vs {}",
+                        a.im,
+                        b.im
+                    );
+                }
+            }
+        }
+    }
+    extern crate std;
+    std::println!("far field vs closed forms: worst |Δ|/(Fz (1 + D/L)) = {worst:e}");
+}
+
+/// Far CoRs (D = 1e3, 1e6 lever arms) against the asymptotic expansion of Eq. 19–20 about the
+/// ZMP, `∫ρ q̂ ≈ n̂(−Fz + S_ηη/(2D²)) + t̂ S_ξη/D²` (error O(Fz (L/D)³)), linear law where the
+/// pressure's second moments are known in closed form.
+#[test]
+fn far_cor_matches_asymptotic_expansion() {
+    for sole in [rect(), circ()] {
+        let s = sole.lever_arm();
+        let z = [0.05 * s, -0.03 * s];
+        let c = Contact::new(sole, MU, FZ, z, PressureLaw::Linear).unwrap();
+        // Second moments of ρ about o: rectangle Fz diag(l²/3, w²/3), circle Fz R²/4 I.
+        let (sxx, syy) = match sole {
+            Sole::Rectangle { l, w } => (FZ * l * l / 3.0, FZ * w * w / 3.0),
+            Sole::Circle { r } => (FZ * r * r / 4.0, FZ * r * r / 4.0),
+        };
+        // About the ZMP.
+        let (sxx, sxy, syy) = (
+            sxx - FZ * z[0] * z[0],
+            -FZ * z[0] * z[1],
+            syy - FZ * z[1] * z[1],
+        );
+        for d in [1e3, 1e6] {
+            for ang in [0.3f64, 2.0, -1.2] {
+                let n = [libm::cos(ang), libm::sin(ang)];
+                let t = [-n[1], n[0]];
+                let dd = d * s;
+                let cor = [z[0] + dd * n[0], z[1] + dd * n[1]];
+                let s_tt = t[0] * t[0] * sxx + 2.0 * t[0] * t[1] * sxy + t[1] * t[1] * syy;
+                let s_nt =
+                    n[0] * t[0] * sxx + (n[0] * t[1] + n[1] * t[0]) * sxy + n[1] * t[1] * syy;
+                let a = -FZ + s_tt / (2.0 * dd * dd);
+                let b = s_nt / (dd * dd);
+                let iu = [a * n[0] + b * t[0], a * n[1] + b * t[1]];
+                let f = c.friction_at_cor(cor, Spin::Ccw);
+                let want = [MU * iu[1], -MU * iu[0]];
+                let tol = 10.0 / (d * d * d) + 1e-14;
+                assert!(
+                    (f.fx - want[0]).abs() <= tol * MU * FZ,
+                    "{sole:?} d={d}: {} vs {}",
+                    f.fx,
+                    want[0]
+                );
+                assert!(
+                    (f.fy - want[1]).abs() <= tol * MU * FZ,
+                    "{sole:?} d={d}: {} vs {}",
+                    f.fy,
+                    want[1]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn limits_and_utilization_near_the_edges_of_their_domain() {
+    for sole in [rect(), circ()] {
+        let z = match sole {
+            Sole::Rectangle { l, w } => [0.99 * l, -0.5 * w],
+            Sole::Circle { r } => [0.0, 0.99 * r],
+        };
+        let c = Contact::new(sole, MU, FZ, z, PressureLaw::Clipped).unwrap();
+        let mf = MU * FZ;
+        let ml = mf * sole.lever_arm();
+        for frac in [0.0, 0.5, 0.99, 1.0 - 1e-6, 1.0 - 1e-10] {
+            for ang in [0.0f64, 1.0, 2.5, 4.0] {
+                let f = [frac * mf * libm::cos(ang), frac * mf * libm::sin(ang)];
+                let lim = c.limits(f).unwrap();
+                assert!(lim.mz_min.is_finite() && lim.mz_max.is_finite());
+                let lo = c.friction_at_cor(lim.cor_min, Spin::Ccw);
+                let hi = c.friction_at_cor(lim.cor_max, Spin::Cw);
+                assert!(
+                    libm::hypot(lo.fx - f[0], lo.fy - f[1]) <= 1e-10 * mf,
+                    "{sole:?} {f:?}"
+                );
+                assert!(
+                    libm::hypot(hi.fx - f[0], hi.fy - f[1]) <= 1e-10 * mf,
+                    "{sole:?} {f:?}"
+                );
+                assert!((hi.mz - lim.mz_max).abs() <= 1e-8 * ml);
+                // u = 1 at both limits, u = 10 at ten times the load.
+                for m in [lim.mz_min, lim.mz_max] {
+                    if frac > 0.0 && frac < 0.999 {
+                        let u = c.utilization(f, m).unwrap();
+                        assert!((u - 1.0).abs() <= 1e-9, "{sole:?} {f:?} {m}: {u}");
+                        let u10 = c.utilization([10.0 * f[0], 10.0 * f[1]], 10.0 * m).unwrap();
+                        assert!((u10 - 10.0).abs() <= 1e-8, "{u10}");
+                    }
+                }
+            }
+        }
     }
 }

@@ -27,6 +27,34 @@ pub(crate) enum Region {
 }
 
 impl Region {
+    /// A disc `(centre, radius)` (m) covering the region.
+    pub(crate) fn bounding_disc(&self) -> ([f64; 2], f64) {
+        match *self {
+            Region::Polygon { v, n } => {
+                let k = n.max(1) as f64;
+                let mut c = [0.0; 2];
+                for p in &v[..n] {
+                    c[0] += p[0] / k;
+                    c[1] += p[1] / k;
+                }
+                let r = v[..n]
+                    .iter()
+                    .map(|p| libm::hypot(p[0] - c[0], p[1] - c[1]))
+                    .fold(0.0, f64::max);
+                (c, r)
+            }
+            Region::Segment { r, e, u0 } => {
+                if u0 >= 0.0 {
+                    // Thin segment: centred on the chord's midpoint, radius the half chord.
+                    let half = libm::sqrt((r * r - u0 * u0).max(0.0));
+                    ([u0 * e[0], u0 * e[1]], half.max(r - u0))
+                } else {
+                    ([0.0, 0.0], r)
+                }
+            }
+        }
+    }
+
     /// Area moments about the point `z`: `[∫1, ∫x', ∫y', ∫x'², ∫x'y', ∫y'²]`, `p' = p − z`
     /// (m², m³, m³, m⁴, m⁴, m⁴), computed without cancellation for small patches near `z`.
     pub(crate) fn moments(&self, z: [f64; 2]) -> [f64; 6] {
@@ -56,6 +84,10 @@ pub(crate) struct Pressure {
     pub region: Region,
     /// Area moments of the patch about the ZMP `z`, `[∫1, ∫(x−zx), ∫(y−zy), ∫(x−zx)², …]`.
     pub area_moments: [f64; 6],
+    /// Centre (m) of a disc that covers the patch.
+    pub centre: [f64; 2],
+    /// Radius (m) of that disc.
+    pub radius: f64,
 }
 
 impl Pressure {
@@ -74,6 +106,8 @@ impl Pressure {
             c,
             region,
             area_moments: region.moments(zmp),
+            centre: region.bounding_disc().0,
+            radius: region.bounding_disc().1,
         }
     }
 
@@ -106,6 +140,8 @@ impl Pressure {
             c,
             region,
             area_moments: region.moments(zmp),
+            centre: region.bounding_disc().0,
+            radius: region.bounding_disc().1,
         })
     }
 }
