@@ -1007,7 +1007,7 @@ fn clipped_pressure_99_percent_to_the_edge() {
 }
 
 #[test]
-#[ignore = "model bug: slivers lose accuracy, errors up to 5e-9 (MODEL_BUGS.md 1)"]
+#[ignore = "model bug: CoRs 1e3 L from a 99.9 % strip, m_cor off by 4e-9 (MODEL_BUGS.md 1)"]
 fn clipped_pressure_99_9_percent_to_the_edge() {
     // Slivers: a strip 0.3 mm high on the rectangle, a cap 0.3 mm high on the circle.
     compare_near_edge("clipped, 99.9 % to the edge", &[0.999]);
