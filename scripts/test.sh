@@ -10,3 +10,7 @@ cargo test --workspace --release
 echo "== library builds for the MCU (no std leak), with and without defmt" >&2
 cargo build -p soleguard --release --target thumbv7em-none-eabihf
 cargo build -p soleguard --release --target thumbv7em-none-eabihf --features defmt
+
+echo "== C ABI: the C test program against the static library, on the host and under QEMU" >&2
+bash ffi/tests/c/run.sh host
+bash ffi/tests/c/run.sh arm

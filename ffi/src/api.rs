@@ -1,0 +1,475 @@
+//! The `extern "C"` functions. Each checks its pointers (null, alignment, and for the monitor
+//! handle that `soleguard_monitor_init` set it up) before touching memory, then calls the safe
+//! monitor; no function panics.
+//!
+//! Pointer rules for every function: a non-null pointer must point to memory of its type that is
+//! valid for the access (read for `const`, write otherwise) and that no other pointer argument
+//! overlaps. A monitor must not be used from two contexts at once (e.g. an interrupt and the main
+//! loop) without a lock.
+
+use core::ffi::c_void;
+use core::ptr::NonNull;
+
+use soleguard::monitor::Monitor;
+use soleguard::{Config, Status};
+
+use crate::limit::{self, Limit};
+use crate::result::SoleguardResult;
+use crate::storage::{aligned, storage_for};
+use crate::types::{
+    SoleguardConfig, SoleguardConfigError, SoleguardEvent, SoleguardSample, SoleguardStatus,
+};
+
+/// Capacity of a monitor's event queue; when it is full the oldest event is dropped and counted.
+pub const SOLEGUARD_EVENT_CAPACITY: usize = 8;
+
+/// Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
+#[cfg(target_pointer_width = "32")]
+pub const SOLEGUARD_MONITOR_SIZE: usize = 484;
+/// Alignment (bytes) the monitor's storage needs (32-bit targets).
+#[cfg(target_pointer_width = "32")]
+pub const SOLEGUARD_MONITOR_ALIGN: usize = 4;
+/// Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
+#[cfg(target_pointer_width = "64")]
+pub const SOLEGUARD_MONITOR_SIZE: usize = 504;
+/// Alignment (bytes) the monitor's storage needs (64-bit targets).
+#[cfg(target_pointer_width = "64")]
+pub const SOLEGUARD_MONITOR_ALIGN: usize = 8;
+
+/// Storage for one monitor with the right size and alignment, for a `static` or a stack variable.
+#[repr(C, align(8))]
+pub struct SoleguardMonitorStorage {
+    /// Opaque; pass the storage to `soleguard_monitor_init`.
+    pub bytes: [u8; SOLEGUARD_MONITOR_SIZE],
+}
+
+/// A monitor living in caller storage, as `soleguard_monitor_init` returns it (opaque).
+pub struct SoleguardMonitor {
+    _opaque: [u8; 0],
+}
+
+/// "SOLG": marks storage that `soleguard_monitor_init` set up.
+const MAGIC: u32 = 0x534f_4c47;
+
+/// What lives in the caller's storage. `magic` first, at offset 0, so it can be checked before
+/// the rest is trusted.
+#[repr(C)]
+struct Instance {
+    magic: u32,
+    last: Status,
+    monitor: Monitor<Limit, SOLEGUARD_EVENT_CAPACITY>,
+}
+
+// The documented constants are the real layout: a change of the monitor's state fails the build
+// here (and then the header check) instead of silently overrunning C storage.
+const _: () = assert!(size_of::<Instance>() == SOLEGUARD_MONITOR_SIZE);
+const _: () = assert!(align_of::<Instance>() == SOLEGUARD_MONITOR_ALIGN);
+const _: () = assert!(size_of::<SoleguardMonitorStorage>() >= SOLEGUARD_MONITOR_SIZE);
+const _: () = assert!(align_of::<SoleguardMonitorStorage>() >= SOLEGUARD_MONITOR_ALIGN);
+
+/// `Ok(())` or the error as the C return code.
+fn code(r: Result<(), SoleguardResult>) -> SoleguardResult {
+    match r {
+        Ok(()) => SoleguardResult::Ok,
+        Err(e) => e,
+    }
+}
+
+/// An optional output pointer: `None` for null, an error if misaligned.
+fn optional<T>(ptr: *mut T) -> Result<Option<NonNull<T>>, SoleguardResult> {
+    if ptr.is_null() {
+        Ok(None)
+    } else {
+        aligned(ptr.cast_const()).map(Some)
+    }
+}
+
+/// Copies the configuration in and checks it, with the slip limit it selects.
+///
+/// # Safety
+/// `config` is non-null and aligned (checked by the caller of this function) and readable.
+unsafe fn read_config(
+    config: NonNull<SoleguardConfig>,
+) -> Result<Config<Limit>, SoleguardConfigError> {
+    // SAFETY: `config` is non-null, aligned and readable (this function's contract); every bit
+    // pattern is a valid `SoleguardConfig` (integers and floats only).
+    let c = unsafe { config.as_ptr().read() };
+    let sole = c.sole()?;
+    let limit = limit::for_sole(&sole)?;
+    let config = c.to_config(limit, sole);
+    config.validate()?;
+    Ok(config)
+}
+
+/// The monitor behind a handle, once the handle is checked.
+///
+/// # Safety
+/// A non-null, aligned `monitor` points to at least `SOLEGUARD_MONITOR_SIZE` readable and
+/// writable bytes that nothing else accesses for `'a`.
+unsafe fn instance<'a>(
+    monitor: *mut SoleguardMonitor,
+) -> Result<&'a mut Instance, SoleguardResult> {
+    let p = aligned(monitor.cast_const().cast::<Instance>())?;
+    // SAFETY: non-null and aligned for `Instance` (so for its first field, a `u32` at offset 0
+    // of a `repr(C)` struct) and readable (contract).
+    let magic = unsafe { p.as_ptr().cast::<u32>().read() };
+    if magic != MAGIC {
+        return Err(SoleguardResult::NotInitialized);
+    }
+    // SAFETY: the magic word says `soleguard_monitor_init` wrote a whole `Instance` here; the
+    // memory is exclusively ours for `'a` (contract).
+    Ok(unsafe { &mut *p.as_ptr() })
+}
+
+/// Fills `config` with the library defaults: contact 20 N / 10 N (pull fault below −50 N), tip
+/// risk below 20 % margin (left at 25 %), slip risk from `u = 0.8`, slipping from `u = 1`,
+/// debounce 3 samples in / 5 out, the ATI Mini45's full scale, 100 ms maximum gap, sensor axes
+/// equal to sole axes at the sole centre. The sole (`NONE`) and `mu` (NaN) are left for the caller.
+///
+/// # Safety
+/// `config` is null or points to writable memory for one `SoleguardConfig`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn soleguard_config_default(config: *mut SoleguardConfig) -> SoleguardResult {
+    code((|| {
+        let p = aligned(config.cast_const())?;
+        // SAFETY: non-null, aligned, writable (contract).
+        unsafe { p.as_ptr().write(SoleguardConfig::library_default()) };
+        Ok(())
+    })())
+}
+
+/// Checks `config` without creating a monitor. Returns `SOLEGUARD_RESULT_INVALID_CONFIG` when it
+/// is rejected; `reason` (may be null) receives why, or `SOLEGUARD_CONFIG_ERROR_NONE`.
+///
+/// # Safety
+/// `config` is null or readable; `reason` is null or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn soleguard_config_check(
+    config: *const SoleguardConfig,
+    reason: *mut SoleguardConfigError,
+) -> SoleguardResult {
+    code((|| {
+        let c = aligned(config)?;
+        let reason = optional(reason)?;
+        // SAFETY: `c` is checked non-null and aligned, and readable (contract).
+        let verdict = unsafe { read_config(c) };
+        let why = verdict
+            .as_ref()
+            .err()
+            .copied()
+            .unwrap_or(SoleguardConfigError::None);
+        if let Some(r) = reason {
+            // SAFETY: non-null, aligned, writable (contract).
+            unsafe { r.as_ptr().write(why) };
+        }
+        verdict
+            .map(|_| ())
+            .map_err(|_| SoleguardResult::InvalidConfig)
+    })())
+}
+
+/// Creates a monitor in `storage` (`storage_size` bytes, at least `SOLEGUARD_MONITOR_SIZE`,
+/// aligned to `SOLEGUARD_MONITOR_ALIGN`; a `SoleguardMonitorStorage` is both) from `config`, and
+/// writes its handle to `*monitor`. In state `NO_CONTACT`, no history, no events.
+///
+/// On any error the storage and `*monitor` are left untouched (so a monitor already living there
+/// stays usable); `SOLEGUARD_RESULT_INVALID_CONFIG` writes why to `reason` (may be null).
+///
+/// # Safety
+/// `storage` is null or `storage_size` writable bytes that stay valid and unused by anything
+/// else while the monitor is in use; `config` is null or readable; `monitor` is null or
+/// writable; `reason` is null or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn soleguard_monitor_init(
+    storage: *mut c_void,
+    storage_size: usize,
+    config: *const SoleguardConfig,
+    monitor: *mut *mut SoleguardMonitor,
+    reason: *mut SoleguardConfigError,
+) -> SoleguardResult {
+    code((|| {
+        let out = aligned(monitor.cast_const())?;
+        let c = aligned(config)?;
+        let reason = optional(reason)?;
+        let place = storage_for::<Instance>(storage, storage_size)?;
+        // SAFETY: `c` is checked non-null and aligned, and readable (contract).
+        let built = unsafe { read_config(c) }.and_then(|cfg| Ok(Monitor::new(cfg)?));
+        let why = built
+            .as_ref()
+            .err()
+            .copied()
+            .unwrap_or(SoleguardConfigError::None);
+        if let Some(r) = reason {
+            // SAFETY: non-null, aligned, writable (contract).
+            unsafe { r.as_ptr().write(why) };
+        }
+        let monitor_state = built.map_err(|_| SoleguardResult::InvalidConfig)?;
+        let instance = Instance {
+            magic: MAGIC,
+            last: Status::empty(0, monitor_state.state()),
+            monitor: monitor_state,
+        };
+        // SAFETY: `place` is non-null, aligned for `Instance` and has room for it (checked);
+        // writable (contract). `write` does not read or drop the old bytes.
+        unsafe { place.as_ptr().write(instance) };
+        // SAFETY: `out` is non-null, aligned, writable (contract).
+        unsafe {
+            out.as_ptr()
+                .write(place.as_ptr().cast::<SoleguardMonitor>())
+        };
+        Ok(())
+    })())
+}
+
+/// Judges one sample: updates the state, queues an event if it changed, and writes the status
+/// to `status` (may be null; `soleguard_monitor_status` reads it later). Constant time.
+///
+/// # Safety
+/// `monitor` is null or a handle from `soleguard_monitor_init` whose storage is still valid;
+/// `sample` is null or readable; `status` is null or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn soleguard_monitor_update(
+    monitor: *mut SoleguardMonitor,
+    sample: *const SoleguardSample,
+    status: *mut SoleguardStatus,
+) -> SoleguardResult {
+    code((|| {
+        let s = aligned(sample)?;
+        let out = optional(status)?;
+        // SAFETY: handle contract of this function.
+        let inst = unsafe { instance(monitor) }?;
+        // SAFETY: non-null, aligned, readable (contract); any bit pattern is a valid sample.
+        let sample = unsafe { s.as_ptr().read() };
+        inst.last = inst.monitor.update((&sample).into());
+        if let Some(o) = out {
+            // SAFETY: non-null, aligned, writable (contract).
+            unsafe { o.as_ptr().write((&inst.last).into()) };
+        }
+        Ok(())
+    })())
+}
+
+/// Writes the status of the last sample (before any: `NO_CONTACT`, all zero) to `status`.
+///
+/// # Safety
+/// `monitor` is null or a handle from `soleguard_monitor_init` whose storage is still valid;
+/// `status` is null or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn soleguard_monitor_status(
+    monitor: *const SoleguardMonitor,
+    status: *mut SoleguardStatus,
+) -> SoleguardResult {
+    code((|| {
+        let out = aligned(status.cast_const())?;
+        // SAFETY: handle contract; only read through the reference.
+        let inst = unsafe { instance(monitor.cast_mut()) }?;
+        // SAFETY: non-null, aligned, writable (contract).
+        unsafe { out.as_ptr().write((&inst.last).into()) };
+        Ok(())
+    })())
+}
+
+/// Removes the oldest queued state transition and writes it to `event`; returns
+/// `SOLEGUARD_RESULT_NO_EVENT` (and writes nothing) when the queue is empty. Drain it with
+/// `while (soleguard_monitor_pop_event(m, &e) == SOLEGUARD_RESULT_OK) { ... }`.
+///
+/// # Safety
+/// `monitor` is null or a handle from `soleguard_monitor_init` whose storage is still valid;
+/// `event` is null or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn soleguard_monitor_pop_event(
+    monitor: *mut SoleguardMonitor,
+    event: *mut SoleguardEvent,
+) -> SoleguardResult {
+    code((|| {
+        let out = aligned(event.cast_const())?;
+        // SAFETY: handle contract of this function.
+        let inst = unsafe { instance(monitor) }?;
+        let e = inst.monitor.pop_event().ok_or(SoleguardResult::NoEvent)?;
+        // SAFETY: non-null, aligned, writable (contract).
+        unsafe { out.as_ptr().write((&e).into()) };
+        Ok(())
+    })())
+}
+
+/// Writes the number of events lost because the queue was full when they happened (saturating
+/// at `UINT32_MAX`) to `dropped`.
+///
+/// # Safety
+/// `monitor` is null or a handle from `soleguard_monitor_init` whose storage is still valid;
+/// `dropped` is null or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn soleguard_monitor_dropped_events(
+    monitor: *const SoleguardMonitor,
+    dropped: *mut u32,
+) -> SoleguardResult {
+    code((|| {
+        let out = aligned(dropped.cast_const())?;
+        // SAFETY: handle contract; only read through the reference.
+        let inst = unsafe { instance(monitor.cast_mut()) }?;
+        // SAFETY: non-null, aligned, writable (contract).
+        unsafe { out.as_ptr().write(inst.monitor.dropped_events()) };
+        Ok(())
+    })())
+}
+
+/// Forgets the sample history (last time, contact, debounce), keeping the queued events: the
+/// next sample is judged as the first one (e.g. after the sensor was re-zeroed).
+///
+/// # Safety
+/// `monitor` is null or a handle from `soleguard_monitor_init` whose storage is still valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn soleguard_monitor_reset(
+    monitor: *mut SoleguardMonitor,
+) -> SoleguardResult {
+    code((|| {
+        // SAFETY: handle contract of this function.
+        let inst = unsafe { instance(monitor) }?;
+        inst.monitor.reset();
+        Ok(())
+    })())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::{SoleguardSoleShape, SoleguardStateKind};
+    use soleguard::{Sample, Wrench};
+
+    fn circle_config() -> SoleguardConfig {
+        let mut c = SoleguardConfig::library_default();
+        c.sole_shape = SoleguardSoleShape::Circle as u32;
+        c.sole_size = [0.12, 0.0];
+        c.mu = 0.6;
+        c
+    }
+
+    /// A deterministic stream of loads around the paper's stance (xorshift), with contact
+    /// changes, large yaw moments, ZMPs beyond the edge and the odd NaN.
+    fn samples(n: usize) -> impl Iterator<Item = SoleguardSample> {
+        let mut x: u32 = 0x9e37_79b9;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as f32 / u32::MAX as f32
+        };
+        (0..n).map(move |i| {
+            let fz = if next() < 0.1 {
+                5.0
+            } else {
+                80.0 + 150.0 * next()
+            };
+            let (px, py) = (0.3 * (next() - 0.5), 0.3 * (next() - 0.5));
+            let mut force = [-(120.0 * (next() - 0.5)), -(120.0 * (next() - 0.5)), -fz];
+            let moment = [-(py * fz), px * fz, -(16.0 * (next() - 0.5))];
+            if next() < 0.01 {
+                force[0] = f32::NAN;
+            }
+            SoleguardSample {
+                t_us: 1000 * i as u32,
+                force,
+                moment,
+                saturated: u8::from(next() < 0.005),
+            }
+        })
+    }
+
+    #[test]
+    fn the_c_api_reports_exactly_what_the_monitor_says() {
+        let c = circle_config();
+        let sole = c.sole().unwrap();
+        let mut direct = Monitor::<Limit, SOLEGUARD_EVENT_CAPACITY>::new(
+            c.to_config(limit::for_sole(&sole).unwrap(), sole),
+        )
+        .unwrap();
+        let mut storage = SoleguardMonitorStorage {
+            bytes: [0; SOLEGUARD_MONITOR_SIZE],
+        };
+        let mut m: *mut SoleguardMonitor = core::ptr::null_mut();
+        let place = (&raw mut storage).cast::<c_void>();
+        // SAFETY: all pointers are to live locals of the right types.
+        let r = unsafe {
+            soleguard_monitor_init(
+                place,
+                SOLEGUARD_MONITOR_SIZE,
+                &c,
+                &mut m,
+                core::ptr::null_mut(),
+            )
+        };
+        assert_eq!(r, SoleguardResult::Ok);
+        let mut kinds = [0usize; 7];
+        for s in samples(20_000) {
+            let want = direct.update(Sample {
+                t: s.t_us,
+                wrench: Wrench::new(s.force, s.moment),
+                saturated: s.saturated != 0,
+            });
+            let mut got = SoleguardStatus::from(&Status::empty(0, soleguard::State::Stable));
+            // SAFETY: `m` came from init on `storage`, which is alive; the rest are locals.
+            assert_eq!(
+                unsafe { soleguard_monitor_update(m, &s, &mut got) },
+                SoleguardResult::Ok
+            );
+            assert_eq!(got, SoleguardStatus::from(&want));
+            kinds[got.state.kind as usize] += 1;
+            loop {
+                let mut e = SoleguardEvent::from(&soleguard::Event {
+                    t: 0,
+                    from: soleguard::State::Stable,
+                    to: soleguard::State::Stable,
+                    zmp: [0.0; 2],
+                    utilization: 0.0,
+                    mu_required: 0.0,
+                });
+                // SAFETY: as above.
+                let r = unsafe { soleguard_monitor_pop_event(m, &mut e) };
+                match direct.pop_event() {
+                    Some(want) => {
+                        assert_eq!(r, SoleguardResult::Ok);
+                        assert_eq!(e, SoleguardEvent::from(&want));
+                    }
+                    None => {
+                        assert_eq!(r, SoleguardResult::NoEvent);
+                        break;
+                    }
+                }
+            }
+        }
+        // The stream reaches every state, so the comparison covered every conversion.
+        let every = [
+            SoleguardStateKind::NoContact,
+            SoleguardStateKind::Stable,
+            SoleguardStateKind::TipRisk,
+            SoleguardStateKind::Tipping,
+            SoleguardStateKind::SlipRisk,
+            SoleguardStateKind::Slipping,
+            SoleguardStateKind::Fault,
+        ];
+        for k in every {
+            assert!(kinds[k as usize] > 0, "{k:?} never seen: {kinds:?}");
+        }
+    }
+
+    #[test]
+    fn storage_is_checked_before_the_config_is_read() {
+        let c = circle_config();
+        let mut buf = [0u64; SOLEGUARD_MONITOR_SIZE / 8 + 2];
+        let base = buf.as_mut_ptr().cast::<u8>();
+        let mut m: *mut SoleguardMonitor = core::ptr::null_mut();
+        let init = |p: *mut u8, n: usize, m: &mut *mut SoleguardMonitor| {
+            // SAFETY: `p` points into `buf` with at least `n` bytes after it.
+            unsafe { soleguard_monitor_init(p.cast(), n, &c, m, core::ptr::null_mut()) }
+        };
+        let n = SOLEGUARD_MONITOR_SIZE;
+        assert_eq!(
+            init(base.wrapping_add(1), n, &mut m),
+            SoleguardResult::Misaligned
+        );
+        assert_eq!(init(base, n - 1, &mut m), SoleguardResult::StorageTooSmall);
+        assert!(m.is_null());
+        assert_eq!(init(base, n, &mut m), SoleguardResult::Ok);
+        assert_eq!(m.cast::<u8>(), base);
+    }
+}

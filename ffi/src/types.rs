@@ -1,0 +1,494 @@
+//! The `#[repr(C)]` mirrors of the monitor's configuration, sample, status and event, and the
+//! conversions to and from the library's types.
+//!
+//! Inputs from C (`SoleguardConfig`, `SoleguardSample`) hold only integers and floats, so any bit
+//! pattern C passes is a valid value; enumerations arrive as `u32` and are decoded with a check.
+//! Outputs use `#[repr(u32)]` enums, which the header declares as `uint32_t` typedefs.
+
+use soleguard::monitor::{
+    ContactThresholds, Debounce, SensorLimits, SlipThresholds, TipThresholds,
+};
+use soleguard::{
+    ConfigError, Event, Fault, Mounting, MountingError, Sample, SlipKind, Sole, SoleError, State,
+    Status, Wrench,
+};
+
+/// Sole shapes, for `SoleguardConfig::sole_shape`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SoleguardSoleShape {
+    /// Not set: `soleguard_config_default` leaves the shape to the caller.
+    None = 0,
+    /// Disc; `sole_size[0]` is the radius `R` (m), `sole_size[1]` is unused.
+    Circle = 1,
+    /// Rectangle `x ∈ [-l, l]`, `y ∈ [-w, w]`; `sole_size = {l, w}`, half-length and half-width (m).
+    Rectangle = 2,
+}
+
+/// How the F/T sensor sits on the foot (paper Eqs. 1–2).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleguardMounting {
+    /// Rotation `Q` from sensor axes to sole axes (row-major, orthonormal, det +1).
+    pub rotation: [[f32; 3]; 3],
+    /// Sensor origin `r1` in the sole frame (m).
+    pub offset: [f32; 3],
+    /// Mass `m0` of everything below the sensor (kg).
+    pub mass_below: f32,
+    /// Centre of mass `r_cm` of that mass in the sole frame (m).
+    pub mass_centre: [f32; 3],
+}
+
+/// Normal-force thresholds on the ground-reaction `Fz` (N), with hysteresis.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleguardContactThresholds {
+    /// Contact starts when `Fz > fz_enter` (N).
+    pub fz_enter: f32,
+    /// Contact ends when `Fz < fz_leave` (N); `0.01 ≤ fz_leave ≤ fz_enter`.
+    pub fz_leave: f32,
+    /// `Fz < -fz_pull` is the fault `PULLING` (N, > 0).
+    pub fz_pull: f32,
+}
+
+/// Thresholds on the normalised tip margin (1 at the sole centre, 0 on the edge, Eq. 5).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleguardTipThresholds {
+    /// `TIP_RISK` starts when the normalised margin drops below this.
+    pub risk_enter: f32,
+    /// `TIP_RISK` ends when the normalised margin is back at or above this.
+    pub risk_leave: f32,
+    /// `TIPPING` ends when the normalised margin is back at or above this.
+    pub tipping_leave: f32,
+}
+
+/// Thresholds on the coupled friction utilization `u` (Sect. 2.4; `u ≥ 1` slips).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleguardSlipThresholds {
+    /// `SLIP_RISK` starts at `u ≥ risk_enter`.
+    pub risk_enter: f32,
+    /// `SLIP_RISK` ends at `u < risk_leave`.
+    pub risk_leave: f32,
+    /// `SLIPPING` starts at `u ≥ slipping_enter`.
+    pub slipping_enter: f32,
+    /// `SLIPPING` ends at `u < slipping_leave`.
+    pub slipping_leave: f32,
+}
+
+/// Debounce counts (samples) to enter and to leave a tip or slip level (each ≥ 1).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SoleguardDebounce {
+    /// Consecutive samples beyond the enter threshold that confirm a rise.
+    pub enter: u16,
+    /// Consecutive samples beyond the leave threshold that confirm a fall.
+    pub leave: u16,
+}
+
+/// The sensor's measuring range and reporting period.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleguardSensorLimits {
+    /// Full scale of `|F'x|, |F'y|, |F'z|` in sensor axes (N); at or beyond is `SATURATED`.
+    pub force_max: [f32; 3],
+    /// Full scale of `|M'x|, |M'y|, |M'z|` in sensor axes (N·m).
+    pub moment_max: [f32; 3],
+    /// Largest gap between two samples (µs) that keeps the history; longer is `STALE`.
+    pub max_gap_us: u32,
+}
+
+/// Everything `soleguard_monitor_init` needs. Start from `soleguard_config_default`, then set
+/// the sole, `mu` and the mounting.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleguardConfig {
+    /// A `SoleguardSoleShape` value.
+    pub sole_shape: u32,
+    /// Circle: `{R, unused}`; rectangle: `{l, w}` (m).
+    pub sole_size: [f32; 2],
+    /// Friction coefficient `μ` between sole and floor.
+    pub mu: f32,
+    /// How the F/T sensor sits on the foot.
+    pub mounting: SoleguardMounting,
+    /// When the foot counts as on the ground.
+    pub contact: SoleguardContactThresholds,
+    /// When the ZMP counts as close to / beyond the sole edge.
+    pub tip: SoleguardTipThresholds,
+    /// When the friction utilization counts as high / beyond the limit.
+    pub slip: SoleguardSlipThresholds,
+    /// Samples that confirm a change of tip or slip level.
+    pub debounce: SoleguardDebounce,
+    /// What the sensor can measure, and how often it must report.
+    pub sensor: SoleguardSensorLimits,
+}
+
+/// Why a configuration was rejected (`SOLEGUARD_RESULT_INVALID_CONFIG`).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SoleguardConfigError {
+    /// The configuration is valid.
+    None = 0,
+    /// `sole_shape` is not a `SoleguardSoleShape` other than `NONE`.
+    SoleShape = 1,
+    /// A sole size is NaN or infinite.
+    SoleNonFinite = 2,
+    /// A sole size is zero or negative.
+    SoleNonPositive = 3,
+    /// A sole size is below 1 mm or above 10 m.
+    SoleSize = 4,
+    /// No friction-limit table ships for this sole (rectangles: only the paper's aspect ratio).
+    NoTable = 5,
+    /// A mounting component is NaN or infinite.
+    MountingNonFinite = 6,
+    /// The mass below the sensor is negative.
+    MountingNegativeMass = 7,
+    /// The mounting rotation is not a proper rotation.
+    MountingNotARotation = 8,
+    /// A mounting offset above 10 m or a mass above 10⁴ kg.
+    MountingRange = 9,
+    /// `mu` is not finite or below 0.001.
+    Mu = 10,
+    /// Contact thresholds non-finite or out of order.
+    Contact = 11,
+    /// Tip thresholds non-finite or out of order.
+    Tip = 12,
+    /// Slip thresholds non-finite or out of order.
+    Slip = 13,
+    /// A debounce count is zero.
+    Debounce = 14,
+    /// A sensor full scale or the maximum gap is out of range.
+    Sensor = 15,
+}
+
+impl From<ConfigError> for SoleguardConfigError {
+    fn from(e: ConfigError) -> Self {
+        match e {
+            ConfigError::Sole(SoleError::NonFinite) => Self::SoleNonFinite,
+            ConfigError::Sole(SoleError::NonPositive) => Self::SoleNonPositive,
+            ConfigError::SoleSize => Self::SoleSize,
+            ConfigError::Mounting(MountingError::NonFinite) => Self::MountingNonFinite,
+            ConfigError::Mounting(MountingError::NegativeMass) => Self::MountingNegativeMass,
+            ConfigError::Mounting(MountingError::NotARotation) => Self::MountingNotARotation,
+            ConfigError::MountingRange => Self::MountingRange,
+            ConfigError::Mu => Self::Mu,
+            ConfigError::Contact => Self::Contact,
+            ConfigError::Tip => Self::Tip,
+            ConfigError::Slip => Self::Slip,
+            ConfigError::Debounce => Self::Debounce,
+            ConfigError::Sensor => Self::Sensor,
+        }
+    }
+}
+
+impl SoleguardConfig {
+    /// The library's default thresholds, debounce and sensor limits; sole unset, `mu` NaN
+    /// (both must be set), sensor axes = sole axes at the sole centre, no mass below.
+    pub(crate) fn library_default() -> Self {
+        let contact = ContactThresholds::default();
+        let tip = TipThresholds::default();
+        let slip = SlipThresholds::default();
+        let debounce = Debounce::default();
+        let sensor = SensorLimits::default();
+        Self {
+            sole_shape: SoleguardSoleShape::None as u32,
+            sole_size: [0.0; 2],
+            mu: f32::NAN,
+            mounting: SoleguardMounting::from(Mounting::aligned(0.0)),
+            contact: SoleguardContactThresholds {
+                fz_enter: contact.fz_enter,
+                fz_leave: contact.fz_leave,
+                fz_pull: contact.fz_pull,
+            },
+            tip: SoleguardTipThresholds {
+                risk_enter: tip.risk_enter,
+                risk_leave: tip.risk_leave,
+                tipping_leave: tip.tipping_leave,
+            },
+            slip: SoleguardSlipThresholds {
+                risk_enter: slip.risk_enter,
+                risk_leave: slip.risk_leave,
+                slipping_enter: slip.slipping_enter,
+                slipping_leave: slip.slipping_leave,
+            },
+            debounce: SoleguardDebounce {
+                enter: debounce.enter,
+                leave: debounce.leave,
+            },
+            sensor: SoleguardSensorLimits {
+                force_max: sensor.force_max,
+                moment_max: sensor.moment_max,
+                max_gap_us: sensor.max_gap_us,
+            },
+        }
+    }
+
+    /// The sole this configuration names, or why it names none.
+    pub(crate) fn sole(&self) -> Result<Sole<f32>, SoleguardConfigError> {
+        let [a, b] = self.sole_size;
+        match self.sole_shape {
+            x if x == SoleguardSoleShape::Circle as u32 => Ok(Sole::Circle { r: a }),
+            x if x == SoleguardSoleShape::Rectangle as u32 => Ok(Sole::Rectangle { l: a, w: b }),
+            _ => Err(SoleguardConfigError::SoleShape),
+        }
+    }
+
+    /// The library configuration with `limit` as the slip limit.
+    pub(crate) fn to_config<L>(self, limit: L, sole: Sole<f32>) -> soleguard::Config<L> {
+        let m = &self.mounting;
+        soleguard::Config {
+            limit,
+            sole,
+            mu: self.mu,
+            mounting: Mounting {
+                rotation: m.rotation,
+                offset: m.offset,
+                mass_below: m.mass_below,
+                mass_centre: m.mass_centre,
+            },
+            contact: ContactThresholds {
+                fz_enter: self.contact.fz_enter,
+                fz_leave: self.contact.fz_leave,
+                fz_pull: self.contact.fz_pull,
+            },
+            tip: TipThresholds {
+                risk_enter: self.tip.risk_enter,
+                risk_leave: self.tip.risk_leave,
+                tipping_leave: self.tip.tipping_leave,
+            },
+            slip: SlipThresholds {
+                risk_enter: self.slip.risk_enter,
+                risk_leave: self.slip.risk_leave,
+                slipping_enter: self.slip.slipping_enter,
+                slipping_leave: self.slip.slipping_leave,
+            },
+            debounce: Debounce {
+                enter: self.debounce.enter,
+                leave: self.debounce.leave,
+            },
+            sensor: SensorLimits {
+                force_max: self.sensor.force_max,
+                moment_max: self.sensor.moment_max,
+                max_gap_us: self.sensor.max_gap_us,
+            },
+        }
+    }
+}
+
+impl From<Mounting<f32>> for SoleguardMounting {
+    fn from(m: Mounting<f32>) -> Self {
+        Self {
+            rotation: m.rotation,
+            offset: m.offset,
+            mass_below: m.mass_below,
+            mass_centre: m.mass_centre,
+        }
+    }
+}
+
+/// One F/T sensor reading.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SoleguardSample {
+    /// Sample time (µs) of a free-running, wrapping counter.
+    pub t_us: u32,
+    /// Force the leg exerts on the foot, sensor axes (N).
+    pub force: [f32; 3],
+    /// Moment the leg exerts on the foot, sensor axes, about the sensor origin (N·m).
+    pub moment: [f32; 3],
+    /// Nonzero when the sensor or its driver flags this reading as saturated / invalid.
+    pub saturated: u8,
+}
+
+impl From<&SoleguardSample> for Sample {
+    fn from(s: &SoleguardSample) -> Self {
+        Sample {
+            t: s.t_us,
+            wrench: Wrench::new(s.force, s.moment),
+            saturated: s.saturated != 0,
+        }
+    }
+}
+
+/// The judged state of the supporting foot, without its details.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SoleguardStateKind {
+    /// `Fz` below the contact threshold: no ZMP, no friction check.
+    NoContact = 0,
+    /// On the ground, ZMP well inside, friction well within the limit.
+    Stable = 1,
+    /// The ZMP is close to the sole edge.
+    TipRisk = 2,
+    /// The ZMP is outside the sole (Eq. 5 violated).
+    Tipping = 3,
+    /// The friction utilization is high but below 1.
+    SlipRisk = 4,
+    /// The friction utilization has reached the limit surface; see `slip`.
+    Slipping = 5,
+    /// The sample could not be judged; see `fault`.
+    Fault = 6,
+}
+
+/// How a sliding foot moves (`kind == SLIPPING`), else `NONE`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SoleguardSlipKind {
+    /// Not slipping.
+    None = 0,
+    /// The foot slides as a whole (the force dominates).
+    Translational = 1,
+    /// The yaw moment about the ZMP dominates: the foot spins.
+    Rotational = 2,
+    /// Force and moment together exceed the limit surface.
+    Coupled = 3,
+}
+
+/// Why a sample could not be judged (`kind == FAULT`), else `NONE`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SoleguardFault {
+    /// No fault.
+    None = 0,
+    /// A wrench component is NaN or ±inf.
+    NonFinite = 1,
+    /// The saturated flag is set or a channel is at or beyond its full scale.
+    Saturated = 2,
+    /// The sample time repeats or goes backwards.
+    Timestamp = 3,
+    /// More than `max_gap_us` since the previous sample.
+    Stale = 4,
+    /// `Fz < -fz_pull`: the ground would have to pull the foot.
+    Pulling = 5,
+}
+
+/// A state with its details.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SoleguardState {
+    /// Which state.
+    pub kind: SoleguardStateKind,
+    /// The kind of slip when `kind == SLIPPING`, else `NONE`.
+    pub slip: SoleguardSlipKind,
+    /// The fault when `kind == FAULT`, else `NONE`.
+    pub fault: SoleguardFault,
+}
+
+impl From<State> for SoleguardState {
+    fn from(s: State) -> Self {
+        let (kind, slip, fault) = match s {
+            State::NoContact => (SoleguardStateKind::NoContact, SlipNone, FaultNone),
+            State::Stable => (SoleguardStateKind::Stable, SlipNone, FaultNone),
+            State::TipRisk => (SoleguardStateKind::TipRisk, SlipNone, FaultNone),
+            State::Tipping => (SoleguardStateKind::Tipping, SlipNone, FaultNone),
+            State::SlipRisk => (SoleguardStateKind::SlipRisk, SlipNone, FaultNone),
+            State::Slipping(k) => (SoleguardStateKind::Slipping, k.into(), FaultNone),
+            State::Fault(f) => (SoleguardStateKind::Fault, SlipNone, f.into()),
+        };
+        Self { kind, slip, fault }
+    }
+}
+
+use SoleguardFault::None as FaultNone;
+use SoleguardSlipKind::None as SlipNone;
+
+impl From<SlipKind> for SoleguardSlipKind {
+    fn from(k: SlipKind) -> Self {
+        match k {
+            SlipKind::Translational => Self::Translational,
+            SlipKind::Rotational => Self::Rotational,
+            SlipKind::Coupled => Self::Coupled,
+        }
+    }
+}
+
+impl From<Fault> for SoleguardFault {
+    fn from(f: Fault) -> Self {
+        match f {
+            Fault::NonFinite => Self::NonFinite,
+            Fault::Saturated => Self::Saturated,
+            Fault::Timestamp => Self::Timestamp,
+            Fault::Stale => Self::Stale,
+            Fault::Pulling => Self::Pulling,
+        }
+    }
+}
+
+/// The monitor's answer for one sample; never NaN (undefined quantities are 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleguardStatus {
+    /// The sample time (µs).
+    pub t_us: u32,
+    /// The debounced state.
+    pub state: SoleguardState,
+    /// Ground-reaction force on the foot, sole axes (N; Eqs. 1–2).
+    pub force: [f32; 3],
+    /// Ground-reaction moment about the sole centre `o`, sole axes (N·m; Eqs. 1–2).
+    pub moment: [f32; 3],
+    /// Zero-moment point in the sole frame (m; Eq. 4).
+    pub zmp: [f32; 2],
+    /// Signed distance from the ZMP to the sole edge (m; positive inside, Eq. 5).
+    pub tip_margin: f32,
+    /// Tip margin normalised to 1 at the centre and 0 on the edge (negative outside).
+    pub tip_margin_normalized: f32,
+    /// Translational utilization `|F|/(μFz)`.
+    pub translational_utilization: f32,
+    /// Coupled utilization `u` of `(Fx, Fy, Mz)` against the limit surface; `u ≥ 1` slips.
+    pub utilization: f32,
+    /// Friction coefficient this sample requires, `u μ`.
+    pub mu_required: f32,
+    /// 1 when `utilization` came from the friction-limit table; 0 when it is the translational
+    /// utilization (ZMP on or beyond the edge, or outside the table's range).
+    pub coupled: u8,
+}
+
+impl From<&Status> for SoleguardStatus {
+    fn from(s: &Status) -> Self {
+        Self {
+            t_us: s.t,
+            state: s.state.into(),
+            force: s.wrench.force,
+            moment: s.wrench.moment,
+            zmp: s.zmp,
+            tip_margin: s.tip_margin,
+            tip_margin_normalized: s.tip_margin_normalized,
+            translational_utilization: s.translational_utilization,
+            utilization: s.utilization,
+            mu_required: s.mu_required,
+            coupled: u8::from(s.coupled),
+        }
+    }
+}
+
+/// One change of the debounced state.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleguardEvent {
+    /// Time of the sample that caused the transition (µs).
+    pub t_us: u32,
+    /// State before.
+    pub from: SoleguardState,
+    /// State after.
+    pub to: SoleguardState,
+    /// ZMP of that sample (m; 0 without contact).
+    pub zmp: [f32; 2],
+    /// Coupled utilization of that sample.
+    pub utilization: f32,
+    /// Friction coefficient required by that sample.
+    pub mu_required: f32,
+}
+
+impl From<&Event> for SoleguardEvent {
+    fn from(e: &Event) -> Self {
+        Self {
+            t_us: e.t,
+            from: e.from.into(),
+            to: e.to.into(),
+            zmp: e.zmp,
+            utilization: e.utilization,
+            mu_required: e.mu_required,
+        }
+    }
+}
