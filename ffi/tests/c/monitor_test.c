@@ -6,7 +6,9 @@
  * physics alone (paper: 18 kg robot, circular sole R = 0.12 m, mu = 0.6, Fz = 176.4 N):
  * no contact -> stable -> rotational slip (yaw moment 15 N*m above the pure-spin limit
  * (2/3) mu Fz R = 8.47 N*m) -> stable -> translational slip (|F| = 130 N > mu Fz = 105.8 N)
- * -> stable -> tipping (ZMP 0.14 m from the centre of a 0.12 m sole) -> faults. */
+ * -> stable -> tipping (ZMP 0.14 m from the centre of a 0.12 m sole) -> faults.
+ * Part 3 replays the bundled traces (traces/NAME.csv) and checks that slip is found exactly in the
+ * ones where the exact model finds it. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -73,6 +75,24 @@ static SoleguardSample reading(uint32_t t_us, const float f[3], const float m[3]
 }
 
 static SoleguardMonitorStorage storage;
+
+/* The bundled traces (traces/NAME.csv), converted by traces2c.sh. */
+struct trace_row {
+  uint32_t t_us;
+  float force[3];
+  float moment[3];
+};
+struct bundled_trace {
+  const char *name;
+  const struct trace_row *rows;
+  size_t len;
+  uint32_t sole_shape;
+  float sole_size[2];
+  float mu;
+  SoleguardMounting mounting;
+  int slip_expected;
+};
+#include "bundled_traces.h"
 
 static void error_paths(void) {
   SoleguardConfig good = paper_config();
@@ -330,11 +350,68 @@ static void trace(void) {
   CHECK(f.state.kind != SOLEGUARD_STATE_KIND_FAULT);
 }
 
+/* Each bundled trace through the C API: clean data, so no fault and no lost event; slip found
+ * exactly in the traces where the exact model finds it. */
+static void bundled(void) {
+  for (int i = 0; i < BUNDLED_TRACES; i++) {
+    const struct bundled_trace *b = &bundled_traces[i];
+    SoleguardConfig c = paper_config();
+    SoleguardConfigError why = SOLEGUARD_CONFIG_ERROR_NONE;
+    SoleguardMonitor *m = NULL;
+    c.sole_shape = b->sole_shape;
+    c.sole_size[0] = b->sole_size[0];
+    c.sole_size[1] = b->sole_size[1];
+    c.mu = b->mu;
+    c.mounting = b->mounting;
+    CHECK_RESULT(soleguard_monitor_init(&storage, sizeof storage, &c, &m, &why),
+                 SOLEGUARD_RESULT_OK);
+    if (m == NULL) {
+      printf("%s: config rejected, reason %u\n", b->name, (unsigned)why);
+      continue;
+    }
+    uint32_t count[7] = {0}, slip_events = 0, events = 0, dropped = 1;
+    float u_max = 0.0f, mu_req_max = 0.0f;
+    for (size_t k = 0; k < b->len; k++) {
+      const struct trace_row *r = &b->rows[k];
+      SoleguardSample s;
+      SoleguardStatus st;
+      SoleguardEvent e;
+      memset(&s, 0, sizeof s);
+      s.t_us = r->t_us;
+      memcpy(s.force, r->force, sizeof s.force);
+      memcpy(s.moment, r->moment, sizeof s.moment);
+      CHECK_RESULT(soleguard_monitor_update(m, &s, &st), SOLEGUARD_RESULT_OK);
+      if (st.state.kind < 7) count[st.state.kind]++;
+      if (st.utilization > u_max) u_max = st.utilization;
+      if (st.mu_required > mu_req_max) mu_req_max = st.mu_required;
+      while (soleguard_monitor_pop_event(m, &e) == SOLEGUARD_RESULT_OK) {
+        events++;
+        if (e.to.kind == SOLEGUARD_STATE_KIND_SLIPPING) slip_events++;
+      }
+    }
+    CHECK_RESULT(soleguard_monitor_dropped_events(m, &dropped), SOLEGUARD_RESULT_OK);
+    printf("%-22s %5u samples: no-contact %u, stable %u, tip-risk %u, tipping %u, slip-risk %u, "
+           "slipping %u, fault %u; %u events (%u into SLIPPING); max u %.3f, max mu_req %.3f; "
+           "slip expected: %s\n",
+           b->name, (unsigned)b->len, (unsigned)count[0], (unsigned)count[1], (unsigned)count[2],
+           (unsigned)count[3], (unsigned)count[4], (unsigned)count[5], (unsigned)count[6],
+           (unsigned)events, (unsigned)slip_events, (double)u_max, (double)mu_req_max,
+           b->slip_expected ? "yes" : "no");
+    CHECK(count[SOLEGUARD_STATE_KIND_FAULT] == 0);
+    CHECK(dropped == 0);
+    CHECK(count[SOLEGUARD_STATE_KIND_STABLE] > 0);
+    CHECK((count[SOLEGUARD_STATE_KIND_SLIPPING] > 0) == (b->slip_expected != 0));
+    CHECK((slip_events > 0) == (b->slip_expected != 0));
+  }
+  printf("bundled traces         %d replayed\n", BUNDLED_TRACES);
+}
+
 int main(void) {
   printf("soleguard C API test (monitor storage %u bytes, alignment %u)\n",
          (unsigned)SOLEGUARD_MONITOR_SIZE, (unsigned)SOLEGUARD_MONITOR_ALIGN);
   error_paths();
   trace();
+  bundled();
   printf("%s: %d checks, %d failed\n", failures ? "FAILED" : "PASSED", checks, failures);
   return failures ? 1 : 0;
 }

@@ -11,12 +11,16 @@ target_dir="${CARGO_TARGET_DIR:-$root/target}"
 out="$target_dir/c-abi"
 mkdir -p "$out"
 cd "$root"
+# The bundled traces, as C data for monitor_test.c.
+shopt -s nullglob
+traces=(traces/*.csv)
+bash "$here/traces2c.sh" "$out/bundled_traces.h" "${traces[@]}"
 
 case "${1:-}" in
   host)
     cargo build -p soleguard-ffi --release
     lib="$target_dir/release/libsoleguard_ffi.a"
-    gcc -std=c11 -Wall -Wextra -Werror -pedantic -O2 -I ffi/include \
+    gcc -std=c11 -Wall -Wextra -Werror -pedantic -O2 -I ffi/include -I "$out" \
       "$here/monitor_test.c" "$lib" -lm -lpthread -ldl -o "$out/monitor_test"
     "$out/monitor_test"
     ;;
@@ -24,7 +28,7 @@ case "${1:-}" in
     cargo build -p soleguard-ffi --release --target thumbv7em-none-eabihf
     lib="$target_dir/thumbv7em-none-eabihf/release/libsoleguard_ffi.a"
     flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16)
-    cflags=(-std=c11 -Wall -Wextra -Werror -O2 -ffunction-sections -fdata-sections -I ffi/include)
+    cflags=(-std=c11 -Wall -Wextra -Werror -O2 -ffunction-sections -fdata-sections -I ffi/include -I "$out")
     ldflags=(--specs=rdimon.specs -nostartfiles -T "$here/arm/netduinoplus2.ld" -Wl,--gc-sections
       -Wl,-z,noexecstack)
     arm-none-eabi-gcc "${flags[@]}" "${cflags[@]}" "${ldflags[@]}" \
