@@ -14,6 +14,8 @@ cd "$root"
 # The bundled traces, as C data for monitor_test.c.
 shopt -s nullglob
 traces=(traces/*.csv)
+# On the MCU the traces share 1 MiB of flash with the program: at most 21000 samples (588 KB).
+[ "${1:-}" = arm ] && export MAX_SAMPLES=21000
 bash "$here/traces2c.sh" "$out/bundled_traces.h" "${traces[@]}"
 
 case "${1:-}" in
