@@ -95,30 +95,52 @@ unsafe fn read_config(
     // pattern is a valid `SoleguardConfig` (integers and floats only).
     let c = unsafe { config.as_ptr().read() };
     let sole = c.sole()?;
+    // Every field first, so a bad sole size is named as such rather than as "no table".
+    c.to_config((), sole).validate()?;
     let limit = limit::for_sole(&sole)?;
-    let config = c.to_config(limit, sole);
-    config.validate()?;
-    Ok(config)
+    Ok(c.to_config(limit, sole))
 }
 
-/// The monitor behind a handle, once the handle is checked.
+/// The storage behind a handle, once it is checked: non-null, aligned, and marked by
+/// `soleguard_monitor_init`.
 ///
 /// # Safety
-/// A non-null, aligned `monitor` points to at least `SOLEGUARD_MONITOR_SIZE` readable and
-/// writable bytes that nothing else accesses for `'a`.
-unsafe fn instance<'a>(
-    monitor: *mut SoleguardMonitor,
-) -> Result<&'a mut Instance, SoleguardResult> {
-    let p = aligned(monitor.cast_const().cast::<Instance>())?;
+/// A non-null, aligned `monitor` points to at least `SOLEGUARD_MONITOR_SIZE` readable bytes.
+unsafe fn checked(monitor: *const SoleguardMonitor) -> Result<NonNull<Instance>, SoleguardResult> {
+    let p = aligned(monitor.cast::<Instance>())?;
     // SAFETY: non-null and aligned for `Instance` (so for its first field, a `u32` at offset 0
     // of a `repr(C)` struct) and readable (contract).
     let magic = unsafe { p.as_ptr().cast::<u32>().read() };
     if magic != MAGIC {
         return Err(SoleguardResult::NotInitialized);
     }
+    Ok(p)
+}
+
+/// The monitor behind a handle, for reading.
+///
+/// # Safety
+/// As [`checked`], and nothing writes the storage for `'a`.
+unsafe fn instance<'a>(monitor: *const SoleguardMonitor) -> Result<&'a Instance, SoleguardResult> {
+    // SAFETY: the contract of `checked` is part of this function's.
+    let p = unsafe { checked(monitor) }?;
+    // SAFETY: the magic word says `soleguard_monitor_init` wrote a whole `Instance` here; no
+    // one writes it for `'a` (contract).
+    Ok(unsafe { p.as_ref() })
+}
+
+/// The monitor behind a handle, for updating.
+///
+/// # Safety
+/// As [`checked`], the storage is writable, and nothing else accesses it for `'a`.
+unsafe fn instance_mut<'a>(
+    monitor: *mut SoleguardMonitor,
+) -> Result<&'a mut Instance, SoleguardResult> {
+    // SAFETY: the contract of `checked` is part of this function's.
+    let mut p = unsafe { checked(monitor) }?;
     // SAFETY: the magic word says `soleguard_monitor_init` wrote a whole `Instance` here; the
     // memory is exclusively ours for `'a` (contract).
-    Ok(unsafe { &mut *p.as_ptr() })
+    Ok(unsafe { p.as_mut() })
 }
 
 /// Fills `config` with the library defaults: contact 20 N / 10 N (pull fault below −50 N), tip
@@ -237,7 +259,7 @@ pub unsafe extern "C" fn soleguard_monitor_update(
         let s = aligned(sample)?;
         let out = optional(status)?;
         // SAFETY: handle contract of this function.
-        let inst = unsafe { instance(monitor) }?;
+        let inst = unsafe { instance_mut(monitor) }?;
         // SAFETY: non-null, aligned, readable (contract); any bit pattern is a valid sample.
         let sample = unsafe { s.as_ptr().read() };
         inst.last = inst.monitor.update((&sample).into());
@@ -262,7 +284,7 @@ pub unsafe extern "C" fn soleguard_monitor_status(
     code((|| {
         let out = aligned(status.cast_const())?;
         // SAFETY: handle contract; only read through the reference.
-        let inst = unsafe { instance(monitor.cast_mut()) }?;
+        let inst = unsafe { instance(monitor) }?;
         // SAFETY: non-null, aligned, writable (contract).
         unsafe { out.as_ptr().write((&inst.last).into()) };
         Ok(())
@@ -284,7 +306,7 @@ pub unsafe extern "C" fn soleguard_monitor_pop_event(
     code((|| {
         let out = aligned(event.cast_const())?;
         // SAFETY: handle contract of this function.
-        let inst = unsafe { instance(monitor) }?;
+        let inst = unsafe { instance_mut(monitor) }?;
         let e = inst.monitor.pop_event().ok_or(SoleguardResult::NoEvent)?;
         // SAFETY: non-null, aligned, writable (contract).
         unsafe { out.as_ptr().write((&e).into()) };
@@ -306,7 +328,7 @@ pub unsafe extern "C" fn soleguard_monitor_dropped_events(
     code((|| {
         let out = aligned(dropped.cast_const())?;
         // SAFETY: handle contract; only read through the reference.
-        let inst = unsafe { instance(monitor.cast_mut()) }?;
+        let inst = unsafe { instance(monitor) }?;
         // SAFETY: non-null, aligned, writable (contract).
         unsafe { out.as_ptr().write(inst.monitor.dropped_events()) };
         Ok(())
@@ -324,7 +346,7 @@ pub unsafe extern "C" fn soleguard_monitor_reset(
 ) -> SoleguardResult {
     code((|| {
         // SAFETY: handle contract of this function.
-        let inst = unsafe { instance(monitor) }?;
+        let inst = unsafe { instance_mut(monitor) }?;
         inst.monitor.reset();
         Ok(())
     })())
@@ -408,10 +430,8 @@ mod tests {
             });
             let mut got = SoleguardStatus::from(&Status::empty(0, soleguard::State::Stable));
             // SAFETY: `m` came from init on `storage`, which is alive; the rest are locals.
-            assert_eq!(
-                unsafe { soleguard_monitor_update(m, &s, &mut got) },
-                SoleguardResult::Ok
-            );
+            let r = unsafe { soleguard_monitor_update(m, &s, &mut got) };
+            assert_eq!(r, SoleguardResult::Ok);
             assert_eq!(got, SoleguardStatus::from(&want));
             kinds[got.state.kind as usize] += 1;
             loop {

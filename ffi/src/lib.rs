@@ -7,15 +7,19 @@
 #![no_std]
 #![deny(missing_docs)]
 #![deny(unsafe_op_in_unsafe_fn)]
-#![deny(
-    clippy::indexing_slicing,
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::panic,
-    clippy::unreachable,
-    clippy::todo,
-    clippy::undocumented_unsafe_blocks
+// No code path may panic: no indexing, no unwrap (tests may).
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::indexing_slicing,
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::unreachable,
+        clippy::todo
+    )
 )]
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 // Hosted builds (the host static library and the tests) take std's panic handler; bare-metal
 // builds bring their own.
