@@ -50,6 +50,8 @@ case "${1:-}" in
     arm-none-eabi-size "$out/size_probe_with.elf" "$out/size_probe_without.elf"
     read -r tw dw bw _ < <(arm-none-eabi-size "$out/size_probe_with.elf" | tail -1)
     read -r to do bo _ < <(arm-none-eabi-size "$out/size_probe_without.elf" | tail -1)
+    timeout 60 qemu-system-arm -cpu cortex-m4 -machine netduinoplus2 -nographic \
+      -semihosting-config enable=on,target=native -kernel "$out/size_probe_with.elf"
     echo "c-abi: soleguard adds $(( (tw + dw) - (to + do) )) bytes of flash (text+data) and $(( (dw + bw) - (do + bo) )) bytes of RAM (one monitor)"
     timeout 60 qemu-system-arm -cpu cortex-m4 -machine netduinoplus2 -nographic \
       -semihosting-config enable=on,target=native -kernel "$out/monitor_test.elf"
