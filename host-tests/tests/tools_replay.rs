@@ -1,7 +1,7 @@
 //! The replay tool on the bundled synthetic traces (expected outcomes under the exact model) and
 //! on real human force-plate data.
 //!
-//! Real data: `../shared/data/real/walk_*.csv`, single-foot ground-reaction wrenches from the
+//! Real data: `data/real/walk_*.csv`, single-foot ground-reaction wrenches from the
 //! Kinetics Toolkit sample trial `data/walk.c3d` (GitHub `kineticstoolkit/kineticstoolkit`,
 //! Félix Chénier, Apache-2.0), converted to CSV as described in that folder's README.
 //! Its axes: +y walking direction, +x the walker's right, +z up, moments about the plate centre;
@@ -186,7 +186,7 @@ fn events_and_plots_are_written() {
 }
 
 fn real_files() -> Vec<PathBuf> {
-    let dir = repo().join("../shared/data/real");
+    let dir = repo().join("data/real");
     let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().path())
@@ -195,6 +195,10 @@ fn real_files() -> Vec<PathBuf> {
     v.sort();
     assert_eq!(v.len(), 3, "the three stance files");
     v
+}
+
+fn rows_of(f: &std::path::Path) -> usize {
+    std::fs::read_to_string(f).unwrap().lines().count() - 1
 }
 
 fn ground_options() -> ReplayOptions {
@@ -212,8 +216,11 @@ fn ground_options() -> ReplayOptions {
 
 #[test]
 fn real_force_plate_stances_through_the_tool() {
-    for f in real_files() {
+    for (k, f) in real_files().into_iter().enumerate() {
         let path = f.to_str().unwrap();
+        // The first file with the firmware's tables (a 20 cm x 10 cm sole has no shipped table:
+        // one is built and certified at run time, ~30 s), the others with the exact limit.
+        let limit = if k == 0 { "tables" } else { "exact" };
         let v = replay_json(&[
             path,
             "--frame",
@@ -228,7 +235,11 @@ fn real_force_plate_stances_through_the_tool() {
             "0.6",
             "--fz-min",
             "20",
+            "--limit",
+            limit,
         ]);
+        let k = v["table_exact_disagreements"].as_u64().unwrap() as usize;
+        assert!(k * 100 <= rows_of(&f), "{path}: {k} disagreements");
         // Independent facts from the raw file.
         let rows = read_trace(std::io::BufReader::new(std::fs::File::open(&f).unwrap())).unwrap();
         assert_eq!(v["samples"].as_u64().unwrap() as usize, rows.len());
