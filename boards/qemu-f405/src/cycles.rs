@@ -117,6 +117,12 @@ impl Calibration {
         self.loop_instructions * 1000 / self.loop_ticks.max(1)
     }
 
+    /// Instructions in `ticks - baseline_ticks`: a region minus a baseline region measured the
+    /// same way (the measurement overhead cancels).
+    pub fn difference(&self, ticks: u64, baseline_ticks: u64) -> u64 {
+        ticks.saturating_sub(baseline_ticks) * self.loop_instructions / self.loop_ticks.max(1)
+    }
+
     /// Instructions in a region that took `raw_ticks` (measurement overhead removed).
     pub fn instructions(&self, raw_ticks: u64) -> u64 {
         raw_ticks.saturating_sub(self.overhead_ticks) * self.loop_instructions

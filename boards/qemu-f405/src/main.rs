@@ -1,12 +1,14 @@
 //! soleguard on QEMU's netduinoplus2 (STM32F405, Cortex-M4F at 168 MHz): replays the bundled
-//! ankle F/T traces sample by sample, logs every state transition with defmt, measures
-//! instructions per sample, flash, RAM and stack, and exits through semihosting with status 0
-//! when the run matched the expected result, 1 otherwise. `cargo run --release` runs it.
+//! ankle F/T traces through the monitor sample by sample, logs every state transition with
+//! defmt, checks the transitions against the exact model's (computed on the host by `build.rs`),
+//! measures instructions per sample, flash, RAM and stack, and exits through semihosting with
+//! status 0 when everything matched, 1 otherwise. `cargo run --release` runs it.
 #![no_std]
 #![no_main]
 #![deny(unsafe_code)]
 #![deny(missing_docs)]
 
+mod check;
 mod cycles;
 mod footprint;
 mod trace;
@@ -16,114 +18,210 @@ use core::hint::black_box;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
 use defmt_semihosting as _;
-use soleguard::{Mounting, Sole, Wrench};
+use soleguard::{Config, Event, ExactLimit, LimitTable, Monitor, State, Status};
 
+use check::Checker;
 use cycles::{Calibration, Ticks};
 use trace::{TRACES, Trace};
 
-/// Per-sample work of the skeleton: sensor wrench → ground reaction in the sole frame → ZMP → tip test.
-#[inline(never)]
-fn zmp_tip(mounting: &Mounting<f32>, sole: &Sole<f32>, w: &Wrench<f32>) -> bool {
-    let g = mounting.ground_reaction(w);
-    g.zmp().is_some_and(|p| !sole.contains(p))
+/// The firmware's monitor: tables answer the slip question.
+type TableMonitor = Monitor<LimitTable<'static>>;
+/// The reference: the exact `f64` model (soft-float on the M4F) answers it.
+type ExactMonitor = Monitor<ExactLimit>;
+
+/// Samples per trace (evenly spread) on which the exact model is timed.
+const EXACT_SUBSET: usize = 40;
+
+/// The firmware's monitor for `trace`: the shipped table for its sole.
+fn table_monitor(trace: &Trace) -> Option<TableMonitor> {
+    let table = soleguard::tables::shipped_for(trace.sole)?;
+    Monitor::new(Config::new(table, trace.sole, trace.mu, trace.mounting)).ok()
 }
 
-/// The same in `f64` (soft-float on the M4F).
-#[inline(never)]
-fn zmp_tip_f64(mounting: &Mounting<f64>, sole: &Sole<f64>, w: &Wrench<f32>) -> bool {
-    let w = Wrench::new(w.force.map(f64::from), w.moment.map(f64::from));
-    let g = mounting.ground_reaction(&w);
-    g.zmp().is_some_and(|p| !sole.contains(p))
+/// The exact-model monitor for `trace`, configured like [`table_monitor`].
+fn exact_monitor(trace: &Trace) -> Option<ExactMonitor> {
+    let limit = ExactLimit::new(trace.sole.cast::<f64>());
+    Monitor::new(Config::new(limit, trace.sole, trace.mu, trace.mounting)).ok()
 }
 
-/// Replays `trace`, logging each change of the tip flag; returns the number of tip onsets.
-fn replay(trace: &Trace, mounting: &Mounting<f32>, sole: &Sole<f32>) -> u32 {
-    let (mut tipping, mut onsets) = (false, 0);
+/// What the replays found.
+#[derive(Default)]
+struct Tally {
+    samples: usize,
+    slips: u32,
+    tips: u32,
+    faults: u32,
+    failures: u32,
+}
+
+fn log_event(trace: &Trace, e: &Event) {
+    defmt::info!(
+        "{=str} t={=u32}us {} -> {} zmp=({=f32}, {=f32}) m u={=f32} mu_required={=f32}",
+        trace.name,
+        e.t,
+        e.from,
+        e.to,
+        e.zmp[0],
+        e.zmp[1],
+        e.utilization,
+        e.mu_required
+    );
+}
+
+/// Replays `trace` through `monitor` as the sensor interrupt would, one `update` per sample,
+/// draining and logging the events after each; checks them against the expected events.
+fn replay(trace: &Trace, monitor: &mut TableMonitor, tally: &mut Tally) {
+    let mut checker = Checker::new(trace.expected);
+    let mut slips = 0;
     for i in 0..trace.len() {
-        let Some((t, w)) = trace.sample(i) else { break };
-        let now = zmp_tip(mounting, sole, &w);
-        if now != tipping {
-            let p = mounting.ground_reaction(&w).zmp().unwrap_or([f32::NAN; 2]);
-            defmt::info!(
-                "t={=f32}s tipping={=bool} zmp=({=f32}, {=f32}) m",
-                t,
-                now,
-                p[0],
-                p[1]
-            );
-            onsets += u32::from(now);
-            tipping = now;
+        let Some(sample) = trace.sample(i) else { break };
+        let _: Status = monitor.update(sample);
+        while let Some(e) = monitor.pop_event() {
+            log_event(trace, &e);
+            checker.check(&e);
+            match e.to {
+                State::Slipping(_) => slips += 1,
+                State::Tipping => tally.tips += 1,
+                State::Fault(_) => tally.faults += 1,
+                _ => {}
+            }
         }
     }
-    onsets
+    let (events, mut failures) = checker.finish();
+    if monitor.dropped_events() > 0 {
+        defmt::error!("{=str}: {=u32} events dropped", trace.name, monitor.dropped_events());
+        failures += 1;
+    }
+    if let Some(want) = trace.slip_expected
+        && want != (slips > 0)
+    {
+        defmt::error!("{=str}: generator expects slip={=bool}, monitor slipped {=u32} times", trace.name, want, slips);
+        failures += 1;
+    }
+    defmt::info!(
+        "{=str}: {=usize} samples, {=usize} events (exact model: {=usize}), {=u32} slips, {=u32} failures",
+        trace.name,
+        trace.len(),
+        events,
+        trace.expected.len(),
+        slips,
+        failures
+    );
+    tally.samples += trace.len();
+    tally.slips += slips;
+    tally.failures += failures;
 }
 
-/// Instructions per sample of `step` over the samples `0..n` of `trace`, loop and load overhead
-/// (the same loop with an empty step) subtracted.
-fn per_sample(
+/// Ticks for `update` + event drain on the samples `indices` of `trace`, and for the same loop
+/// without `update` (sample decoding and loop only).
+fn time_updates<L: soleguard::SlipLimit>(
     ticks: &Ticks,
-    cal: &Calibration,
     trace: &Trace,
-    n: usize,
-    mut step: impl FnMut(&Wrench<f32>) -> bool,
-) -> u64 {
-    let n = n.min(trace.len());
-    let run = |f: &mut dyn FnMut(&Wrench<f32>) -> bool| {
-        ticks
-            .time(|| {
-                for i in 0..n {
-                    if let Some((_, w)) = trace.sample(i) {
-                        black_box(f(black_box(&w)));
-                    }
-                }
-            })
-            .1
-    };
-    let empty = run(&mut |w| black_box(w).force[2] > 0.0);
-    let full = run(&mut step);
-    cal.instructions(full.saturating_sub(empty)) / (n.max(1) as u64)
+    monitor: &mut Monitor<L>,
+    indices: impl Iterator<Item = usize> + Clone,
+) -> (u64, u64) {
+    let (_, baseline) = ticks.time(|| {
+        for i in indices.clone() {
+            black_box(trace.sample(black_box(i)));
+        }
+    });
+    let (_, full) = ticks.time(|| {
+        for i in indices {
+            if let Some(s) = trace.sample(black_box(i)) {
+                black_box(monitor.update(s));
+                while monitor.pop_event().is_some() {}
+            }
+        }
+    });
+    (full, baseline)
+}
+
+/// Evenly spread subset of `0..n` with about [`EXACT_SUBSET`] indices.
+fn subset(n: usize) -> impl Iterator<Item = usize> + Clone {
+    let stride = (n / EXACT_SUBSET).max(1);
+    (stride / 2..n).step_by(stride)
 }
 
 fn run(ticks: &Ticks) -> bool {
     let cal = Calibration::measure(ticks);
     defmt::info!(
-        "SysTick calibration: {=u64} instructions in {=u64} ticks -> {=u64} milli-instructions/tick, overhead {=u64} ticks",
+        "SysTick calibration: {=u64} instructions in {=u64} ticks = {=u64} milli-instructions/tick (168 MHz SysTick, 1 GHz -icount), overhead {=u64} ticks",
         cal.loop_instructions,
         cal.loop_ticks,
         cal.milli_instructions_per_tick(),
         cal.overhead_ticks
     );
-    let mounting = Mounting::<f32>::aligned(0.05);
-    let mounting64 = Mounting::<f64>::aligned(0.05);
-    let (Ok(sole), Ok(sole64)) = (Sole::circle(0.12f32), Sole::circle(0.12f64)) else {
-        defmt::error!("invalid sole");
+    defmt::info!(
+        "sizes: Monitor<LimitTable> {=usize} B, Monitor<ExactLimit> {=usize} B, Status {=usize} B, Event {=usize} B",
+        size_of::<TableMonitor>(),
+        size_of::<ExactMonitor>(),
+        size_of::<Status>(),
+        size_of::<Event>()
+    );
+    // The monitors live in statics, as a sensor interrupt's monitor would.
+    let (Some(table_slot), Some(exact_slot)) = (
+        cortex_m::singleton!(: Option<TableMonitor> = None),
+        cortex_m::singleton!(: Option<ExactMonitor> = None),
+    ) else {
         return false;
     };
-    let (mut samples, mut tips, mut x, mut y) = (0, 0, 0, 0);
+
+    let mut tally = Tally::default();
+    let (mut table_ticks, mut table_base) = (0, 0);
     for trace in &TRACES {
-        defmt::info!("trace {=str}: {=usize} samples", trace.name, trace.len());
-        tips += replay(trace, &mounting, &sole);
-        samples += trace.len();
-        x = x.max(per_sample(ticks, &cal, trace, trace.len(), |w| {
-            zmp_tip(&mounting, &sole, w)
-        }));
-        y = y.max(per_sample(ticks, &cal, trace, 200, |w| {
-            zmp_tip_f64(&mounting64, &sole64, w)
-        }));
+        let Some(fresh) = table_monitor(trace) else {
+            defmt::error!("{=str}: no table or invalid config for this sole", trace.name);
+            return false;
+        };
+        let m = table_slot.insert(fresh);
+        replay(trace, m, &mut tally);
+        m.reset();
+        let (full, base) = time_updates(ticks, trace, m, 0..trace.len());
+        table_ticks += full;
+        table_base += base;
     }
+    let x = cal.difference(table_ticks, table_base) / tally.samples.max(1) as u64;
+    let stack_bytes = footprint::peak_stack_bytes();
+
+    let (mut exact, mut table_sub, mut n_sub) = ((0, 0), (0, 0), 0);
+    for trace in &TRACES {
+        let (Some(t), Some(e)) = (table_monitor(trace), exact_monitor(trace)) else {
+            return false;
+        };
+        let (tm, em) = (table_slot.insert(t), exact_slot.insert(e));
+        let (f, b) = time_updates(ticks, trace, tm, subset(trace.len()));
+        table_sub = (table_sub.0 + f, table_sub.1 + b);
+        let (f, b) = time_updates(ticks, trace, em, subset(trace.len()));
+        exact = (exact.0 + f, exact.1 + b);
+        n_sub += subset(trace.len()).count();
+    }
+    let y = cal.difference(exact.0, exact.1) / n_sub.max(1) as u64;
+    let x_sub = cal.difference(table_sub.0, table_sub.1) / n_sub.max(1) as u64;
+    defmt::info!(
+        "exact model on {=usize} samples: {=u64} instructions/sample; tables on the same samples: {=u64} (speed-up x{=u64}); peak stack with the exact model {=usize} B of {=usize} B",
+        n_sub,
+        y,
+        x_sub,
+        y / x_sub.max(1),
+        footprint::peak_stack_bytes(),
+        footprint::stack_reserved_bytes()
+    );
     defmt::info!(
         "summary: samples={=usize} slips={=u32} tips={=u32} faults={=u32} instructions_per_sample={=u64} exact_instructions_per_sample={=u64} flash_bytes={=usize} ram_bytes={=usize} stack_bytes={=usize}",
-        samples,
-        0,
-        tips,
-        0,
+        tally.samples,
+        tally.slips,
+        tally.tips,
+        tally.faults,
         x,
         y,
         footprint::flash_bytes(),
         footprint::ram_bytes(),
-        footprint::peak_stack_bytes()
+        stack_bytes
     );
-    tips == 1
+    if tally.failures > 0 {
+        defmt::error!("FAILED: {=u32} mismatches against the exact model", tally.failures);
+    }
+    tally.failures == 0
 }
 
 #[entry]

@@ -5,12 +5,35 @@
 //! ≤ 1/65534 of the channel's range. The host side computes expected results from the same
 //! dequantised `f32` values, so quantisation cannot cause a mismatch.
 
-use soleguard::Wrench;
+use soleguard::{Mounting, Sample, Sole, State, Wrench};
+
+/// A state transition the exact model produced on the host for this trace.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Expected {
+    /// Sample time (µs).
+    pub t: u32,
+    /// State before.
+    pub from: State,
+    /// State after.
+    pub to: State,
+    /// Coupled utilization of the exact model at that sample.
+    pub utilization: f32,
+}
 
 /// One trace in flash.
 pub struct Trace {
-    /// File name of the source trace.
+    /// File name of the source trace (without `.csv`).
     pub name: &'static str,
+    /// The sole the trace was generated for (m).
+    pub sole: Sole<f32>,
+    /// Friction coefficient of the trace.
+    pub mu: f32,
+    /// The sensor mounting the trace assumes.
+    pub mounting: Mounting<f32>,
+    /// What the trace generator says about slipping (`None`: no claim).
+    pub slip_expected: Option<bool>,
+    /// The events the exact model produces on this trace, in order.
+    pub expected: &'static [Expected],
     /// Channel scales `fx, fy, fz` (N per count), `mx, my, mz` (N·m per count).
     pub scale: [f32; 6],
     /// Sample times (µs).
@@ -25,13 +48,17 @@ impl Trace {
         self.t_us.len().min(self.raw.len())
     }
 
-    /// Sample `i`: time (s) and sensor-frame wrench (N, N·m); `None` past the end.
+    /// Sample `i` (time in µs, sensor-frame wrench in N, N·m); `None` past the end.
+    /// `build.rs` rebuilds the samples with the same `f32` operations.
     #[inline(always)]
-    pub fn sample(&self, i: usize) -> Option<(f32, Wrench<f32>)> {
+    pub fn sample(&self, i: usize) -> Option<Sample> {
         let (t, r) = (self.t_us.get(i)?, self.raw.get(i)?);
         let v = |c: usize| f32::from(r[c]) * self.scale[c];
-        let t = *t as f32 * 1e-6;
-        Some((t, Wrench::new([v(0), v(1), v(2)], [v(3), v(4), v(5)])))
+        Some(Sample {
+            t: *t,
+            wrench: Wrench::new([v(0), v(1), v(2)], [v(3), v(4), v(5)]),
+            saturated: false,
+        })
     }
 }
 
