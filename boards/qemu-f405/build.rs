@@ -21,6 +21,14 @@ use soleguard::{
     Config, ExactLimit, Fault, Monitor, Mounting, Sample, SlipKind, Sole, State, Wrench,
 };
 
+/// What a trace's mounting file says: the mounting, the sole, `μ`, the generator's slip claim.
+struct Setup {
+    mounting: Mounting,
+    sole: Sole<f64>,
+    mu: f64,
+    slip_expected: Option<bool>,
+}
+
 /// One trace as the firmware stores it, with its configuration and expected events.
 struct Prepared {
     name: String,
@@ -53,9 +61,9 @@ fn read_csv(path: &Path) -> Vec<[f64; 7]> {
             let v: Vec<f64> = l
                 .split(',')
                 .map(|c| {
-                    c.trim().parse().unwrap_or_else(|e| {
-                        panic!("{}:{}: {c:?}: {e}", path.display(), n + 1)
-                    })
+                    c.trim()
+                        .parse()
+                        .unwrap_or_else(|e| panic!("{}:{}: {c:?}: {e}", path.display(), n + 1))
                 })
                 .collect();
             v.try_into()
@@ -81,16 +89,22 @@ fn floats<const N: usize>(v: &toml::Value) -> [f64; N] {
     let a = v.as_array().expect("array");
     let f: Vec<f64> = a
         .iter()
-        .map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)).expect("number"))
+        .map(|x| {
+            x.as_float()
+                .or(x.as_integer().map(|i| i as f64))
+                .expect("number")
+        })
         .collect();
     f.try_into().expect("array length")
 }
 
 /// The mounting file: `rotation`, `offset_m`, `mass_below_kg`, `mass_centre_m`, and
 /// `[generator]` `sole`, `mu`, `slip_expected`.
-fn read_mounting(path: &Path) -> (Mounting, Sole<f64>, f64, Option<bool>) {
+fn read_mounting(path: &Path) -> Setup {
     let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let t: toml::Table = text.parse().unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let t: toml::Table = text
+        .parse()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let rows: [[f64; 3]; 3] = {
         let r = t["rotation"].as_array().expect("rotation rows");
         [floats(&r[0]), floats(&r[1]), floats(&r[2])]
@@ -104,8 +118,13 @@ fn read_mounting(path: &Path) -> (Mounting, Sole<f64>, f64, Option<bool>) {
     let g = t["generator"].as_table().expect("[generator] table");
     let sole = parse_sole(g["sole"].as_str().expect("generator.sole"));
     let mu = g["mu"].as_float().expect("generator.mu");
-    let slip = g.get("slip_expected").and_then(toml::Value::as_bool);
-    (mounting, sole, mu, slip)
+    let slip_expected = g.get("slip_expected").and_then(toml::Value::as_bool);
+    Setup {
+        mounting,
+        sole,
+        mu,
+        slip_expected,
+    }
 }
 
 /// Quantises channels to i16 with scale `max|x| / 32767` per channel.
@@ -113,7 +132,11 @@ fn quantize(rows: &[[f64; 7]]) -> (Vec<u32>, Vec<[i16; 6]>, [f32; 6]) {
     let mut scale = [0f32; 6];
     for (c, s) in scale.iter_mut().enumerate() {
         let max = rows.iter().map(|r| r[c + 1].abs()).fold(0.0, f64::max);
-        *s = if max > 0.0 { (max / 32767.0) as f32 } else { 1.0 };
+        *s = if max > 0.0 {
+            (max / 32767.0) as f32
+        } else {
+            1.0
+        };
     }
     let raw = rows
         .iter()
@@ -148,14 +171,22 @@ fn cast_mounting(m: &Mounting) -> Mounting<f32> {
     }
 }
 
-fn prepare(
-    name: &str,
-    rows: &[[f64; 7]],
-    (mounting, sole, mu, slip_expected): (Mounting, Sole<f64>, f64, Option<bool>),
-) -> Prepared {
+fn prepare(name: &str, rows: &[[f64; 7]], setup: Setup) -> Prepared {
+    let Setup {
+        mounting,
+        sole,
+        mu,
+        slip_expected,
+    } = setup;
     let (t_us, raw, scale) = quantize(rows);
     let (sole32, mu32, mounting32) = (sole.cast::<f32>(), mu as f32, cast_mounting(&mounting));
-    let config = Config::new(ExactLimit::new(sole), sole32, mu32, mounting32);
+    // The firmware builds its exact monitor from the f32 sole too (`install_exact`).
+    let config = Config::new(
+        ExactLimit::new(sole32.cast::<f64>()),
+        sole32,
+        mu32,
+        mounting32,
+    );
     let mut monitor: Monitor<ExactLimit> =
         Monitor::new(config).unwrap_or_else(|e| panic!("{name}: config rejected: {e:?}"));
     let mut expected = Vec::new();
@@ -180,7 +211,7 @@ fn prepare(
 /// The trace used when the repository has no `traces/` yet: 2 s at 1 kHz, Fz = 176.4 N, the ZMP
 /// spiralling from the centre of an R = 0.12 m sole to r = 0.14 m (it leaves the sole at
 /// t ≈ 1.71 s), a small yaw moment; sensor aligned 5 cm above the sole centre.
-fn analytic_trace() -> (Vec<[f64; 7]>, (Mounting, Sole<f64>, f64, Option<bool>)) {
+fn analytic_trace() -> (Vec<[f64; 7]>, Setup) {
     let mounting = Mounting::aligned(0.05);
     let rows = (0..2000)
         .map(|i| {
@@ -190,11 +221,25 @@ fn analytic_trace() -> (Vec<[f64; 7]>, (Mounting, Sole<f64>, f64, Option<bool>))
             let p = [r * a.cos(), r * a.sin()];
             let ground = Wrench::new([2.0, -1.0, fz], [p[1] * fz, -p[0] * fz, 0.5 * a.sin()]);
             let s = mounting.sensor_reading(&ground);
-            [t, s.force[0], s.force[1], s.force[2], s.moment[0], s.moment[1], s.moment[2]]
+            [
+                t,
+                s.force[0],
+                s.force[1],
+                s.force[2],
+                s.moment[0],
+                s.moment[1],
+                s.moment[2],
+            ]
         })
         .collect();
     let sole = Sole::circle(0.12).expect("valid");
-    (rows, (mounting, sole, 0.6, None))
+    let setup = Setup {
+        mounting,
+        sole,
+        mu: 0.6,
+        slip_expected: None,
+    };
+    (rows, setup)
 }
 
 /// Rust source for a state.
@@ -217,7 +262,10 @@ fn state_src(s: State) -> String {
         State::TipRisk => "soleguard::State::TipRisk".into(),
         State::Tipping => "soleguard::State::Tipping".into(),
         State::SlipRisk => "soleguard::State::SlipRisk".into(),
-        State::Slipping(k) => format!("soleguard::State::Slipping(soleguard::SlipKind::{})", kind(k)),
+        State::Slipping(k) => format!(
+            "soleguard::State::Slipping(soleguard::SlipKind::{})",
+            kind(k)
+        ),
         State::Fault(f) => format!("soleguard::State::Fault(soleguard::Fault::{})", fault(f)),
     }
 }
@@ -230,19 +278,31 @@ fn sole_src(s: Sole<f32>) -> String {
 }
 
 fn emit(traces: &[Prepared]) -> String {
-    let mut out = String::from("// Generated by build.rs: replay traces and their expected events.\n");
+    let mut out =
+        String::from("// Generated by build.rs: replay traces and their expected events.\n");
     writeln!(out, "pub static TRACES: [Trace; {}] = [", traces.len()).unwrap();
     for p in traces {
         let m = &p.mounting;
-        writeln!(out, "Trace {{ name: {:?}, sole: {}, mu: {:?},", p.name, sole_src(p.sole), p.mu)
-            .unwrap();
+        writeln!(
+            out,
+            "Trace {{ name: {:?}, sole: {}, mu: {:?},",
+            p.name,
+            sole_src(p.sole),
+            p.mu
+        )
+        .unwrap();
         writeln!(
             out,
             "mounting: Mounting {{ rotation: {:?}, offset: {:?}, mass_below: {:?}, mass_centre: {:?} }},",
             m.rotation, m.offset, m.mass_below, m.mass_centre
         )
         .unwrap();
-        writeln!(out, "slip_expected: {:?}, scale: {:?},", p.slip_expected, p.scale).unwrap();
+        writeln!(
+            out,
+            "slip_expected: {:?}, scale: {:?},",
+            p.slip_expected, p.scale
+        )
+        .unwrap();
         out.push_str("expected: &[\n");
         for e in &p.expected {
             writeln!(
@@ -284,7 +344,10 @@ fn main() {
     csvs.sort();
     let mut traces = Vec::new();
     for csv in &csvs {
-        let stem = csv.file_stem().and_then(|s| s.to_str()).expect("utf-8 name");
+        let stem = csv
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .expect("utf-8 name");
         let toml = csv.with_file_name(format!("{stem}.mounting.toml"));
         println!("cargo:rerun-if-changed={}", csv.display());
         println!("cargo:rerun-if-changed={}", toml.display());

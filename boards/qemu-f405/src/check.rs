@@ -37,7 +37,11 @@ impl Checker {
         self.next += 1;
         let Some(want) = self.expected.get(i) else {
             self.mismatches += 1;
-            defmt::error!("event #{=usize}: not expected (exact model has {=usize} events)", i, self.expected.len());
+            defmt::error!(
+                "event #{=usize}: not expected (exact model has {=usize} events)",
+                i,
+                self.expected.len()
+            );
             return;
         };
         let dt = got.t.abs_diff(want.t);
@@ -45,7 +49,13 @@ impl Checker {
             self.mismatches += 1;
             defmt::error!(
                 "event #{=usize}: table {} -> {} at {=u32} us, exact {} -> {} at {=u32} us",
-                i, got.from, got.to, got.t, want.from, want.to, want.t
+                i,
+                got.from,
+                got.to,
+                got.t,
+                want.from,
+                want.to,
+                want.t
             );
         }
     }

@@ -122,10 +122,4 @@ impl Calibration {
     pub fn difference(&self, ticks: u64, baseline_ticks: u64) -> u64 {
         ticks.saturating_sub(baseline_ticks) * self.loop_instructions / self.loop_ticks.max(1)
     }
-
-    /// Instructions in a region that took `raw_ticks` (measurement overhead removed).
-    pub fn instructions(&self, raw_ticks: u64) -> u64 {
-        raw_ticks.saturating_sub(self.overhead_ticks) * self.loop_instructions
-            / self.loop_ticks.max(1)
-    }
 }

@@ -18,7 +18,7 @@ use core::hint::black_box;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
 use defmt_semihosting as _;
-use soleguard::{Config, Event, ExactLimit, LimitTable, Monitor, State, Status};
+use soleguard::{Config, Event, ExactLimit, LimitTable, Monitor, Sample, State, Status};
 
 use check::Checker;
 use cycles::{Calibration, Ticks};
@@ -32,16 +32,27 @@ type ExactMonitor = Monitor<ExactLimit>;
 /// Samples per trace (evenly spread) on which the exact model is timed.
 const EXACT_SUBSET: usize = 40;
 
-/// The firmware's monitor for `trace`: the shipped table for its sole.
-fn table_monitor(trace: &Trace) -> Option<TableMonitor> {
+/// Puts the firmware's monitor for `trace` (the shipped table for its sole) into `slot`.
+/// Not inlined: the construction temporaries stay out of `main`'s frame.
+#[inline(never)]
+fn install_table<'a>(
+    slot: &'a mut Option<TableMonitor>,
+    trace: &Trace,
+) -> Option<&'a mut TableMonitor> {
     let table = soleguard::tables::shipped_for(trace.sole)?;
-    Monitor::new(Config::new(table, trace.sole, trace.mu, trace.mounting)).ok()
+    *slot = Monitor::new(Config::new(table, trace.sole, trace.mu, trace.mounting)).ok();
+    slot.as_mut()
 }
 
-/// The exact-model monitor for `trace`, configured like [`table_monitor`].
-fn exact_monitor(trace: &Trace) -> Option<ExactMonitor> {
+/// Puts the exact-model monitor for `trace`, configured like [`install_table`], into `slot`.
+#[inline(never)]
+fn install_exact<'a>(
+    slot: &'a mut Option<ExactMonitor>,
+    trace: &Trace,
+) -> Option<&'a mut ExactMonitor> {
     let limit = ExactLimit::new(trace.sole.cast::<f64>());
-    Monitor::new(Config::new(limit, trace.sole, trace.mu, trace.mounting)).ok()
+    *slot = Monitor::new(Config::new(limit, trace.sole, trace.mu, trace.mounting)).ok();
+    slot.as_mut()
 }
 
 /// What the replays found.
@@ -70,12 +81,13 @@ fn log_event(trace: &Trace, e: &Event) {
 
 /// Replays `trace` through `monitor` as the sensor interrupt would, one `update` per sample,
 /// draining and logging the events after each; checks them against the expected events.
+#[inline(never)]
 fn replay(trace: &Trace, monitor: &mut TableMonitor, tally: &mut Tally) {
     let mut checker = Checker::new(trace.expected);
     let mut slips = 0;
     for i in 0..trace.len() {
         let Some(sample) = trace.sample(i) else { break };
-        let _: Status = monitor.update(sample);
+        let _: Status = update_table(monitor, sample);
         while let Some(e) = monitor.pop_event() {
             log_event(trace, &e);
             checker.check(&e);
@@ -89,13 +101,22 @@ fn replay(trace: &Trace, monitor: &mut TableMonitor, tally: &mut Tally) {
     }
     let (events, mut failures) = checker.finish();
     if monitor.dropped_events() > 0 {
-        defmt::error!("{=str}: {=u32} events dropped", trace.name, monitor.dropped_events());
+        defmt::error!(
+            "{=str}: {=u32} events dropped",
+            trace.name,
+            monitor.dropped_events()
+        );
         failures += 1;
     }
     if let Some(want) = trace.slip_expected
         && want != (slips > 0)
     {
-        defmt::error!("{=str}: generator expects slip={=bool}, monitor slipped {=u32} times", trace.name, want, slips);
+        defmt::error!(
+            "{=str}: generator expects slip={=bool}, monitor slipped {=u32} times",
+            trace.name,
+            want,
+            slips
+        );
         failures += 1;
     }
     defmt::info!(
@@ -112,13 +133,27 @@ fn replay(trace: &Trace, monitor: &mut TableMonitor, tally: &mut Tally) {
     tally.failures += failures;
 }
 
-/// Ticks for `update` + event drain on the samples `indices` of `trace`, and for the same loop
-/// without `update` (sample decoding and loop only).
-fn time_updates<L: soleguard::SlipLimit>(
+/// One table-monitor update, out of line: the code the sensor interrupt would call (one copy
+/// in flash, shared by the replay and the benchmark).
+#[inline(never)]
+fn update_table(monitor: &mut TableMonitor, sample: Sample) -> Status {
+    monitor.update(sample)
+}
+
+/// One exact-monitor update, out of line.
+#[inline(never)]
+fn update_exact(monitor: &mut ExactMonitor, sample: Sample) -> Status {
+    monitor.update(sample)
+}
+
+/// Ticks for `step` (an update and the event drain) on the samples `indices` of `trace`, and
+/// for the same loop without `step` (sample decoding and loop only).
+#[inline(never)]
+fn time_updates(
     ticks: &Ticks,
     trace: &Trace,
-    monitor: &mut Monitor<L>,
     indices: impl Iterator<Item = usize> + Clone,
+    mut step: impl FnMut(Sample),
 ) -> (u64, u64) {
     let (_, baseline) = ticks.time(|| {
         for i in indices.clone() {
@@ -128,8 +163,7 @@ fn time_updates<L: soleguard::SlipLimit>(
     let (_, full) = ticks.time(|| {
         for i in indices {
             if let Some(s) = trace.sample(black_box(i)) {
-                black_box(monitor.update(s));
-                while monitor.pop_event().is_some() {}
+                step(s);
             }
         }
     });
@@ -169,14 +203,19 @@ fn run(ticks: &Ticks) -> bool {
     let mut tally = Tally::default();
     let (mut table_ticks, mut table_base) = (0, 0);
     for trace in &TRACES {
-        let Some(fresh) = table_monitor(trace) else {
-            defmt::error!("{=str}: no table or invalid config for this sole", trace.name);
+        let Some(m) = install_table(table_slot, trace) else {
+            defmt::error!(
+                "{=str}: no table or invalid config for this sole",
+                trace.name
+            );
             return false;
         };
-        let m = table_slot.insert(fresh);
         replay(trace, m, &mut tally);
         m.reset();
-        let (full, base) = time_updates(ticks, trace, m, 0..trace.len());
+        let (full, base) = time_updates(ticks, trace, 0..trace.len(), |s| {
+            black_box(update_table(m, s));
+            while m.pop_event().is_some() {}
+        });
         table_ticks += full;
         table_base += base;
     }
@@ -185,24 +224,32 @@ fn run(ticks: &Ticks) -> bool {
 
     let (mut exact, mut table_sub, mut n_sub) = ((0, 0), (0, 0), 0);
     for trace in &TRACES {
-        let (Some(t), Some(e)) = (table_monitor(trace), exact_monitor(trace)) else {
+        let (Some(tm), Some(em)) = (
+            install_table(table_slot, trace),
+            install_exact(exact_slot, trace),
+        ) else {
             return false;
         };
-        let (tm, em) = (table_slot.insert(t), exact_slot.insert(e));
-        let (f, b) = time_updates(ticks, trace, tm, subset(trace.len()));
+        let (f, b) = time_updates(ticks, trace, subset(trace.len()), |s| {
+            black_box(update_table(tm, s));
+            while tm.pop_event().is_some() {}
+        });
         table_sub = (table_sub.0 + f, table_sub.1 + b);
-        let (f, b) = time_updates(ticks, trace, em, subset(trace.len()));
+        let (f, b) = time_updates(ticks, trace, subset(trace.len()), |s| {
+            black_box(update_exact(em, s));
+            while em.pop_event().is_some() {}
+        });
         exact = (exact.0 + f, exact.1 + b);
         n_sub += subset(trace.len()).count();
     }
     let y = cal.difference(exact.0, exact.1) / n_sub.max(1) as u64;
     let x_sub = cal.difference(table_sub.0, table_sub.1) / n_sub.max(1) as u64;
     defmt::info!(
-        "exact model on {=usize} samples: {=u64} instructions/sample; tables on the same samples: {=u64} (speed-up x{=u64}); peak stack with the exact model {=usize} B of {=usize} B",
+        "exact model on {=usize} samples: {=u64} instructions/sample; tables on the same samples: {=u64} (speed-up x{=f32}); peak stack with the exact model {=usize} B of {=usize} B",
         n_sub,
         y,
         x_sub,
-        y / x_sub.max(1),
+        y as f32 / x_sub.max(1) as f32,
         footprint::peak_stack_bytes(),
         footprint::stack_reserved_bytes()
     );
@@ -219,7 +266,10 @@ fn run(ticks: &Ticks) -> bool {
         stack_bytes
     );
     if tally.failures > 0 {
-        defmt::error!("FAILED: {=u32} mismatches against the exact model", tally.failures);
+        defmt::error!(
+            "FAILED: {=u32} mismatches against the exact model",
+            tally.failures
+        );
     }
     tally.failures == 0
 }
