@@ -19,6 +19,7 @@ pub struct Checker {
     expected: &'static [Expected],
     next: usize,
     mismatches: u32,
+    max_dt_us: u32,
 }
 
 impl Checker {
@@ -28,6 +29,7 @@ impl Checker {
             expected,
             next: 0,
             mismatches: 0,
+            max_dt_us: 0,
         }
     }
 
@@ -45,6 +47,7 @@ impl Checker {
             return;
         };
         let dt = got.t.abs_diff(want.t);
+        self.max_dt_us = self.max_dt_us.max(dt);
         if got.from != want.from || got.to != want.to || dt > TOLERANCE_US {
             self.mismatches += 1;
             defmt::error!(
@@ -58,6 +61,11 @@ impl Checker {
                 want.t
             );
         }
+    }
+
+    /// Largest |t_table − t_exact| seen so far (µs).
+    pub fn max_dt_us(&self) -> u32 {
+        self.max_dt_us
     }
 
     /// Events checked, and mismatches (counting expected events that never came).

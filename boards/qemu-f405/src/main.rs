@@ -18,7 +18,9 @@ use core::hint::black_box;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
 use defmt_semihosting as _;
-use soleguard::{Config, Event, ExactLimit, LimitTable, Monitor, Sample, State, Status};
+use soleguard::{
+    Config, Event, ExactLimit, LimitTable, Monitor, Sample, SlipLimit, SlipQuery, State, Status,
+};
 
 use check::Checker;
 use cycles::{Calibration, Ticks};
@@ -29,8 +31,27 @@ type TableMonitor = Monitor<LimitTable<'static>>;
 /// The reference: the exact `f64` model (soft-float on the M4F) answers it.
 type ExactMonitor = Monitor<ExactLimit>;
 
-/// Samples per trace (evenly spread) on which the exact model is timed.
-const EXACT_SUBSET: usize = 40;
+/// Samples per trace (evenly spread) on which the exact model is timed: it costs ~2·10⁷
+/// instructions per sample, so 8 per trace keep the QEMU run to a few seconds.
+const EXACT_SUBSET: usize = 8;
+
+/// A slip limit that answers at once (`μ_required = 0.1`): timing the monitor with it gives the
+/// monitor's own cost (frame transform, ZMP, tip margin, debounce, events) without the table
+/// lookup. Only for that measurement.
+#[derive(Clone, Copy)]
+struct ConstantLimit;
+
+impl SlipLimit for ConstantLimit {
+    fn mu_required(&self, _: &SlipQuery) -> Option<f32> {
+        Some(black_box(0.1))
+    }
+}
+
+/// One constant-limit update, out of line like [`update_table`].
+#[inline(never)]
+fn update_constant(monitor: &mut Monitor<ConstantLimit>, sample: Sample) -> Status {
+    monitor.update(sample)
+}
 
 /// Puts the firmware's monitor for `trace` (the shipped table for its sole) into `slot`.
 /// Not inlined: the construction temporaries stay out of `main`'s frame.
@@ -99,6 +120,7 @@ fn replay(trace: &Trace, monitor: &mut TableMonitor, tally: &mut Tally) {
             }
         }
     }
+    let max_dt_us = checker.max_dt_us();
     let (events, mut failures) = checker.finish();
     if monitor.dropped_events() > 0 {
         defmt::error!(
@@ -120,11 +142,12 @@ fn replay(trace: &Trace, monitor: &mut TableMonitor, tally: &mut Tally) {
         failures += 1;
     }
     defmt::info!(
-        "{=str}: {=usize} samples, {=usize} events (exact model: {=usize}), {=u32} slips, {=u32} failures",
+        "{=str}: {=usize} samples, {=usize} events (exact model: {=usize}, largest time offset {=u32} us), {=u32} slips, {=u32} failures",
         trace.name,
         trace.len(),
         events,
         trace.expected.len(),
+        max_dt_us,
         slips,
         failures
     );
@@ -168,6 +191,24 @@ fn time_updates(
         }
     });
     (full, baseline)
+}
+
+/// Ticks of the full replay with [`ConstantLimit`] (and its baseline), summed over the traces.
+/// Not inlined: that monitor lives in this frame only.
+#[inline(never)]
+fn time_constant_limit(ticks: &Ticks) -> Option<(u64, u64)> {
+    let (mut full, mut base) = (0, 0);
+    for trace in &TRACES {
+        let config = Config::new(ConstantLimit, trace.sole, trace.mu, trace.mounting);
+        let mut m = Monitor::<ConstantLimit>::new(config).ok()?;
+        let (f, b) = time_updates(ticks, trace, 0..trace.len(), |s| {
+            black_box(update_constant(&mut m, s));
+            while m.pop_event().is_some() {}
+        });
+        full += f;
+        base += b;
+    }
+    Some((full, base))
 }
 
 /// Evenly spread subset of `0..n` with about [`EXACT_SUBSET`] indices.
@@ -220,7 +261,23 @@ fn run(ticks: &Ticks) -> bool {
         table_base += base;
     }
     let x = cal.difference(table_ticks, table_base) / tally.samples.max(1) as u64;
+
+    // The firmware's peak stack: replay, logging and the table benchmark. The diagnostics
+    // below (constant limit, exact model) are not part of the firmware's path.
     let stack_bytes = footprint::peak_stack_bytes();
+
+    // The monitor's own share: the same full replay with a constant slip limit.
+    let Some((const_ticks, const_base)) = time_constant_limit(ticks) else {
+        return false;
+    };
+    let x_const = cal.difference(const_ticks, const_base) / tally.samples.max(1) as u64;
+    defmt::info!(
+        "tables: {=u64} instructions/sample over {=usize} samples = monitor {=u64} (constant slip limit) + table lookup {=u64}",
+        x,
+        tally.samples,
+        x_const,
+        x.saturating_sub(x_const)
+    );
 
     let (mut exact, mut table_sub, mut n_sub) = ((0, 0), (0, 0), 0);
     for trace in &TRACES {
