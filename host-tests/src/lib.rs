@@ -4,3 +4,9 @@
 
 pub mod baselines;
 pub mod eval;
+pub mod figures;
+pub mod mounting_file;
+pub mod plots;
+pub mod replay;
+pub mod trace;
+pub mod tracegen;
