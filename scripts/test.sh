@@ -28,3 +28,7 @@ else
   echo "panic-check: the self-test failed for another reason" >&2
   exit 1
 fi
+
+echo "== C ABI: the C test program against the static library, on the host and under QEMU" >&2
+bash ffi/tests/c/run.sh host
+bash ffi/tests/c/run.sh arm
