@@ -1,4 +1,4 @@
-//! Side-by-side: how often the contact wrench cone (Caron et al. 2015) and the ellipsoid limit
+//! Side-by-side: how often soleguard's shipped tables, the contact wrench cone (Caron et al. 2015) and the ellipsoid limit
 //! surface (Howe & Cutkosky 1996) call a load "safe" that the exact model (distributed pressure,
 //! clipped law, Sect. 2.3–2.4) says slips, and the reverse, on a fixed seeded set of loads.
 //! Prints the table that README "Baselines" quotes:
@@ -102,8 +102,14 @@ fn baselines_against_the_exact_model() {
         ("rectangle 0.208 × 0.1416 m", rect),
         ("circle R 0.12 m", circle),
     ] {
-        let (mut ell, mut ell_zmp, mut cwc_inner, mut cwc_outer): (Tally, Tally, Tally, Tally) =
-            Default::default();
+        let (mut ell, mut ell_zmp, mut cwc_inner, mut cwc_outer, mut table): (
+            Tally,
+            Tally,
+            Tally,
+            Tally,
+            Tally,
+        ) = Default::default();
+        let limit = soleguard::tables::shipped_for(sole).expect("a shipped table");
         for load in loads(&mut rng, &sole, MU, N) {
             let contact = Contact::new(sole, MU, load.fz, load.zmp, PressureLaw::Clipped)
                 .expect("ZMP inside the sole");
@@ -117,6 +123,16 @@ fn baselines_against_the_exact_model() {
             let mz_zmp = load.mz - (load.zmp[0] * load.f[1] - load.zmp[1] * load.f[0]);
             let e_zmp = (load.f[0].hypot(load.f[1]) / (MU * load.fz)).hypot(mz_zmp / spin_cap);
             ell_zmp.add(exact_safe, e_zmp <= 1.0);
+            // What the monitor uses: the shipped table (f32, at μ = 1, so u = μ_required / μ).
+            let mu_req = limit
+                .utilization(
+                    load.zmp.map(|x| x as f32),
+                    load.f.map(|x| x as f32),
+                    load.mz as f32,
+                    load.fz as f32,
+                )
+                .expect("ZMP inside the table's range");
+            table.add(exact_safe, mu_req as f64 / MU <= 1.0);
             // The cone's wrench about o: τx = py fz, τy = -px fz, τz = Mz (sole axes).
             let force = [load.f[0], load.f[1], load.fz];
             let tau = [load.zmp[1] * load.fz, -load.zmp[0] * load.fz, load.mz];
@@ -129,6 +145,7 @@ fn baselines_against_the_exact_model() {
                 cwc_outer.add(exact_safe, safe);
             }
         }
+        rows.push(table.row(&format!("{name}: soleguard tables (monitor)")));
         rows.push(ell.row(&format!("{name}: ellipsoid, centred Mz_max")));
         rows.push(ell_zmp.row(&format!(
             "{name}: ellipsoid, exact spin capacity at the ZMP"

@@ -8,20 +8,7 @@ use soleguard::model::wrench::{Mounting, Wrench};
 use soleguard::monitor::{
     Config, Debounce, Monitor, Sample, SlipThresholds, State, TipThresholds, classify_slip,
 };
-use soleguard::{Contact, PressureLaw, SlipLimit, SlipQuery};
-
-/// The exact model at `μ = 1` as a slip limit (clipped pressure law).
-#[derive(Clone, Copy)]
-struct Exact(Sole<f64>);
-
-impl SlipLimit for Exact {
-    fn mu_required(&self, q: &SlipQuery) -> Option<f32> {
-        let zmp = [q.zmp[0] as f64, q.zmp[1] as f64];
-        let c = Contact::new(self.0, 1.0, q.fz as f64, zmp, PressureLaw::Clipped).ok()?;
-        let u = c.utilization([q.force[0] as f64, q.force[1] as f64], q.mz as f64);
-        u.ok().map(|u| u as f32)
-    }
-}
+use soleguard::{Contact, ExactLimit, PressureLaw};
 
 struct Rng(u64);
 
@@ -65,7 +52,7 @@ fn monitor_status_and_state_match_the_exact_model() {
             mass_below: m64.mass_below as f32,
             mass_centre: m64.mass_centre.map(|x| x as f32),
         };
-        let mut config = Config::new(Exact(sole), sole.cast(), MU as f32, m32);
+        let mut config = Config::new(ExactLimit::new(sole), sole.cast(), MU as f32, m32);
         config.sensor.force_max = [2000.0; 3];
         config.sensor.moment_max = [200.0; 3];
         // Memoryless: every sample is judged on its own, so the expected state is a function of it.
@@ -81,7 +68,7 @@ fn monitor_status_and_state_match_the_exact_model() {
             slipping_enter: 1.0,
             slipping_leave: 1.0,
         };
-        let mut monitor: Monitor<Exact> = Monitor::new(config).unwrap();
+        let mut monitor: Monitor<ExactLimit> = Monitor::new(config).unwrap();
         let (mut checked, mut slipping, mut previous) = (0, 0, State::NoContact);
         for i in 0..3000u32 {
             let (a, b) = match sole {
@@ -155,5 +142,95 @@ fn monitor_status_and_state_match_the_exact_model() {
         }
         println!("{sole:?}: {checked} samples judged as the exact model, {slipping} slipping");
         assert!(checked > 2000 && slipping > 300, "{checked} {slipping}");
+    }
+}
+
+/// The monitor on the shipped tables against the exact model, on loads whose ZMP is inside the
+/// tables' range: the relative error of `u` and how often the monitor's `Slipping` disagrees.
+#[test]
+fn the_shipped_tables_on_the_monitor_path_against_the_exact_model() {
+    let mut rng = Rng(0x7ab1_e000_0000_0004);
+    for sole in [
+        Sole::rectangle(0.104, 0.0708).unwrap(),
+        Sole::circle(0.12).unwrap(),
+    ] {
+        let m64 = mounting();
+        let m32 = Mounting {
+            rotation: m64.rotation.map(|r| r.map(|x| x as f32)),
+            offset: m64.offset.map(|x| x as f32),
+            mass_below: m64.mass_below as f32,
+            mass_centre: m64.mass_centre.map(|x| x as f32),
+        };
+        let limit = soleguard::tables::shipped_for(sole).expect("shipped table");
+        let mut config = Config::new(limit, sole.cast(), MU as f32, m32);
+        config.sensor.force_max = [2000.0; 3];
+        config.sensor.moment_max = [200.0; 3];
+        // Memoryless slip level: `Slipping` iff this sample's u ≥ 1.
+        config.debounce = Debounce { enter: 1, leave: 1 };
+        config.slip = SlipThresholds {
+            risk_enter: 0.8,
+            risk_leave: 0.8,
+            slipping_enter: 1.0,
+            slipping_leave: 1.0,
+        };
+        let mut monitor: Monitor<soleguard::LimitTable<'static>> = Monitor::new(config).unwrap();
+        let (mut n, mut below, mut worst_below, mut worst_above) = (0usize, 0usize, 0f64, 0f64);
+        let (mut missed, mut false_alarm, mut exact_slips) = (0usize, 0usize, 0usize);
+        for i in 0..4000u32 {
+            let (a, b) = match sole {
+                Sole::Rectangle { l, w } => (l, w),
+                Sole::Circle { r } => (r, r),
+            };
+            let zmp = [
+                rng.range(-0.94 * a, 0.94 * a),
+                rng.range(-0.94 * b, 0.94 * b),
+            ];
+            if sole.normalized_tip_margin(zmp) < 0.06 {
+                continue;
+            }
+            let fz = rng.range(60.0, 300.0);
+            let (mag, dir) = (
+                rng.range(0.0, 1.1) * MU * fz,
+                rng.range(0.0, std::f64::consts::TAU),
+            );
+            let f = [mag * dir.cos(), mag * dir.sin()];
+            let mz = rng.range(-1.0, 1.0) * 0.06 * MU * fz + zmp[0] * f[1] - zmp[1] * f[0];
+            let ground = Wrench::new([f[0], f[1], fz], [zmp[1] * fz, -zmp[0] * fz, mz]);
+            let sensor = m64.sensor_reading(&ground);
+            let status = monitor.update(Sample {
+                t: 1000 * (i + 1),
+                wrench: Wrench::new(
+                    sensor.force.map(|x| x as f32),
+                    sensor.moment.map(|x| x as f32),
+                ),
+                saturated: false,
+            });
+            let contact = Contact::new(sole, MU, fz, zmp, PressureLaw::Clipped).unwrap();
+            let u = contact.utilization(f, mz).unwrap();
+            assert!(
+                status.coupled,
+                "ZMP {zmp:?} inside the table's range: {status:?}"
+            );
+            let rel = (status.utilization as f64 - u) / u.max(1e-3);
+            n += 1;
+            if rel < 0.0 {
+                below += 1;
+                worst_below = worst_below.min(rel);
+            }
+            worst_above = worst_above.max(rel);
+            let slipping = matches!(status.state, State::Slipping(_));
+            exact_slips += (u > 1.0) as usize;
+            missed += (u > 1.0 && !slipping) as usize;
+            false_alarm += (u <= 1.0 && slipping) as usize;
+        }
+        println!(
+            "{sole:?} tables on the monitor path: {n} loads, u_table - u_exact relative in \
+             [{worst_below:.2e}, {worst_above:.2e}], {below} below exact; Slipping missed \
+             {missed} of {exact_slips} exact slips, {false_alarm} false alarms"
+        );
+        // Conservative up to f32 rounding of the sensor transform (the tables' guarantee is
+        // u_table ≥ u_exact at their check points).
+        assert!(worst_below > -2e-3, "table below exact by {worst_below:e}");
+        assert!(n > 3000);
     }
 }

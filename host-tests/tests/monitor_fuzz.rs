@@ -1,4 +1,5 @@
-//! Fuzzes `Monitor::update` with 5·10⁶ seeded random samples — NaN, ±inf, huge, zero, negative,
+//! Fuzzes `Monitor::update` with 5·10⁶ (ellipsoid and misbehaving limits) + 2·10⁶ (the
+//! shipped tables) seeded random samples — NaN, ±inf, huge, zero, negative,
 //! full-scale values, saturated flags, repeated / backward / wrapping / far timestamps — over
 //! several random configurations, asserting no panic, no NaN or inf in any `Status`, and the
 //! documented invariants of the states and the event queue.
@@ -6,7 +7,7 @@
 use soleguard::model::sole::Sole;
 use soleguard::model::wrench::{Mounting, Wrench};
 use soleguard::monitor::{Config, Debounce, Monitor, Sample, State, Status};
-use soleguard::{SlipLimit, SlipQuery};
+use soleguard::{LimitTable, SlipLimit, SlipQuery, tables};
 use soleguard_host_tests::baselines::EllipsoidLimit;
 
 /// SplitMix64: a tiny seeded generator, so the run is the same every time.
@@ -175,20 +176,66 @@ fn check(status: &Status, sample: &Sample) {
 
 #[test]
 fn a_million_random_samples_never_panic_nor_produce_nan() {
-    const SAMPLES: usize = 5_000_000;
     let mut rng = Rng(0x50_1e_60_a2_d0_00_00_04);
-    let mut monitors: Vec<(Monitor<Unreliable, 4>, Config<Unreliable>)> = (0..6)
+    let monitors: Vec<(Monitor<Unreliable, 4>, Config<Unreliable>)> = (0..6)
         .map(|k| {
             let c = random_config(&mut rng, k);
             (Monitor::new(c).expect("valid random config"), c)
         })
         .collect();
+    fuzz(
+        "ellipsoid / misbehaving limit",
+        monitors,
+        5_000_000,
+        &mut rng,
+    );
+}
+
+#[test]
+fn the_shipped_tables_on_the_monitor_path_never_panic_nor_produce_nan() {
+    let mut rng = Rng(0x7ab1_e500_0000_0004);
+    let monitors: Vec<(Monitor<LimitTable<'static>, 4>, Config<LimitTable<'static>>)> = [
+        Sole::circle(0.12f32).unwrap(),
+        Sole::rectangle(0.104f32, 0.0708).unwrap(),
+        Sole::circle(0.05f32).unwrap(),
+        Sole::rectangle(0.208f32, 0.1416).unwrap(),
+    ]
+    .into_iter()
+    .enumerate()
+    .map(|(k, sole)| {
+        let limit = tables::shipped_for(sole).expect("a shipped table for this sole");
+        // The random mounting, μ and debounce of `random_config`, on this sole and table.
+        let r = random_config(&mut rng, k);
+        let c = Config {
+            limit,
+            sole,
+            mu: r.mu,
+            mounting: r.mounting,
+            contact: r.contact,
+            tip: r.tip,
+            slip: r.slip,
+            debounce: r.debounce,
+            sensor: r.sensor,
+        };
+        (Monitor::new(c).expect("valid config"), c)
+    })
+    .collect();
+    fuzz("shipped LimitTable", monitors, 2_000_000, &mut rng);
+}
+
+/// Feeds `samples` random samples round-robin to `monitors` and checks every status.
+fn fuzz<L: SlipLimit + Copy>(
+    name: &str,
+    mut monitors: Vec<(Monitor<L, 4>, Config<L>)>,
+    samples: usize,
+    rng: &mut Rng,
+) {
     let mut times = vec![0u32; monitors.len()];
     let (mut faults, mut contact, mut transitions, mut popped) = (0usize, 0usize, 0u64, 0u64);
     let mut histogram = [0usize; 7];
     let mut previous: Vec<State> = vec![State::NoContact; monitors.len()];
 
-    for i in 0..SAMPLES {
+    for i in 0..samples {
         let k = i % monitors.len();
         let (monitor, config) = &mut monitors[k];
         let fs = config.sensor.force_max;
@@ -206,20 +253,20 @@ fn a_million_random_samples_never_panic_nor_produce_nan() {
         let fz = if rng.chance(0.8) {
             rng.range(-fs[2] as f64 * 0.9, 20.0)
         } else {
-            channel(&mut rng, clean, 400.0, fs[2])
+            channel(rng, clean, 400.0, fs[2])
         };
         let sample = Sample {
             t: times[k],
             wrench: Wrench::new(
                 [
-                    channel(&mut rng, clean, 300.0, fs[0]),
-                    channel(&mut rng, clean, 300.0, fs[1]),
+                    channel(rng, clean, 300.0, fs[0]),
+                    channel(rng, clean, 300.0, fs[1]),
                     fz,
                 ],
                 [
-                    channel(&mut rng, clean, 15.0, ms[0]),
-                    channel(&mut rng, clean, 15.0, ms[1]),
-                    channel(&mut rng, clean, 15.0, ms[2]),
+                    channel(rng, clean, 15.0, ms[0]),
+                    channel(rng, clean, 15.0, ms[1]),
+                    channel(rng, clean, 15.0, ms[2]),
                 ],
             ),
             saturated: !clean && rng.chance(0.02),
@@ -253,7 +300,7 @@ fn a_million_random_samples_never_panic_nor_produce_nan() {
     // Every transition became an event that was either drained or counted as dropped.
     assert_eq!(popped + dropped, transitions);
     println!(
-        "monitor fuzz: {SAMPLES} samples, {faults} faults, {contact} judged in contact, \
+        "monitor fuzz ({name}): {samples} samples, {faults} faults, {contact} judged in contact, \
          {transitions} transitions ({dropped} events dropped)"
     );
     println!(
@@ -269,7 +316,7 @@ fn a_million_random_samples_never_panic_nor_produce_nan() {
     // The generator reaches every part of the state machine.
     assert!(histogram.iter().all(|&n| n > 100), "{histogram:?}");
     assert!(
-        faults > SAMPLES / 10 && contact > SAMPLES / 20,
+        faults > samples / 10 && contact > samples / 20,
         "{faults} {contact}"
     );
 }

@@ -4,22 +4,23 @@
 
 use core::mem::size_of;
 
+use soleguard::LimitTable;
 use soleguard::monitor::{Event, Monitor, Sample, Status};
 
 #[test]
 fn monitor_and_status_fit_the_budget() {
     // The monitor's own state, without the slip limit it holds.
     let own = size_of::<Monitor<()>>();
-    // With a limit that is a reference to static table data (a fat pointer: the worst case).
-    let with_ref = size_of::<Monitor<&'static [f32]>>();
+    // As the firmware holds it: with the shipped friction-limit table.
+    let firmware = size_of::<Monitor<LimitTable<'static>>>();
     println!(
-        "size_of: Monitor<()> = {own} B, Monitor<&'static [f32]> = {with_ref} B, Status = {} B, \
+        "size_of: Monitor<()> = {own} B, Monitor<LimitTable> = {firmware} B, Status = {} B, \
          Event = {} B, Sample = {} B",
         size_of::<Status>(),
         size_of::<Event>(),
         size_of::<Sample>()
     );
-    assert!(with_ref <= 512, "Monitor is {with_ref} B");
+    assert!(firmware <= 512, "Monitor is {firmware} B");
     assert!(
         size_of::<Status>() <= 64,
         "Status is {} B",
