@@ -8,9 +8,12 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod calibration;
 pub mod model;
 pub mod slip_limit;
+pub mod status_frame;
 
+pub use calibration::{Calibration, CalibrationError, Tare};
 pub use model::contact::{
     Contact, ContactError, CorFriction, FrictionWrench, Limits, PressureLaw, Spin,
 };
@@ -18,3 +21,4 @@ pub use model::real::Real;
 pub use model::sole::{Sole, SoleError};
 pub use model::wrench::{Mounting, MountingError, Wrench};
 pub use slip_limit::{SlipLimit, SlipQuery};
+pub use status_frame::{FrameError, StatusFrame};

@@ -1,1 +1,3 @@
 //! Host-side tools and test support for soleguard (std).
+
+pub mod status_stream;
