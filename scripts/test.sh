@@ -10,3 +10,9 @@ cargo test --workspace --release
 echo "== library builds for the MCU (no std leak), with and without defmt" >&2
 cargo build -p soleguard --release --target thumbv7em-none-eabihf
 cargo build -p soleguard --release --target thumbv7em-none-eabihf --features defmt
+
+echo "== ADS131M06 driver: mock-bus framing tests on the host, build for the MCU" >&2
+(cd boards/ads131m06 && cargo test --release && cargo build --release --target thumbv7em-none-eabihf)
+
+echo "== ankle board firmware (STM32F405RG, stm32f4xx-hal) builds; flash/RAM size" >&2
+(cd boards/ankle-f405 && cargo build --release && arm-none-eabi-size target/thumbv7em-none-eabihf/release/ankle-f405)
