@@ -16,6 +16,19 @@ for b in boards/*/; do
   [ -f "$b/Cargo.toml" ] && (cd "$b" && cargo build --release)
 done
 
+# boards/panic-check linking (above) proves the monitor's update path has no panic;
+# the check can fail: a deliberate out-of-bounds index must break the link.
+if out=$(cd boards/panic-check && cargo build --release --features self-test 2>&1); then
+  echo "panic-check: the self-test linked, so the check proves nothing" >&2
+  exit 1
+elif grep -q soleguard_panic_path_survived <<<"$out"; then
+  echo "panic-check: the self-test correctly failed to link" >&2
+else
+  echo "$out" >&2
+  echo "panic-check: the self-test failed for another reason" >&2
+  exit 1
+fi
+
 echo "== ADS131M06 driver: mock-bus framing tests on the host, build for the MCU" >&2
 (cd boards/ads131m06 && cargo test --release && cargo build --release --target thumbv7em-none-eabihf)
 

@@ -10,6 +10,7 @@
 
 pub mod calibration;
 pub mod model;
+pub mod monitor;
 pub mod slip_limit;
 pub mod status_frame;
 
@@ -20,5 +21,6 @@ pub use model::contact::{
 pub use model::real::Real;
 pub use model::sole::{Sole, SoleError};
 pub use model::wrench::{Mounting, MountingError, Wrench};
+pub use monitor::{Config, ConfigError, Event, Fault, Monitor, Sample, SlipKind, State, Status};
 pub use slip_limit::{SlipLimit, SlipQuery};
 pub use status_frame::{FrameError, StatusFrame};

@@ -2,5 +2,6 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod baselines;
 pub mod eval;
 pub mod status_stream;
