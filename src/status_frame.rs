@@ -30,6 +30,8 @@ pub const STATUS_FRAME_LEN: usize = 30;
 
 const CRC_AT: usize = STATUS_FRAME_LEN - 2;
 
+use crate::monitor::{Fault, State, Status};
+
 /// Codes of the monitor's states in the `state` byte.
 pub mod state_code {
     /// `Fz` below the contact threshold.
@@ -60,6 +62,27 @@ pub mod state_code {
     pub const FAULT_PULLING: u8 = 0x14;
     /// Fault: the sensor could not be read (ADC bus, CRC or DRDY timeout); no monitor result.
     pub const FAULT_SENSOR: u8 = 0x1F;
+
+    use crate::monitor::{Fault, SlipKind, State};
+
+    /// The code of a monitor [`State`].
+    pub const fn of(state: State) -> u8 {
+        match state {
+            State::NoContact => NO_CONTACT,
+            State::Stable => STABLE,
+            State::TipRisk => TIP_RISK,
+            State::Tipping => TIPPING,
+            State::SlipRisk => SLIP_RISK,
+            State::Slipping(SlipKind::Translational) => SLIPPING_TRANSLATIONAL,
+            State::Slipping(SlipKind::Rotational) => SLIPPING_ROTATIONAL,
+            State::Slipping(SlipKind::Coupled) => SLIPPING_COUPLED,
+            State::Fault(Fault::NonFinite) => FAULT_NON_FINITE,
+            State::Fault(Fault::Saturated) => FAULT_SATURATED,
+            State::Fault(Fault::Timestamp) => FAULT_TIMESTAMP,
+            State::Fault(Fault::Stale) => FAULT_STALE,
+            State::Fault(Fault::Pulling) => FAULT_PULLING,
+        }
+    }
 }
 
 /// Bits of the `flags` byte.
@@ -114,6 +137,32 @@ pub enum FrameError {
         /// CRC of the received bytes.
         computed: u16,
     },
+}
+
+impl From<&Status> for StatusFrame {
+    /// The frame of one monitor result; the board adds [`Flags::TARED`] and
+    /// [`Flags::SENSOR_FAULT`] itself.
+    fn from(status: &Status) -> Self {
+        let mut flags = 0;
+        if status.state.in_contact() {
+            flags |= Flags::CONTACT;
+        }
+        if status.coupled {
+            flags |= Flags::COUPLED;
+        }
+        if status.state == State::Fault(Fault::Saturated) {
+            flags |= Flags::SATURATED;
+        }
+        Self {
+            time_us: status.t,
+            state: state_code::of(status.state),
+            flags,
+            zmp: status.zmp,
+            utilization: status.utilization,
+            mu_required: status.mu_required,
+            tip_margin: status.tip_margin,
+        }
+    }
 }
 
 /// Writes `frame` into `out`; returns the number of bytes written ([`STATUS_FRAME_LEN`]).
@@ -211,6 +260,58 @@ mod tests {
         assert_eq!(out[24..28], [0, 0, 0, 0x3E]);
         let crc = u16::from_le_bytes([out[28], out[29]]);
         assert_eq!(crc, crc16_ccitt_false(&out[..28]));
+    }
+
+    #[test]
+    fn from_a_monitor_status() {
+        use crate::monitor::SlipKind;
+        let mut status = Status::empty(42, State::Slipping(SlipKind::Rotational));
+        status.zmp = [0.01, -0.02];
+        status.tip_margin = 0.03;
+        status.utilization = 1.25;
+        status.mu_required = 0.75;
+        status.coupled = true;
+        let f = StatusFrame::from(&status);
+        assert_eq!(f.time_us, 42);
+        assert_eq!(f.state, state_code::SLIPPING_ROTATIONAL);
+        assert_eq!(f.flags, Flags::CONTACT | Flags::COUPLED);
+        assert_eq!(
+            (f.zmp, f.tip_margin, f.utilization, f.mu_required),
+            ([0.01, -0.02], 0.03, 1.25, 0.75)
+        );
+        let f = StatusFrame::from(&Status::empty(7, State::Fault(Fault::Saturated)));
+        assert_eq!(
+            (f.state, f.flags),
+            (state_code::FAULT_SATURATED, Flags::SATURATED)
+        );
+        let f = StatusFrame::from(&Status::empty(7, State::NoContact));
+        assert_eq!((f.state, f.flags), (state_code::NO_CONTACT, 0));
+    }
+
+    #[test]
+    fn state_codes_are_distinct() {
+        use crate::monitor::SlipKind;
+        let all = [
+            State::NoContact,
+            State::Stable,
+            State::TipRisk,
+            State::Tipping,
+            State::SlipRisk,
+            State::Slipping(SlipKind::Translational),
+            State::Slipping(SlipKind::Rotational),
+            State::Slipping(SlipKind::Coupled),
+            State::Fault(Fault::NonFinite),
+            State::Fault(Fault::Saturated),
+            State::Fault(Fault::Timestamp),
+            State::Fault(Fault::Stale),
+            State::Fault(Fault::Pulling),
+        ];
+        for (i, a) in all.iter().enumerate() {
+            assert_ne!(state_code::of(*a), state_code::FAULT_SENSOR);
+            for b in &all[i + 1..] {
+                assert_ne!(state_code::of(*a), state_code::of(*b));
+            }
+        }
     }
 
     #[test]

@@ -49,9 +49,15 @@ pub const MU: f32 = 0.6;
 pub const SENSOR_HEIGHT_M: f32 = 0.045;
 /// Mass of the foot below the sensor (kg).
 pub const MASS_BELOW_KG: f32 = 0.35;
-/// Contact threshold `Fz_min` (N).
-pub const FZ_MIN_N: f32 = 15.0;
-/// Tip margin below which the state is tip risk (m).
-pub const TIP_RISK_MARGIN_M: f32 = 0.01;
-/// Utilization above which the state is slip risk.
-pub const SLIP_RISK_UTILIZATION: f32 = 0.8;
+/// Contact starts when the ground-reaction `Fz` exceeds this (N).
+pub const FZ_ENTER_N: f32 = 20.0;
+/// Contact ends when `Fz` drops below this (N).
+pub const FZ_LEAVE_N: f32 = 10.0;
+/// `Fz` below minus this is a pulling fault (N).
+pub const FZ_PULL_N: f32 = 50.0;
+/// Sensor full scale in x, y, z (N), matching the placeholder calibration.
+pub const FORCE_FULL_SCALE_N: [f32; 3] = [500.0, 500.0, 1500.0];
+/// Sensor full scale about x, y, z (N·m).
+pub const MOMENT_FULL_SCALE_NM: [f32; 3] = [30.0, 30.0, 30.0];
+/// Longest gap between samples before the monitor restarts its history (µs).
+pub const MAX_SAMPLE_GAP_US: u32 = 20_000;

@@ -1,7 +1,7 @@
 //! soleguard on the ankle board: an STM32F405RG reads the six strain-gauge bridges of the ankle
 //! F/T sensor through an ADS131M06 on every DRDY, turns them into the sensor-frame wrench
-//! (calibration matrix, offsets, tare in the air), judges tip and slip, and streams one status
-//! frame per sample over USART2 to the main controller. Logs go out over RTT (defmt).
+//! (calibration matrix, offsets, tare in the air), runs soleguard's monitor on it, and streams one
+//! status frame per sample over USART2 to the main controller. Logs go out over RTT (defmt).
 //!
 //! Wiring: SPI1 PA5 SCK, PA6 MISO (DOUT), PA7 MOSI (DIN), PA4 CS; PB0 DRDY (active low);
 //! PB1 SYNC/RESET (held high); USART2 PA2 TX, PA3 RX (unused); CLKIN from an 8.192 MHz oscillator.
@@ -9,7 +9,7 @@
 #![no_main]
 
 mod config;
-mod judge;
+mod limit;
 
 use ads131m06::{Ads131m06, Channel, Error, Frame};
 use cortex_m_rt::entry;
@@ -20,8 +20,11 @@ use embedded_hal::spi::SpiDevice;
 use embedded_hal_bus::spi::ExclusiveDevice;
 use embedded_io::Write;
 use panic_probe as _;
+use soleguard::monitor::{ContactThresholds, SensorLimits};
 use soleguard::status_frame::{Flags, STATUS_FRAME_LEN, StatusFrame, encode, state_code};
-use soleguard::{Calibration, Mounting, Sole, Tare, Wrench};
+use soleguard::{
+    Calibration, Config as MonitorConfig, Monitor, Mounting, Sample, Sole, State, Tare, Wrench,
+};
 use stm32f4xx_hal::{
     gpio::PinState,
     pac,
@@ -80,9 +83,26 @@ fn main() -> ! {
     };
     let mut mounting = Mounting::aligned(SENSOR_HEIGHT_M);
     mounting.mass_below = MASS_BELOW_KG;
-    if mounting.validate().is_err() {
-        panic!("invalid mounting constants");
-    }
+    let mut monitor_config = MonitorConfig::new(
+        limit::Ellipsoid::rectangle(SOLE_HALF_LENGTH_M, SOLE_HALF_WIDTH_M),
+        sole,
+        MU,
+        mounting,
+    );
+    monitor_config.contact = ContactThresholds {
+        fz_enter: FZ_ENTER_N,
+        fz_leave: FZ_LEAVE_N,
+        fz_pull: FZ_PULL_N,
+    };
+    monitor_config.sensor = SensorLimits {
+        force_max: FORCE_FULL_SCALE_N,
+        moment_max: MOMENT_FULL_SCALE_NM,
+        max_gap_us: MAX_SAMPLE_GAP_US,
+    };
+    let mut monitor = match Monitor::<_, 8>::new(monitor_config) {
+        Ok(m) => m,
+        Err(e) => defmt::panic!("invalid monitor constants: {}", e),
+    };
     // In the air the sensor still carries the foot below it: the tare keeps that reading.
     let in_air = mounting.sensor_reading(&Wrench::default());
     let mut tare = Tare::new(TARE_SAMPLES, in_air);
@@ -110,13 +130,19 @@ fn main() -> ! {
                 let saturated = is_saturated(&adc_frame);
                 let volts = adc_frame.volts(&adc.gains());
                 let raw = calibration.wrench(&volts);
-                let sensor = tare.apply(&raw);
-                let ground = mounting.ground_reaction(&sensor);
-                let contact = ground.force[2] > FZ_MIN_N;
-                if TARE_ENABLED && !saturated && tare.update(&raw, !contact) {
+                let status = monitor.update(Sample {
+                    t: time_us,
+                    wrench: tare.apply(&raw),
+                    saturated,
+                });
+                let in_air = status.state == State::NoContact;
+                if TARE_ENABLED && !saturated && tare.update(&raw, in_air) {
                     defmt::debug!("tare updated");
                 }
-                let mut f = judge::judge(time_us, &ground, &sole, saturated);
+                for event in monitor.drain_events() {
+                    defmt::info!("{}", event);
+                }
+                let mut f = StatusFrame::from(&status);
                 if tare.bias().is_some() {
                     f.flags |= Flags::TARED;
                 }
