@@ -1,7 +1,8 @@
 //! Interim slip limit until the build-time `LimitTable` (issue 3) is on main: the ellipsoid limit
 //! surface (Howe & Cutkosky 1996) `μ_req = √((|F|/Fz)² + (M_zmp/(k Fz))²)` about the ZMP, with
 //! `k Fz` the rectangle's exact yaw capacity at `μ = 1` with the ZMP at the centre
-//! (`../shared/docs/physics.md`). It is optimistic for a ZMP near the sole edge.
+//! (`../shared/docs/physics.md`). It ignores how an off-centre ZMP shrinks the yaw capacity: the
+//! README's Baselines table measures it calling about a third of the exact model's slips safe.
 
 use soleguard::{SlipLimit, SlipQuery};
 
