@@ -9,12 +9,16 @@
 #![deny(missing_docs)]
 
 pub mod calibration;
+pub mod exact_limit;
+pub mod limit_table;
 pub mod model;
 pub mod monitor;
 pub mod slip_limit;
 pub mod status_frame;
+pub mod tables;
 
 pub use calibration::{Calibration, CalibrationError, Tare};
+pub use exact_limit::ExactLimit;
 pub use model::contact::{
     Contact, ContactError, CorFriction, FrictionWrench, Limits, PressureLaw, Spin,
 };
@@ -24,3 +28,4 @@ pub use model::wrench::{Mounting, MountingError, Wrench};
 pub use monitor::{Config, ConfigError, Event, Fault, Monitor, Sample, SlipKind, State, Status};
 pub use slip_limit::{SlipLimit, SlipQuery};
 pub use status_frame::{FrameError, StatusFrame};
+pub use tables::{LimitTable, LimitTableError};

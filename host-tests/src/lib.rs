@@ -4,10 +4,12 @@
 
 pub mod baselines;
 pub mod eval;
+pub mod eval_table;
 pub mod figures;
 pub mod mounting_file;
 pub mod plots;
 pub mod replay;
 pub mod status_stream;
+pub mod table_build;
 pub mod trace;
 pub mod tracegen;

@@ -1,0 +1,90 @@
+//! What the table generator asks of a limit-surface model, and the adapter to the exact model.
+//!
+//! Units are those of a reference sole with `μ = 1`, `Fz = 1` and `L = 1` (rectangle `l = 1`,
+//! `w = aspect`; circle `R = 1`): forces in `μ Fz`, moments in `μ Fz L`, lengths in `L`.
+
+use super::table::TableShape;
+use crate::model::contact::{Contact, PressureLaw, Spin};
+use crate::model::sole::Sole;
+
+/// A family of limit surfaces indexed by the ZMP.
+pub trait LimitSurface: Sync {
+    /// The surface for one ZMP.
+    type Loaded: LoadedSurface;
+    /// The surface at ZMP `zmp` (reference-sole lengths); `None` where the model is undefined.
+    fn load(&self, zmp: [f64; 2]) -> Option<Self::Loaded>;
+}
+
+/// The limit surface at one ZMP.
+pub trait LoadedSurface {
+    /// Largest `|Moz|` friction resists with zero tangential force (pure rotation).
+    fn rotation_moment(&self) -> Option<f64>;
+    /// Utilization (gauge) of the friction wrench `(f, mz)`, `mz` about the sole centre.
+    fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64>;
+    /// Calls `f` with points `(fx, fy, mz)` of the limit surface spread over all of it, about
+    /// `4 n²` of them, each from a cheap forward evaluation.
+    fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3]));
+}
+
+/// The exact model (clipped pressure) on the reference sole of a table shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExactSurface {
+    sole: Sole<f64>,
+}
+
+impl ExactSurface {
+    /// The reference sole of `shape` (`None` for a non-positive aspect ratio).
+    pub fn new(shape: TableShape) -> Option<Self> {
+        let sole = match shape {
+            TableShape::Circle => Sole::circle(1.0),
+            TableShape::Rectangle { aspect } => Sole::rectangle(1.0, aspect as f64),
+        };
+        sole.ok().map(|sole| ExactSurface { sole })
+    }
+
+    /// The reference sole.
+    pub fn sole(&self) -> Sole<f64> {
+        self.sole
+    }
+}
+
+impl LimitSurface for ExactSurface {
+    type Loaded = Contact;
+    fn load(&self, zmp: [f64; 2]) -> Option<Contact> {
+        Contact::new(self.sole, 1.0, 1.0, zmp, PressureLaw::Clipped).ok()
+    }
+}
+
+impl LoadedSurface for Contact {
+    fn rotation_moment(&self) -> Option<f64> {
+        self.limits([0.0, 0.0]).ok().map(|l| l.mz_max)
+    }
+    fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64> {
+        Contact::utilization(self, f, mz).ok()
+    }
+    /// CoRs on a polar grid about the pure-rotation CoR, radius `ρ = 2σ t/(1 − t)` for `n`
+    /// values of `t` in `(0, 1)` and `2n` angles, both spins, plus `2n` pure translations.
+    fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3])) {
+        let Ok(lim) = self.limits([0.0, 0.0]) else {
+            return;
+        };
+        let (centre, scale) = (lim.cor_max, 2.0 * lim.mz_max / (self.mu() * self.fz()));
+        let m = 2 * n;
+        for j in 0..m {
+            let th = core::f64::consts::TAU * (j as f64 + 0.5) / m as f64;
+            let (s, c) = (libm::sin(th), libm::cos(th));
+            for i in 0..n {
+                let t = (i as f64 + 0.5) / n as f64;
+                let rho = scale * t / (1.0 - t);
+                let cor = [centre[0] + rho * c, centre[1] + rho * s];
+                for spin in [Spin::Ccw, Spin::Cw] {
+                    let w = self.friction_at_cor(cor, spin);
+                    f([w.fx, w.fy, w.mz]);
+                }
+            }
+            if let Ok(w) = self.translation([c, s]) {
+                f([w.fx, w.fy, w.mz]);
+            }
+        }
+    }
+}
