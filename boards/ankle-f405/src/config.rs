@@ -39,7 +39,8 @@ pub const TARE_ENABLED: bool = true;
 /// Samples averaged per tare (0.5 s at 1 kSPS).
 pub const TARE_SAMPLES: u32 = 500;
 
-/// Sole half-length `l` (m) — the paper's rectangular foot.
+/// Sole half-length `l` (m) — the paper's rectangular foot, whose aspect ratio has a shipped
+/// friction-limit table (`soleguard::tables::RECT_PAPER`); another ratio needs its own table.
 pub const SOLE_HALF_LENGTH_M: f32 = 0.104;
 /// Sole half-width `w` (m).
 pub const SOLE_HALF_WIDTH_M: f32 = 0.0708;

@@ -9,7 +9,6 @@
 #![no_main]
 
 mod config;
-mod limit;
 
 use ads131m06::{Ads131m06, Channel, Error, Frame};
 use cortex_m_rt::entry;
@@ -23,7 +22,8 @@ use panic_probe as _;
 use soleguard::monitor::{ContactThresholds, SensorLimits};
 use soleguard::status_frame::{Flags, STATUS_FRAME_LEN, StatusFrame, encode, state_code};
 use soleguard::{
-    Calibration, Config as MonitorConfig, Monitor, Mounting, Sample, Sole, State, Tare, Wrench,
+    Calibration, Config as MonitorConfig, LimitTable, Monitor, Mounting, Sample, Sole, State, Tare,
+    Wrench,
 };
 use stm32f4xx_hal::{
     gpio::PinState,
@@ -83,12 +83,12 @@ fn main() -> ! {
     };
     let mut mounting = Mounting::aligned(SENSOR_HEIGHT_M);
     mounting.mass_below = MASS_BELOW_KG;
-    let mut monitor_config = MonitorConfig::new(
-        limit::Ellipsoid::rectangle(SOLE_HALF_LENGTH_M, SOLE_HALF_WIDTH_M),
-        sole,
-        MU,
-        mounting,
-    );
+    // The friction-limit table shipped for the paper's rectangle aspect ratio (certified against
+    // the exact model at build time, tables/REPORT.md); naming it keeps the other tables out of flash.
+    let Ok(limit) = LimitTable::for_sole(&soleguard::tables::RECT_PAPER, sole) else {
+        panic!("the sole does not fit the RECT_PAPER friction-limit table")
+    };
+    let mut monitor_config = MonitorConfig::new(limit, sole, MU, mounting);
     monitor_config.contact = ContactThresholds {
         fz_enter: FZ_ENTER_N,
         fz_leave: FZ_LEAVE_N,
