@@ -32,3 +32,9 @@ fi
 echo "== C ABI: the C test program against the static library, on the host and under QEMU" >&2
 bash ffi/tests/c/run.sh host
 bash ffi/tests/c/run.sh arm
+
+echo "== ADS131M06 driver: mock-bus framing tests on the host, build for the MCU" >&2
+(cd boards/ads131m06 && cargo test --release && cargo build --release --target thumbv7em-none-eabihf)
+
+echo "== ankle board firmware (STM32F405RG) flash/RAM size" >&2
+arm-none-eabi-size boards/ankle-f405/target/thumbv7em-none-eabihf/release/ankle-f405

@@ -9,6 +9,7 @@ pub mod figures;
 pub mod mounting_file;
 pub mod plots;
 pub mod replay;
+pub mod status_stream;
 pub mod table_build;
 pub mod trace;
 pub mod tracegen;
