@@ -177,16 +177,10 @@ fn geometry(j: &Job) -> Table<'_> {
     Table {
         shape: j.shape,
         zmp: [
-            Axis {
-                segments: &j.segs[0],
-            },
-            Axis {
-                segments: &j.segs[1],
-            },
+            Axis::new(&j.segs[0]),
+            Axis::new(&j.segs[1]),
         ],
-        direction: Axis {
-            segments: &j.segs[2],
-        },
+        direction: Axis::new(&j.segs[2]),
         rotation_sub: j.spec.grid.rotation_sub,
         rotation_inv: &[],
         value_scale: 1.0,
@@ -286,7 +280,7 @@ fn axis_lit(segs: &[Segment]) -> String {
     if segs.is_empty() {
         return "Axis::POINT".into();
     }
-    let mut s = String::from("Axis { segments: &[");
+    let mut s = String::from("Axis::new(&[");
     for g in segs {
         write!(
             s,
@@ -298,7 +292,7 @@ fn axis_lit(segs: &[Segment]) -> String {
         )
         .unwrap();
     }
-    s.push_str("] }");
+    s.push_str("])");
     s
 }
 

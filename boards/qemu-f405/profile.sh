@@ -5,7 +5,9 @@
 # with `-dfilter`), weights each instruction address by its execution count, and sums per
 # function over the inline chain (a function's figure includes what was inlined into it).
 # Figures are instructions per `update_table` call (the replay + benchmark make 2 calls/sample).
-# Usage: boards/qemu-f405/profile.sh [elf]   (after cargo build --release)
+# PROFILE_FN=update_constant profiles the monitor with the constant slip limit instead.
+# Usage: [PROFILE_LINES=1] [PROFILE_FN=...] boards/qemu-f405/profile.sh [elf]   (after cargo build --release;
+# PROFILE_LINES=1 adds a per-source-line breakdown)
 set -euo pipefail
 cd "$(dirname "$0")"
 elf="${1:-target/thumbv7em-none-eabihf/release/soleguard-qemu-f405}"
@@ -13,14 +15,14 @@ bin="$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 # Address ranges: update_table and every out-of-line soleguard function.
-ranges="$("$bin/llvm-nm" --print-size --radix=x -C "$elf" | awk '
-  $3 ~ /[tT]/ && ($0 ~ /update_table/ || $4 ~ /^soleguard::/) && $0 !~ /model::|ExactLimit|validate/ {
+ranges="$("$bin/llvm-nm" --print-size --radix=x -C "$elf" | awk -v fn="${PROFILE_FN:-update_table}" '
+  $3 ~ /[tT]/ && ($0 ~ fn || $4 ~ /^soleguard::/) && $0 !~ /model::|ExactLimit|validate/ {
     printf "%s0x%s+0x%s", sep, $1, $2; sep = "," }')"
 timeout 300 qemu-system-arm -cpu cortex-m4 -machine netduinoplus2 -nographic \
   -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" \
   -d in_asm,exec,nochain -dfilter "$ranges" -D "$tmp/qemu.log" >/dev/null || true
 python3 - "$tmp" "$elf" <<'PY'
-import collections, re, subprocess, sys
+import collections, os, re, subprocess, sys
 tmp, elf = sys.argv[1], sys.argv[2]
 blocks, cur, runs = {}, None, collections.Counter()
 insn = re.compile(r"^0x([0-9a-f]{8}):")
@@ -39,6 +41,10 @@ for pc, n in runs.items():
     for a in blocks.get(pc, []):
         count[a] += n
 addrs = sorted(count)
+lines_out = subprocess.run(["arm-none-eabi-addr2line", "-a", "-C", "-e", elf],
+                     input="\n".join(f"0x{a:x}" for a in addrs), capture_output=True, text=True).stdout.split("\n")
+where = {int(lines_out[i], 16): lines_out[i + 1].split("/")[-1].split(" ")[0]
+         for i in range(0, len(lines_out) - 1, 2) if lines_out[i].startswith("0x")}
 out = subprocess.run(["arm-none-eabi-addr2line", "-a", "-i", "-f", "-C", "-e", elf],
                      input="\n".join(f"0x{a:x}" for a in addrs), capture_output=True, text=True).stdout
 chains, a, lines = {}, None, out.split("\n")
@@ -55,9 +61,22 @@ calls = 0
 for addr, n in count.items():
     for f in dict.fromkeys(chains.get(addr, [])):
         total[f] += n
-entry = min(a for a in addrs if any("update_table" in f for f in chains.get(a, [])))
+fn = os.environ.get("PROFILE_FN", "update_table")
+entry = min(a for a in addrs if any(fn in f for f in chains.get(a, [])))
 calls = count[entry]
-print(f"{calls} update_table calls, {sum(count.values()) / max(calls, 1):.0f} instructions per call")
+print(f"{calls} {fn} calls, {sum(count.values()) / max(calls, 1):.0f} instructions per call")
 for f, n in total.most_common(30):
     print(f"{n / max(calls, 1):8.1f}  {f}")
+# Per source line (innermost inlined location), with PROFILE_LINES=1.
+import os
+if os.environ.get("PROFILE_LINES"):
+    per_line = collections.Counter()
+    for addr, n in count.items():
+        per_line[where.get(addr, "?")] += n
+    with open("/tmp/profile_addrs.txt", "w") as fh:
+        for addr in addrs:
+            fh.write(f"{addr:x} {count[addr]} {where.get(addr, '?')}\n")
+    print("-- per source line (innermost) --")
+    for f, n in per_line.most_common(60):
+        print(f"{n / max(calls, 1):8.1f}  {f}")
 PY

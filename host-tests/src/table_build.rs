@@ -63,16 +63,10 @@ impl OwnedTable {
         Table {
             shape: self.shape,
             zmp: [
-                Axis {
-                    segments: &self.segments[0],
-                },
-                Axis {
-                    segments: &self.segments[1],
-                },
+                Axis::new(&self.segments[0]),
+                Axis::new(&self.segments[1]),
             ],
-            direction: Axis {
-                segments: &self.segments[2],
-            },
+            direction: Axis::new(&self.segments[2]),
             rotation_sub: self.rotation_sub,
             rotation_inv: &self.rotation_inv,
             value_scale: self.value_scale,

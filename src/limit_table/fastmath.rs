@@ -1,5 +1,6 @@
-//! The two float helpers the table lookup needs on a Cortex-M4F without a hardware square root
-//! in `libm`: a reciprocal square root by bit trick and two Newton steps (about ten instructions,
+//! The two float helpers the table lookup and the monitor need on a Cortex-M4F, where
+//! `libm::sqrtf` is a ~120-instruction software routine (no stable way to emit `vsqrt.f32` from
+//! `core`): a reciprocal square root by bit trick and two Newton steps (about ten instructions,
 //! relative error below 5e-6) and the Euclidean norm built on it. Deterministic IEEE `f32`, so the
 //! build script's certification sees exactly what the firmware computes.
 
@@ -12,7 +13,8 @@ pub fn rsqrt(x: f32) -> f32 {
     y * (1.5 - h * y * y)
 }
 
-/// `√x` for finite `x > 0` as `x · rsqrt(x)`, relative error below 5e-6.
+/// `√x` for finite `x ≥ 0` as `x · rsqrt(x)`: relative error below 5e-6 for normal `x`, exact
+/// `0` for `x = 0`, absolute error below 1e-24 for subnormal `x`.
 #[inline]
 pub fn sqrt(x: f32) -> f32 {
     x * rsqrt(x)
@@ -34,5 +36,25 @@ mod tests {
         }
         assert!(worst < 5e-6, "worst relative error {worst}");
         assert!((sqrt(4.0) - 2.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn sqrt_over_all_binades_zero_and_subnormals() {
+        // Every 97th bit pattern from the smallest normal to f32::MAX.
+        let mut worst = 0.0f64;
+        let mut bits = f32::MIN_POSITIVE.to_bits();
+        while bits < f32::MAX.to_bits() {
+            let x = f32::from_bits(bits);
+            let exact = (x as f64).sqrt();
+            worst = worst.max(((sqrt(x) as f64) - exact).abs() / exact);
+            bits += 97;
+        }
+        assert!(worst < 5e-6, "worst relative error {worst:e}");
+        assert_eq!(sqrt(0.0), 0.0);
+        for bits in (1..f32::MIN_POSITIVE.to_bits()).step_by(9973) {
+            let x = f32::from_bits(bits);
+            let err = ((sqrt(x) as f64) - (x as f64).sqrt()).abs();
+            assert!(err < 1e-24 || err / (x as f64).sqrt() < 5e-6, "x={x:e} err={err:e}");
+        }
     }
 }

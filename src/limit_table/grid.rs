@@ -26,60 +26,171 @@ impl Segment {
     }
 }
 
+/// Most segments an axis may have.
+pub const MAX_SEGMENTS: usize = 4;
+
+/// Most uniform bins of the segment lookup (every segment end must fall on a bin edge).
+pub const MAX_BINS: usize = 64;
+
 /// One table axis: consecutive segments (each starts where the previous one ends). An axis with
 /// no segment is a single node at 0 (a dimension the table does not resolve).
+///
+/// Built by [`Axis::new`] (a `const fn`, so the shipped tables' axes are prepared at compile
+/// time), which also lays the axis out for the hot path: the axis is cut into `bins` equal bins
+/// whose edges include every segment end, each bin knows its segment, and the cell coordinate is
+/// one multiply-add of the bin coordinate with that segment's slope and intercept — no compare
+/// chain, no walk over the segments.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Axis<'a> {
     /// The segments, in increasing order.
     pub segments: &'a [Segment],
+    /// Number of cells.
+    cells: u16,
+    /// `false` when the segments are malformed, more than [`MAX_SEGMENTS`], or their ends do
+    /// not fit a grid of at most [`MAX_BINS`] equal bins.
+    well_formed: bool,
+    /// First and last covered coordinate.
+    span: [f32; 2],
+    /// Number of bins.
+    bins: u8,
+    /// Bins per unit of the coordinate.
+    inv_bin: f32,
+    /// Segment of each bin.
+    bin_segment: [u8; MAX_BINS],
+    /// Cell coordinate per bin coordinate in segment `k`.
+    slope: [f32; MAX_SEGMENTS],
+    /// Cell coordinate at bin coordinate 0 on segment `k`'s line.
+    intercept: [f32; MAX_SEGMENTS],
 }
 
 /// Why an axis is unusable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AxisError {
-    /// A bound is not finite, a segment is empty or reversed, or segments do not join.
+    /// A bound is not finite, a segment is empty or reversed, segments do not join, there are
+    /// more than [`MAX_SEGMENTS`] of them, or their ends fit no grid of [`MAX_BINS`] equal bins.
     Malformed,
 }
 
 impl<'a> Axis<'a> {
     /// The single-node axis.
-    pub const POINT: Axis<'static> = Axis { segments: &[] };
+    pub const POINT: Axis<'static> = Axis::new(&[]);
 
-    /// Checks that the segments are finite, non-empty, increasing and contiguous.
-    pub fn validate(&self) -> Result<(), AxisError> {
-        let mut prev_end: Option<f32> = None;
-        for s in self.segments {
-            let ok = s.start.is_finite()
-                && s.end.is_finite()
-                && s.end > s.start
-                && s.cells >= 1
-                && prev_end.is_none_or(|e| e == s.start);
-            if !ok {
-                return Err(AxisError::Malformed);
-            }
-            prev_end = Some(s.end);
+    /// The axis over `segments`, prepared for [`Axis::locate`]; [`Axis::validate`] tells whether
+    /// the segments are usable.
+    pub const fn new(segments: &'a [Segment]) -> Self {
+        let mut axis = Axis {
+            segments,
+            cells: 0,
+            well_formed: segments.len() <= MAX_SEGMENTS,
+            span: [0.0, 0.0],
+            bins: 1,
+            inv_bin: 0.0,
+            bin_segment: [0; MAX_BINS],
+            slope: [0.0; MAX_SEGMENTS],
+            intercept: [0.0; MAX_SEGMENTS],
+        };
+        if !axis.well_formed || segments.is_empty() {
+            return axis;
         }
-        Ok(())
+        let (lo, hi) = (segments[0].start, segments[segments.len() - 1].end);
+        let mut cells: u32 = 0;
+        let mut i = 0;
+        while i < segments.len() {
+            let s = &segments[i];
+            let joins = i == 0 || segments[i - 1].end == s.start;
+            if !(s.start.is_finite() && s.end.is_finite() && s.end > s.start && s.cells >= 1)
+                || !joins
+                || cells + s.cells as u32 > u16::MAX as u32
+            {
+                axis.well_formed = false;
+                return axis;
+            }
+            cells += s.cells as u32;
+            i += 1;
+        }
+        // The fewest equal bins whose edges hold every segment end (to 1e-4 of a bin).
+        let mut bins = 1;
+        while bins <= MAX_BINS {
+            let mut fits = true;
+            let mut k = 0;
+            while k + 1 < segments.len() {
+                let x = (segments[k].end - lo) / (hi - lo) * bins as f32;
+                let d = x - (x + 0.5) as u32 as f32;
+                if d > 1e-4 || d < -1e-4 {
+                    fits = false;
+                }
+                k += 1;
+            }
+            if fits {
+                break;
+            }
+            bins += 1;
+        }
+        if bins > MAX_BINS {
+            axis.well_formed = false;
+            return axis;
+        }
+        let inv_bin = bins as f32 / (hi - lo);
+        let mut b = 0;
+        while b < bins {
+            let mid = lo + (b as f32 + 0.5) / inv_bin;
+            let mut k = 0;
+            while k + 1 < segments.len() && mid > segments[k].end {
+                k += 1;
+            }
+            axis.bin_segment[b] = k as u8;
+            b += 1;
+        }
+        let mut first: u32 = 0;
+        let mut k = 0;
+        while k < segments.len() {
+            let s = &segments[k];
+            // cell = first + (t - start) inv_h, t = lo + x / inv_bin.
+            axis.slope[k] = s.inv_h / inv_bin;
+            axis.intercept[k] = first as f32 + (lo - s.start) * s.inv_h;
+            first += s.cells as u32;
+            k += 1;
+        }
+        axis.cells = cells as u16;
+        axis.span = [lo, hi];
+        axis.bins = bins as u8;
+        axis.inv_bin = inv_bin;
+        axis
+    }
+
+    /// Checks that the segments are finite, non-empty, increasing, contiguous and at most
+    /// [`MAX_SEGMENTS`].
+    pub fn validate(&self) -> Result<(), AxisError> {
+        let inv_ok = self.segments.iter().all(|s| s.inv_h.is_finite() && s.inv_h > 0.0);
+        if self.well_formed && inv_ok {
+            Ok(())
+        } else {
+            Err(AxisError::Malformed)
+        }
     }
 
     /// Number of nodes.
+    #[inline]
     pub fn nodes(&self) -> usize {
         self.cells() + 1
     }
 
     /// Number of cells (0 for the single-node axis).
+    #[inline]
     pub fn cells(&self) -> usize {
-        self.segments.iter().map(|s| s.cells as usize).sum()
+        self.cells as usize
     }
 
     /// Lowest covered coordinate.
+    #[inline]
     pub fn start(&self) -> f32 {
-        self.segments.first().map_or(0.0, |s| s.start)
+        self.span[0]
     }
 
     /// Highest covered coordinate.
+    #[inline]
     pub fn end(&self) -> f32 {
-        self.segments.last().map_or(0.0, |s| s.end)
+        self.span[1]
     }
 
     /// Coordinate of node `i` (`i < nodes()`), computed exactly as [`Axis::locate`] inverts it.
@@ -107,38 +218,56 @@ impl<'a> Axis<'a> {
     /// Cell index and fraction in `[0, 1]` of the coordinate `t`; `None` outside the axis or NaN.
     #[inline]
     pub fn locate(&self, t: f32) -> Option<(usize, f32)> {
-        let Some(first_seg) = self.segments.first() else {
+        if self.cells == 0 {
             return Some((0, 0.0));
-        };
-        if !(t >= first_seg.start) {
+        }
+        if !(t >= self.span[0] && t <= self.span[1]) {
             return None;
         }
-        let mut first = 0usize;
-        for s in self.segments {
-            if t <= s.end {
-                let x = (t - s.start) * s.inv_h;
-                let last = s.cells as usize - 1;
-                // `as usize` floors a non-negative float and saturates; clamp the far end.
-                let k = (x as usize).min(last);
-                return Some((first + k, x - k as f32));
-            }
-            first += s.cells as usize;
-        }
-        None
+        Some(self.cell_at(t))
     }
 
     /// As [`Axis::locate`], with `t` first clamped into the axis (for coordinates that are in
     /// range by construction but may overshoot by rounding). `None` only for NaN.
     #[inline]
     pub fn locate_clamped(&self, t: f32) -> Option<(usize, f32)> {
-        let t = if t < self.start() {
-            self.start()
-        } else if t > self.end() {
-            self.end()
+        if t.is_nan() {
+            return None;
+        }
+        if self.cells == 0 {
+            return Some((0, 0.0));
+        }
+        let t = if t < self.span[0] {
+            self.span[0]
+        } else if t > self.span[1] {
+            self.span[1]
         } else {
             t
         };
-        self.locate(t)
+        Some(self.cell_at(t))
+    }
+
+    /// Cell and fraction of a finite `t` known to lie in the axis up to rounding (a cube-face
+    /// coordinate): no range check; a rounding overshoot extrapolates the end cell by as much.
+    /// The single-node axis gives `(0, 0)`.
+    #[inline]
+    pub fn locate_near(&self, t: f32) -> (usize, f32) {
+        if self.cells == 0 {
+            return (0, 0.0);
+        }
+        self.cell_at(t)
+    }
+
+    /// Cell and fraction of `t` in `[start, end]`: bin, its segment's line, floor.
+    #[inline(always)]
+    fn cell_at(&self, t: f32) -> (usize, f32) {
+        let x = (t - self.span[0]) * self.inv_bin;
+        // `as` floors a non-negative float and saturates; the mask keeps the index in the array.
+        let bin = (x as usize).min(self.bins as usize - 1) & (MAX_BINS - 1);
+        let k = self.bin_segment[bin] as usize & (MAX_SEGMENTS - 1);
+        let g = x * self.slope[k] + self.intercept[k];
+        let cell = (g as usize).min(self.cells as usize - 1);
+        (cell, g - cell as f32)
     }
 }
 
@@ -150,7 +279,7 @@ mod tests {
 
     #[test]
     fn nodes_and_cells() {
-        let a = Axis { segments: &SEGS };
+        let a = Axis::new(&SEGS);
         assert!(a.validate().is_ok());
         assert_eq!(a.cells(), 10);
         assert_eq!(a.nodes(), 11);
@@ -162,9 +291,50 @@ mod tests {
         assert_eq!(Axis::POINT.locate(0.3), Some((0, 0.0)));
     }
 
+    /// The segment walk the bin lookup replaces: cell and fraction within the segment of `t`.
+    fn walk(segments: &[Segment], t: f32) -> (usize, f32) {
+        let mut first = 0;
+        for s in segments {
+            if t <= s.end {
+                let x = (t - s.start) * s.inv_h;
+                let k = (x as usize).min(s.cells as usize - 1);
+                return (first + k, x - k as f32);
+            }
+            first += s.cells as usize;
+        }
+        unreachable!()
+    }
+
+    #[test]
+    fn bin_lookup_matches_the_segment_walk() {
+        let dir = [
+            Segment::new(-1.0, -0.2, 5),
+            Segment::new(-0.2, 0.2, 4),
+            Segment::new(0.2, 1.0, 5),
+        ];
+        for segs in [&SEGS[..], &dir[..]] {
+            let a = Axis::new(segs);
+            assert!(a.validate().is_ok());
+            let (lo, hi) = (a.start(), a.end());
+            for i in 0..=10_000 {
+                let t = lo + (hi - lo) * (i as f32 / 10_000.0);
+                let (k, w) = a.locate(t).unwrap();
+                let (k2, w2) = walk(segs, t);
+                // At a node either neighbouring cell is right.
+                let same = (k == k2 && (w - w2).abs() < 1e-4)
+                    || (k + 1 == k2 && w > 0.9999 && w2 < 1e-4)
+                    || (k == k2 + 1 && w < 1e-4 && w2 > 0.9999);
+                assert!(same, "t = {t}: ({k}, {w}) vs ({k2}, {w2})");
+            }
+        }
+        // Segment ends on no grid of 64 equal bins.
+        let odd = [Segment::new(0.0, 0.3337, 1), Segment::new(0.3337, 1.0, 1)];
+        assert!(Axis::new(&odd).validate().is_err());
+    }
+
     #[test]
     fn locate_inverts_node() {
-        let a = Axis { segments: &SEGS };
+        let a = Axis::new(&SEGS);
         for i in 0..a.cells() {
             let (lo, hi) = a.cell_bounds(i);
             for f in [0.0f32, 0.25, 0.5, 0.9] {
@@ -180,7 +350,8 @@ mod tests {
                 assert!((w - f).abs() < 1e-4, "t = {t}: {w} vs {f}");
             }
         }
-        assert_eq!(a.locate(0.95), Some((9, 1.0)));
+        let (k, w) = a.locate(0.95).unwrap();
+        assert!(k == 9 && (w - 1.0).abs() < 1e-5, "{k} {w}");
         assert_eq!(a.locate(0.951), None);
         assert_eq!(a.locate(-0.001), None);
         assert_eq!(a.locate(f32::NAN), None);
@@ -191,10 +362,14 @@ mod tests {
     #[test]
     fn validate_rejects_gaps_and_reversal() {
         let gap = [Segment::new(0.0, 0.5, 2), Segment::new(0.6, 0.9, 2)];
-        assert!(Axis { segments: &gap }.validate().is_err());
+        assert!(Axis::new(&gap).validate().is_err());
         let rev = [Segment::new(0.5, 0.1, 2)];
-        assert!(Axis { segments: &rev }.validate().is_err());
+        assert!(Axis::new(&rev).validate().is_err());
         let nan = [Segment::new(0.0, f32::NAN, 2)];
-        assert!(Axis { segments: &nan }.validate().is_err());
+        assert!(Axis::new(&nan).validate().is_err());
+        let s = Segment::new(0.0, 1.0, 1);
+        let many = [s, Segment::new(1.0, 2.0, 1), Segment::new(2.0, 3.0, 1), Segment::new(3.0, 4.0, 1), Segment::new(4.0, 5.0, 1)];
+        assert!(Axis::new(&many).validate().is_err());
+        assert!(Axis::new(&many[..4]).validate().is_ok());
     }
 }

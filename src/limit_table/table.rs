@@ -244,8 +244,8 @@ impl Table<'_> {
         }
         let norm = n2 * rsqrt(n2);
         let (face, x, y) = to_face(q)?;
-        let (j0, v0) = self.direction.locate_clamped(x)?;
-        let (j1, v1) = self.direction.locate_clamped(y)?;
+        let (j0, v0) = self.direction.locate_near(x);
+        let (j1, v1) = self.direction.locate_near(y);
         Some(CellHit {
             zmp: [(i0, w0), (i1, w1)],
             face,
@@ -281,14 +281,12 @@ impl Table<'_> {
         let z = [z00, z00 + s1, z00 + n1, z00 + n1 + s1];
         let d = k * nd * nd + j0 * nd + j1;
         let per_zmp = 3 * nd * nd;
+        let values = self.values;
         let corner = |zk: usize| -> Option<f32> {
             let b = zk * per_zmp + d;
-            // One bounds check for the four direction corners.
-            let v = self.values.get(b..=b + nd + 1)?;
-            let at = |i: usize| v.get(i).map(|&x| x as f32);
-            let a = lerp(at(0)?, at(1)?, v1);
-            let bb = lerp(at(nd)?, at(nd + 1)?, v1);
-            Some(lerp(a, bb, v0))
+            let (a0, a1) = pair(values, b)?;
+            let (b0, b1) = pair(values, b + nd)?;
+            Some(lerp(lerp(a0, a1, v1), lerp(b0, b1, v1), v0))
         };
         let (t0, t1) = if s1 == 0 {
             // One ZMP axis (circle): 8 nodes.
@@ -315,19 +313,16 @@ impl Table<'_> {
             (i * k + s, x - s as f32)
         };
         let (a0, v0) = fine(i0, w0);
-        let (a1, v1, s1) = if n1 <= 1 {
-            (0, 0.0, 0)
-        } else {
-            let (a, v) = fine(i1, w1);
-            (a, v, 1)
-        };
+        let at = |i: usize| self.rotation_inv.get(i).copied();
+        if n1 <= 1 {
+            // One ZMP axis (circle): a line.
+            return Some(lerp(at(a0)?, at(a0 + 1)?, v0));
+        }
+        let (a1, v1) = fine(i1, w1);
         let m1 = (n1 - 1) * k + 1;
         let b = a0 * m1 + a1;
-        // One bounds check for the four corners.
-        let r = self.rotation_inv.get(b..=b + m1 + s1)?;
-        let at = |i: usize| r.get(i).copied();
-        let r0 = lerp(at(0)?, at(s1)?, v1);
-        let r1 = lerp(at(m1)?, at(m1 + s1)?, v1);
+        let r0 = lerp(at(b)?, at(b + 1)?, v1);
+        let r1 = lerp(at(b + m1)?, at(b + m1 + 1)?, v1);
         Some(lerp(r0, r1, v0))
     }
 
@@ -345,6 +340,13 @@ impl Table<'_> {
             TableShape::Circle => [z[0], 0.0],
         }
     }
+}
+
+/// Nodes `i` and `i + 1` of `values` (one bounds check for both).
+#[inline(always)]
+fn pair(values: &[u16], i: usize) -> Option<(f32, f32)> {
+    let &[a, b] = values.get(i..)?.first_chunk::<2>()?;
+    Some((a as f32, b as f32))
 }
 
 #[inline(always)]

@@ -169,8 +169,8 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
     let aspect = 0.68f32;
     let geometry = Table {
         shape: TableShape::Rectangle { aspect },
-        zmp: [Axis { segments: &RECT_X }, Axis { segments: &RECT_Y }],
-        direction: Axis { segments: &DIR },
+        zmp: [Axis::new(&RECT_X), Axis::new(&RECT_Y)],
+        direction: Axis::new(&DIR),
         rotation_sub: 4,
         rotation_inv: &[],
         value_scale: 1.0,
@@ -232,8 +232,8 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
 fn circle_stand_in_certifies_and_is_rotation_invariant() {
     let geometry = Table {
         shape: TableShape::Circle,
-        zmp: [Axis { segments: &CIRC_R }, Axis::POINT],
-        direction: Axis { segments: &DIR },
+        zmp: [Axis::new(&CIRC_R), Axis::POINT],
+        direction: Axis::new(&DIR),
         rotation_sub: 4,
         rotation_inv: &[],
         value_scale: 1.0,
@@ -274,12 +274,11 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
 
 #[test]
 fn impossible_budget_fails_with_the_worst_point() {
+    const ONE_CELL_PAIR: [Segment; 1] = [Segment::new(-1.0, 1.0, 2)];
     let geometry = Table {
         shape: TableShape::Circle,
-        zmp: [Axis { segments: &CIRC_R }, Axis::POINT],
-        direction: Axis {
-            segments: &[Segment::new(-1.0, 1.0, 2)],
-        },
+        zmp: [Axis::new(&CIRC_R), Axis::POINT],
+        direction: Axis::new(&ONE_CELL_PAIR),
         rotation_sub: 4,
         rotation_inv: &[],
         value_scale: 1.0,
@@ -303,8 +302,8 @@ fn impossible_budget_fails_with_the_worst_point() {
 fn lookup_reproduces_node_values() {
     let geometry = Table {
         shape: TableShape::Circle,
-        zmp: [Axis { segments: &CIRC_R }, Axis::POINT],
-        direction: Axis { segments: &DIR },
+        zmp: [Axis::new(&CIRC_R), Axis::POINT],
+        direction: Axis::new(&DIR),
         rotation_sub: 4,
         rotation_inv: &[],
         value_scale: 1.0,

@@ -10,7 +10,6 @@
 pub mod config;
 pub mod debounce;
 pub mod events;
-pub mod fast_sqrt;
 pub mod frame;
 pub mod status;
 pub mod tip;
@@ -23,6 +22,7 @@ pub use events::{Event, EventQueue};
 pub use status::{Fault, Sample, SlipKind, State, Status};
 pub use yaw::{YawCompensation, YawError, YawModel};
 
+use crate::limit_table::fastmath;
 use crate::model::sole::Sole;
 use crate::model::wrench::Wrench;
 use crate::slip_limit::{SlipLimit, SlipQuery};
@@ -249,7 +249,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         let inv_fz = 1.0 / fz;
         let zmp = [-wrench.moment[1] * inv_fz, wrench.moment[0] * inv_fz];
         let (tip_margin, tip_margin_normalized) = self.geometry.tip_margin(zmp);
-        let traction = fast_sqrt::sqrt(fx * fx + fy * fy) * inv_fz; // |F|/Fz
+        let traction = fastmath::sqrt(fx * fx + fy * fy) * inv_fz; // |F|/Fz
         let translational_utilization = traction * self.inv_mu;
 
         let mut coupled = None;
