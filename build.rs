@@ -176,10 +176,7 @@ fn job(path: &Path) -> Job {
 fn geometry(j: &Job) -> Table<'_> {
     Table {
         shape: j.shape,
-        zmp: [
-            Axis::new(&j.segs[0]),
-            Axis::new(&j.segs[1]),
-        ],
+        zmp: [Axis::new(&j.segs[0]), Axis::new(&j.segs[1])],
         direction: Axis::new(&j.segs[2]),
         rotation_sub: j.spec.grid.rotation_sub,
         rotation_inv: &[],

@@ -62,10 +62,7 @@ impl OwnedTable {
     pub fn table(&self) -> Table<'_> {
         Table {
             shape: self.shape,
-            zmp: [
-                Axis::new(&self.segments[0]),
-                Axis::new(&self.segments[1]),
-            ],
+            zmp: [Axis::new(&self.segments[0]), Axis::new(&self.segments[1])],
             direction: Axis::new(&self.segments[2]),
             rotation_sub: self.rotation_sub,
             rotation_inv: &self.rotation_inv,

@@ -98,8 +98,11 @@ impl<'a> Axis<'a> {
         while i < segments.len() {
             let s = &segments[i];
             let joins = i == 0 || segments[i - 1].end == s.start;
-            if !(s.start.is_finite() && s.end.is_finite() && s.end > s.start && s.cells >= 1)
-                || !joins
+            if !(s.start.is_finite()
+                && s.end.is_finite()
+                && s.end > s.start
+                && s.cells >= 1
+                && joins)
                 || cells + s.cells as u32 > u16::MAX as u32
             {
                 axis.well_formed = false;
@@ -161,7 +164,10 @@ impl<'a> Axis<'a> {
     /// Checks that the segments are finite, non-empty, increasing, contiguous and at most
     /// [`MAX_SEGMENTS`].
     pub fn validate(&self) -> Result<(), AxisError> {
-        let inv_ok = self.segments.iter().all(|s| s.inv_h.is_finite() && s.inv_h > 0.0);
+        let inv_ok = self
+            .segments
+            .iter()
+            .all(|s| s.inv_h.is_finite() && s.inv_h > 0.0);
         if self.well_formed && inv_ok {
             Ok(())
         } else {
@@ -368,7 +374,13 @@ mod tests {
         let nan = [Segment::new(0.0, f32::NAN, 2)];
         assert!(Axis::new(&nan).validate().is_err());
         let s = Segment::new(0.0, 1.0, 1);
-        let many = [s, Segment::new(1.0, 2.0, 1), Segment::new(2.0, 3.0, 1), Segment::new(3.0, 4.0, 1), Segment::new(4.0, 5.0, 1)];
+        let many = [
+            s,
+            Segment::new(1.0, 2.0, 1),
+            Segment::new(2.0, 3.0, 1),
+            Segment::new(3.0, 4.0, 1),
+            Segment::new(4.0, 5.0, 1),
+        ];
         assert!(Axis::new(&many).validate().is_err());
         assert!(Axis::new(&many[..4]).validate().is_ok());
     }
