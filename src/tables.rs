@@ -100,3 +100,32 @@ pub fn shipped_for<T: Real>(sole: Sole<T>) -> Option<LimitTable<'static>> {
     ALL.iter()
         .find_map(|(_, t)| LimitTable::for_sole(t, sole).ok())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_input_is_none_for_every_argument() {
+        for t in [&CIRCLE, &RECT_PAPER] {
+            let ok = ([0.3f32, 0.2], [0.1f32, -0.2], 0.05f32);
+            assert!(t.utilization(ok.0, ok.1, ok.2).is_some());
+            for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+                for i in 0..5 {
+                    let (mut z, mut f, mut m) = ok;
+                    match i {
+                        0 | 1 => z[i] = bad,
+                        2 | 3 => f[i - 2] = bad,
+                        _ => m = bad,
+                    }
+                    assert_eq!(
+                        t.utilization(z, f, m),
+                        None,
+                        "{:?} argument {i} = {bad}",
+                        t.shape
+                    );
+                }
+            }
+        }
+    }
+}

@@ -29,14 +29,15 @@ impl Segment {
 /// Most segments an axis may have.
 pub const MAX_SEGMENTS: usize = 4;
 
-/// Most uniform bins of the segment lookup (every segment end must fall on a bin edge).
+/// Size of the bin → segment map; an axis uses at most `MAX_BINS - 1` bins, so that a bin index
+/// of a coordinate in range (up to rounding) is in the map after one mask, without a clamp.
 pub const MAX_BINS: usize = 64;
 
 /// One table axis: consecutive segments (each starts where the previous one ends). An axis with
 /// no segment is a single node at 0 (a dimension the table does not resolve).
 ///
 /// Built by [`Axis::new`] (a `const fn`, so the shipped tables' axes are prepared at compile
-/// time), which also lays the axis out for the hot path: the axis is cut into `bins` equal bins
+/// time), which also lays the axis out for the hot path: the axis is cut into equal bins
 /// whose edges include every segment end, each bin knows its segment, and the cell coordinate is
 /// one multiply-add of the bin coordinate with that segment's slope and intercept — no compare
 /// chain, no walk over the segments.
@@ -47,15 +48,13 @@ pub struct Axis<'a> {
     /// Number of cells.
     cells: u16,
     /// `false` when the segments are malformed, more than [`MAX_SEGMENTS`], or their ends do
-    /// not fit a grid of at most [`MAX_BINS`] equal bins.
+    /// not fit a grid of fewer than [`MAX_BINS`] equal bins.
     well_formed: bool,
     /// First and last covered coordinate.
     span: [f32; 2],
-    /// Number of bins.
-    bins: u8,
     /// Bins per unit of the coordinate.
     inv_bin: f32,
-    /// Segment of each bin.
+    /// Segment of each bin (the last segment past the axis' last bin).
     bin_segment: [u8; MAX_BINS],
     /// Cell coordinate per bin coordinate in segment `k`.
     slope: [f32; MAX_SEGMENTS],
@@ -67,7 +66,7 @@ pub struct Axis<'a> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AxisError {
     /// A bound is not finite, a segment is empty or reversed, segments do not join, there are
-    /// more than [`MAX_SEGMENTS`] of them, or their ends fit no grid of [`MAX_BINS`] equal bins.
+    /// more than [`MAX_SEGMENTS`] of them, or their ends fit no grid of fewer than [`MAX_BINS`] equal bins.
     Malformed,
 }
 
@@ -83,7 +82,6 @@ impl<'a> Axis<'a> {
             cells: 0,
             well_formed: segments.len() <= MAX_SEGMENTS,
             span: [0.0, 0.0],
-            bins: 1,
             inv_bin: 0.0,
             bin_segment: [0; MAX_BINS],
             slope: [0.0; MAX_SEGMENTS],
@@ -113,7 +111,7 @@ impl<'a> Axis<'a> {
         }
         // The fewest equal bins whose edges hold every segment end (to 1e-4 of a bin).
         let mut bins = 1;
-        while bins <= MAX_BINS {
+        while bins < MAX_BINS {
             let mut fits = true;
             let mut k = 0;
             while k + 1 < segments.len() {
@@ -129,13 +127,13 @@ impl<'a> Axis<'a> {
             }
             bins += 1;
         }
-        if bins > MAX_BINS {
+        if bins >= MAX_BINS {
             axis.well_formed = false;
             return axis;
         }
         let inv_bin = bins as f32 / (hi - lo);
         let mut b = 0;
-        while b < bins {
+        while b < MAX_BINS {
             let mid = lo + (b as f32 + 0.5) / inv_bin;
             let mut k = 0;
             while k + 1 < segments.len() && mid > segments[k].end {
@@ -156,7 +154,6 @@ impl<'a> Axis<'a> {
         }
         axis.cells = cells as u16;
         axis.span = [lo, hi];
-        axis.bins = bins as u8;
         axis.inv_bin = inv_bin;
         axis
     }
@@ -268,8 +265,9 @@ impl<'a> Axis<'a> {
     #[inline(always)]
     fn cell_at(&self, t: f32) -> (usize, f32) {
         let x = (t - self.span[0]) * self.inv_bin;
-        // `as` floors a non-negative float and saturates; the mask keeps the index in the array.
-        let bin = (x as usize).min(self.bins as usize - 1) & (MAX_BINS - 1);
+        // `as` floors a non-negative float and saturates; `x` is at most the bin count, below
+        // `MAX_BINS`, up to rounding (bins past the last map to the last segment), the mask only proves the index in range.
+        let bin = x as usize & (MAX_BINS - 1);
         let k = self.bin_segment[bin] as usize & (MAX_SEGMENTS - 1);
         let g = x * self.slope[k] + self.intercept[k];
         let cell = (g as usize).min(self.cells as usize - 1);

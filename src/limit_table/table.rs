@@ -223,10 +223,10 @@ impl Table<'_> {
     /// `None` for non-finite input or a ZMP beyond the table's range.
     #[inline]
     pub fn utilization(&self, zmp: [f32; 2], force: [f32; 2], mz: f32) -> Option<f32> {
-        if !(zmp[0] + zmp[1] + force[0] + force[1] + mz).is_finite() {
-            return None;
-        }
+        // Non-finite input cannot give a finite result (a NaN or ±∞ ZMP is outside every axis, a
+        // non-finite load makes the norm NaN), so one check of the result covers the input.
         self.utilization_folded(&self.fold(zmp, force, mz))
+            .filter(|u| u.is_finite())
     }
 
     /// The table cell a folded load falls in: ZMP cell and fractions, face, direction cell and

@@ -54,16 +54,44 @@ impl Debounced {
     }
 }
 
-/// Level of `x` against rising thresholds: 2 if `x ≥ fail`, 1 if `x ≥ risk`, else 0.
-#[inline]
-pub fn level_at_or_above(x: f32, risk: f32, fail: f32) -> Level {
-    (x >= risk) as Level + (x >= fail) as Level
+/// A non-negative threshold as an ordered integer key, so that a level test is one integer
+/// compare instead of an FPU compare plus a status transfer: the IEEE bit patterns of
+/// non-negative floats are ordered like their values, negative floats have negative `i32`
+/// patterns (below every non-negative key), and adding `0.0` first turns `-0.0` into `+0.0`.
+/// For every non-NaN `x`: `key(x) < t.key()` exactly when `x < t`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Threshold(i32);
+
+impl Threshold {
+    /// The key of a threshold `t ≥ 0` (the config validates this).
+    pub fn new(t: f32) -> Self {
+        Threshold(key(t))
+    }
+
+    /// The integer key.
+    pub fn key(self) -> i32 {
+        self.0
+    }
 }
 
-/// Level of `x` against falling thresholds: 2 if `x < fail`, 1 if `x < risk`, else 0.
+/// The ordered integer key of a non-NaN `x` (see [`Threshold`]).
 #[inline]
-pub fn level_below(x: f32, risk: f32, fail: f32) -> Level {
-    (x < risk) as Level + (x < fail) as Level
+pub fn key(x: f32) -> i32 {
+    (x + 0.0).to_bits() as i32
+}
+
+/// Level of `x` (not NaN) against rising thresholds: 2 if `x ≥ fail`, 1 if `x ≥ risk`, else 0.
+#[inline]
+pub fn level_at_or_above(x: f32, risk: Threshold, fail: Threshold) -> Level {
+    let k = key(x);
+    (k >= risk.0) as Level + (k >= fail.0) as Level
+}
+
+/// Level of `x` (not NaN) against falling thresholds: 2 if `x < fail`, 1 if `x < risk`, else 0.
+#[inline]
+pub fn level_below(x: f32, risk: Threshold, fail: Threshold) -> Level {
+    let k = key(x);
+    (k < risk.0) as Level + (k < fail.0) as Level
 }
 
 #[cfg(test)]
@@ -118,12 +146,44 @@ mod tests {
 
     #[test]
     fn threshold_levels() {
-        assert_eq!(level_at_or_above(0.5, 0.8, 1.0), 0);
-        assert_eq!(level_at_or_above(0.8, 0.8, 1.0), 1);
-        assert_eq!(level_at_or_above(1.0, 0.8, 1.0), 2);
-        assert_eq!(level_below(0.5, 0.2, 0.0), 0);
-        assert_eq!(level_below(0.1, 0.2, 0.0), 1);
-        assert_eq!(level_below(-0.1, 0.2, 0.0), 2);
-        assert_eq!(level_below(0.0, 0.2, 0.0), 1);
+        let t = Threshold::new;
+        assert_eq!(level_at_or_above(0.5, t(0.8), t(1.0)), 0);
+        assert_eq!(level_at_or_above(0.8, t(0.8), t(1.0)), 1);
+        assert_eq!(level_at_or_above(1.0, t(0.8), t(1.0)), 2);
+        assert_eq!(level_below(0.5, t(0.2), t(0.0)), 0);
+        assert_eq!(level_below(0.1, t(0.2), t(0.0)), 1);
+        assert_eq!(level_below(-0.1, t(0.2), t(0.0)), 2);
+        assert_eq!(level_below(0.0, t(0.2), t(0.0)), 1);
+        assert_eq!(level_below(-0.0, t(0.2), t(0.0)), 1);
+        assert_eq!(level_below(0.0, t(0.2), t(-0.0)), 1);
+        assert_eq!(level_below(-f32::INFINITY, t(0.2), t(0.0)), 2);
+        assert_eq!(level_at_or_above(f32::INFINITY, t(0.8), t(1.0)), 2);
+    }
+
+    #[test]
+    fn integer_keys_order_like_the_floats() {
+        let xs = [
+            -f32::MAX,
+            -3.0,
+            -1e-30,
+            -f32::MIN_POSITIVE / 4.0,
+            -0.0,
+            0.0,
+            1e-42,
+            f32::MIN_POSITIVE,
+            1e-7,
+            0.2,
+            0.8,
+            1.0,
+            1.0 + f32::EPSILON,
+            7.5,
+            f32::MAX,
+        ];
+        for &t in xs.iter().filter(|t| **t >= 0.0) {
+            for &x in &xs {
+                assert_eq!(key(x) < Threshold::new(t).key(), x < t, "{x} < {t}");
+                assert_eq!(key(x) >= Threshold::new(t).key(), x >= t, "{x} >= {t}");
+            }
+        }
     }
 }

@@ -26,7 +26,7 @@ use crate::limit_table::fastmath;
 use crate::model::sole::Sole;
 use crate::model::wrench::Wrench;
 use crate::slip_limit::{SlipLimit, SlipQuery};
-use debounce::{Debounced, level_at_or_above, level_below};
+use debounce::{Debounced, Threshold, level_at_or_above, level_below};
 use frame::SensorToSole;
 use tip::SoleGeometry;
 
@@ -49,9 +49,14 @@ pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY> {
     sole: Sole<f32>,
     mu: f32,
     inv_mu: f32,
-    contact: ContactThresholds,
-    tip_thresholds: TipThresholds,
-    slip_thresholds: SlipThresholds,
+    /// `-fz_pull` (N).
+    fz_pull_limit: f32,
+    /// Contact thresholds as keys: enter, leave.
+    contact_keys: [Threshold; 2],
+    /// Tip thresholds as keys: risk enter, risk leave, tipping leave.
+    tip_keys: [Threshold; 3],
+    /// Slip thresholds as keys: risk enter, slipping enter, risk leave, slipping leave.
+    slip_keys: [Threshold; 4],
     debounce: Debounce,
     max_gap_us: u32,
     /// Bit patterns of the positive full scales `force_max`, `moment_max`.
@@ -75,9 +80,22 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
             sole: config.sole,
             mu: config.mu,
             inv_mu: 1.0 / config.mu,
-            contact: config.contact,
-            tip_thresholds: config.tip,
-            slip_thresholds: config.slip,
+            fz_pull_limit: -config.contact.fz_pull,
+            contact_keys: [config.contact.fz_enter, config.contact.fz_leave].map(Threshold::new),
+            tip_keys: {
+                let t = &config.tip;
+                [t.risk_enter, t.risk_leave, t.tipping_leave].map(Threshold::new)
+            },
+            slip_keys: {
+                let s = &config.slip;
+                [
+                    s.risk_enter,
+                    s.slipping_enter,
+                    s.risk_leave,
+                    s.slipping_leave,
+                ]
+                .map(Threshold::new)
+            },
             debounce: config.debounce,
             max_gap_us: config.sensor.max_gap_us,
             full_scale_bits: {
@@ -119,15 +137,18 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
 
         let wrench = self.frame.ground_reaction(&sample.wrench);
         let fz = wrench.force[2];
-        if fz < -self.contact.fz_pull {
+        if fz < self.fz_pull_limit {
             let mut status = Status::empty(t, State::Fault(Fault::Pulling));
             status.wrench = wrench;
             return self.fault(status);
         }
+        // Hysteresis on integer keys (`fz` is finite here, the thresholds positive).
+        let [enter, leave] = self.contact_keys;
+        let k = debounce::key(fz);
         self.in_contact = if self.in_contact {
-            fz >= self.contact.fz_leave
+            k >= leave.key()
         } else {
-            fz > self.contact.fz_enter
+            k > enter.key()
         };
         if !self.in_contact {
             self.tip.reset();
@@ -218,17 +239,21 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
     /// `true` iff every channel is strictly within its full scale (false for NaN and ±inf).
     ///
     /// Compares IEEE bit patterns as integers: for non-negative floats their order is the
-    /// numeric order, and `|NaN|`, `inf` have larger patterns than any finite full scale; this
-    /// avoids six FPU compare + status-transfer pairs.
+    /// numeric order, and `|NaN|`, `inf` have larger patterns than any finite full scale. Both
+    /// patterns are below `2³¹`, so `|x| − limit` is negative exactly when the channel is in
+    /// range, and the AND of the six differences is negative exactly when all are: no branch
+    /// per channel and no FPU compare + status transfer.
     fn in_range(&self, w: &Wrench<f32>) -> bool {
         const ABS: u32 = 0x7fff_ffff;
         let l = &self.full_scale_bits;
-        ((w.force[0].to_bits() & ABS) < l[0])
-            & ((w.force[1].to_bits() & ABS) < l[1])
-            & ((w.force[2].to_bits() & ABS) < l[2])
-            & ((w.moment[0].to_bits() & ABS) < l[3])
-            & ((w.moment[1].to_bits() & ABS) < l[4])
-            & ((w.moment[2].to_bits() & ABS) < l[5])
+        let d = |x: f32, limit: u32| ((x.to_bits() & ABS) as i32).wrapping_sub(limit as i32);
+        (d(w.force[0], l[0])
+            & d(w.force[1], l[1])
+            & d(w.force[2], l[2])
+            & d(w.moment[0], l[3])
+            & d(w.moment[1], l[4])
+            & d(w.moment[2], l[5]))
+            < 0
     }
 
     fn forget_history(&mut self) {
@@ -261,7 +286,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
                 fz,
             };
             if let Some(mu_req) = self.limit.mu_required(&query)
-                && (0.0..=MAX_MU_REQUIRED).contains(&mu_req)
+                && covered(mu_req)
             {
                 coupled = Some(mu_req);
             }
@@ -286,17 +311,20 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
 
     /// Feeds the debounce filters and sets `status.state`.
     fn judge(&mut self, status: &mut Status) {
-        let (tip, slip) = (&self.tip_thresholds, &self.slip_thresholds);
+        let (
+            [tip_enter, tip_leave, tipping_leave],
+            [slip_enter, slipping_enter, slip_leave, slipping_leave],
+        ) = (self.tip_keys, self.slip_keys);
         let m = status.tip_margin_normalized;
         let u = status.utilization;
         self.tip.update(
-            level_below(m, tip.risk_enter, 0.0),
-            level_below(m, tip.risk_leave, tip.tipping_leave),
+            level_below(m, tip_enter, Threshold::new(0.0)),
+            level_below(m, tip_leave, tipping_leave),
             &self.debounce,
         );
         let slip_changed = self.slip.update(
-            level_at_or_above(u, slip.risk_enter, slip.slipping_enter),
-            level_at_or_above(u, slip.risk_leave, slip.slipping_leave),
+            level_at_or_above(u, slip_enter, slipping_enter),
+            level_at_or_above(u, slip_leave, slipping_leave),
             &self.debounce,
         );
         if slip_changed && self.slip.level() == 2 {
@@ -326,6 +354,14 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
     }
 }
 
+/// `true` iff `0 ≤ μ_required ≤ MAX_MU_REQUIRED` (false for NaN): one unsigned compare of the
+/// bit pattern, since negative floats (sign bit set) and NaN have larger patterns than any
+/// non-negative float up to the limit; adding `0.0` makes `-0.0` count as `0`.
+#[inline]
+fn covered(mu_required: f32) -> bool {
+    (mu_required + 0.0).to_bits() <= MAX_MU_REQUIRED.to_bits()
+}
+
 /// The kind of a slip from the translational `u_t` and coupled `u` utilization (see [`SlipKind`]).
 pub fn classify_slip(translational_utilization: f32, utilization: f32) -> SlipKind {
     let (ut, u) = (translational_utilization, utilization);
@@ -340,3 +376,31 @@ pub fn classify_slip(translational_utilization: f32, utilization: f32) -> SlipKi
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod covered_tests {
+    use super::*;
+
+    #[test]
+    fn covered_is_the_closed_range_check() {
+        for x in [
+            -f32::INFINITY,
+            -1.0,
+            -1e-40,
+            -0.0,
+            0.0,
+            1e-40,
+            0.3,
+            1.0,
+            7.0,
+            1.0e30,
+            1.1e30,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NAN,
+            -f32::NAN,
+        ] {
+            assert_eq!(covered(x), (0.0..=MAX_MU_REQUIRED).contains(&x), "{x}");
+        }
+    }
+}
