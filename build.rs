@@ -214,9 +214,17 @@ fn run(j: &Job) -> Built {
         "table spec {}: check_sub must be at least 4",
         j.spec_path
     );
+    assert!(
+        j.spec.grid.rotation_sub as usize % budget.sub != 0,
+        "table spec {}: rotation_sub must not be a multiple of check_sub, or every check point \
+         sits on a 1/σ node and its interpolation goes unchecked",
+        j.spec_path
+    );
     let sz = Sizes::of(&g, budget.sub);
-    let bytes =
-        sz.values * 2 + sz.rotation_inv * 4 + 16 * j.segs.iter().map(Vec::len).sum::<usize>();
+    let bytes = sz.values * 2
+        + sz.rotation_inv * 4
+        + 16 * j.segs.iter().map(Vec::len).sum::<usize>()
+        + 3 * limit_table::grid::PREPARED_BYTES;
     assert!(
         bytes <= b.max_bytes,
         "table spec {}: {bytes} bytes of table data exceed max_bytes = {}",
@@ -389,7 +397,7 @@ fn report(jobs: &[(Job, Built)], folder: &str) -> String {
          `check_sub` times finer than the table in every dimension (nodes and off-grid points, \
          all quadrants / ZMP angles), ZMPs from the centre to the table's edge (95 % of the way to \
          the sole's edge). After the guard band every check point has `u_table ≥ u_exact`. \
-         Bytes = node values (`u16`) + `1/σ` (`f32`) + axis segments, in flash.\n\n\
+         Bytes = node values (`u16`) + `1/σ` (`f32`) + axis segments and their prepared bin maps, in flash.\n\n\
          | table | spec | grid | bytes | check points | max error | p99 error | min error | band before refinement |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );

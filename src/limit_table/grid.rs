@@ -33,6 +33,10 @@ pub const MAX_SEGMENTS: usize = 4;
 /// of a coordinate in range (up to rounding) is in the map after one mask, without a clamp.
 pub const MAX_BINS: usize = 64;
 
+/// Bytes an axis prepared by [`Axis::new`] adds to its segments (bin map, segment lines, span,
+/// cell count, flag), as counted in a table's flash size.
+pub const PREPARED_BYTES: usize = MAX_BINS + 2 * 4 * MAX_SEGMENTS + 2 * 4 + 2 + 2;
+
 /// One table axis: consecutive segments (each starts where the previous one ends). An axis with
 /// no segment is a single node at 0 (a dimension the table does not resolve).
 ///
