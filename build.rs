@@ -215,7 +215,7 @@ fn run(j: &Job) -> Built {
         j.spec_path
     );
     assert!(
-        j.spec.grid.rotation_sub as usize % budget.sub != 0,
+        !(j.spec.grid.rotation_sub as usize).is_multiple_of(budget.sub),
         "table spec {}: rotation_sub must not be a multiple of check_sub, or every check point \
          sits on a 1/σ node and its interpolation goes unchecked",
         j.spec_path
