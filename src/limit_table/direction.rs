@@ -6,6 +6,13 @@
 /// Face index and in-face coordinates `(x, y) ∈ [-1, 1]²` of `q`; `None` for the zero vector or NaN.
 #[inline]
 pub fn to_face(q: [f32; 3]) -> Option<(usize, f32, f32)> {
+    to_face_parts(q).map(|(k, u, v, inv)| (k, u * inv, v * inv))
+}
+
+/// As [`to_face`] without the final division: face `k`, the two other components `(u, v)` in
+/// cyclic order and `1 / q_k`, so that the in-face coordinates are `(u / q_k, v / q_k)`.
+#[inline]
+pub fn to_face_parts(q: [f32; 3]) -> Option<(usize, f32, f32, f32)> {
     let a = [libm::fabsf(q[0]), libm::fabsf(q[1]), libm::fabsf(q[2])];
     let (k, m, u, v) = if a[0] >= a[1] && a[0] >= a[2] {
         (0, q[0], q[1], q[2])
@@ -17,8 +24,7 @@ pub fn to_face(q: [f32; 3]) -> Option<(usize, f32, f32)> {
     if !(m != 0.0) {
         return None;
     }
-    let inv = 1.0 / m;
-    Some((k, u * inv, v * inv))
+    Some((k, u, v, 1.0 / m))
 }
 
 /// The vector on face `k` at in-face coordinates `(x, y)` (inverse of [`to_face`], `f64`).

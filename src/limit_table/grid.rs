@@ -34,8 +34,8 @@ pub const MAX_SEGMENTS: usize = 4;
 pub const MAX_BINS: usize = 64;
 
 /// Bytes an axis prepared by [`Axis::new`] adds to its segments (bin map, segment lines, span,
-/// cell count, flag), as counted in a table's flash size.
-pub const PREPARED_BYTES: usize = MAX_BINS + 2 * 4 * MAX_SEGMENTS + 2 * 4 + 2 + 2;
+/// bin scale and origin, cell count, flag), as counted in a table's flash size.
+pub const PREPARED_BYTES: usize = MAX_BINS + 2 * 4 * MAX_SEGMENTS + 4 * 4 + 2 + 2;
 
 /// One table axis: consecutive segments (each starts where the previous one ends). An axis with
 /// no segment is a single node at 0 (a dimension the table does not resolve).
@@ -58,12 +58,12 @@ pub struct Axis<'a> {
     span: [f32; 2],
     /// Bins per unit of the coordinate.
     inv_bin: f32,
+    /// `-start · inv_bin`: the bin coordinate is `t · inv_bin + bin_origin`.
+    bin_origin: f32,
     /// Segment of each bin (the last segment past the axis' last bin).
     bin_segment: [u8; MAX_BINS],
-    /// Cell coordinate per bin coordinate in segment `k`.
-    slope: [f32; MAX_SEGMENTS],
-    /// Cell coordinate at bin coordinate 0 on segment `k`'s line.
-    intercept: [f32; MAX_SEGMENTS],
+    /// Segment `k`'s line: cell coordinate = `x · line[k][0] + line[k][1]` at bin coordinate `x`.
+    line: [[f32; 2]; MAX_SEGMENTS],
 }
 
 /// Why an axis is unusable.
@@ -87,9 +87,9 @@ impl<'a> Axis<'a> {
             well_formed: segments.len() <= MAX_SEGMENTS,
             span: [0.0, 0.0],
             inv_bin: 0.0,
+            bin_origin: 0.0,
             bin_segment: [0; MAX_BINS],
-            slope: [0.0; MAX_SEGMENTS],
-            intercept: [0.0; MAX_SEGMENTS],
+            line: [[0.0; 2]; MAX_SEGMENTS],
         };
         if !axis.well_formed || segments.is_empty() {
             return axis;
@@ -151,14 +151,14 @@ impl<'a> Axis<'a> {
         while k < segments.len() {
             let s = &segments[k];
             // cell = first + (t - start) inv_h, t = lo + x / inv_bin.
-            axis.slope[k] = s.inv_h / inv_bin;
-            axis.intercept[k] = first as f32 + (lo - s.start) * s.inv_h;
+            axis.line[k] = [s.inv_h / inv_bin, first as f32 + (lo - s.start) * s.inv_h];
             first += s.cells as u32;
             k += 1;
         }
         axis.cells = cells as u16;
         axis.span = [lo, hi];
         axis.inv_bin = inv_bin;
+        axis.bin_origin = -lo * inv_bin;
         axis
     }
 
@@ -265,15 +265,32 @@ impl<'a> Axis<'a> {
         self.cell_at(t)
     }
 
+    /// As [`Axis::locate_near`] for the coordinate `u · inv` (a cube-face coordinate from its
+    /// two components), one multiply cheaper.
+    #[inline]
+    pub fn locate_near_ratio(&self, u: f32, inv: f32) -> (usize, f32) {
+        if self.cells == 0 {
+            return (0, 0.0);
+        }
+        self.cell_at_bin(u * (inv * self.inv_bin) + self.bin_origin)
+    }
+
     /// Cell and fraction of `t` in `[start, end]`: bin, its segment's line, floor.
     #[inline(always)]
     fn cell_at(&self, t: f32) -> (usize, f32) {
-        let x = (t - self.span[0]) * self.inv_bin;
+        self.cell_at_bin(t * self.inv_bin + self.bin_origin)
+    }
+
+    /// Cell and fraction at bin coordinate `x` (`0` at the start, the bin count at the end).
+    #[inline(always)]
+    fn cell_at_bin(&self, x: f32) -> (usize, f32) {
         // `as` floors a non-negative float and saturates; `x` is at most the bin count, below
-        // `MAX_BINS`, up to rounding (bins past the last map to the last segment), the mask only proves the index in range.
+        // `MAX_BINS`, up to rounding (bins past the last map to the last segment), the mask only
+        // proves the index in range.
         let bin = x as usize & (MAX_BINS - 1);
         let k = self.bin_segment[bin] as usize & (MAX_SEGMENTS - 1);
-        let g = x * self.slope[k] + self.intercept[k];
+        let [slope, intercept] = self.line[k];
+        let g = x * slope + intercept;
         let cell = (g as usize).min(self.cells as usize - 1);
         (cell, g - cell as f32)
     }

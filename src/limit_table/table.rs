@@ -3,7 +3,7 @@
 //!
 //! The firmware and the build script's certification run this very code.
 
-use super::direction::to_face;
+use super::direction::to_face_parts;
 use super::fastmath::rsqrt;
 use super::grid::Axis;
 
@@ -243,9 +243,9 @@ impl Table<'_> {
             return None;
         }
         let norm = n2 * rsqrt(n2);
-        let (face, x, y) = to_face(q)?;
-        let (j0, v0) = self.direction.locate_near(x);
-        let (j1, v1) = self.direction.locate_near(y);
+        let (face, u, v, inv) = to_face_parts(q)?;
+        let (j0, v0) = self.direction.locate_near_ratio(u, inv);
+        let (j1, v1) = self.direction.locate_near_ratio(v, inv);
         Some(CellHit {
             zmp: [(i0, w0), (i1, w1)],
             face,
@@ -309,7 +309,7 @@ impl Table<'_> {
         let kf = self.rotation_sub as f32;
         let fine = |i: usize, w: f32| {
             let x = w * kf;
-            let s = (x as usize).min(k.saturating_sub(1));
+            let s = (x as usize).min(k.wrapping_sub(1));
             (i * k + s, x - s as f32)
         };
         let (a0, v0) = fine(i0, w0);
