@@ -51,7 +51,9 @@ struct GridSpec {
     zmp_y: Vec<SegSpec>,
     /// Segments of the in-face direction axis, from -1 to 1.
     direction: Vec<SegSpec>,
-    /// Refinement of the ZMP grid for the pure-rotation normalisation `1/σ`.
+    /// Rectangles: refinement of the ZMP grid for the pure-rotation normalisation `1/σ`
+    /// (circles have a cubic `σ` per ZMP cell and no such setting).
+    #[serde(default)]
     rotation_sub: u16,
 }
 
@@ -179,7 +181,7 @@ fn geometry(j: &Job) -> Table<'_> {
         zmp: [Axis::new(&j.segs[0]), Axis::new(&j.segs[1])],
         direction: Axis::new(&j.segs[2]),
         rotation_sub: j.spec.grid.rotation_sub,
-        rotation_inv: &[],
+        rotation: &[],
         value_scale: 1.0,
         values: &[],
     }
@@ -187,7 +189,7 @@ fn geometry(j: &Job) -> Table<'_> {
 
 /// A built table: data, certificate, flash bytes.
 struct Built {
-    rotation_inv: Vec<f32>,
+    rotation: Vec<f32>,
     values: Vec<u16>,
     cert: Certificate,
     bytes: usize,
@@ -214,15 +216,23 @@ fn run(j: &Job) -> Built {
         "table spec {}: check_sub must be at least 4",
         j.spec_path
     );
-    assert!(
-        !(j.spec.grid.rotation_sub as usize).is_multiple_of(budget.sub),
-        "table spec {}: rotation_sub must not be a multiple of check_sub, or every check point \
-         sits on a 1/σ node and its interpolation goes unchecked",
-        j.spec_path
-    );
+    let rot = j.spec.grid.rotation_sub as usize;
+    match j.shape {
+        TableShape::Circle => assert!(
+            rot == 0,
+            "table spec {}: rotation_sub is for rectangles (a circle's σ is a cubic per ZMP cell)",
+            j.spec_path
+        ),
+        TableShape::Rectangle { .. } => assert!(
+            rot >= 1 && !rot.is_multiple_of(budget.sub),
+            "table spec {}: rotation_sub must be at least 1 and not a multiple of check_sub, or \
+             every check point sits on a 1/σ node and its interpolation goes unchecked",
+            j.spec_path
+        ),
+    }
     let sz = Sizes::of(&g, budget.sub);
     let bytes = sz.values * 2
-        + sz.rotation_inv * 4
+        + sz.rotation * 4
         + 16 * j.segs.iter().map(Vec::len).sum::<usize>()
         + 3 * limit_table::grid::PREPARED_BYTES;
     assert!(
@@ -232,7 +242,7 @@ fn run(j: &Job) -> Built {
         b.max_bytes
     );
     let model = ExactSurface::new(j.shape).expect("reference sole");
-    let mut rotation_inv = vec![0.0f32; sz.rotation_inv];
+    let mut rotation = vec![0.0f32; sz.rotation];
     let mut values = vec![0u16; sz.values];
     let mut nodes = vec![0.0f32; sz.values];
     let mut samples = vec![[0.0f32; 4]; sz.checks];
@@ -243,7 +253,7 @@ fn run(j: &Job) -> Built {
         &model,
         &budget,
         Buffers {
-            rotation_inv: &mut rotation_inv,
+            rotation: &mut rotation,
             values: &mut values,
             nodes: &mut nodes,
             samples: &mut samples,
@@ -269,7 +279,7 @@ fn run(j: &Job) -> Built {
         Err(e) => panic!("table spec {}: {e:?}", j.spec_path),
     };
     Built {
-        rotation_inv,
+        rotation,
         values,
         cert,
         bytes,
@@ -346,7 +356,7 @@ fn code(j: &Job, b: &Built) -> String {
     writeln!(
         s,
         "pub static {n}: Table<'static> = Table {{\n    shape: {shape},\n    zmp: [{}, {}],\n    \
-         direction: {},\n    rotation_sub: {},\n    rotation_inv: &{n}_ROTATION_INV,\n    \
+         direction: {},\n    rotation_sub: {},\n    rotation: &{n}_ROTATION_INV,\n    \
          value_scale: {},\n    values: &{n}_VALUES,\n}};",
         axis_lit(&j.segs[0]),
         axis_lit(&j.segs[1]),
@@ -368,10 +378,10 @@ fn code(j: &Job, b: &Built) -> String {
     write!(
         s,
         "static {n}_ROTATION_INV: [f32; {}] = [",
-        b.rotation_inv.len()
+        b.rotation.len()
     )
     .unwrap();
-    for (i, x) in b.rotation_inv.iter().enumerate() {
+    for (i, x) in b.rotation.iter().enumerate() {
         if i % 4 == 0 {
             s.push_str("\n    ");
         }
@@ -397,7 +407,7 @@ fn report(jobs: &[(Job, Built)], folder: &str) -> String {
          `check_sub` times finer than the table in every dimension (nodes and off-grid points, \
          all quadrants / ZMP angles), ZMPs from the centre to the table's edge (95 % of the way to \
          the sole's edge). After the guard band every check point has `u_table ≥ u_exact`. \
-         Bytes = node values (`u16`) + `1/σ` (`f32`) + axis segments and their prepared bin maps, in flash.\n\n\
+         Bytes = node values (`u16`) + `σ` data (`f32`) + axis segments and their prepared bin maps, in flash.\n\n\
          | table | spec | grid | bytes | check points | max error | p99 error | min error | band before refinement |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );

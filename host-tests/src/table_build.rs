@@ -50,7 +50,7 @@ pub struct OwnedTable {
     shape: TableShape,
     segments: [Vec<Segment>; 3],
     rotation_sub: u16,
-    rotation_inv: Vec<f32>,
+    rotation: Vec<f32>,
     value_scale: f32,
     values: Vec<u16>,
     /// What the certification measured.
@@ -65,7 +65,7 @@ impl OwnedTable {
             zmp: [Axis::new(&self.segments[0]), Axis::new(&self.segments[1])],
             direction: Axis::new(&self.segments[2]),
             rotation_sub: self.rotation_sub,
-            rotation_inv: &self.rotation_inv,
+            rotation: &self.rotation,
             value_scale: self.value_scale,
             values: &self.values,
         }
@@ -85,13 +85,13 @@ pub fn build_like(
     ];
     let geometry = Table {
         shape,
-        rotation_inv: &[],
+        rotation: &[],
         values: &[],
         ..*template
     };
     let model = ExactSurface::new(shape).ok_or(BuildError::Buffer)?;
     let sz = Sizes::of(&geometry, budget.sub);
-    let mut rotation_inv = vec![0.0; sz.rotation_inv];
+    let mut rotation = vec![0.0; sz.rotation];
     let mut values = vec![0; sz.values];
     let mut nodes = vec![0.0; sz.values];
     let mut samples = vec![[0.0; 4]; sz.checks];
@@ -103,7 +103,7 @@ pub fn build_like(
         &model,
         budget,
         Buffers {
-            rotation_inv: &mut rotation_inv,
+            rotation: &mut rotation,
             values: &mut values,
             nodes: &mut nodes,
             samples: &mut samples,
@@ -116,7 +116,7 @@ pub fn build_like(
         shape,
         segments,
         rotation_sub: template.rotation_sub,
-        rotation_inv,
+        rotation,
         value_scale: certificate.value_scale,
         values,
         certificate,

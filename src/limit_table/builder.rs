@@ -73,8 +73,8 @@ impl Default for Budget {
 /// Buffer lengths the pipeline needs for a table geometry.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Sizes {
-    /// `rotation_inv`: one per ZMP node.
-    pub rotation_inv: usize,
+    /// `rotation`: one per ZMP node.
+    pub rotation: usize,
     /// `values` (and the `f32` scratch `nodes`).
     pub values: usize,
     /// `samples` and `errors`: one per check point.
@@ -87,7 +87,7 @@ impl Sizes {
     /// Lengths for `geometry` (only its shape and axes are read) checked with `sub` points per cell.
     pub fn of(geometry: &Table, sub: usize) -> Self {
         Sizes {
-            rotation_inv: geometry.rotation_dims()[0] * geometry.rotation_dims()[1],
+            rotation: geometry.rotation_len(),
             values: geometry.values_len(),
             checks: CheckGrid::new(geometry, sub).len(),
             cells: certify::cell_count(geometry),
@@ -97,8 +97,8 @@ impl Sizes {
 
 /// Caller-provided storage, lengths from [`Sizes`].
 pub struct Buffers<'b> {
-    /// Output: `1/σ` per ZMP node.
-    pub rotation_inv: &'b mut [f32],
+    /// Output: the `σ` normalisation ([`Table::rotation`]).
+    pub rotation: &'b mut [f32],
     /// Output: the fixed-point node values.
     pub values: &'b mut [u16],
     /// Scratch, `Sizes::values` long.
@@ -163,17 +163,18 @@ pub fn build<S: LimitSurface, R: Runner>(
     runner: &R,
 ) -> Result<Certificate, BuildError> {
     let sizes = Sizes::of(geometry, budget.sub);
-    let ok_len = buf.rotation_inv.len() == sizes.rotation_inv
+    let ok_len = buf.rotation.len() == sizes.rotation
         && buf.values.len() == sizes.values
         && buf.nodes.len() == sizes.values
         && buf.samples.len() == sizes.checks
         && buf.errors.len() == sizes.checks
         && buf.ranges.len() == sizes.cells;
-    if !ok_len || budget.sub < 1 || sizes.checks == 0 || geometry.rotation_sub == 0 {
+    let rect = matches!(geometry.shape, super::table::TableShape::Rectangle { .. });
+    if !ok_len || budget.sub < 1 || sizes.checks == 0 || (rect && geometry.rotation_sub == 0) {
         return Err(BuildError::Buffer);
     }
     let Buffers {
-        rotation_inv,
+        rotation,
         values,
         nodes,
         samples,
@@ -181,13 +182,13 @@ pub fn build<S: LimitSurface, R: Runner>(
         ranges,
     } = buf;
 
-    runner.chunks(rotation_inv, 1, &|k, c: &mut [f32]| {
-        c[0] = generate::rotation_inv_node(geometry, model, k)?;
+    runner.chunks(rotation, 1, &|k, c: &mut [f32]| {
+        c[0] = generate::rotation_node_value(geometry, model, k)?;
         Ok::<(), GenError>(())
     })?;
-    let rotation_inv: &[f32] = rotation_inv;
+    let rotation: &[f32] = rotation;
     let mut table = Table {
-        rotation_inv,
+        rotation,
         value_scale: 1.0,
         values: &[],
         ..*geometry

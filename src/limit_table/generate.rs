@@ -3,7 +3,7 @@
 
 use super::direction::from_face;
 use super::surface::{LimitSurface, LoadedSurface};
-use super::table::Table;
+use super::table::{Table, TableShape};
 
 /// Why a table could not be built.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,29 +30,60 @@ pub fn zmp_node(table: &Table, k: usize) -> [f64; 2] {
     ]
 }
 
-/// `1/σ` at node `k` of the refined ZMP grid ([`Table::rotation_node`]).
-pub fn rotation_inv_node<S: LimitSurface>(
+/// Element `k` of the table's `rotation` data ([`Table::rotation`]): a rectangle's `1/σ` at
+/// node `k` of the refined ZMP grid ([`Table::rotation_node`]), or coefficient `k % 4` of the
+/// cubic `σ(w)` of a circle's ZMP cell `k / 4`, through `σ` at `w = 0, 1/3, 2/3, 1`.
+pub fn rotation_node_value<S: LimitSurface>(
     table: &Table,
     model: &S,
     k: usize,
 ) -> Result<f32, GenError> {
-    let [z0, z1] = table.rotation_node(k);
-    let zmp = table.zmp_position([z0 as f64, z1 as f64]);
-    let err = GenError::Model {
-        zmp,
-        direction: [0.0; 3],
+    let sigma_at = |z: [f64; 2]| {
+        let zmp = table.zmp_position(z);
+        let err = GenError::Model {
+            zmp,
+            direction: [0.0; 3],
+        };
+        model
+            .load(zmp)
+            .ok_or(err)?
+            .rotation_moment()
+            .filter(|s| s.is_finite() && *s > 0.0)
+            .ok_or(err)
     };
-    let sigma = model
-        .load(zmp)
-        .ok_or(err)?
-        .rotation_moment()
-        .filter(|s| s.is_finite() && *s > 0.0)
-        .ok_or(err)?;
-    Ok((1.0 / sigma) as f32)
+    match table.shape {
+        TableShape::Circle => {
+            let (lo, hi) = table.zmp[0].cell_bounds(k / 4);
+            let (lo, hi) = (lo as f64, hi as f64);
+            let mut y = [0.0; 4];
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi = sigma_at([lo + (hi - lo) * i as f64 / 3.0, 0.0])?;
+            }
+            Ok(cubic_through_thirds(y)[k % 4] as f32)
+        }
+        TableShape::Rectangle { .. } => {
+            let [z0, z1] = table.rotation_node(k);
+            Ok((1.0 / sigma_at([z0 as f64, z1 as f64])?) as f32)
+        }
+    }
+}
+
+/// Monomial coefficients `[c0, c1, c2, c3]` of the cubic through `y` at `w = 0, 1/3, 2/3, 1`
+/// (Newton forward differences in `t = 3w`, expanded).
+pub fn cubic_through_thirds(y: [f64; 4]) -> [f64; 4] {
+    let d1 = y[1] - y[0];
+    let d2 = y[2] - 2.0 * y[1] + y[0];
+    let d3 = y[3] - 3.0 * y[2] + 3.0 * y[1] - y[0];
+    [
+        y[0],
+        3.0 * (d1 - d2 / 2.0 + d3 / 3.0),
+        9.0 * (d2 / 2.0 - d3 / 2.0),
+        27.0 * (d3 / 6.0),
+    ]
 }
 
 /// `1/r` at every direction node of ZMP node `k` into `out` (length `3 · nd²`), using the
-/// table's `rotation_inv[k]` as the moment normalisation (exactly what the lookup will use).
+/// table's `rotation[k]` as the moment normalisation (exactly what the lookup will use).
 pub fn values_at_zmp_node<S: LimitSurface>(
     table: &Table,
     model: &S,
@@ -88,9 +119,9 @@ pub fn values_at_zmp_node<S: LimitSurface>(
 }
 
 /// The friction wrench `(fx, fy, mz about o)` whose normalised table vector is `q` at ZMP `zmp`
-/// with moment normalisation `rotation_inv`.
-pub fn wrench_of(zmp: [f64; 2], q: [f64; 3], rotation_inv: f64) -> [f64; 3] {
-    let tau = q[2] / rotation_inv;
+/// with moment normalisation `rotation`.
+pub fn wrench_of(zmp: [f64; 2], q: [f64; 3], rotation: f64) -> [f64; 3] {
+    let tau = q[2] / rotation;
     [q[0], q[1], tau + zmp[0] * q[1] - zmp[1] * q[0]]
 }
 

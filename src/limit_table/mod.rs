@@ -14,8 +14,9 @@
 //! - **Moment about the ZMP**, `τ = Moz − (px Fy − py Fx)`: pure translations (the paper's
 //!   Eqs. 14–18) then all sit at `τ = 0`, and `W` is centred on the force plane instead of
 //!   sheared by the ZMP.
-//! - **`τ` normalised by the pure-rotation limit `σ(ZMP)`** (the largest `|Moz|` at `F = 0`,
-//!   tabulated per ZMP node and interpolated like everything else): the surface then passes
+//! - **`τ` normalised by the pure-rotation limit `σ(ZMP)`** (the largest `|Moz|` at `F = 0`;
+//!   rectangle: `1/σ` on a ZMP grid refined `rotation_sub` times, bilinear; circle: a cubic in
+//!   the cell fraction per ZMP cell, then one division): the surface then passes
 //!   through `|F| = 1` on the equator and `c = ±1` at the poles at every ZMP, from the centre
 //!   to 95 % of the way to the edge where `σ` shrinks by an order of magnitude. Without it the
 //!   surface flattens towards the edge and its radial function becomes steep.
@@ -30,9 +31,9 @@
 //!   `y → −y` put the ZMP in the first quadrant (table axes `px/l`, `py/w`); circle — rotating the
 //!   load so that the ZMP lies on `+x` leaves one ZMP axis, `|p|/R`.
 //! - **ZMP axes as runs of uniform segments** ([`grid`]): denser near the edge where the clipped
-//!   pressure patch shrinks and `W` changes fastest, yet a cell is found without a search.
-//! - **Fixed point**: node values are `u16` with one scale per table; `1/σ` is `f32` (one per
-//!   ZMP node).
+//!   pressure patch shrinks and `W` changes fastest, yet a cell is found without a search (a
+//!   bin map prepared at compile time).
+//! - **Fixed point**: node values are `u16` with one scale per table; the `σ` data is `f32`.
 //!
 //! # Certified, not hoped
 //! [`builder::build`] checks the finished table on a grid `sub ≥ 4` times finer than the table
@@ -43,9 +44,10 @@
 //!
 //! # The lookup, operation by operation ([`table::Table::utilization`])
 //! Moment about the ZMP and the fold (a few multiply-adds, sign flips; circle: one `rsqrt` and a
-//! 2×2 rotation), two uniform-segment cell searches for the ZMP, `1/σ` bilinear (4 loads), the
-//! norm (`rsqrt`), the cube face (3 compares, 1 division), two cell searches on the face, 16
-//! (rectangle) or 8 (circle) `u16` loads and 15 or 7 lerps, one multiply. No `sqrtf`, no trig.
+//! 2×2 rotation), two bin-map cell lookups for the ZMP, `σ` (rectangle: `1/σ` bilinear, 4
+//! loads; circle: a cubic, 4 loads and one division), the norm (`rsqrt`), the cube face (3
+//! compares, 1 division), two bin-map cell lookups on the face, 16 (rectangle) or 8 (circle)
+//! `u16` loads and 15 or 7 lerps, one multiply. No `sqrtf`, no trig.
 
 // `!(x >= y)` is used on purpose throughout: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

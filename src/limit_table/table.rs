@@ -27,7 +27,7 @@ pub enum TableShape {
 /// Tabulated: at ZMP node `z` (rectangle `(px/l, py/w)` folded into the first quadrant by the
 /// mirror symmetries; circle `|p|/R` with the load rotated so that the ZMP lies on `+x`),
 /// `values = 1 / r(q̂)` on the three cube faces of the direction of
-/// `q = (fx, fy, τ · rotation_inv(z))`, where `τ = Moz − (px Fy − py Fx)` is the moment about the
+/// `q = (fx, fy, τ · rotation(z))`, where `τ = Moz − (px Fy − py Fx)` is the moment about the
 /// ZMP and `r` the radial function of the limit surface; `u = |q| / r(q̂)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Table<'a> {
@@ -37,11 +37,15 @@ pub struct Table<'a> {
     pub zmp: [Axis<'a>; 2],
     /// In-face coordinate axis of the direction cube, on `[-1, 1]` (both face coordinates).
     pub direction: Axis<'a>,
-    /// `1/σ` is tabulated on the ZMP grid refined `rotation_sub` times per cell and axis.
+    /// Rectangle: `1/σ` is tabulated on the ZMP grid refined `rotation_sub` times per cell and
+    /// axis (not used for a circle).
     pub rotation_sub: u16,
-    /// Per node of the refined ZMP grid (`zmp[0]` major): `1 / σ`, `σ` the pure-rotation moment
-    /// limit (units of `μ Fz L`).
-    pub rotation_inv: &'a [f32],
+    /// The pure-rotation moment limit `σ(z)` (units of `μ Fz L`) that normalises `τ`.
+    /// Rectangle: `1/σ` per node of the refined ZMP grid (`zmp[0]` major), bilinear.
+    /// Circle: per ZMP cell the cubic `σ(w) = c0 + w (c1 + w (c2 + w c3))` in the cell fraction
+    /// `w`, `[c0, c1, c2, c3]`, through `σ` at `w = 0, 1/3, 2/3, 1` (`σ` is smooth in `|p|`
+    /// and cubic cells follow it 20× closer than 5 linear pieces: 2e-4 relative at the edge).
+    pub rotation: &'a [f32],
     /// Scale of `values`: `1/r = raw · value_scale`.
     pub value_scale: f32,
     /// `1/r` in fixed point, index `[[[[z0] z1] face] d0] d1`.
@@ -68,7 +72,7 @@ pub struct CellHit {
 pub enum TableError {
     /// An axis is malformed, or the direction axis does not span `[-1, 1]`.
     Axis,
-    /// `rotation_inv` or `values` has the wrong length, or a scale is not finite and positive.
+    /// `rotation` or `values` has the wrong length, or a scale is not finite and positive.
     Data,
 }
 
@@ -99,13 +103,21 @@ impl Table<'_> {
         n0 * n1
     }
 
-    /// Nodes of the refined ZMP grid of `rotation_inv` along each axis.
+    /// Nodes of the refined ZMP grid of a rectangle's `rotation` along each axis.
     pub fn rotation_dims(&self) -> [usize; 2] {
         let k = self.rotation_sub.max(1) as usize;
         [self.zmp[0].cells() * k + 1, self.zmp[1].cells() * k + 1]
     }
 
-    /// Folded ZMP table coordinates of node `i` of the refined ZMP grid (`zmp[0]` major).
+    /// Length `rotation` must have: the refined grid (rectangle) or 4 per ZMP cell (circle).
+    pub fn rotation_len(&self) -> usize {
+        match self.shape {
+            TableShape::Circle => 4 * self.zmp[0].cells(),
+            TableShape::Rectangle { .. } => self.rotation_dims()[0] * self.rotation_dims()[1],
+        }
+    }
+
+    /// Folded ZMP table coordinates of node `i` of a rectangle's refined ZMP grid (`zmp[0]` major).
     pub fn rotation_node(&self, i: usize) -> [f32; 2] {
         let [_, m1] = self.rotation_dims();
         let k = self.rotation_sub.max(1) as usize;
@@ -157,11 +169,19 @@ impl Table<'_> {
     pub fn validate(&self) -> Result<(), TableError> {
         self.validate_geometry()?;
         let scale_ok = self.value_scale.is_finite() && self.value_scale > 0.0;
-        let rot_ok = self.rotation_inv.iter().all(|x| x.is_finite() && *x > 0.0);
+        let rot_ok = match self.shape {
+            // Every cell's cubic positive at both ends.
+            TableShape::Circle => self.rotation.chunks(4).all(|c| {
+                let (s0, s1) = (c[0], c.iter().sum::<f32>());
+                c.iter().all(|x| x.is_finite()) && s0 > 0.0 && s1 > 0.0
+            }),
+            TableShape::Rectangle { .. } => {
+                self.rotation_sub != 0 && self.rotation.iter().all(|x| x.is_finite() && *x > 0.0)
+            }
+        };
         if !scale_ok
             || !rot_ok
-            || self.rotation_sub == 0
-            || self.rotation_inv.len() != self.rotation_dims()[0] * self.rotation_dims()[1]
+            || self.rotation.len() != self.rotation_len()
             || self.values.len() != self.values_len()
         {
             return Err(TableError::Data);
@@ -302,9 +322,15 @@ impl Table<'_> {
 }
 
 impl Table<'_> {
-    /// Interpolated `1/σ` in ZMP cell `(i0, i1)` at fractions `(w0, w1)`, on the refined grid.
+    /// Interpolated `1/σ` in ZMP cell `(i0, i1)` at fractions `(w0, w1)`: the cell's cubic
+    /// (circle) or the refined grid, bilinear (rectangle).
     #[inline]
     fn rotation_inv_at(&self, i0: usize, w0: f32, i1: usize, w1: f32, n1: usize) -> Option<f32> {
+        if n1 <= 1 {
+            // One ZMP axis (circle): the cell's cubic in `w0`, one bounds check.
+            let &[c0, c1, c2, c3] = self.rotation.get(4 * i0..)?.first_chunk::<4>()?;
+            return Some(1.0 / (c0 + w0 * (c1 + w0 * (c2 + w0 * c3))));
+        }
         let k = self.rotation_sub as usize;
         let kf = self.rotation_sub as f32;
         let fine = |i: usize, w: f32| {
@@ -312,12 +338,8 @@ impl Table<'_> {
             let s = (x as usize).min(k.wrapping_sub(1));
             (i * k + s, x - s as f32)
         };
+        let at = |i: usize| self.rotation.get(i).copied();
         let (a0, v0) = fine(i0, w0);
-        let at = |i: usize| self.rotation_inv.get(i).copied();
-        if n1 <= 1 {
-            // One ZMP axis (circle): a line.
-            return Some(lerp(at(a0)?, at(a0 + 1)?, v0));
-        }
         let (a1, v1) = fine(i1, w1);
         let m1 = (n1 - 1) * k + 1;
         let b = a0 * m1 + a1;

@@ -109,7 +109,7 @@ fn sweep_dirs(
 }
 
 struct Owned {
-    rotation_inv: Vec<f32>,
+    rotation: Vec<f32>,
     values: Vec<u16>,
 }
 
@@ -120,7 +120,7 @@ fn run<S: LimitSurface>(
 ) -> (Owned, Result<super::builder::Certificate, BuildError>) {
     let sz = Sizes::of(geometry, budget.sub);
     let mut o = Owned {
-        rotation_inv: vec![0.0; sz.rotation_inv],
+        rotation: vec![0.0; sz.rotation],
         values: vec![0; sz.values],
     };
     let mut nodes = vec![0.0; sz.values];
@@ -132,7 +132,7 @@ fn run<S: LimitSurface>(
         model,
         budget,
         Buffers {
-            rotation_inv: &mut o.rotation_inv,
+            rotation: &mut o.rotation,
             values: &mut o.values,
             nodes: &mut nodes,
             samples: &mut samples,
@@ -172,7 +172,7 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
         zmp: [Axis::new(&RECT_X), Axis::new(&RECT_Y)],
         direction: Axis::new(&DIR),
         rotation_sub: 4,
-        rotation_inv: &[],
+        rotation: &[],
         value_scale: 1.0,
         values: &[],
     };
@@ -189,7 +189,7 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
     );
     assert!(cert.raw_band > 0.0);
     let t = Table {
-        rotation_inv: &o.rotation_inv,
+        rotation: &o.rotation,
         value_scale: cert.value_scale,
         values: &o.values,
         ..geometry
@@ -235,7 +235,7 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
         zmp: [Axis::new(&CIRC_R), Axis::POINT],
         direction: Axis::new(&DIR),
         rotation_sub: 4,
-        rotation_inv: &[],
+        rotation: &[],
         value_scale: 1.0,
         values: &[],
     };
@@ -243,7 +243,7 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
     let cert = cert.expect("stand-in table within budget");
     assert!(cert.min_error >= 0.0 && cert.max_error <= 0.01, "{cert:?}");
     let t = Table {
-        rotation_inv: &o.rotation_inv,
+        rotation: &o.rotation,
         value_scale: cert.value_scale,
         values: &o.values,
         ..geometry
@@ -280,7 +280,7 @@ fn impossible_budget_fails_with_the_worst_point() {
         zmp: [Axis::new(&CIRC_R), Axis::POINT],
         direction: Axis::new(&ONE_CELL_PAIR),
         rotation_sub: 4,
-        rotation_inv: &[],
+        rotation: &[],
         value_scale: 1.0,
         values: &[],
     };
@@ -305,14 +305,14 @@ fn lookup_reproduces_node_values() {
         zmp: [Axis::new(&CIRC_R), Axis::POINT],
         direction: Axis::new(&DIR),
         rotation_sub: 4,
-        rotation_inv: &[],
+        rotation: &[],
         value_scale: 1.0,
         values: &[],
     };
     let (o, cert) = run(&geometry, &CircleStandIn, &Budget::default());
     let cert = cert.unwrap();
     let t = Table {
-        rotation_inv: &o.rotation_inv,
+        rotation: &o.rotation,
         value_scale: cert.value_scale,
         values: &o.values,
         ..geometry

@@ -317,14 +317,26 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         ) = (self.tip_keys, self.slip_keys);
         let m = status.tip_margin_normalized;
         let u = status.utilization;
+        // The leave ("stay") level only matters above level 0 (nothing is below 0), the common
+        // case on the ground: skip its compares there.
+        let tip_stay = if self.tip.level() > 0 {
+            level_below(m, tip_leave, tipping_leave)
+        } else {
+            0
+        };
         self.tip.update(
             level_below(m, tip_enter, Threshold::new(0.0)),
-            level_below(m, tip_leave, tipping_leave),
+            tip_stay,
             &self.debounce,
         );
+        let slip_stay = if self.slip.level() > 0 {
+            level_at_or_above(u, slip_leave, slipping_leave)
+        } else {
+            0
+        };
         let slip_changed = self.slip.update(
             level_at_or_above(u, slip_enter, slipping_enter),
-            level_at_or_above(u, slip_leave, slipping_leave),
+            slip_stay,
             &self.debounce,
         );
         if slip_changed && self.slip.level() == 2 {
