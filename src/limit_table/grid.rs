@@ -254,19 +254,10 @@ impl<'a> Axis<'a> {
         Some(self.cell_at(t))
     }
 
-    /// Cell and fraction of a finite `t` known to lie in the axis up to rounding (a cube-face
-    /// coordinate): no range check; a rounding overshoot extrapolates the end cell by as much.
-    /// The single-node axis gives `(0, 0)`.
-    #[inline]
-    pub fn locate_near(&self, t: f32) -> (usize, f32) {
-        if self.cells == 0 {
-            return (0, 0.0);
-        }
-        self.cell_at(t)
-    }
-
-    /// As [`Axis::locate_near`] for the coordinate `u · inv` (a cube-face coordinate from its
-    /// two components), one multiply cheaper.
+    /// Cell and fraction of the coordinate `u · inv` (a cube-face coordinate from its two
+    /// components), for a finite value known to lie in the axis up to rounding: no range check,
+    /// a rounding overshoot extrapolates the end cell by as much. The single-node axis gives
+    /// `(0, 0)`.
     #[inline]
     pub fn locate_near_ratio(&self, u: f32, inv: f32) -> (usize, f32) {
         if self.cells == 0 {
