@@ -356,7 +356,7 @@ fn code(j: &Job, b: &Built) -> String {
     writeln!(
         s,
         "pub static {n}: Table<'static> = Table {{\n    shape: {shape},\n    zmp: [{}, {}],\n    \
-         direction: {},\n    rotation_sub: {},\n    rotation: &{n}_ROTATION_INV,\n    \
+         direction: {},\n    rotation_sub: {},\n    rotation: &{n}_ROTATION,\n    \
          value_scale: {},\n    values: &{n}_VALUES,\n}};",
         axis_lit(&j.segs[0]),
         axis_lit(&j.segs[1]),
@@ -375,12 +375,7 @@ fn code(j: &Job, b: &Built) -> String {
         j.spec.budget.u_max as f32
     )
     .unwrap();
-    write!(
-        s,
-        "static {n}_ROTATION_INV: [f32; {}] = [",
-        b.rotation.len()
-    )
-    .unwrap();
+    write!(s, "static {n}_ROTATION: [f32; {}] = [", b.rotation.len()).unwrap();
     for (i, x) in b.rotation.iter().enumerate() {
         if i % 4 == 0 {
             s.push_str("\n    ");

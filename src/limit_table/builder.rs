@@ -73,7 +73,7 @@ impl Default for Budget {
 /// Buffer lengths the pipeline needs for a table geometry.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Sizes {
-    /// `rotation`: one per ZMP node.
+    /// `rotation`: [`Table::rotation_len`].
     pub rotation: usize,
     /// `values` (and the `f32` scratch `nodes`).
     pub values: usize,

@@ -27,7 +27,7 @@ pub enum TableShape {
 /// Tabulated: at ZMP node `z` (rectangle `(px/l, py/w)` folded into the first quadrant by the
 /// mirror symmetries; circle `|p|/R` with the load rotated so that the ZMP lies on `+x`),
 /// `values = 1 / r(q̂)` on the three cube faces of the direction of
-/// `q = (fx, fy, τ · rotation(z))`, where `τ = Moz − (px Fy − py Fx)` is the moment about the
+/// `q = (fx, fy, τ / σ(z))` (`σ` from [`Table::rotation`]), where `τ = Moz − (px Fy − py Fx)` is the moment about the
 /// ZMP and `r` the radial function of the limit surface; `u = |q| / r(q̂)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Table<'a> {
@@ -151,7 +151,10 @@ impl Table<'_> {
         }
         let shape_ok = match self.shape {
             TableShape::Circle => self.zmp[1].cells() == 0,
-            TableShape::Rectangle { aspect } => aspect.is_finite() && aspect > 0.0,
+            // Both ZMP axes: the lookup's σ and corner layout assume it.
+            TableShape::Rectangle { aspect } => {
+                aspect.is_finite() && aspect > 0.0 && self.zmp[1].cells() > 0
+            }
         };
         if !shape_ok
             || self.zmp[0].cells() == 0
@@ -326,8 +329,10 @@ impl Table<'_> {
     /// (circle) or the refined grid, bilinear (rectangle).
     #[inline]
     fn rotation_inv_at(&self, i0: usize, w0: f32, i1: usize, w1: f32, n1: usize) -> Option<f32> {
+        // One ZMP axis is a circle ([`Table::validate_geometry`] gives a rectangle two); `n1` is
+        // at hand where the shape would be one more load and compare on the hot path.
         if n1 <= 1 {
-            // One ZMP axis (circle): the cell's cubic in `w0`, one bounds check.
+            // The circle cell's cubic in `w0`, one bounds check.
             let &[c0, c1, c2, c3] = self.rotation.get(4 * i0..)?.first_chunk::<4>()?;
             return Some(1.0 / (c0 + w0 * (c1 + w0 * (c2 + w0 * c3))));
         }
