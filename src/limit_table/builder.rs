@@ -169,8 +169,12 @@ pub fn build<S: LimitSurface, R: Runner>(
         && buf.samples.len() == sizes.checks
         && buf.errors.len() == sizes.checks
         && buf.ranges.len() == sizes.cells;
+    // A rectangle's 1/σ grid must not contain every check point (rotation_sub a multiple of
+    // sub), or its interpolation between 1/σ nodes would never be checked.
     let rect = matches!(geometry.shape, super::table::TableShape::Rectangle { .. });
-    if !ok_len || budget.sub < 1 || sizes.checks == 0 || (rect && geometry.rotation_sub == 0) {
+    let rot = geometry.rotation_sub as usize;
+    let rot_ok = !rect || (rot >= 1 && !rot.is_multiple_of(budget.sub.max(1)));
+    if !ok_len || budget.sub < 1 || sizes.checks == 0 || !rot_ok {
         return Err(BuildError::Buffer);
     }
     let Buffers {

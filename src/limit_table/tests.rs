@@ -171,7 +171,7 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
         shape: TableShape::Rectangle { aspect },
         zmp: [Axis::new(&RECT_X), Axis::new(&RECT_Y)],
         direction: Axis::new(&DIR),
-        rotation_sub: 4,
+        rotation_sub: 5,
         rotation: &[],
         value_scale: 1.0,
         values: &[],
@@ -330,4 +330,25 @@ fn lookup_reproduces_node_values() {
         * o.values[t.index(i0, 0, 0, j0, j1)] as f32
         * cert.value_scale;
     assert!((u - expect).abs() < 1e-5 * expect, "{u} vs {expect}");
+}
+
+#[test]
+fn rectangle_rotation_grid_holding_every_check_point_is_refused() {
+    // rotation_sub a multiple of check_sub: every check ZMP would sit on a 1/σ node.
+    let aspect = 0.68f32;
+    let geometry = Table {
+        shape: TableShape::Rectangle { aspect },
+        zmp: [Axis::new(&RECT_X), Axis::new(&RECT_Y)],
+        direction: Axis::new(&DIR),
+        rotation_sub: 4,
+        rotation: &[],
+        value_scale: 1.0,
+        values: &[],
+    };
+    let model = RectStandIn {
+        aspect: aspect as f64,
+    };
+    let budget = Budget::default();
+    assert_eq!(budget.sub, 4);
+    assert_eq!(run(&geometry, &model, &budget).1, Err(BuildError::Buffer));
 }
