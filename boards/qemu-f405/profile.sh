@@ -41,19 +41,18 @@ for pc, n in runs.items():
     for a in blocks.get(pc, []):
         count[a] += n
 addrs = sorted(count)
-lines_out = subprocess.run(["arm-none-eabi-addr2line", "-a", "-C", "-e", elf],
-                     input="\n".join(f"0x{a:x}" for a in addrs), capture_output=True, text=True).stdout.split("\n")
-where = {int(lines_out[i], 16): lines_out[i + 1].split("/")[-1].split(" ")[0]
-         for i in range(0, len(lines_out) - 1, 2) if lines_out[i].startswith("0x")}
 out = subprocess.run(["arm-none-eabi-addr2line", "-a", "-i", "-f", "-C", "-e", elf],
                      input="\n".join(f"0x{a:x}" for a in addrs), capture_output=True, text=True).stdout
-chains, a, lines = {}, None, out.split("\n")
+# Per address: the inline chain, innermost first, as (function, file:line) pairs.
+chains, where, a, lines = {}, {}, None, out.split("\n")
 i = 0
 while i < len(lines):
     if lines[i].startswith("0x"):
         a = int(lines[i], 16); chains[a] = []; i += 1
     elif a is not None and i + 1 < len(lines):
-        chains[a].append(re.sub(r"::h[0-9a-f]{16}$", "", lines[i])); i += 2
+        chains[a].append(re.sub(r"::h[0-9a-f]{16}$", "", lines[i]))
+        where.setdefault(a, lines[i + 1].split("/")[-1].split(" ")[0])
+        i += 2
     else:
         i += 1
 total = collections.Counter()
@@ -68,14 +67,10 @@ print(f"{calls} {fn} calls, {sum(count.values()) / max(calls, 1):.0f} instructio
 for f, n in total.most_common(30):
     print(f"{n / max(calls, 1):8.1f}  {f}")
 # Per source line (innermost inlined location), with PROFILE_LINES=1.
-import os
 if os.environ.get("PROFILE_LINES"):
     per_line = collections.Counter()
     for addr, n in count.items():
         per_line[where.get(addr, "?")] += n
-    with open("/tmp/profile_addrs.txt", "w") as fh:
-        for addr in addrs:
-            fh.write(f"{addr:x} {count[addr]} {where.get(addr, '?')}\n")
     print("-- per source line (innermost) --")
     for f, n in per_line.most_common(60):
         print(f"{n / max(calls, 1):8.1f}  {f}")

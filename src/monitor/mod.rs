@@ -367,11 +367,11 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
 }
 
 /// `true` iff `0 ≤ μ_required ≤ MAX_MU_REQUIRED` (false for NaN): one unsigned compare of the
-/// bit pattern, since negative floats (sign bit set) and NaN have larger patterns than any
-/// non-negative float up to the limit; adding `0.0` makes `-0.0` count as `0`.
+/// ordered key ([`debounce::key`]), since negative floats (sign bit set) and NaN have larger
+/// patterns than any non-negative float up to the limit.
 #[inline]
 fn covered(mu_required: f32) -> bool {
-    (mu_required + 0.0).to_bits() <= MAX_MU_REQUIRED.to_bits()
+    debounce::key(mu_required) as u32 <= MAX_MU_REQUIRED.to_bits()
 }
 
 /// The kind of a slip from the translational `u_t` and coupled `u` utilization (see [`SlipKind`]).
