@@ -186,10 +186,11 @@ pub fn build<S: LimitSurface, R: Runner>(
         ranges,
     } = buf;
 
-    runner.chunks(rotation, 1, &|k, c: &mut [f32]| {
-        c[0] = generate::rotation_node_value(geometry, model, k)?;
-        Ok::<(), GenError>(())
-    })?;
+    runner.chunks(
+        rotation,
+        generate::rotation_chunk(geometry),
+        &|k, c: &mut [f32]| generate::rotation_values(geometry, model, k, c),
+    )?;
     let rotation: &[f32] = rotation;
     let mut table = Table {
         rotation,

@@ -30,14 +30,16 @@ pub fn zmp_node(table: &Table, k: usize) -> [f64; 2] {
     ]
 }
 
-/// Element `k` of the table's `rotation` data ([`Table::rotation`]): a rectangle's `1/σ` at
-/// node `k` of the refined ZMP grid ([`Table::rotation_node`]), or coefficient `k % 4` of the
-/// cubic `σ(w)` of a circle's ZMP cell `k / 4`, through `σ` at `w = 0, 1/3, 2/3, 1`.
-pub fn rotation_node_value<S: LimitSurface>(
+/// Chunk `k` of the table's `rotation` data ([`Table::rotation`]) into `out`
+/// ([`rotation_chunk`] long): a rectangle's `1/σ` at node `k` of the refined ZMP grid
+/// ([`Table::rotation_node`]), or the cubic `σ(w)` of a circle's ZMP cell `k`, through `σ` at
+/// `w = 0, 1/3, 2/3, 1`.
+pub fn rotation_values<S: LimitSurface>(
     table: &Table,
     model: &S,
     k: usize,
-) -> Result<f32, GenError> {
+    out: &mut [f32],
+) -> Result<(), GenError> {
     let sigma_at = |z: [f64; 2]| {
         let zmp = table.zmp_position(z);
         let err = GenError::Model {
@@ -53,18 +55,31 @@ pub fn rotation_node_value<S: LimitSurface>(
     };
     match table.shape {
         TableShape::Circle => {
-            let (lo, hi) = table.zmp[0].cell_bounds(k / 4);
+            let (lo, hi) = table.zmp[0].cell_bounds(k);
             let (lo, hi) = (lo as f64, hi as f64);
             let mut y = [0.0; 4];
             for (i, yi) in y.iter_mut().enumerate() {
                 *yi = sigma_at([lo + (hi - lo) * i as f64 / 3.0, 0.0])?;
             }
-            Ok(cubic_through_thirds(y)[k % 4] as f32)
+            for (o, c) in out.iter_mut().zip(cubic_through_thirds(y)) {
+                *o = c as f32;
+            }
         }
         TableShape::Rectangle { .. } => {
             let [z0, z1] = table.rotation_node(k);
-            Ok((1.0 / sigma_at([z0 as f64, z1 as f64])?) as f32)
+            if let Some(o) = out.first_mut() {
+                *o = (1.0 / sigma_at([z0 as f64, z1 as f64])?) as f32;
+            }
         }
+    }
+    Ok(())
+}
+
+/// Length of one chunk of [`rotation_values`]: 4 coefficients per circle cell, 1 node value.
+pub fn rotation_chunk(table: &Table) -> usize {
+    match table.shape {
+        TableShape::Circle => 4,
+        TableShape::Rectangle { .. } => 1,
     }
 }
 
