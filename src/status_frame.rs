@@ -60,6 +60,8 @@ pub mod state_code {
     pub const FAULT_STALE: u8 = 0x13;
     /// Fault: the ground would have to pull the foot.
     pub const FAULT_PULLING: u8 = 0x14;
+    /// Fault: the contact keeps switching on and off.
+    pub const FAULT_CHATTER: u8 = 0x15;
     /// Fault: the sensor could not be read (ADC bus, CRC or DRDY timeout); no monitor result.
     pub const FAULT_SENSOR: u8 = 0x1F;
 
@@ -81,6 +83,7 @@ pub mod state_code {
             State::Fault(Fault::Timestamp) => FAULT_TIMESTAMP,
             State::Fault(Fault::Stale) => FAULT_STALE,
             State::Fault(Fault::Pulling) => FAULT_PULLING,
+            State::Fault(Fault::Chatter) => FAULT_CHATTER,
         }
     }
 }
@@ -305,6 +308,7 @@ mod tests {
             State::Fault(Fault::Timestamp),
             State::Fault(Fault::Stale),
             State::Fault(Fault::Pulling),
+            State::Fault(Fault::Chatter),
         ];
         for (i, a) in all.iter().enumerate() {
             assert_ne!(state_code::of(*a), state_code::FAULT_SENSOR);

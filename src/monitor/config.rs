@@ -1,6 +1,7 @@
 //! What the monitor is told once, at construction: the sole, the friction coefficient, the sensor
 //! mounting (Eqs. 1–2), the contact / tip / slip thresholds with their hysteresis, the debounce
-//! counts and the sensor's limits; and the checks that reject an unusable configuration.
+//! and hold durations (µs) and the sensor's limits; and the checks that reject an unusable
+//! configuration.
 
 use crate::model::sole::{Sole, SoleError};
 use crate::model::wrench::{Mounting, MountingError};
@@ -23,7 +24,8 @@ pub struct Config<L> {
     pub tip: TipThresholds,
     /// When the friction utilization counts as high / beyond the limit.
     pub slip: SlipThresholds,
-    /// How many consecutive samples confirm a change of tip or slip level.
+    /// How long (µs) a change of tip or slip level must be seen before it is confirmed, and how
+    /// long the evidence is held across samples that cannot be judged.
     pub debounce: Debounce,
     /// What the sensor can measure, and how often it must report.
     pub sensor: SensorLimits,
@@ -74,15 +76,27 @@ pub struct SlipThresholds {
     pub slipping_leave: f32,
 }
 
-/// Debounce counts (samples): a tip or slip level is entered after `enter` consecutive samples
-/// beyond its enter threshold, and left after `leave` consecutive samples beyond its leave threshold.
+/// Debounce and hold durations (µs), measured on the sample timestamps so that verdicts do not
+/// depend on the sample rate.
+///
+/// Each judged sample counts for the time since the previous sample (of any kind), but for at
+/// most half the duration it is counted towards (so no single sample confirms a change on its
+/// own, even after a long gap). A tip or slip level is raised once the judged samples beyond its
+/// enter threshold cover `enter_us`, and lowered once those beyond its leave threshold cover
+/// `leave_us`; a judged sample that does neither restarts both. Samples that cannot be judged (a
+/// fault, a repeated timestamp, no contact) count neither for nor against: the evidence is held
+/// across them for at most `hold_us` after the last judged sample, then dropped. The same
+/// durations debounce contact chatter ([`super::Fault::Chatter`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Debounce {
-    /// Samples to confirm a rise (≥ 1; 1 = immediately).
-    pub enter: u16,
-    /// Samples to confirm a fall (≥ 1; 1 = immediately).
-    pub leave: u16,
+    /// Time beyond an enter threshold that confirms a rise (µs, `1..=MAX_DEBOUNCE_US`).
+    pub enter_us: u32,
+    /// Time beyond a leave threshold that confirms a fall (µs, `1..=MAX_DEBOUNCE_US`).
+    pub leave_us: u32,
+    /// Longest time without a judged sample over which the evidence is kept (µs,
+    /// `1..=MAX_DEBOUNCE_US`); should be a few sample periods or more.
+    pub hold_us: u32,
 }
 
 /// The sensor's measuring range and reporting period.
@@ -107,6 +121,10 @@ pub const MIN_SOLE_SIZE: f32 = 1.0e-3;
 pub const MAX_SOLE_SIZE: f32 = 10.0;
 /// Smallest allowed friction coefficient.
 pub const MIN_MU: f32 = 1.0e-3;
+/// Largest allowed friction coefficient (no sole/floor pairing comes near it).
+pub const MAX_MU: f32 = 10.0;
+/// Largest allowed debounce or hold duration (µs): 1 s.
+pub const MAX_DEBOUNCE_US: u32 = 1_000_000;
 /// Largest allowed sensor full scale, force (N) or moment (N·m).
 pub const MAX_FULL_SCALE: f32 = 1.0e7;
 /// Largest allowed mounting offset or mass-centre coordinate (m).
@@ -129,7 +147,7 @@ pub enum ConfigError {
     Mounting(MountingError),
     /// The mounting offsets exceed [`MAX_MOUNTING_OFFSET`] or the mass exceeds [`MAX_MASS_BELOW`].
     MountingRange,
-    /// `μ` is not finite or below [`MIN_MU`].
+    /// `μ` is not finite or outside [`MIN_MU`]`..=`[`MAX_MU`].
     Mu,
     /// Contact thresholds non-finite, out of order or `fz_leave < MIN_FZ_LEAVE`, `fz_pull ≤ 0`.
     Contact,
@@ -137,12 +155,71 @@ pub enum ConfigError {
     Tip,
     /// Slip thresholds non-finite, out of order or above [`MAX_UTILIZATION_THRESHOLD`].
     Slip,
-    /// A debounce count is zero.
+    /// A debounce or hold duration is zero or above [`MAX_DEBOUNCE_US`].
     Debounce,
     /// A sensor full scale is non-finite, `≤ 0` or above [`MAX_FULL_SCALE`], or `max_gap_us` is
     /// zero or `≥ 2³¹` µs.
     Sensor,
 }
+
+impl core::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Sole(SoleError::NonFinite) => write!(f, "sole: a size is NaN or infinite"),
+            Self::Sole(SoleError::NonPositive) => write!(f, "sole: a size is zero or negative"),
+            Self::SoleSize => write!(
+                f,
+                "sole: every size must be {MIN_SOLE_SIZE} m to {MAX_SOLE_SIZE} m"
+            ),
+            Self::Mounting(MountingError::NonFinite) => {
+                write!(f, "mounting: a component is NaN or infinite")
+            }
+            Self::Mounting(MountingError::NegativeMass) => {
+                write!(f, "mounting: mass_below is negative")
+            }
+            Self::Mounting(MountingError::NotARotation) => write!(
+                f,
+                "mounting: rotation is not orthonormal with determinant +1 \
+                 (a mirrored axis is a sign convention error)"
+            ),
+            Self::MountingRange => write!(
+                f,
+                "mounting: offset and mass_centre must be within {MAX_MOUNTING_OFFSET} m, \
+                 mass_below at most {MAX_MASS_BELOW} kg"
+            ),
+            Self::Mu => write!(
+                f,
+                "mu must be a friction coefficient from {MIN_MU} to {MAX_MU}"
+            ),
+            Self::Contact => write!(
+                f,
+                "contact: need finite {MIN_FZ_LEAVE} N <= fz_leave <= fz_enter and fz_pull > 0 \
+                 (fz is the ground reaction, positive when the foot is pressed down)"
+            ),
+            Self::Tip => write!(
+                f,
+                "tip: need finite 0 <= tipping_leave <= risk_leave, \
+                 0 <= risk_enter <= risk_leave <= 1"
+            ),
+            Self::Slip => write!(
+                f,
+                "slip: need finite 0 < risk_leave <= risk_enter <= slipping_enter <= \
+                 {MAX_UTILIZATION_THRESHOLD}, risk_leave <= slipping_leave <= slipping_enter"
+            ),
+            Self::Debounce => write!(
+                f,
+                "debounce: enter_us, leave_us and hold_us must each be 1 to {MAX_DEBOUNCE_US} µs"
+            ),
+            Self::Sensor => write!(
+                f,
+                "sensor: force_max and moment_max must be finite, > 0 and at most \
+                 {MAX_FULL_SCALE}; max_gap_us must be 1 to 2^31 - 1 µs"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for ConfigError {}
 
 impl Default for ContactThresholds {
     /// 20 N to enter, 10 N to leave (an 18 kg robot's foot carries ~176 N), 50 N of pull is a fault.
@@ -179,9 +256,13 @@ impl Default for SlipThresholds {
 }
 
 impl Default for Debounce {
-    /// 3 samples to enter a level, 5 to leave it (3 ms / 5 ms at 1 kHz).
+    /// 3 ms to enter a level, 5 ms to leave it (3 / 5 samples at 1 kHz), evidence held 20 ms.
     fn default() -> Self {
-        Self { enter: 3, leave: 5 }
+        Self {
+            enter_us: 3_000,
+            leave_us: 5_000,
+            hold_us: 20_000,
+        }
     }
 }
 
@@ -216,15 +297,14 @@ impl<L> Config<L> {
     pub fn validate(&self) -> Result<(), ConfigError> {
         validate_sole(&self.sole)?;
         validate_mounting(&self.mounting)?;
-        if !(self.mu.is_finite() && self.mu >= MIN_MU) {
+        // `contains` is false for NaN.
+        if !(MIN_MU..=MAX_MU).contains(&self.mu) {
             return Err(ConfigError::Mu);
         }
         self.contact.validate()?;
         self.tip.validate()?;
         self.slip.validate()?;
-        if self.debounce.enter == 0 || self.debounce.leave == 0 {
-            return Err(ConfigError::Debounce);
-        }
+        self.debounce.validate()?;
         self.sensor.validate()
     }
 }
@@ -312,6 +392,19 @@ impl SlipThresholds {
     }
 }
 
+impl Debounce {
+    fn validate(&self) -> Result<(), ConfigError> {
+        let ok = [self.enter_us, self.leave_us, self.hold_us]
+            .iter()
+            .all(|d| (1..=MAX_DEBOUNCE_US).contains(d));
+        if ok {
+            Ok(())
+        } else {
+            Err(ConfigError::Debounce)
+        }
+    }
+}
+
 impl SensorLimits {
     fn validate(&self) -> Result<(), ConfigError> {
         let scales_ok = self
@@ -362,7 +455,16 @@ mod tests {
         c.sole = Sole::Circle { r: 1.0e-4 };
         assert_eq!(c.validate(), Err(ConfigError::SoleSize));
         let mut c = good();
-        for mu in [0.0, -0.5, f32::NAN, f32::INFINITY, 1.0e-4] {
+        for mu in [
+            0.0,
+            -0.5,
+            f32::NAN,
+            f32::INFINITY,
+            1.0e-4,
+            10.5,
+            1.0e30,
+            f32::MAX,
+        ] {
             c.mu = mu;
             assert_eq!(c.validate(), Err(ConfigError::Mu), "mu = {mu}");
         }
@@ -417,9 +519,21 @@ mod tests {
 
     #[test]
     fn debounce_and_sensor_limits() {
-        let mut c = good();
-        c.debounce.enter = 0;
-        assert_eq!(c.validate(), Err(ConfigError::Debounce));
+        for set in [
+            |d: &mut Debounce, v| d.enter_us = v,
+            |d: &mut Debounce, v| d.leave_us = v,
+            |d: &mut Debounce, v| d.hold_us = v,
+        ] {
+            let mut c = good();
+            set(&mut c.debounce, 1);
+            assert_eq!(c.validate(), Ok(()));
+            set(&mut c.debounce, MAX_DEBOUNCE_US);
+            assert_eq!(c.validate(), Ok(()));
+            for bad in [0, MAX_DEBOUNCE_US + 1, u32::MAX] {
+                set(&mut c.debounce, bad);
+                assert_eq!(c.validate(), Err(ConfigError::Debounce), "{bad}");
+            }
+        }
         let mut c = good();
         c.sensor.force_max[1] = 0.0;
         assert_eq!(c.validate(), Err(ConfigError::Sensor));

@@ -1,19 +1,28 @@
-//! Hysteresis and debounce of a three-level alarm (0 = ok, 1 = risk, 2 = failure): a level is
-//! raised after `enter` consecutive samples whose *enter* level is higher, and lowered after
-//! `leave` consecutive samples whose *leave* level (computed with the lower leave thresholds)
-//! is lower. A sample that does neither restarts both counts.
+//! Hysteresis and debounce in time of a three-level alarm (0 = ok, 1 = risk, 2 = failure): a
+//! level is raised once the samples whose *enter* level is higher cover `enter_us`, and lowered
+//! once the samples whose *leave* level (computed with the lower leave thresholds) is lower cover
+//! `leave_us`. Each sample covers the time since the previous one, capped at half the duration it
+//! counts towards; a sample that does neither restarts both. Samples that cannot be judged are
+//! simply not fed: they neither add nor restart (the monitor drops the history after `hold_us`).
 
 use super::config::Debounce;
 
 /// An alarm level: ok, risk, failure.
 pub type Level = u8;
 
-/// Debounced level with its two run counters.
+/// Debounced level with the time (µs) its rising and falling evidence covers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Debounced {
     level: Level,
-    rising: u16,
-    falling: u16,
+    rising_us: u32,
+    falling_us: u32,
+}
+
+/// What one sample of `dt_us` counts towards a duration `d ≥ 1`: `min(dt, ⌈d/2⌉)`.
+#[inline]
+fn credit(dt_us: u32, d: u32) -> u32 {
+    let cap = d / 2 + (d & 1);
+    if dt_us < cap { dt_us } else { cap }
 }
 
 impl Debounced {
@@ -22,33 +31,34 @@ impl Debounced {
         self.level
     }
 
-    /// Back to level 0 with no history (after a fault, a gap or lift-off).
+    /// Back to level 0 with no evidence (after a stale gap, or when the hold time ran out).
     pub fn reset(&mut self) {
         *self = Self::default();
     }
 
-    /// Feeds one sample's `enter` level (with the enter thresholds) and `stay` level (with the
-    /// leave thresholds, so `stay ≥ enter`); returns `true` when the confirmed level changed.
-    pub fn update(&mut self, enter: Level, stay: Level, counts: &Debounce) -> bool {
+    /// Feeds one judged sample taken `dt_us` after the previous sample (0 for the first of a
+    /// history): its `enter` level (with the enter thresholds) and `stay` level (with the leave
+    /// thresholds, so `stay ≥ enter`). Returns `true` when the confirmed level changed.
+    pub fn update(&mut self, enter: Level, stay: Level, dt_us: u32, d: &Debounce) -> bool {
         if enter > self.level {
-            self.falling = 0;
-            self.rising = self.rising.saturating_add(1);
-            if self.rising >= counts.enter {
+            self.falling_us = 0;
+            self.rising_us = self.rising_us.saturating_add(credit(dt_us, d.enter_us));
+            if self.rising_us >= d.enter_us {
                 self.level = enter;
-                self.rising = 0;
+                self.rising_us = 0;
                 return true;
             }
         } else if stay < self.level {
-            self.rising = 0;
-            self.falling = self.falling.saturating_add(1);
-            if self.falling >= counts.leave {
+            self.rising_us = 0;
+            self.falling_us = self.falling_us.saturating_add(credit(dt_us, d.leave_us));
+            if self.falling_us >= d.leave_us {
                 self.level = stay;
-                self.falling = 0;
+                self.falling_us = 0;
                 return true;
             }
         } else {
-            self.rising = 0;
-            self.falling = 0;
+            self.rising_us = 0;
+            self.falling_us = 0;
         }
         false
     }
@@ -98,35 +108,75 @@ pub fn level_below(x: f32, risk: Threshold, fail: Threshold) -> Level {
 mod tests {
     use super::*;
 
-    const C: Debounce = Debounce { enter: 3, leave: 2 };
+    /// 3 ms in, 2 ms out (hold unused here).
+    const C: Debounce = Debounce {
+        enter_us: 3000,
+        leave_us: 2000,
+        hold_us: 10_000,
+    };
+    const MS: u32 = 1000;
 
     #[test]
-    fn rises_after_n_and_falls_after_m() {
+    fn rises_after_enter_us_and_falls_after_leave_us() {
         let mut d = Debounced::default();
-        assert!(!d.update(1, 1, &C));
-        assert!(!d.update(1, 1, &C));
-        assert!(d.update(1, 1, &C));
+        // The first sample of a history covers no time.
+        assert!(!d.update(1, 1, 0, &C));
+        assert!(!d.update(1, 1, MS, &C));
+        assert!(!d.update(1, 1, MS, &C));
+        assert!(d.update(1, 1, MS, &C));
         assert_eq!(d.level(), 1);
         // Between the thresholds (enter 0, stay 1): nothing happens however long.
         for _ in 0..10 {
-            assert!(!d.update(0, 1, &C));
+            assert!(!d.update(0, 1, MS, &C));
         }
-        assert!(!d.update(0, 0, &C));
-        assert!(d.update(0, 0, &C));
+        assert!(!d.update(0, 0, MS, &C));
+        assert!(d.update(0, 0, MS, &C));
         assert_eq!(d.level(), 0);
+    }
+
+    #[test]
+    fn the_same_time_at_another_rate_gives_the_same_level() {
+        for (dt, samples) in [(500, 6), (1000, 3), (1500, 2), (250, 12)] {
+            let mut d = Debounced::default();
+            for i in 1..samples {
+                assert!(!d.update(2, 2, dt, &C), "dt {dt} sample {i}");
+            }
+            assert!(d.update(2, 2, dt, &C), "dt {dt}");
+        }
+    }
+
+    #[test]
+    fn no_single_sample_confirms_even_after_a_long_gap() {
+        let mut d = Debounced::default();
+        assert!(!d.update(2, 2, 50 * MS, &C));
+        assert!(d.update(2, 2, 50 * MS, &C));
+        // A 1 µs duration is memoryless: every sample after the first confirms.
+        let one = Debounce {
+            enter_us: 1,
+            leave_us: 1,
+            hold_us: 1,
+        };
+        let mut d = Debounced::default();
+        assert!(d.update(2, 2, 1, &one));
+        assert!(d.update(0, 0, 1, &one));
+        assert!(!d.update(0, 0, 1, &one));
+        assert_eq!(credit(7, 1), 1);
+        assert_eq!(credit(7, 5), 3);
+        assert_eq!(credit(2, 5), 2);
+        assert_eq!(credit(u32::MAX, u32::MAX), u32::MAX / 2 + 1);
     }
 
     #[test]
     fn an_interrupted_run_restarts() {
         let mut d = Debounced::default();
-        d.update(2, 2, &C);
-        d.update(2, 2, &C);
-        d.update(0, 0, &C); // breaks the run
-        d.update(2, 2, &C);
-        d.update(2, 2, &C);
+        d.update(2, 2, MS, &C);
+        d.update(2, 2, MS, &C);
+        d.update(0, 0, MS, &C); // breaks the run
+        d.update(2, 2, MS, &C);
+        d.update(2, 2, MS, &C);
         assert_eq!(d.level(), 0);
         // The level reached is that of the confirming sample.
-        assert!(d.update(1, 2, &C));
+        assert!(d.update(1, 2, MS, &C));
         assert_eq!(d.level(), 1);
         d.reset();
         assert_eq!(d, Debounced::default());
@@ -136,11 +186,11 @@ mod tests {
     fn jumps_two_levels_when_the_confirming_sample_does() {
         let mut d = Debounced::default();
         for _ in 0..3 {
-            d.update(2, 2, &C);
+            d.update(2, 2, MS, &C);
         }
         assert_eq!(d.level(), 2);
-        d.update(0, 0, &C);
-        d.update(0, 0, &C);
+        d.update(0, 0, MS, &C);
+        d.update(0, 0, MS, &C);
         assert_eq!(d.level(), 0);
     }
 

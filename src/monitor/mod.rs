@@ -6,7 +6,15 @@
 //! tip margin (Eq. 5) → translational utilization `|F|/(μFz)` → coupled utilization from the
 //! [`SlipLimit`] (Sect. 2.4) → debounced tip and slip levels → [`State`], plus an [`Event`] in
 //! the queue when the state changed.
+//!
+//! The debounce is in time ([`Debounce`], µs of sample timestamps), so verdicts do not depend on
+//! the sample rate. Evidence survives isolated bad samples: a fault sample (NaN, saturation,
+//! repeated time, pull) or a no-contact sample reports its own state but counts neither for nor
+//! against a tip or slip level; the evidence is dropped only after `hold_us` without a judged
+//! sample, or at a stale gap (`max_gap_us`). Contact that keeps switching is
+//! [`Fault::Chatter`] (see [`chatter`]) until it is steady again.
 
+pub mod chatter;
 pub mod config;
 pub mod debounce;
 pub mod events;
@@ -26,6 +34,7 @@ use crate::limit_table::fastmath;
 use crate::model::sole::Sole;
 use crate::model::wrench::Wrench;
 use crate::slip_limit::{SlipLimit, SlipQuery};
+use chatter::ChatterWatch;
 use debounce::{Debounced, Threshold, level_at_or_above, level_below};
 use frame::SensorToSole;
 use tip::SoleGeometry;
@@ -62,7 +71,10 @@ pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY> {
     /// Bit patterns of the positive full scales `force_max`, `moment_max`.
     full_scale_bits: [u32; 6],
     last_t: Option<u32>,
+    /// Time of the last sample that fed the tip/slip evidence (µs).
+    last_judged_t: Option<u32>,
     in_contact: bool,
+    chatter: ChatterWatch,
     tip: Debounced,
     slip: Debounced,
     slip_kind: SlipKind,
@@ -103,7 +115,9 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
                 [f[0], f[1], f[2], m[0], m[1], m[2]].map(f32::to_bits)
             },
             last_t: None,
+            last_judged_t: None,
             in_contact: false,
+            chatter: ChatterWatch::default(),
             tip: Debounced::default(),
             slip: Debounced::default(),
             slip_kind: SlipKind::Coupled,
@@ -116,7 +130,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
     /// Judges one sample: returns its status and queues an [`Event`] if the state changed.
     pub fn update(&mut self, sample: Sample) -> Status {
         let t = sample.t;
-        let time_fault = self.check_time(t);
+        let (time_fault, dt_us) = self.check_time(t);
 
         // One comparison per channel catches NaN, ±inf and saturation alike.
         if sample.saturated || !self.in_range(&sample.wrench) {
@@ -133,6 +147,11 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         let stale = time_fault == Some(Fault::Stale);
         if stale {
             self.forget_history();
+        } else if let Some(last) = self.last_judged_t
+            && t.wrapping_sub(last) > self.debounce.hold_us
+        {
+            // Nothing judged for longer than the hold time: the evidence is too old to use.
+            self.drop_evidence();
         }
 
         let wrench = self.frame.ground_reaction(&sample.wrench);
@@ -145,29 +164,35 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         // Hysteresis on integer keys (`fz` is finite here, the thresholds positive).
         let [enter, leave] = self.contact_keys;
         let k = debounce::key(fz);
-        self.in_contact = if self.in_contact {
+        let was_in_contact = self.in_contact;
+        self.in_contact = if was_in_contact {
             k >= leave.key()
         } else {
             k > enter.key()
         };
+        let chatter = self
+            .chatter
+            .update(t, self.in_contact != was_in_contact, &self.debounce);
+        let override_state = if stale {
+            Some(State::Fault(Fault::Stale))
+        } else if chatter {
+            Some(State::Fault(Fault::Chatter))
+        } else {
+            None
+        };
         if !self.in_contact {
-            self.tip.reset();
-            self.slip.reset();
-            let state = if stale {
-                State::Fault(Fault::Stale)
-            } else {
-                State::NoContact
-            };
-            let mut status = Status::empty(t, state);
+            // The tip/slip evidence is held (see `Debounce::hold_us`).
+            let mut status = Status::empty(t, override_state.unwrap_or(State::NoContact));
             status.wrench = wrench;
             self.transition(&status);
             return status;
         }
 
         let mut status = self.measure(t, wrench);
-        self.judge(&mut status);
-        if stale {
-            status.state = State::Fault(Fault::Stale);
+        self.judge(&mut status, dt_us);
+        self.last_judged_t = Some(t);
+        if let Some(state) = override_state {
+            status.state = state;
         }
         self.transition(&status);
         status
@@ -198,8 +223,8 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         self.events.dropped()
     }
 
-    /// Forgets the sample history (last time, contact, debounce), keeping the queued events;
-    /// the next sample is judged as the first one.
+    /// Forgets the sample history (last time, contact, chatter, debounce evidence), keeping the
+    /// queued events; the next sample is judged as the first one.
     pub fn reset(&mut self) {
         self.forget_history();
         self.last_t = None;
@@ -220,20 +245,24 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         self.mu
     }
 
-    /// `Stale` for a gap beyond the limit, `Timestamp` for a repeat or a step back; remembers `t`.
-    fn check_time(&mut self, t: u32) -> Option<Fault> {
-        let fault = self.last_t.and_then(|last| {
-            let dt = t.wrapping_sub(last);
-            if dt == 0 || dt >= 1 << 31 {
-                Some(Fault::Timestamp)
-            } else if dt > self.max_gap_us {
-                Some(Fault::Stale)
-            } else {
-                None
+    /// `Stale` for a gap beyond the limit, `Timestamp` for a repeat or a step back, with the time
+    /// since the previous sample (µs; 0 for the first sample and for a fault); remembers `t`.
+    fn check_time(&mut self, t: u32) -> (Option<Fault>, u32) {
+        let checked = match self.last_t {
+            None => (None, 0),
+            Some(last) => {
+                let dt = t.wrapping_sub(last);
+                if dt == 0 || dt >= 1 << 31 {
+                    (Some(Fault::Timestamp), 0)
+                } else if dt > self.max_gap_us {
+                    (Some(Fault::Stale), 0)
+                } else {
+                    (None, dt)
+                }
             }
-        });
+        };
         self.last_t = Some(t);
-        fault
+        checked
     }
 
     /// `true` iff every channel is strictly within its full scale (false for NaN and ±inf).
@@ -256,14 +285,22 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
             < 0
     }
 
+    /// Contact, chatter and the tip/slip evidence start afresh (a stale gap, a reset).
     fn forget_history(&mut self) {
         self.in_contact = false;
-        self.tip.reset();
-        self.slip.reset();
+        self.chatter.reset();
+        self.drop_evidence();
     }
 
+    /// The tip/slip levels and their evidence start afresh.
+    fn drop_evidence(&mut self) {
+        self.tip.reset();
+        self.slip.reset();
+        self.last_judged_t = None;
+    }
+
+    /// A sample that cannot be judged: reported as such, the history is held.
     fn fault(&mut self, status: Status) -> Status {
-        self.forget_history();
         self.transition(&status);
         status
     }
@@ -309,8 +346,9 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         }
     }
 
-    /// Feeds the debounce filters and sets `status.state`.
-    fn judge(&mut self, status: &mut Status) {
+    /// Feeds the debounce filters with a sample `dt_us` after the previous one and sets
+    /// `status.state`.
+    fn judge(&mut self, status: &mut Status, dt_us: u32) {
         let (
             [tip_enter, tip_leave, tipping_leave],
             [slip_enter, slipping_enter, slip_leave, slipping_leave],
@@ -327,6 +365,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         self.tip.update(
             level_below(m, tip_enter, Threshold::new(0.0)),
             tip_stay,
+            dt_us,
             &self.debounce,
         );
         let slip_stay = if self.slip.level() > 0 {
@@ -337,6 +376,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         let slip_changed = self.slip.update(
             level_at_or_above(u, slip_enter, slipping_enter),
             slip_stay,
+            dt_us,
             &self.debounce,
         );
         if slip_changed && self.slip.level() == 2 {

@@ -34,7 +34,9 @@ pub enum SlipKind {
     Coupled,
 }
 
-/// Why a sample could not be judged; the tip/slip history restarts after it.
+/// Why a sample could not be judged (or, for `Stale` and `Chatter`, why its verdict cannot be
+/// trusted). The tip/slip evidence is held across fault samples (they count neither for nor
+/// against) for at most `Debounce::hold_us`; only `Stale` restarts it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Fault {
@@ -50,6 +52,11 @@ pub enum Fault {
     Stale,
     /// `Fz < -fz_pull`: the ground would have to pull the foot (wrong mounting or sensor offset).
     Pulling,
+    /// The contact keeps switching on and off (see `monitor::chatter`): reported for every
+    /// sample, loaded or not, until contact has been steady for `Debounce::leave_us`. Loaded
+    /// samples keep their (valid) numbers and still feed the tip/slip evidence, so the verdict
+    /// is right as soon as the chatter ends.
+    Chatter,
 }
 
 /// The judged state of the supporting foot.

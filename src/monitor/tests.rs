@@ -31,10 +31,17 @@ impl SlipLimit for Fixed {
 
 const R: f32 = 0.12;
 const MU: f32 = 0.5;
+/// One sample period at 1 kHz (µs).
+const MS: u32 = 1000;
 
+/// 2 ms to enter, 3 ms to leave (2 / 3 samples at 1 kHz after the first of a history), 10 ms hold.
 fn config<L>(limit: L) -> Config<L> {
     let mut c = Config::new(limit, Sole::circle(R).unwrap(), MU, Mounting::aligned(0.0));
-    c.debounce = Debounce { enter: 2, leave: 3 };
+    c.debounce = Debounce {
+        enter_us: 2 * MS,
+        leave_us: 3 * MS,
+        hold_us: 10 * MS,
+    };
     c.sensor.max_gap_us = 10_000;
     c
 }
@@ -181,33 +188,28 @@ fn repeated_and_backward_timestamps_fault_and_resync() {
 
 #[test]
 fn a_gap_is_stale_and_restarts_the_debounce() {
-    let mut m = monitor(); // max gap 10 ms, enter after 2
+    let mut m = monitor(); // max gap 10 ms, enter after 2 ms
     let slip = |t| at_zmp(t, 100.0, [0.0; 2], [60.0, 0.0], 0.0); // u = 1.2
-    m.update(slip(1000));
-    assert_eq!(
-        m.update(slip(2000)).state,
-        State::Slipping(SlipKind::Translational)
-    );
-    let s = m.update(slip(13_000));
+    let slipping = State::Slipping(SlipKind::Translational);
+    // The first sample of a history covers no time; two more cover 2 ms.
+    assert_eq!(m.update(slip(1000)).state, State::Stable);
+    assert_eq!(m.update(slip(2000)).state, State::Stable);
+    assert_eq!(m.update(slip(3000)).state, slipping);
+    let s = m.update(slip(14_000));
     assert_eq!(s.state, State::Fault(Fault::Stale));
     // The stale sample's numbers are valid.
     assert!((s.translational_utilization - 1.2).abs() < 1e-5 && s.coupled);
-    // It counted as the first of a fresh history: one more confirms.
-    assert_eq!(
-        m.update(slip(14_000)).state,
-        State::Slipping(SlipKind::Translational)
-    );
-    // A gap of exactly max_gap is not stale.
-    assert_eq!(
-        m.update(slip(24_000)).state,
-        State::Slipping(SlipKind::Translational)
-    );
+    // It counted as the first of a fresh history: 2 ms more confirm.
+    assert_eq!(m.update(slip(15_000)).state, State::Stable);
+    assert_eq!(m.update(slip(16_000)).state, slipping);
+    // A gap of exactly max_gap (= hold) is not stale and keeps the level.
+    assert_eq!(m.update(slip(26_000)).state, slipping);
 }
 
 #[test]
 fn zmp_outside_the_sole_is_tipping_after_debounce() {
     let mut m = monitor(); // enter after 2, leave after 3; tipping left at margin ≥ 0.05
-    let p = |t, x| at_zmp(t, 150.0, [x, 0.0], [0.0; 2], 0.0);
+    let p = |t, x| at_zmp(t * MS, 150.0, [x, 0.0], [0.0; 2], 0.0);
     assert_eq!(m.update(p(1, 0.0)).state, State::Stable);
     let s = m.update(p(2, 0.13));
     assert_eq!(s.state, State::Stable); // one sample is not enough
@@ -234,7 +236,7 @@ fn zmp_outside_the_sole_is_tipping_after_debounce() {
 #[test]
 fn tip_risk_with_hysteresis() {
     let mut m = monitor(); // TipRisk below 0.20, left at ≥ 0.25 (normalised)
-    let p = |t, n: f32| at_zmp(t, 150.0, [0.0, (1.0 - n) * R], [0.0; 2], 0.0);
+    let p = |t, n: f32| at_zmp(t * MS, 150.0, [0.0, (1.0 - n) * R], [0.0; 2], 0.0);
     m.update(p(1, 0.5));
     m.update(p(2, 0.15));
     assert_eq!(m.update(p(3, 0.15)).state, State::TipRisk);
@@ -249,7 +251,8 @@ fn tip_risk_with_hysteresis() {
 #[test]
 fn slip_risk_and_slipping_with_hysteresis() {
     let mut m = monitor(); // SlipRisk ≥ 0.8 (leave < 0.7), Slipping ≥ 1.0 (leave < 0.9)
-    let f = |t, u: f32| at_zmp(t, 100.0, [0.0; 2], [u * MU * 100.0, 0.0], 0.0);
+    let f = |t, u: f32| at_zmp(t * MS, 100.0, [0.0; 2], [u * MU * 100.0, 0.0], 0.0);
+    assert_eq!(m.update(f(0, 0.1)).state, State::Stable); // starts the history
     m.update(f(1, 0.85));
     assert_eq!(m.update(f(2, 0.85)).state, State::SlipRisk);
     m.update(f(3, 1.05));
@@ -276,16 +279,16 @@ fn slip_kinds() {
     // Pure yaw moment at the centre: rotational.
     let mut m = monitor();
     let mz = 1.2 * MU * 2.0 / 3.0 * R * 100.0; // u = 1.2
-    for t in 1..3 {
-        m.update(at_zmp(t, 100.0, [0.0; 2], [0.0; 2], mz));
+    for t in 0..3 {
+        m.update(at_zmp(t * MS, 100.0, [0.0; 2], [0.0; 2], mz));
     }
     assert_eq!(m.state(), State::Slipping(SlipKind::Rotational));
     // Equal shares of force and moment: s = 1/√2, coupled.
     let mut m = monitor();
     let k = 1.2 / core::f32::consts::SQRT_2;
-    for t in 1..3 {
+    for t in 0..3 {
         m.update(at_zmp(
-            t,
+            t * MS,
             100.0,
             [0.0; 2],
             [k * MU * 100.0, 0.0],
@@ -304,7 +307,7 @@ fn slip_kinds() {
 fn tipping_takes_precedence_over_slipping() {
     let mut m = monitor();
     for t in 1..4 {
-        m.update(at_zmp(t, 80.0, [0.13, 0.0], [60.0, 0.0], 0.0));
+        m.update(at_zmp(t * MS, 80.0, [0.13, 0.0], [60.0, 0.0], 0.0));
     }
     assert_eq!(m.state(), State::Tipping);
 }
@@ -373,6 +376,11 @@ fn bad_configs_are_rejected_by_new() {
     let mut c = config(Ellipsoid { r: R });
     c.mu = 0.0;
     assert_eq!(Monitor::<_>::new(c).err(), Some(ConfigError::Mu));
+    c.mu = 1.0e30;
+    assert_eq!(Monitor::<_>::new(c).err(), Some(ConfigError::Mu));
+    let mut c = config(Ellipsoid { r: R });
+    c.debounce.hold_us = 0;
+    assert_eq!(Monitor::<_>::new(c).err(), Some(ConfigError::Debounce));
     let mut c = config(Ellipsoid { r: R });
     c.slip.risk_enter = 2.0;
     assert_eq!(Monitor::<_>::new(c).err(), Some(ConfigError::Slip));
@@ -389,4 +397,172 @@ fn reset_forgets_history_but_keeps_events() {
         State::Stable
     );
     assert_eq!(m.pending_events(), 1);
+}
+
+/// `u = 1.2` at the sole centre, `fz` N.
+fn slip_load(t: u32, fz: f32) -> Sample {
+    at_zmp(t, fz, [0.0; 2], [1.2 * MU * fz, 0.0], 0.0)
+}
+
+const SLIPPING: State = State::Slipping(SlipKind::Translational);
+
+#[test]
+fn a_fault_sample_counts_neither_for_nor_against() {
+    // Enter after 2 ms: the first sample covers nothing, each later judged sample its own 1 ms.
+    let mut nan = slip_load(2 * MS, 100.0);
+    nan.wrench.force[0] = f32::NAN;
+    let mut m = monitor();
+    assert_eq!(m.update(slip_load(0, 100.0)).state, State::Stable);
+    assert_eq!(m.update(slip_load(MS, 100.0)).state, State::Stable);
+    assert_eq!(m.update(nan).state, State::Fault(Fault::NonFinite));
+    // 1 ms + 1 ms of judged evidence: confirmed, the fault's own interval did not count.
+    assert_eq!(m.update(slip_load(3 * MS, 100.0)).state, SLIPPING);
+    // Once slipping, a fault reports itself and the level is back on the next sample.
+    nan.t = 4 * MS;
+    assert_eq!(m.update(nan).state, State::Fault(Fault::NonFinite));
+    assert_eq!(m.update(slip_load(5 * MS, 100.0)).state, SLIPPING);
+    // A repeated timestamp, a saturated sample and a pull likewise.
+    assert_eq!(
+        m.update(slip_load(5 * MS, 100.0)).state,
+        State::Fault(Fault::Timestamp)
+    );
+    assert_eq!(m.update(slip_load(6 * MS, 100.0)).state, SLIPPING);
+    let mut sat = slip_load(7 * MS, 100.0);
+    sat.saturated = true;
+    assert_eq!(m.update(sat).state, State::Fault(Fault::Saturated));
+    assert_eq!(m.update(slip_load(8 * MS, 100.0)).state, SLIPPING);
+    assert_eq!(
+        m.update(slip_load(9 * MS, -80.0)).state,
+        State::Fault(Fault::Pulling)
+    );
+    assert_eq!(m.update(slip_load(10 * MS, 100.0)).state, SLIPPING);
+    // Against: leaving needs 3 ms of judged calm samples; faults in between do not add to it.
+    let calm = |t| at_zmp(t, 100.0, [0.0; 2], [0.0; 2], 0.0);
+    let mut t = 11 * MS;
+    let mut states = heapless::Vec::<State, 8>::new();
+    for i in 0..6 {
+        let s = if i % 2 == 1 {
+            let mut s = calm(t);
+            s.wrench.moment[0] = f32::INFINITY;
+            s
+        } else {
+            calm(t)
+        };
+        states.push(m.update(s).state).unwrap();
+        t += MS;
+    }
+    // Judged calm samples at i = 0, 2, 4 cover 1 ms each: 3 ms at i = 4.
+    let f = State::Fault(Fault::NonFinite);
+    assert_eq!(
+        states[..],
+        [SLIPPING, f, SLIPPING, f, State::Stable, f],
+        "{states:?}"
+    );
+}
+
+#[test]
+fn evidence_is_held_for_hold_us_then_dropped() {
+    // Hold 10 ms. Slipping, then 9 ms of NaN: still slipping on the next judged sample.
+    let mut m = monitor();
+    for i in 0..3 {
+        m.update(slip_load(i * MS, 100.0));
+    }
+    assert_eq!(m.state(), SLIPPING);
+    for i in 3..12 {
+        let mut s = slip_load(i * MS, 100.0);
+        s.wrench.force[2] = f32::NAN;
+        assert_eq!(m.update(s).state, State::Fault(Fault::NonFinite));
+    }
+    assert_eq!(m.update(slip_load(12 * MS, 100.0)).state, SLIPPING);
+    // 11 ms of NaN: the evidence is dropped, the load must be confirmed afresh (2 ms of judged
+    // samples, each covering the 1 ms since the sample before it).
+    for i in 13..24 {
+        let mut s = slip_load(i * MS, 100.0);
+        s.wrench.force[2] = f32::NAN;
+        m.update(s);
+    }
+    assert_eq!(m.update(slip_load(24 * MS, 100.0)).state, State::Stable);
+    assert_eq!(m.update(slip_load(25 * MS, 100.0)).state, SLIPPING);
+}
+
+#[test]
+fn a_short_lift_off_keeps_the_level_a_long_one_drops_it() {
+    let mut m = monitor();
+    for i in 0..3 {
+        m.update(slip_load(i * MS, 100.0));
+    }
+    assert_eq!(m.state(), SLIPPING);
+    // One no-contact sample reports itself; the next loaded one is still slipping.
+    assert_eq!(m.update(slip_load(3 * MS, 5.0)).state, State::NoContact);
+    assert_eq!(m.update(slip_load(4 * MS, 100.0)).state, SLIPPING);
+    for i in 5..16 {
+        assert_eq!(m.update(slip_load(i * MS, 100.0)).state, SLIPPING);
+    }
+    // A swing longer than hold_us: touch-down starts a fresh history (2 ms to confirm).
+    for i in 16..31 {
+        assert_eq!(m.update(slip_load(i * MS, 0.0)).state, State::NoContact);
+    }
+    assert_eq!(m.update(slip_load(31 * MS, 100.0)).state, State::Stable);
+    assert_eq!(m.update(slip_load(32 * MS, 100.0)).state, SLIPPING);
+}
+
+#[test]
+fn chatter_is_a_persistent_fault_and_the_evidence_survives_it() {
+    for (fx_share, after) in [(0.0, State::Stable), (1.2, SLIPPING)] {
+        let load = |t, fz: f32| at_zmp(t, fz, [0.0; 2], [fx_share * MU * fz, 0.0], 0.0);
+        let mut m = monitor();
+        let mut first_chatter = None;
+        // 40 ms of Fz alternating 100 N / 5 N every sample.
+        for i in 0..40u32 {
+            let s = m.update(load(i * MS, if i % 2 == 0 { 100.0 } else { 5.0 }));
+            if s.state == State::Fault(Fault::Chatter) {
+                first_chatter.get_or_insert(i);
+                // A loaded chatter sample keeps its numbers.
+                if i % 2 == 0 {
+                    assert!(s.coupled && (s.wrench.force[2] - 100.0).abs() < 1e-3);
+                }
+            } else {
+                assert!(first_chatter.is_none(), "{i}: {:?} after chatter", s.state);
+            }
+        }
+        // Changes at 0, 1, 2, 3 ms: the 4th is 3 ms after the first (≥ enter_us = 2 ms).
+        assert_eq!(first_chatter, Some(3), "{fx_share}");
+        // Steady contact from the touch-down at 40 ms: chatter until 3 ms (leave_us) later.
+        for i in 40..43u32 {
+            assert_eq!(
+                m.update(load(i * MS, 100.0)).state,
+                State::Fault(Fault::Chatter),
+                "{i}"
+            );
+        }
+        // The slip evidence gathered during the chatter gives the verdict at once.
+        assert_eq!(m.update(load(43 * MS, 100.0)).state, after);
+        let events: heapless::Vec<(State, State), 8> =
+            m.drain_events().map(|e| (e.from, e.to)).collect();
+        let chatter = State::Fault(Fault::Chatter);
+        assert_eq!(
+            events[events.len() - 2..],
+            [(State::Stable, chatter), (chatter, after)],
+            "{events:?}"
+        );
+    }
+}
+
+#[test]
+fn config_errors_name_the_field() {
+    extern crate std;
+    use std::string::ToString;
+    let cases = [
+        (ConfigError::Mu, "mu"),
+        (ConfigError::Debounce, "hold_us"),
+        (ConfigError::Sensor, "max_gap_us"),
+        (ConfigError::Contact, "fz_leave"),
+        (ConfigError::Slip, "slipping_enter"),
+        (ConfigError::Tip, "tipping_leave"),
+        (ConfigError::SoleSize, "sole"),
+        (ConfigError::MountingRange, "mass_below"),
+    ];
+    for (e, field) in cases {
+        assert!(e.to_string().contains(field), "{e}");
+    }
 }
