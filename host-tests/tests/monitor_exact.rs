@@ -55,8 +55,13 @@ fn monitor_status_and_state_match_the_exact_model() {
         let mut config = Config::new(ExactLimit::new(sole), sole.cast(), MU as f32, m32);
         config.sensor.force_max = [2000.0; 3];
         config.sensor.moment_max = [200.0; 3];
-        // Memoryless: every sample is judged on its own, so the expected state is a function of it.
-        config.debounce = Debounce { enter: 1, leave: 1 };
+        // Memoryless: every sample after the first covers ≥ 1 µs, so each is judged on its own
+        // and the expected state is a function of it (the first one, below, covers no time).
+        config.debounce = Debounce {
+            enter_us: 1,
+            leave_us: 1,
+            ..Debounce::default()
+        };
         config.tip = TipThresholds {
             risk_enter: 0.2,
             risk_leave: 0.2,
@@ -69,6 +74,13 @@ fn monitor_status_and_state_match_the_exact_model() {
             slipping_leave: 1.0,
         };
         let mut monitor: Monitor<ExactLimit> = Monitor::new(config).unwrap();
+        // A calm first sample starts the history.
+        let calm = m64.sensor_reading(&Wrench::new([0.0, 0.0, 150.0], [0.0; 3]));
+        monitor.update(Sample {
+            t: 0,
+            wrench: Wrench::new(calm.force.map(|x| x as f32), calm.moment.map(|x| x as f32)),
+            saturated: false,
+        });
         let (mut checked, mut slipping, mut previous) = (0, 0, State::NoContact);
         for i in 0..3000u32 {
             let (a, b) = match sole {
@@ -165,8 +177,12 @@ fn the_shipped_tables_on_the_monitor_path_against_the_exact_model() {
         let mut config = Config::new(limit, sole.cast(), MU as f32, m32);
         config.sensor.force_max = [2000.0; 3];
         config.sensor.moment_max = [200.0; 3];
-        // Memoryless slip level: `Slipping` iff this sample's u ≥ 1.
-        config.debounce = Debounce { enter: 1, leave: 1 };
+        // Memoryless slip level: `Slipping` iff this sample's u ≥ 1 (after the first sample).
+        config.debounce = Debounce {
+            enter_us: 1,
+            leave_us: 1,
+            ..Debounce::default()
+        };
         config.slip = SlipThresholds {
             risk_enter: 0.8,
             risk_leave: 0.8,
@@ -174,6 +190,13 @@ fn the_shipped_tables_on_the_monitor_path_against_the_exact_model() {
             slipping_leave: 1.0,
         };
         let mut monitor: Monitor<soleguard::LimitTable<'static>> = Monitor::new(config).unwrap();
+        // A calm first sample starts the history.
+        let calm = m64.sensor_reading(&Wrench::new([0.0, 0.0, 150.0], [0.0; 3]));
+        monitor.update(Sample {
+            t: 0,
+            wrench: Wrench::new(calm.force.map(|x| x as f32), calm.moment.map(|x| x as f32)),
+            saturated: false,
+        });
         let (mut n, mut below, mut worst_below, mut worst_above) = (0usize, 0usize, 0f64, 0f64);
         let (mut missed, mut false_alarm, mut exact_slips) = (0usize, 0usize, 0usize);
         for i in 0..4000u32 {

@@ -130,8 +130,9 @@ fn random_config(rng: &mut Rng, k: usize) -> Config<Unreliable> {
     };
     let mut c = Config::new(limit, sole64.cast(), rng.range(0.1, 1.2), mounting);
     c.debounce = Debounce {
-        enter: 1 + (rng.next() % 4) as u16,
-        leave: 1 + (rng.next() % 6) as u16,
+        enter_us: 1 + (rng.next() % 4000) as u32,
+        leave_us: 1 + (rng.next() % 6000) as u32,
+        hold_us: 1 + (rng.next() % 30_000) as u32,
     };
     // Extreme-but-valid corners of the config ranges in one of the monitors.
     if k == 3 {
@@ -151,8 +152,8 @@ fn check(status: &Status, sample: &Sample) {
     );
     assert_eq!(status.t, sample.t);
     match status.state {
-        // A stale sample keeps its (valid) numbers; see `Fault::Stale`.
-        State::Fault(soleguard::Fault::Stale) => {}
+        // A stale or chatter sample keeps its (valid) numbers; see `Fault::Stale`, `Fault::Chatter`.
+        State::Fault(soleguard::Fault::Stale | soleguard::Fault::Chatter) => {}
         State::Fault(_) | State::NoContact => {
             assert_eq!(
                 (status.zmp, status.utilization, status.mu_required),
