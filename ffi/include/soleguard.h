@@ -30,14 +30,14 @@
 /**
  * Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
  */
-#define SOLEGUARD_MONITOR_SIZE 496
+#define SOLEGUARD_MONITOR_SIZE 536
 #endif
 
 #if defined(SOLEGUARD_POINTER_64)
 /**
  * Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
  */
-#define SOLEGUARD_MONITOR_SIZE 520
+#define SOLEGUARD_MONITOR_SIZE 560
 #endif
 
 #if defined(SOLEGUARD_POINTER_32)
@@ -92,6 +92,10 @@ enum SoleguardResult
    * The configuration was rejected; the reason is a `SoleguardConfigError`.
    */
   SOLEGUARD_RESULT_INVALID_CONFIG = -5,
+  /**
+   * The handle's monitor was released by `soleguard_monitor_deinit` (use after deinit).
+   */
+  SOLEGUARD_RESULT_RELEASED = -6,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -150,7 +154,7 @@ enum SoleguardConfigError
    */
   SOLEGUARD_CONFIG_ERROR_MOUNTING_RANGE = 9,
   /**
-   * `mu` is not finite or below 0.001.
+   * `mu` is not a plausible friction coefficient: NaN, or outside 0.001 to 10.
    */
   SOLEGUARD_CONFIG_ERROR_MU = 10,
   /**
@@ -166,7 +170,7 @@ enum SoleguardConfigError
    */
   SOLEGUARD_CONFIG_ERROR_SLIP = 13,
   /**
-   * A debounce count is zero.
+   * A debounce or hold duration is 0 or above 1 000 000 µs.
    */
   SOLEGUARD_CONFIG_ERROR_DEBOUNCE = 14,
   /**
@@ -292,6 +296,11 @@ enum SoleguardFault
    * `Fz < -fz_pull`: the ground would have to pull the foot.
    */
   SOLEGUARD_FAULT_PULLING = 5,
+  /**
+   * The contact keeps switching on and off; reported for every sample until contact has been
+   * steady for `leave_us` (loaded samples keep their numbers).
+   */
+  SOLEGUARD_FAULT_CHATTER = 6,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -416,17 +425,25 @@ typedef struct SoleguardSlipThresholds {
 } SoleguardSlipThresholds;
 
 /**
- * Debounce counts (samples) to enter and to leave a tip or slip level (each ≥ 1).
+ * Debounce and hold durations (µs of sample time, each 1 to 1 000 000): a tip or slip level is
+ * raised once the samples beyond its enter threshold cover `enter_us`, and lowered once those
+ * beyond its leave threshold cover `leave_us`. Each sample covers the time since the previous
+ * one, at most half the duration. Fault and no-contact samples count neither way; the evidence
+ * is held across them for at most `hold_us`. The same durations debounce contact chatter.
  */
 typedef struct SoleguardDebounce {
   /**
-   * Consecutive samples beyond the enter threshold that confirm a rise.
+   * Time beyond the enter threshold that confirms a rise (µs).
    */
-  uint16_t enter;
+  uint32_t enter_us;
   /**
-   * Consecutive samples beyond the leave threshold that confirm a fall.
+   * Time beyond the leave threshold that confirms a fall (µs).
    */
-  uint16_t leave;
+  uint32_t leave_us;
+  /**
+   * Longest time without a judged sample over which the evidence is kept (µs).
+   */
+  uint32_t hold_us;
 } SoleguardDebounce;
 
 /**
@@ -481,7 +498,7 @@ typedef struct SoleguardConfig {
    */
   struct SoleguardSlipThresholds slip;
   /**
-   * Samples that confirm a change of tip or slip level.
+   * Durations (µs) that confirm a change of tip or slip level, and the evidence hold time.
    */
   struct SoleguardDebounce debounce;
   /**
@@ -634,8 +651,9 @@ const char *soleguard_result_name(int32_t code);
 /**
  * Fills `config` with the library defaults: contact 20 N / 10 N (pull fault below −50 N), tip
  * risk below 20 % margin (left at 25 %), slip risk from `u = 0.8`, slipping from `u = 1`,
- * debounce 3 samples in / 5 out, the ATI Mini45's full scale, 100 ms maximum gap, sensor axes
- * equal to sole axes at the sole centre. The sole (`NONE`) and `mu` (NaN) are left for the caller.
+ * debounce 3 ms in / 5 ms out with a 20 ms hold, the ATI Mini45's full scale, 100 ms maximum
+ * gap, sensor axes equal to sole axes at the sole centre. The sole (`NONE`) and `mu` (NaN) are
+ * left for the caller.
  *
  * # Safety
  * `config` is null or points to writable memory for one `SoleguardConfig`.
@@ -707,13 +725,24 @@ SoleguardResult soleguard_monitor_pop_event(struct SoleguardMonitor *monitor, st
 SoleguardResult soleguard_monitor_dropped_events(const struct SoleguardMonitor *monitor, uint32_t *dropped);
 
 /**
- * Forgets the sample history (last time, contact, debounce), keeping the queued events: the
- * next sample is judged as the first one (e.g. after the sensor was re-zeroed).
+ * Forgets the sample history (last time, contact, chatter, debounce), keeping the queued
+ * events: the next sample is judged as the first one (e.g. after the sensor was re-zeroed).
  *
  * # Safety
  * `monitor` is null or a handle from `soleguard_monitor_init` whose storage is still valid.
  */
 SoleguardResult soleguard_monitor_reset(struct SoleguardMonitor *monitor);
+
+/**
+ * Releases the monitor behind `monitor`: afterwards every call with this handle returns
+ * `SOLEGUARD_RESULT_RELEASED` (a second deinit too), and the storage may be reused or freed
+ * (`soleguard_monitor_init` can set up a new monitor in it). Queued events are discarded.
+ *
+ * # Safety
+ * `monitor` is null or a handle from `soleguard_monitor_init` whose storage is still valid and
+ * writable, and no other call uses it at the same time.
+ */
+SoleguardResult soleguard_monitor_deinit(struct SoleguardMonitor *monitor);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -25,13 +25,13 @@ pub const SOLEGUARD_EVENT_CAPACITY: usize = 8;
 
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
 #[cfg(target_pointer_width = "32")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 496;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 536;
 /// Alignment (bytes) the monitor's storage needs (32-bit targets).
 #[cfg(target_pointer_width = "32")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 4;
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
 #[cfg(target_pointer_width = "64")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 520;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 560;
 /// Alignment (bytes) the monitor's storage needs (64-bit targets).
 #[cfg(target_pointer_width = "64")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 8;
@@ -50,6 +50,8 @@ pub struct SoleguardMonitor {
 
 /// "SOLG": marks storage that `soleguard_monitor_init` set up.
 const MAGIC: u32 = 0x534f_4c47;
+/// "DEAD": marks storage whose monitor `soleguard_monitor_deinit` released.
+const RELEASED: u32 = 0x4445_4144;
 
 /// What lives in the caller's storage. `magic` first, at offset 0, so it can be checked before
 /// the rest is trusted.
@@ -111,10 +113,11 @@ unsafe fn checked(monitor: *const SoleguardMonitor) -> Result<NonNull<Instance>,
     // SAFETY: non-null and aligned for `Instance` (so for its first field, a `u32` at offset 0
     // of a `repr(C)` struct) and readable (contract).
     let magic = unsafe { p.as_ptr().cast::<u32>().read() };
-    if magic != MAGIC {
-        return Err(SoleguardResult::NotInitialized);
+    match magic {
+        MAGIC => Ok(p),
+        RELEASED => Err(SoleguardResult::Released),
+        _ => Err(SoleguardResult::NotInitialized),
     }
-    Ok(p)
 }
 
 /// The monitor behind a handle, for reading.
@@ -145,8 +148,9 @@ unsafe fn instance_mut<'a>(
 
 /// Fills `config` with the library defaults: contact 20 N / 10 N (pull fault below −50 N), tip
 /// risk below 20 % margin (left at 25 %), slip risk from `u = 0.8`, slipping from `u = 1`,
-/// debounce 3 samples in / 5 out, the ATI Mini45's full scale, 100 ms maximum gap, sensor axes
-/// equal to sole axes at the sole centre. The sole (`NONE`) and `mu` (NaN) are left for the caller.
+/// debounce 3 ms in / 5 ms out with a 20 ms hold, the ATI Mini45's full scale, 100 ms maximum
+/// gap, sensor axes equal to sole axes at the sole centre. The sole (`NONE`) and `mu` (NaN) are
+/// left for the caller.
 ///
 /// # Safety
 /// `config` is null or points to writable memory for one `SoleguardConfig`.
@@ -335,8 +339,8 @@ pub unsafe extern "C" fn soleguard_monitor_dropped_events(
     })())
 }
 
-/// Forgets the sample history (last time, contact, debounce), keeping the queued events: the
-/// next sample is judged as the first one (e.g. after the sensor was re-zeroed).
+/// Forgets the sample history (last time, contact, chatter, debounce), keeping the queued
+/// events: the next sample is judged as the first one (e.g. after the sensor was re-zeroed).
 ///
 /// # Safety
 /// `monitor` is null or a handle from `soleguard_monitor_init` whose storage is still valid.
@@ -348,6 +352,30 @@ pub unsafe extern "C" fn soleguard_monitor_reset(
         // SAFETY: handle contract of this function.
         let inst = unsafe { instance_mut(monitor) }?;
         inst.monitor.reset();
+        Ok(())
+    })())
+}
+
+/// Releases the monitor behind `monitor`: afterwards every call with this handle returns
+/// `SOLEGUARD_RESULT_RELEASED` (a second deinit too), and the storage may be reused or freed
+/// (`soleguard_monitor_init` can set up a new monitor in it). Queued events are discarded.
+///
+/// # Safety
+/// `monitor` is null or a handle from `soleguard_monitor_init` whose storage is still valid and
+/// writable, and no other call uses it at the same time.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn soleguard_monitor_deinit(
+    monitor: *mut SoleguardMonitor,
+) -> SoleguardResult {
+    code((|| {
+        // SAFETY: handle contract of this function.
+        let p = unsafe { checked(monitor) }?;
+        // SAFETY: the magic word says `soleguard_monitor_init` wrote a whole `Instance` here and
+        // nothing else uses it (contract); it is not used as an `Instance` again until an init
+        // writes a new one (every access checks the magic word first).
+        unsafe { core::ptr::drop_in_place(p.as_ptr()) };
+        // SAFETY: non-null, aligned for `Instance`, so for its `u32` at offset 0; writable.
+        unsafe { p.as_ptr().cast::<u32>().write(RELEASED) };
         Ok(())
     })())
 }
@@ -470,6 +498,99 @@ mod tests {
         for k in every {
             assert!(kinds[k as usize] > 0, "{k:?} never seen: {kinds:?}");
         }
+    }
+
+    #[test]
+    fn deinit_releases_the_handle_and_the_storage_can_be_reused() {
+        let c = circle_config();
+        let mut storage = SoleguardMonitorStorage {
+            bytes: [0; SOLEGUARD_MONITOR_SIZE],
+        };
+        let place = (&raw mut storage).cast::<c_void>();
+        let mut m: *mut SoleguardMonitor = core::ptr::null_mut();
+        let null = core::ptr::null_mut();
+        let s = SoleguardSample::default();
+        let mut st = SoleguardStatus::from(&Status::empty(0, soleguard::State::Stable));
+        let mut n = 0u32;
+        // SAFETY (all calls below): pointers to live locals; `m` from init on `storage`.
+        unsafe {
+            assert_eq!(
+                soleguard_monitor_deinit(m),
+                SoleguardResult::NullPointer,
+                "null handle"
+            );
+            assert_eq!(
+                soleguard_monitor_deinit(place.cast()),
+                SoleguardResult::NotInitialized
+            );
+            let r = soleguard_monitor_init(place, SOLEGUARD_MONITOR_SIZE, &c, &mut m, null);
+            assert_eq!(r, SoleguardResult::Ok);
+            assert_eq!(
+                soleguard_monitor_update(m, &s, &mut st),
+                SoleguardResult::Ok
+            );
+            assert_eq!(soleguard_monitor_deinit(m), SoleguardResult::Ok);
+            let released = SoleguardResult::Released;
+            assert_eq!(soleguard_monitor_update(m, &s, &mut st), released);
+            assert_eq!(soleguard_monitor_status(m, &mut st), released);
+            assert_eq!(soleguard_monitor_dropped_events(m, &mut n), released);
+            assert_eq!(soleguard_monitor_reset(m), released);
+            assert_eq!(soleguard_monitor_deinit(m), released);
+            let mut e = SoleguardEvent::from(&soleguard::Event {
+                t: 0,
+                from: soleguard::State::Stable,
+                to: soleguard::State::Stable,
+                zmp: [0.0; 2],
+                utilization: 0.0,
+                mu_required: 0.0,
+            });
+            assert_eq!(soleguard_monitor_pop_event(m, &mut e), released);
+            // A new monitor in the same storage works.
+            let r = soleguard_monitor_init(place, SOLEGUARD_MONITOR_SIZE, &c, &mut m, null);
+            assert_eq!(r, SoleguardResult::Ok);
+            assert_eq!(
+                soleguard_monitor_update(m, &s, &mut st),
+                SoleguardResult::Ok
+            );
+        }
+        assert_eq!(
+            SoleguardResult::name(SoleguardResult::Released as i32),
+            c"SOLEGUARD_RESULT_RELEASED"
+        );
+    }
+
+    #[test]
+    fn implausible_mu_and_debounce_are_refused() {
+        let check = |c: &SoleguardConfig| {
+            let mut why = SoleguardConfigError::None;
+            // SAFETY: pointers to live locals.
+            let r = unsafe { soleguard_config_check(c, &mut why) };
+            (r, why)
+        };
+        let invalid = SoleguardResult::InvalidConfig;
+        for mu in [10.5, 1.0e30, f32::MAX, f32::INFINITY, f32::NAN, 0.0] {
+            let mut c = circle_config();
+            c.mu = mu;
+            assert_eq!(check(&c), (invalid, SoleguardConfigError::Mu), "{mu}");
+        }
+        let mut c = circle_config();
+        c.mu = 10.0;
+        assert_eq!(check(&c), (SoleguardResult::Ok, SoleguardConfigError::None));
+        for bad in [0, 1_000_001, u32::MAX] {
+            for field in 0..3 {
+                let mut c = circle_config();
+                let d = &mut c.debounce;
+                *[&mut d.enter_us, &mut d.leave_us, &mut d.hold_us][field] = bad;
+                assert_eq!(check(&c), (invalid, SoleguardConfigError::Debounce));
+            }
+        }
+        // The defaults are the library's, in µs.
+        let d = SoleguardConfig::library_default().debounce;
+        let lib = soleguard::monitor::Debounce::default();
+        assert_eq!(
+            (d.enter_us, d.leave_us, d.hold_us),
+            (lib.enter_us, lib.leave_us, lib.hold_us)
+        );
     }
 
     #[test]

@@ -20,6 +20,8 @@ pub enum SoleguardResult {
     NotInitialized = -4,
     /// The configuration was rejected; the reason is a `SoleguardConfigError`.
     InvalidConfig = -5,
+    /// The handle's monitor was released by `soleguard_monitor_deinit` (use after deinit).
+    Released = -6,
 }
 
 impl SoleguardResult {
@@ -33,6 +35,7 @@ impl SoleguardResult {
             -3 => c"SOLEGUARD_RESULT_STORAGE_TOO_SMALL",
             -4 => c"SOLEGUARD_RESULT_NOT_INITIALIZED",
             -5 => c"SOLEGUARD_RESULT_INVALID_CONFIG",
+            -6 => c"SOLEGUARD_RESULT_RELEASED",
             _ => c"(unknown SoleguardResult)",
         }
     }

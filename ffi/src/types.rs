@@ -77,14 +77,20 @@ pub struct SoleguardSlipThresholds {
     pub slipping_leave: f32,
 }
 
-/// Debounce counts (samples) to enter and to leave a tip or slip level (each ≥ 1).
+/// Debounce and hold durations (µs of sample time, each 1 to 1 000 000): a tip or slip level is
+/// raised once the samples beyond its enter threshold cover `enter_us`, and lowered once those
+/// beyond its leave threshold cover `leave_us`. Each sample covers the time since the previous
+/// one, at most half the duration. Fault and no-contact samples count neither way; the evidence
+/// is held across them for at most `hold_us`. The same durations debounce contact chatter.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SoleguardDebounce {
-    /// Consecutive samples beyond the enter threshold that confirm a rise.
-    pub enter: u16,
-    /// Consecutive samples beyond the leave threshold that confirm a fall.
-    pub leave: u16,
+    /// Time beyond the enter threshold that confirms a rise (µs).
+    pub enter_us: u32,
+    /// Time beyond the leave threshold that confirms a fall (µs).
+    pub leave_us: u32,
+    /// Longest time without a judged sample over which the evidence is kept (µs).
+    pub hold_us: u32,
 }
 
 /// The sensor's measuring range and reporting period.
@@ -118,7 +124,7 @@ pub struct SoleguardConfig {
     pub tip: SoleguardTipThresholds,
     /// When the friction utilization counts as high / beyond the limit.
     pub slip: SoleguardSlipThresholds,
-    /// Samples that confirm a change of tip or slip level.
+    /// Durations (µs) that confirm a change of tip or slip level, and the evidence hold time.
     pub debounce: SoleguardDebounce,
     /// What the sensor can measure, and how often it must report.
     pub sensor: SoleguardSensorLimits,
@@ -148,7 +154,7 @@ pub enum SoleguardConfigError {
     MountingNotARotation = 8,
     /// A mounting offset above 10 m or a mass above 10⁴ kg.
     MountingRange = 9,
-    /// `mu` is not finite or below 0.001.
+    /// `mu` is not a plausible friction coefficient: NaN, or outside 0.001 to 10.
     Mu = 10,
     /// Contact thresholds non-finite or out of order.
     Contact = 11,
@@ -156,7 +162,7 @@ pub enum SoleguardConfigError {
     Tip = 12,
     /// Slip thresholds non-finite or out of order.
     Slip = 13,
-    /// A debounce count is zero.
+    /// A debounce or hold duration is 0 or above 1 000 000 µs.
     Debounce = 14,
     /// A sensor full scale or the maximum gap is out of range.
     Sensor = 15,
@@ -213,8 +219,9 @@ impl SoleguardConfig {
                 slipping_leave: slip.slipping_leave,
             },
             debounce: SoleguardDebounce {
-                enter: debounce.enter,
-                leave: debounce.leave,
+                enter_us: debounce.enter_us,
+                leave_us: debounce.leave_us,
+                hold_us: debounce.hold_us,
             },
             sensor: SoleguardSensorLimits {
                 force_max: sensor.force_max,
@@ -264,8 +271,9 @@ impl SoleguardConfig {
                 slipping_leave: self.slip.slipping_leave,
             },
             debounce: Debounce {
-                enter: self.debounce.enter,
-                leave: self.debounce.leave,
+                enter_us: self.debounce.enter_us,
+                leave_us: self.debounce.leave_us,
+                hold_us: self.debounce.hold_us,
             },
             sensor: SensorLimits {
                 force_max: self.sensor.force_max,
@@ -361,6 +369,9 @@ pub enum SoleguardFault {
     Stale = 4,
     /// `Fz < -fz_pull`: the ground would have to pull the foot.
     Pulling = 5,
+    /// The contact keeps switching on and off; reported for every sample until contact has been
+    /// steady for `leave_us` (loaded samples keep their numbers).
+    Chatter = 6,
 }
 
 /// A state with its details.
@@ -411,6 +422,7 @@ impl From<Fault> for SoleguardFault {
             Fault::Timestamp => Self::Timestamp,
             Fault::Stale => Self::Stale,
             Fault::Pulling => Self::Pulling,
+            Fault::Chatter => Self::Chatter,
         }
     }
 }

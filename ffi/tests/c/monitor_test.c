@@ -137,7 +137,20 @@ static void error_paths(void) {
   CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
   CHECK(why == SOLEGUARD_CONFIG_ERROR_MOUNTING_NOT_A_ROTATION);
   bad = good;
-  bad.debounce.enter = 0;
+  bad.mu = 1e30f; /* not a friction coefficient (at most 10) */
+  CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
+  CHECK(why == SOLEGUARD_CONFIG_ERROR_MU);
+  bad.mu = 10.0f;
+  CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_OK);
+  /* Debounce in microseconds: the defaults, and 0 or more than 1 s refused. */
+  CHECK(good.debounce.enter_us == 3000 && good.debounce.leave_us == 5000 &&
+        good.debounce.hold_us == 20000);
+  bad = good;
+  bad.debounce.enter_us = 0;
+  CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
+  CHECK(why == SOLEGUARD_CONFIG_ERROR_DEBOUNCE);
+  bad = good;
+  bad.debounce.hold_us = 1000001u;
   CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
   CHECK(why == SOLEGUARD_CONFIG_ERROR_DEBOUNCE);
   bad = good;
@@ -167,6 +180,9 @@ static void error_paths(void) {
   CHECK_RESULT(soleguard_monitor_update(NULL, &s, &st), SOLEGUARD_RESULT_NULL_POINTER);
   CHECK_RESULT(soleguard_monitor_pop_event(NULL, &ev), SOLEGUARD_RESULT_NULL_POINTER);
   CHECK_RESULT(soleguard_monitor_reset(NULL), SOLEGUARD_RESULT_NULL_POINTER);
+  CHECK_RESULT(soleguard_monitor_deinit(NULL), SOLEGUARD_RESULT_NULL_POINTER);
+  CHECK_RESULT(soleguard_monitor_deinit((SoleguardMonitor *)(void *)&storage),
+               SOLEGUARD_RESULT_NOT_INITIALIZED);
   CHECK_RESULT(soleguard_monitor_update((SoleguardMonitor *)(void *)(storage.bytes + 2), &s, &st),
                SOLEGUARD_RESULT_MISALIGNED);
 
@@ -195,6 +211,20 @@ static void error_paths(void) {
   CHECK_RESULT(soleguard_monitor_update(m, &s, NULL), SOLEGUARD_RESULT_OK);
   CHECK_RESULT(soleguard_monitor_status(m, &st), SOLEGUARD_RESULT_OK);
   CHECK(st.state.kind == SOLEGUARD_STATE_KIND_NO_CONTACT);
+
+  /* Deinit releases the handle: every later call says so, and the storage can be reused. */
+  CHECK_RESULT(soleguard_monitor_deinit(m), SOLEGUARD_RESULT_OK);
+  CHECK_RESULT(soleguard_monitor_update(m, &s, &st), SOLEGUARD_RESULT_RELEASED);
+  CHECK_RESULT(soleguard_monitor_status(m, &st), SOLEGUARD_RESULT_RELEASED);
+  CHECK_RESULT(soleguard_monitor_pop_event(m, &ev), SOLEGUARD_RESULT_RELEASED);
+  CHECK_RESULT(soleguard_monitor_dropped_events(m, &n), SOLEGUARD_RESULT_RELEASED);
+  CHECK_RESULT(soleguard_monitor_reset(m), SOLEGUARD_RESULT_RELEASED);
+  CHECK_RESULT(soleguard_monitor_deinit(m), SOLEGUARD_RESULT_RELEASED);
+  CHECK(strcmp(soleguard_result_name(SOLEGUARD_RESULT_RELEASED), "SOLEGUARD_RESULT_RELEASED") == 0);
+  CHECK_RESULT(soleguard_monitor_init(&storage, sizeof storage, &good, &m, &why),
+               SOLEGUARD_RESULT_OK);
+  CHECK_RESULT(soleguard_monitor_update(m, &s, &st), SOLEGUARD_RESULT_OK);
+  CHECK_RESULT(soleguard_monitor_deinit(m), SOLEGUARD_RESULT_OK);
 }
 
 /* One phase of the trace: `samples` samples of one ground-reaction wrench; the state must have
@@ -342,6 +372,24 @@ static void trace(void) {
   CHECK(transitions > SOLEGUARD_EVENT_CAPACITY && dropped == transitions - queued);
   printf("event queue            %u transitions: %u queued, %u dropped (counted)\n",
          (unsigned)transitions, (unsigned)queued, (unsigned)dropped);
+
+  /* Contact chatter (the load on and off every sample) becomes one persistent fault. */
+  int chatter_from = -1, chatter_left = 0;
+  for (int i = 0; i < 30; i++) {
+    t_us += 1000;
+    s = reading(t_us, (i % 2 == 0) ? load : flat, flat);
+    CHECK_RESULT(soleguard_monitor_update(m, &s, &f), SOLEGUARD_RESULT_OK);
+    if (f.state.kind == SOLEGUARD_STATE_KIND_FAULT && f.state.fault == SOLEGUARD_FAULT_CHATTER) {
+      if (chatter_from < 0) chatter_from = i;
+    } else if (chatter_from >= 0) {
+      chatter_left++;
+    }
+  }
+  CHECK(chatter_from >= 0 && chatter_from <= 5 && chatter_left == 0);
+  printf("chatter                FAULT_CHATTER from sample %d, persistent: %s\n", chatter_from,
+         chatter_left == 0 ? "yes" : "no");
+  while (soleguard_monitor_pop_event(m, &ev) == SOLEGUARD_RESULT_OK) {
+  }
 
   /* After a reset the next sample is judged as the first one. */
   CHECK_RESULT(soleguard_monitor_reset(m), SOLEGUARD_RESULT_OK);
