@@ -255,6 +255,7 @@ fn state_src(s: State) -> String {
         Fault::Timestamp => "Timestamp",
         Fault::Stale => "Stale",
         Fault::Pulling => "Pulling",
+        Fault::Chatter => "Chatter",
     };
     match s {
         State::NoContact => "soleguard::State::NoContact".into(),

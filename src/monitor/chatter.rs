@@ -2,10 +2,11 @@
 //!
 //! A *run* is a sequence of contact changes (touch-down or lift-off), each within `hold_us` of the
 //! one before. Chatter is entered at a change that makes the run [`CHATTER_CHANGES`] changes long
-//! and at least `enter_us` old, and left once contact has not changed for `leave_us`. A single
+//! and at least `enter_us` old, and left once contact has not changed for `leave_us`; the run
+//! ends once contact has not changed for more than `hold_us` and chatter is over. A single
 //! dropout (two changes) is not chatter; a walking foot changes contact every few hundred ms.
 
-use super::config::Debounce;
+use super::debounce::Timing;
 
 /// Contact changes in one run that make it chatter (two on-off cycles).
 pub const CHATTER_CHANGES: u8 = 4;
@@ -17,7 +18,7 @@ pub struct ChatterWatch {
     run_start: u32,
     /// Time of the run's latest change (µs).
     last_change: u32,
-    /// Changes in the run (saturating); 0: no run.
+    /// Changes in the run (saturating); 0: no run, and then no chatter.
     changes: u8,
     chatter: bool,
 }
@@ -35,13 +36,23 @@ impl ChatterWatch {
 
     /// Feeds one sample with a valid time and wrench at `t` (µs, wrapping); `changed` when its
     /// contact decision differs from the previous one. Returns [`ChatterWatch::chatter`].
-    pub fn update(&mut self, t: u32, changed: bool, d: &Debounce) -> bool {
-        if self.changes > 0 {
-            // Wrapping: a clock that went backwards reads as a very long quiet time.
-            let quiet = t.wrapping_sub(self.last_change);
-            if quiet >= d.leave_us {
-                self.chatter = false;
-            }
+    #[inline]
+    pub fn update(&mut self, t: u32, changed: bool, d: &Timing) -> bool {
+        // The common case on the ground or in the air: no run, no change.
+        if self.changes == 0 && !changed {
+            return false;
+        }
+        self.update_run(t, changed, d)
+    }
+
+    /// [`ChatterWatch::update`] with a run or a change (out of line: rare).
+    #[cold]
+    #[inline(never)]
+    fn update_run(&mut self, t: u32, changed: bool, d: &Timing) -> bool {
+        // Wrapping: a clock that went backwards reads as a very long quiet time.
+        let quiet = t.wrapping_sub(self.last_change);
+        if self.changes > 0 && quiet >= d.leave_us {
+            self.chatter = false;
             if quiet > d.hold_us {
                 self.changes = 0;
             }
@@ -64,11 +75,13 @@ impl ChatterWatch {
 mod tests {
     use super::*;
 
-    const D: Debounce = Debounce {
+    use crate::monitor::config::Debounce;
+
+    const D: Timing = Timing::new(&Debounce {
         enter_us: 3000,
         leave_us: 5000,
         hold_us: 20_000,
-    };
+    });
 
     #[test]
     fn alternating_contact_is_chatter_after_enter_us_until_steady_for_leave_us() {

@@ -18,10 +18,43 @@ pub struct Debounced {
     falling_us: u32,
 }
 
-/// What one sample of `dt_us` counts towards a duration `d ≥ 1`: `min(dt, ⌈d/2⌉)`.
+/// [`Debounce`] prepared for the hot path: each duration with the most one sample counts
+/// towards it, `⌈d/2⌉` (µs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Timing {
+    /// `Debounce::enter_us`.
+    pub enter_us: u32,
+    /// `⌈enter_us / 2⌉`.
+    pub enter_cap: u32,
+    /// `Debounce::leave_us`.
+    pub leave_us: u32,
+    /// `⌈leave_us / 2⌉`.
+    pub leave_cap: u32,
+    /// `Debounce::hold_us`.
+    pub hold_us: u32,
+}
+
+impl Timing {
+    /// The caps of `d` (durations assumed validated, ≥ 1).
+    pub const fn new(d: &Debounce) -> Self {
+        Self {
+            enter_us: d.enter_us,
+            enter_cap: half_up(d.enter_us),
+            leave_us: d.leave_us,
+            leave_cap: half_up(d.leave_us),
+            hold_us: d.hold_us,
+        }
+    }
+}
+
+/// `⌈d/2⌉` without overflow.
+const fn half_up(d: u32) -> u32 {
+    d / 2 + (d & 1)
+}
+
+/// What one sample of `dt_us` counts towards a duration whose cap is `cap`: `min(dt, cap)`.
 #[inline]
-fn credit(dt_us: u32, d: u32) -> u32 {
-    let cap = d / 2 + (d & 1);
+fn credit(dt_us: u32, cap: u32) -> u32 {
     if dt_us < cap { dt_us } else { cap }
 }
 
@@ -39,10 +72,10 @@ impl Debounced {
     /// Feeds one judged sample taken `dt_us` after the previous sample (0 for the first of a
     /// history): its `enter` level (with the enter thresholds) and `stay` level (with the leave
     /// thresholds, so `stay ≥ enter`). Returns `true` when the confirmed level changed.
-    pub fn update(&mut self, enter: Level, stay: Level, dt_us: u32, d: &Debounce) -> bool {
+    pub fn update(&mut self, enter: Level, stay: Level, dt_us: u32, d: &Timing) -> bool {
         if enter > self.level {
             self.falling_us = 0;
-            self.rising_us = self.rising_us.saturating_add(credit(dt_us, d.enter_us));
+            self.rising_us = self.rising_us.saturating_add(credit(dt_us, d.enter_cap));
             if self.rising_us >= d.enter_us {
                 self.level = enter;
                 self.rising_us = 0;
@@ -50,7 +83,7 @@ impl Debounced {
             }
         } else if stay < self.level {
             self.rising_us = 0;
-            self.falling_us = self.falling_us.saturating_add(credit(dt_us, d.leave_us));
+            self.falling_us = self.falling_us.saturating_add(credit(dt_us, d.leave_cap));
             if self.falling_us >= d.leave_us {
                 self.level = stay;
                 self.falling_us = 0;
@@ -109,11 +142,11 @@ mod tests {
     use super::*;
 
     /// 3 ms in, 2 ms out (hold unused here).
-    const C: Debounce = Debounce {
+    const C: Timing = Timing::new(&Debounce {
         enter_us: 3000,
         leave_us: 2000,
         hold_us: 10_000,
-    };
+    });
     const MS: u32 = 1000;
 
     #[test]
@@ -151,19 +184,19 @@ mod tests {
         assert!(!d.update(2, 2, 50 * MS, &C));
         assert!(d.update(2, 2, 50 * MS, &C));
         // A 1 µs duration is memoryless: every sample after the first confirms.
-        let one = Debounce {
+        let one = Timing::new(&Debounce {
             enter_us: 1,
             leave_us: 1,
             hold_us: 1,
-        };
+        });
         let mut d = Debounced::default();
         assert!(d.update(2, 2, 1, &one));
         assert!(d.update(0, 0, 1, &one));
         assert!(!d.update(0, 0, 1, &one));
-        assert_eq!(credit(7, 1), 1);
-        assert_eq!(credit(7, 5), 3);
-        assert_eq!(credit(2, 5), 2);
-        assert_eq!(credit(u32::MAX, u32::MAX), u32::MAX / 2 + 1);
+        assert_eq!([half_up(1), half_up(5), half_up(6)], [1, 3, 3]);
+        assert_eq!(half_up(u32::MAX), u32::MAX / 2 + 1);
+        assert_eq!(credit(7, half_up(5)), 3);
+        assert_eq!(credit(2, half_up(5)), 2);
     }
 
     #[test]

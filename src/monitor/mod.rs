@@ -35,7 +35,7 @@ use crate::model::sole::Sole;
 use crate::model::wrench::Wrench;
 use crate::slip_limit::{SlipLimit, SlipQuery};
 use chatter::ChatterWatch;
-use debounce::{Debounced, Threshold, level_at_or_above, level_below};
+use debounce::{Debounced, Threshold, Timing, level_at_or_above, level_below};
 use frame::SensorToSole;
 use tip::SoleGeometry;
 
@@ -66,13 +66,14 @@ pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY> {
     tip_keys: [Threshold; 3],
     /// Slip thresholds as keys: risk enter, slipping enter, risk leave, slipping leave.
     slip_keys: [Threshold; 4],
-    debounce: Debounce,
+    debounce: Timing,
     max_gap_us: u32,
     /// Bit patterns of the positive full scales `force_max`, `moment_max`.
     full_scale_bits: [u32; 6],
     last_t: Option<u32>,
-    /// Time of the last sample that fed the tip/slip evidence (µs).
-    last_judged_t: Option<u32>,
+    /// Time of the last sample that fed the tip/slip evidence (µs; meaningless, and harmless,
+    /// while there is no evidence to drop).
+    last_judged_t: u32,
     in_contact: bool,
     chatter: ChatterWatch,
     tip: Debounced,
@@ -108,14 +109,14 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
                 ]
                 .map(Threshold::new)
             },
-            debounce: config.debounce,
+            debounce: Timing::new(&config.debounce),
             max_gap_us: config.sensor.max_gap_us,
             full_scale_bits: {
                 let (f, m) = (config.sensor.force_max, config.sensor.moment_max);
                 [f[0], f[1], f[2], m[0], m[1], m[2]].map(f32::to_bits)
             },
             last_t: None,
-            last_judged_t: None,
+            last_judged_t: 0,
             in_contact: false,
             chatter: ChatterWatch::default(),
             tip: Debounced::default(),
@@ -147,11 +148,6 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         let stale = time_fault == Some(Fault::Stale);
         if stale {
             self.forget_history();
-        } else if let Some(last) = self.last_judged_t
-            && t.wrapping_sub(last) > self.debounce.hold_us
-        {
-            // Nothing judged for longer than the hold time: the evidence is too old to use.
-            self.drop_evidence();
         }
 
         let wrench = self.frame.ground_reaction(&sample.wrench);
@@ -170,29 +166,33 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         } else {
             k > enter.key()
         };
-        let chatter = self
-            .chatter
-            .update(t, self.in_contact != was_in_contact, &self.debounce);
-        let override_state = if stale {
-            Some(State::Fault(Fault::Stale))
-        } else if chatter {
-            Some(State::Fault(Fault::Chatter))
-        } else {
-            None
-        };
+        let changed = self.in_contact != was_in_contact;
+        self.expire_evidence(t);
+        // A stale gap or chatter overrides the judged state (the numbers stay valid).
         if !self.in_contact {
             // The tip/slip evidence is held (see `Debounce::hold_us`).
-            let mut status = Status::empty(t, override_state.unwrap_or(State::NoContact));
+            let state = if self.chatter.update(t, changed, &self.debounce) {
+                State::Fault(Fault::Chatter)
+            } else {
+                State::NoContact
+            };
+            let mut status = Status::empty(t, state);
             status.wrench = wrench;
+            if stale {
+                status.state = State::Fault(Fault::Stale);
+            }
             self.transition(&status);
             return status;
         }
 
         let mut status = self.measure(t, wrench);
         self.judge(&mut status, dt_us);
-        self.last_judged_t = Some(t);
-        if let Some(state) = override_state {
-            status.state = state;
+        self.last_judged_t = t;
+        if self.chatter.update(t, changed, &self.debounce) {
+            status.state = State::Fault(Fault::Chatter);
+        }
+        if stale {
+            status.state = State::Fault(Fault::Stale);
         }
         self.transition(&status);
         status
@@ -286,6 +286,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
     }
 
     /// Contact, chatter and the tip/slip evidence start afresh (a stale gap, a reset).
+    #[cold]
     fn forget_history(&mut self) {
         self.in_contact = false;
         self.chatter.reset();
@@ -293,14 +294,26 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
     }
 
     /// The tip/slip levels and their evidence start afresh.
+    #[cold]
+    #[inline(never)]
     fn drop_evidence(&mut self) {
         self.tip.reset();
         self.slip.reset();
-        self.last_judged_t = None;
     }
 
-    /// A sample that cannot be judged: reported as such, the history is held.
+    /// Drops the evidence when nothing was judged for longer than the hold time before `t`
+    /// (wrapping: a clock that went backwards reads as a long time). Checked on every sample,
+    /// so the `u32` clock cannot wrap around unnoticed; dropping twice is harmless.
+    #[inline]
+    fn expire_evidence(&mut self, t: u32) {
+        if t.wrapping_sub(self.last_judged_t) > self.debounce.hold_us {
+            self.drop_evidence();
+        }
+    }
+
+    /// A sample that cannot be judged: reported as such, the history is held (for `hold_us`).
     fn fault(&mut self, status: Status) -> Status {
+        self.expire_evidence(status.t);
         self.transition(&status);
         status
     }
