@@ -25,13 +25,13 @@ pub const SOLEGUARD_EVENT_CAPACITY: usize = 8;
 
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
 #[cfg(target_pointer_width = "32")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 536;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 540;
 /// Alignment (bytes) the monitor's storage needs (32-bit targets).
 #[cfg(target_pointer_width = "32")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 4;
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
 #[cfg(target_pointer_width = "64")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 560;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 568;
 /// Alignment (bytes) the monitor's storage needs (64-bit targets).
 #[cfg(target_pointer_width = "64")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 8;
@@ -512,7 +512,7 @@ mod tests {
         let s = SoleguardSample::default();
         let mut st = SoleguardStatus::from(&Status::empty(0, soleguard::State::Stable));
         let mut n = 0u32;
-        // SAFETY (all calls below): pointers to live locals; `m` from init on `storage`.
+        // SAFETY: every pointer below is to a live local; `m` comes from init on `storage`.
         unsafe {
             assert_eq!(
                 soleguard_monitor_deinit(m),

@@ -65,7 +65,9 @@ impl Pattern {
             }
             // The odd samples carry the timestamp of the one before them.
             Pattern::RepeatedTimeEverySecond => reading(t - 1000 * (i % 2), FZ, x, share),
-            Pattern::ContactChatter => reading(t, if i % 2 == 0 { FZ } else { 5.0 }, x, share),
+            Pattern::ContactChatter => {
+                reading(t, if i.is_multiple_of(2) { FZ } else { 5.0 }, x, share)
+            }
         }
     }
 }
