@@ -429,7 +429,7 @@ typedef struct SoleguardSlipThresholds {
  * raised once the samples beyond its enter threshold cover `enter_us`, and lowered once those
  * beyond its leave threshold cover `leave_us`. Each sample covers the time since the previous
  * one, at most half the duration. Fault and no-contact samples count neither way; the evidence
- * is held across them for at most `hold_us`. The same durations debounce contact chatter.
+ * is held until they cover more than `hold_us`. The same durations debounce contact chatter.
  */
 typedef struct SoleguardDebounce {
   /**
@@ -441,7 +441,8 @@ typedef struct SoleguardDebounce {
    */
   uint32_t leave_us;
   /**
-   * Longest time without a judged sample over which the evidence is kept (µs).
+   * Longest time covered by consecutive fault or no-contact samples over which the evidence
+   * is kept (µs).
    */
   uint32_t hold_us;
 } SoleguardDebounce;

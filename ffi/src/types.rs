@@ -81,7 +81,7 @@ pub struct SoleguardSlipThresholds {
 /// raised once the samples beyond its enter threshold cover `enter_us`, and lowered once those
 /// beyond its leave threshold cover `leave_us`. Each sample covers the time since the previous
 /// one, at most half the duration. Fault and no-contact samples count neither way; the evidence
-/// is held across them for at most `hold_us`. The same durations debounce contact chatter.
+/// is held until they cover more than `hold_us`. The same durations debounce contact chatter.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SoleguardDebounce {
@@ -89,7 +89,8 @@ pub struct SoleguardDebounce {
     pub enter_us: u32,
     /// Time beyond the leave threshold that confirms a fall (µs).
     pub leave_us: u32,
-    /// Longest time without a judged sample over which the evidence is kept (µs).
+    /// Longest time covered by consecutive fault or no-contact samples over which the evidence
+    /// is kept (µs).
     pub hold_us: u32,
 }
 

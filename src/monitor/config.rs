@@ -85,7 +85,8 @@ pub struct SlipThresholds {
 /// enter threshold cover `enter_us`, and lowered once those beyond its leave threshold cover
 /// `leave_us`; a judged sample that does neither restarts both. Samples that cannot be judged (a
 /// fault, a repeated timestamp, no contact) count neither for nor against: the evidence is held
-/// across them for at most `hold_us` after the last judged sample, then dropped. The same
+/// across them until they cover more than `hold_us` (each its time since the sample before),
+/// then dropped; a gap without samples is bounded by `max_gap_us` (stale) instead. The same
 /// durations debounce contact chatter ([`super::Fault::Chatter`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -94,8 +95,8 @@ pub struct Debounce {
     pub enter_us: u32,
     /// Time beyond a leave threshold that confirms a fall (µs, `1..=MAX_DEBOUNCE_US`).
     pub leave_us: u32,
-    /// Longest time without a judged sample over which the evidence is kept (µs,
-    /// `1..=MAX_DEBOUNCE_US`); should be a few sample periods or more.
+    /// Longest time covered by consecutive samples that cannot be judged (faults, no contact)
+    /// over which the evidence is kept (µs, `1..=MAX_DEBOUNCE_US`); a few sample periods or more.
     pub hold_us: u32,
 }
 

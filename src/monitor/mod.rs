@@ -10,8 +10,8 @@
 //! The debounce is in time ([`Debounce`], µs of sample timestamps), so verdicts do not depend on
 //! the sample rate. Evidence survives isolated bad samples: a fault sample (NaN, saturation,
 //! repeated time, pull) or a no-contact sample reports its own state but counts neither for nor
-//! against a tip or slip level; the evidence is dropped only after `hold_us` without a judged
-//! sample, or at a stale gap (`max_gap_us`). Contact that keeps switching is
+//! against a tip or slip level; the evidence is dropped only once such samples cover more than
+//! `hold_us`, or at a stale gap (`max_gap_us`). Contact that keeps switching is
 //! [`Fault::Chatter`] (see [`chatter`]) until it is steady again.
 
 pub mod chatter;
@@ -71,9 +71,9 @@ pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY> {
     /// Bit patterns of the positive full scales `force_max`, `moment_max`.
     full_scale_bits: [u32; 6],
     last_t: Option<u32>,
-    /// Time of the last sample that fed the tip/slip evidence (µs; meaningless, and harmless,
-    /// while there is no evidence to drop).
-    last_judged_t: u32,
+    /// Time covered by the samples since the last one that fed the tip/slip evidence (µs,
+    /// saturating): faults and no-contact samples, each with its time since the one before.
+    unjudged_us: u32,
     in_contact: bool,
     chatter: ChatterWatch,
     tip: Debounced,
@@ -116,7 +116,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
                 [f[0], f[1], f[2], m[0], m[1], m[2]].map(f32::to_bits)
             },
             last_t: None,
-            last_judged_t: 0,
+            unjudged_us: 0,
             in_contact: false,
             chatter: ChatterWatch::default(),
             tip: Debounced::default(),
@@ -140,10 +140,10 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
             } else {
                 Fault::NonFinite
             };
-            return self.fault(Status::empty(t, State::Fault(reason)));
+            return self.fault(Status::empty(t, State::Fault(reason)), dt_us);
         }
         if time_fault == Some(Fault::Timestamp) {
-            return self.fault(Status::empty(t, State::Fault(Fault::Timestamp)));
+            return self.fault(Status::empty(t, State::Fault(Fault::Timestamp)), dt_us);
         }
         let stale = time_fault == Some(Fault::Stale);
         if stale {
@@ -155,7 +155,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         if fz < self.fz_pull_limit {
             let mut status = Status::empty(t, State::Fault(Fault::Pulling));
             status.wrench = wrench;
-            return self.fault(status);
+            return self.fault(status, dt_us);
         }
         // Hysteresis on integer keys (`fz` is finite here, the thresholds positive).
         let [enter, leave] = self.contact_keys;
@@ -167,10 +167,10 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
             k > enter.key()
         };
         let changed = self.in_contact != was_in_contact;
-        self.expire_evidence(t);
         // A stale gap or chatter overrides the judged state (the numbers stay valid).
         if !self.in_contact {
             // The tip/slip evidence is held (see `Debounce::hold_us`).
+            self.hold_evidence(dt_us);
             let state = if self.chatter.update(t, changed, &self.debounce) {
                 State::Fault(Fault::Chatter)
             } else {
@@ -187,7 +187,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
 
         let mut status = self.measure(t, wrench);
         self.judge(&mut status, dt_us);
-        self.last_judged_t = t;
+        self.unjudged_us = 0;
         if self.chatter.update(t, changed, &self.debounce) {
             status.state = State::Fault(Fault::Chatter);
         }
@@ -299,21 +299,23 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
     fn drop_evidence(&mut self) {
         self.tip.reset();
         self.slip.reset();
+        self.unjudged_us = 0;
     }
 
-    /// Drops the evidence when nothing was judged for longer than the hold time before `t`
-    /// (wrapping: a clock that went backwards reads as a long time). Checked on every sample,
-    /// so the `u32` clock cannot wrap around unnoticed; dropping twice is harmless.
+    /// Holds the evidence across a sample `dt_us` after the previous one that cannot be judged,
+    /// and drops it once such samples cover more than `hold_us` (dropping twice is harmless).
     #[inline]
-    fn expire_evidence(&mut self, t: u32) {
-        if t.wrapping_sub(self.last_judged_t) > self.debounce.hold_us {
+    fn hold_evidence(&mut self, dt_us: u32) {
+        self.unjudged_us = self.unjudged_us.saturating_add(dt_us);
+        if self.unjudged_us > self.debounce.hold_us {
             self.drop_evidence();
         }
     }
 
-    /// A sample that cannot be judged: reported as such, the history is held (for `hold_us`).
-    fn fault(&mut self, status: Status) -> Status {
-        self.expire_evidence(status.t);
+    /// A sample that cannot be judged (`dt_us` after the previous one): reported as such, the
+    /// history is held (for `hold_us`).
+    fn fault(&mut self, status: Status, dt_us: u32) -> Status {
+        self.hold_evidence(dt_us);
         self.transition(&status);
         status
     }

@@ -202,7 +202,7 @@ fn a_gap_is_stale_and_restarts_the_debounce() {
     // It counted as the first of a fresh history: 2 ms more confirm.
     assert_eq!(m.update(slip(15_000)).state, State::Stable);
     assert_eq!(m.update(slip(16_000)).state, slipping);
-    // A gap of exactly max_gap (= hold) is not stale and keeps the level.
+    // A gap of exactly max_gap is not stale and keeps the level (a gap is not a fault sample).
     assert_eq!(m.update(slip(26_000)).state, slipping);
 }
 
