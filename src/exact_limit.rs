@@ -24,6 +24,9 @@ impl ExactLimit {
     }
 }
 
+/// `None` for a query the model refuses: non-finite values, `fz ≤ 0`, a ZMP on or outside the
+/// sole, or any input outside the model's supported range (`crate::model::range`; e.g. `fz` above
+/// 1e9 N or a sole size outside 1e-6..=1e3 m).
 impl SlipLimit for ExactLimit {
     fn mu_required(&self, q: &SlipQuery) -> Option<f32> {
         let zmp = [q.zmp[0] as f64, q.zmp[1] as f64];

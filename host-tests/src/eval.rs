@@ -20,11 +20,17 @@
 //! gets `{"error": "..."}` saying what is wrong: malformed JSON, an unknown or missing field, a
 //! number that is not finite (JSON has no NaN; a literal like `1e400` overflows), `s ∉ {1, -1}`,
 //! `fz ≤ 0`, `mu ≤ 0`, a ZMP on or outside the sole, linear pressure with the ZMP outside the kern,
-//! `|f| ≥ μ fz` for `limits`, a zero `v`. An empty (or all-blank) line is an error line too
-//! (`"empty line"`), so that the answer count always equals the line count.
+//! `|f| ≥ μ fz` for `limits`, a zero `v`, or a finite number outside the model's supported range
+//! (`soleguard::model::range`: sizes 1e-6..=1e3 m with aspect ≤ 1e3, `fz` 1e-6..=1e9 N, `mu`
+//! 1e-3..=10, utilization loads `|f| ≤ 1e12` N and `|mz| ≤ 1e15` N·m, CoR `|c| ≤ 1e12` m); the
+//! error names the field. An empty (or all-blank) line is an error line too (`"empty line"`), so
+//! that the answer count always equals the line count. No line can stop the stream: should the
+//! model ever panic on one (a bug), that line answers `{"error": "internal: ..."}` and the
+//! following lines are answered as usual.
 
 use serde::Deserialize;
 use serde_json::{Value, json};
+use soleguard::model::range::Field;
 use soleguard::{Contact, ContactError, PressureLaw, Sole, SoleError, Spin};
 use std::io::{self, BufRead, Write};
 
@@ -178,7 +184,9 @@ pub fn answer(req: &Request) -> Result<Value, String> {
         PressureSpec::Linear => PressureLaw::Linear,
         PressureSpec::Clipped => PressureLaw::Clipped,
     };
-    let contact = Contact::new(sole, req.mu, req.fz, req.zmp, law).map_err(contact_error)?;
+    let contact =
+        Contact::new(sole, req.mu, req.fz, req.zmp, law).map_err(|e| request_error(req, e))?;
+    check_query_range(req)?;
     if req.model == ModelSpec::Table {
         return crate::eval_table::answer(sole, req.mu, req.fz, req.zmp, &req.query);
     }
@@ -195,11 +203,11 @@ pub fn answer(req: &Request) -> Result<Value, String> {
             json!({ "fx": f.fx, "fy": f.fy, "mz": f.mz, "m_cor": f.m_cor })
         }
         Query::Translation(TranslationQuery { v }) => {
-            let f = contact.translation(v).map_err(contact_error)?;
+            let f = contact.translation(v).map_err(|e| request_error(req, e))?;
             json!({ "fx": f.fx, "fy": f.fy, "mz": f.mz })
         }
         Query::Limits(ForceQuery { f }) => {
-            let l = contact.limits(f).map_err(contact_error)?;
+            let l = contact.limits(f).map_err(|e| request_error(req, e))?;
             json!({
                 "mz_min": l.mz_min,
                 "mz_max": l.mz_max,
@@ -208,7 +216,9 @@ pub fn answer(req: &Request) -> Result<Value, String> {
             })
         }
         Query::Utilization(UtilizationQuery { f, mz }) => {
-            let u = contact.utilization(f, mz).map_err(contact_error)?;
+            let u = contact
+                .utilization(f, mz)
+                .map_err(|e| request_error(req, e))?;
             json!({ "utilization": u, "mu_required": u * req.mu })
         }
     };
@@ -262,6 +272,59 @@ fn check_finite(req: &Request) -> Result<(), String> {
     }
 }
 
+/// The query's numbers that the model bounds (`soleguard::model::range`), checked for both
+/// models: a CoR coordinate beyond `COR_MAX`, a utilization load beyond `FORCE_MAX`/`MOMENT_MAX`.
+fn check_query_range(req: &Request) -> Result<(), String> {
+    let mut nums: Vec<(String, f64, Field)> = vec![];
+    match req.query {
+        Query::Cor(q) => {
+            for (i, c) in q.c.iter().enumerate() {
+                nums.push((format!("query.cor.c[{i}]"), *c, Field::Cor));
+            }
+        }
+        Query::Utilization(q) => {
+            for (i, f) in q.f.iter().enumerate() {
+                nums.push((format!("query.utilization.f[{i}]"), *f, Field::Force));
+            }
+            nums.push(("query.utilization.mz".into(), q.mz, Field::Mz));
+        }
+        Query::Translation(_) | Query::Limits(_) => {}
+    }
+    match nums.into_iter().find(|(_, x, field)| !field.contains(*x)) {
+        Some((name, x, field)) => Err(out_of_range(&name, x, field)),
+        None => Ok(()),
+    }
+}
+
+/// `"<name> = <x> is outside the model's supported range ..."`.
+fn out_of_range(name: &str, x: f64, field: Field) -> String {
+    let (lo, hi, unit) = field.bounds();
+    if lo > 0.0 {
+        format!("{name} = {x:e} is outside the model's supported range {lo:e} ..= {hi:e}{unit}")
+    } else {
+        format!("{name} = {x:e} is outside the model's supported range |x| <= {hi:e}{unit}")
+    }
+}
+
+/// [`contact_error`], with an out-of-range input named by its request field and value.
+fn request_error(req: &Request, e: ContactError) -> String {
+    let ContactError::OutOfRange { field } = e else {
+        return contact_error(e);
+    };
+    let (name, x) = match (field, req.sole) {
+        (Field::SoleL, SoleSpec::Rect(s)) => ("sole.rect.l", s.l),
+        (Field::SoleW, SoleSpec::Rect(s)) => ("sole.rect.w", s.w),
+        (Field::SoleAspect, SoleSpec::Rect(s)) => {
+            ("sole.rect (l/w or w/l)", (s.l / s.w).max(s.w / s.l))
+        }
+        (Field::SoleR, SoleSpec::Circle(s)) => ("sole.circle.r", s.r),
+        (Field::Fz, _) => ("fz", req.fz),
+        (Field::Mu, _) => ("mu", req.mu),
+        _ => return contact_error(e),
+    };
+    out_of_range(name, x, field)
+}
+
 fn sole_error(e: SoleError) -> String {
     match e {
         SoleError::NonFinite => "sole size is not finite".into(),
@@ -273,9 +336,9 @@ fn sole_error(e: SoleError) -> String {
 pub fn contact_error(e: ContactError) -> String {
     match e {
         ContactError::NonFinite => "an input is not finite".into(),
-        ContactError::NonPositiveFz => "fz must be > 0 N (no contact otherwise)".into(),
+        ContactError::NonPositiveFz => "fz must be > 0 N (the sole pressing on the ground; no contact otherwise): plate data often use the action-force sign (the foot's force on the plate), negate it".into(),
         ContactError::NonPositiveMu => "mu must be > 0".into(),
-        ContactError::ZmpOutsideSole => "zmp is on or outside the sole boundary: the foot tips".into(),
+        ContactError::ZmpOutsideSole => "zmp is on or outside the sole boundary: the foot tips (if the load looks normal, check the zmp's frame and sign: px = -My/Fz, py = Mx/Fz about the sole centre)".into(),
         ContactError::ZmpOutsideKern => {
             "zmp is outside the kern: linear pressure would go negative (use \"pressure\": \"clipped\")"
                 .into()
@@ -284,6 +347,23 @@ pub fn contact_error(e: ContactError) -> String {
             "|f| >= mu fz: no centre of rotation gives this force (the foot slides)".into()
         }
         ContactError::ZeroVelocity => "query.translation.v must not be zero".into(),
+        ContactError::OutOfRange { .. } => e.to_string(),
+    }
+}
+
+/// [`answer_line`], except that a panic (a bug: the model and this tool are meant never to
+/// panic) becomes this line's `{"error": "internal: ..."}` instead of ending the stream.
+pub fn answer_line_guarded(line: &str) -> Value {
+    match std::panic::catch_unwind(|| answer_line(line)) {
+        Ok(v) => v,
+        Err(payload) => {
+            let msg = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "no message".into());
+            json!({ "error": format!("internal: the evaluation panicked (a bug, please report): {msg}") })
+        }
     }
 }
 
@@ -303,7 +383,7 @@ pub fn run<R: BufRead, W: Write>(mut input: R, mut output: W) -> io::Result<()> 
             }
         }
         let answer = match std::str::from_utf8(&buf) {
-            Ok(line) => answer_line(line),
+            Ok(line) => answer_line_guarded(line),
             Err(e) => json!({ "error": format!("line is not UTF-8: {e}") }),
         };
         writeln!(output, "{answer}")?;

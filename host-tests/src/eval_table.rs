@@ -2,6 +2,10 @@
 //! firmware's table lookup. Circles use the shipped `CIRCLE` table, rectangles of the paper's
 //! aspect ratio `RECT_PAPER`; any other rectangle gets a table built and certified at run time
 //! on the shipped rectangle's grid (cached per aspect ratio for the life of the process).
+//!
+//! The table works in `f32`: a number of the request (or the load normalised by `fz`) that does
+//! not fit `f32` is refused, naming the field, rather than answered from an overflowed value.
+//! Every search below has a fixed iteration bound.
 
 use crate::eval::Query;
 use crate::table_build::{OwnedTable, build_for, shape_of};
@@ -52,9 +56,45 @@ fn with_table<R>(sole: Sole, f: impl FnOnce(&LimitTable) -> R) -> Result<R, Stri
 
 const RANGE: &str = "the ZMP is beyond the table's range (95 % of the way to the edge)";
 
+/// Doublings of the moment step in the `limits` search: from `0.01 μ Fz L` the bracket reaches
+/// `2^200` times that, far beyond the `~μ Fz L` where the utilization exceeds 1.
+const MAX_DOUBLINGS: usize = 200;
+
+/// `Err` naming `name` if `x` does not fit `f32` (`|x| > f32::MAX` becomes infinity there).
+fn fits_f32(name: &str, x: f64) -> Result<(), String> {
+    if (x as f32).is_finite() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{name} = {x:e} does not fit f32: the table works in f32 (|x| <= {:e})",
+            f32::MAX
+        ))
+    }
+}
+
 /// Answers `limits` or `utilization` for `sole` (μ `mu`, normal force `fz` N, ZMP `zmp` m) from
 /// the tables; other queries are errors.
 pub fn answer(sole: Sole, mu: f64, fz: f64, zmp: [f64; 2], query: &Query) -> Result<Value, String> {
+    fits_f32("fz", fz)?;
+    fits_f32("zmp[0]", zmp[0])?;
+    fits_f32("zmp[1]", zmp[1])?;
+    // The lookup divides by fz and the lever arm in f32.
+    let inv_scale = 1.0 / (fz * sole.lever_arm());
+    match *query {
+        Query::Utilization(q) => {
+            fits_f32("query.utilization.f[0]", q.f[0])?;
+            fits_f32("query.utilization.f[1]", q.f[1])?;
+            fits_f32("query.utilization.mz", q.mz)?;
+            fits_f32("query.utilization.f[0] / fz", q.f[0] / fz)?;
+            fits_f32("query.utilization.f[1] / fz", q.f[1] / fz)?;
+            fits_f32("query.utilization.mz / (fz L)", q.mz * inv_scale)?;
+        }
+        Query::Limits(q) => {
+            fits_f32("query.limits.f[0]", q.f[0])?;
+            fits_f32("query.limits.f[1]", q.f[1])?;
+        }
+        _ => {}
+    }
     let z = [zmp[0] as f32, zmp[1] as f32];
     match *query {
         Query::Utilization(q) => with_table(sole, |t| {
@@ -81,7 +121,14 @@ pub fn answer(sole: Sole, mu: f64, fz: f64, zmp: [f64; 2], query: &Query) -> Res
             let edge = |dir: f64| -> Result<f64, String> {
                 let (mut inside, mut step) = (mid, 0.01 * mu * fz * size);
                 let mut outside = mid + dir * step;
+                let mut doublings = 0;
                 while u(outside).ok_or(RANGE)? <= 1.0 {
+                    doublings += 1;
+                    if doublings > MAX_DOUBLINGS || !(step > 0.0) {
+                        return Err(format!(
+                            "internal: the table's utilization stays <= 1 up to mz = {outside:e} N·m"
+                        ));
+                    }
                     inside = outside;
                     step *= 2.0;
                     outside = mid + dir * step;

@@ -9,7 +9,9 @@
 use super::friction::cor_integrals;
 use super::limits::Ctx;
 use super::pressure::Pressure;
+use super::range::{self, Field};
 use super::sole::Sole;
+use core::fmt;
 
 /// Which normal-pressure law the contact uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,6 +51,101 @@ pub enum ContactError {
     ForceAtLimit,
     /// A zero sliding direction was given for pure translation.
     ZeroVelocity,
+    /// A finite input lies outside the range the model supports (see [`range`]).
+    OutOfRange {
+        /// The input.
+        field: Field,
+    },
+}
+
+impl fmt::Display for ContactError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            ContactError::NonFinite => f.write_str("an input is NaN or infinite"),
+            ContactError::NonPositiveFz => f.write_str(
+                "Fz must be > 0 N (the sole pressing on the ground); plate data often use the \
+                 action-force sign (the foot's force on the plate): negate Fz",
+            ),
+            ContactError::NonPositiveMu => f.write_str("mu must be > 0"),
+            ContactError::ZmpOutsideSole => f.write_str(
+                "the ZMP is on or outside the sole boundary: the foot tips (if the load looks \
+                 normal, check the moment signs and frame: px = -My/Fz, py = Mx/Fz about the \
+                 sole centre)",
+            ),
+            ContactError::ZmpOutsideKern => f.write_str(
+                "the ZMP is outside the kern: linear pressure would go negative (use the \
+                 clipped law)",
+            ),
+            ContactError::ForceAtLimit => f.write_str(
+                "|F| >= mu Fz: no centre of rotation gives this force (the foot slides)",
+            ),
+            ContactError::ZeroVelocity => f.write_str("the sliding direction v is zero"),
+            ContactError::OutOfRange { field } => {
+                let (lo, hi, unit) = field.bounds();
+                if lo > 0.0 {
+                    write!(
+                        f,
+                        "{field} is outside the model's supported range {lo:e} ..= {hi:e}{unit}"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "{field} is outside the model's supported range |x| <= {hi:e}{unit}"
+                    )
+                }
+            }
+        }
+    }
+}
+
+impl core::error::Error for ContactError {}
+
+/// Linear pressure is accepted this far (relative) beyond the kern boundary, so that a ZMP
+/// computed on the boundary (`(R/4)(cos θ, sin θ)`, `|px|/l + |py|/w = 1/3`) is not refused for
+/// a rounding error; the pressure at the far rim is then `≥ −KERN_SLACK ρ0`, i.e. zero to rounding.
+const KERN_SLACK: f64 = 8.0 * f64::EPSILON;
+
+/// `true` iff `p` lies in the kern of `sole` up to [`KERN_SLACK`] (relative).
+fn in_kern_within_rounding(sole: Sole, p: [f64; 2]) -> bool {
+    match sole {
+        Sole::Rectangle { l, w } => {
+            3.0 * (libm::fabs(p[0]) / l + libm::fabs(p[1]) / w) <= 1.0 + KERN_SLACK
+        }
+        // Squares double the relative slack of |p|.
+        Sole::Circle { r } => {
+            16.0 * (p[0] * p[0] + p[1] * p[1]) <= r * r * (1.0 + 2.0 * KERN_SLACK)
+        }
+    }
+}
+
+/// Range of the sole's sizes and the normal load (the contact's own inputs).
+fn check_range(sole: Sole, mu: f64, fz: f64) -> Result<(), ContactError> {
+    let out = |field| Err(ContactError::OutOfRange { field });
+    match sole {
+        Sole::Rectangle { l, w } => {
+            if !Field::SoleL.contains(l) {
+                return out(Field::SoleL);
+            }
+            if !Field::SoleW.contains(w) {
+                return out(Field::SoleW);
+            }
+            if l > range::ASPECT_MAX * w || w > range::ASPECT_MAX * l {
+                return out(Field::SoleAspect);
+            }
+        }
+        Sole::Circle { r } => {
+            if !Field::SoleR.contains(r) {
+                return out(Field::SoleR);
+            }
+        }
+    }
+    if !Field::Fz.contains(fz) {
+        return out(Field::Fz);
+    }
+    if !Field::Mu.contains(mu) {
+        return out(Field::Mu);
+    }
+    Ok(())
 }
 
 /// Friction on the sole for one CoR and spin (Eqs. 19–22).
@@ -104,9 +201,10 @@ pub struct Contact {
 impl Contact {
     /// Validates the inputs and fits the pressure law (Eqs. 6–12; clipped: Newton on the three
     /// moment equations). Errors, in this order: any non-finite input (sole sizes included) →
-    /// `NonFinite`; `fz ≤ 0` → `NonPositiveFz`; `mu ≤ 0` → `NonPositiveMu`; ZMP on or outside the
-    /// sole (or a sole with a non-positive size) → `ZmpOutsideSole`; `Linear` with the ZMP
-    /// outside the kern → `ZmpOutsideKern`.
+    /// `NonFinite`; `fz ≤ 0` → `NonPositiveFz`; `mu ≤ 0` → `NonPositiveMu`; a sole with a
+    /// non-positive size → `ZmpOutsideSole`; a size, the aspect ratio, `fz` or `mu` outside the
+    /// supported [`range`] → `OutOfRange`; ZMP on or outside the sole → `ZmpOutsideSole`;
+    /// `Linear` with the ZMP outside the kern (beyond rounding, 8 ε relative) → `ZmpOutsideKern`.
     pub fn new(
         sole: Sole,
         mu: f64,
@@ -136,12 +234,16 @@ impl Contact {
             Sole::Rectangle { l, w } => l > 0.0 && w > 0.0,
             Sole::Circle { r } => r > 0.0,
         };
-        if !positive || sole.tip_margin(zmp) <= 0.0 {
+        if !positive {
+            return Err(ContactError::ZmpOutsideSole);
+        }
+        check_range(sole, mu, fz)?;
+        if sole.tip_margin(zmp) <= 0.0 {
             return Err(ContactError::ZmpOutsideSole);
         }
         let pressure = match law {
             PressureLaw::Linear => {
-                if !sole.in_kern(zmp) {
+                if !in_kern_within_rounding(sole, zmp) {
                     return Err(ContactError::ZmpOutsideKern);
                 }
                 Pressure::linear(sole, fz, zmp)
@@ -210,12 +312,13 @@ impl Contact {
     }
 
     /// Friction when the sole rotates about `cor` (m) with spin `spin` (Eqs. 19–22). Finite for
-    /// every finite CoR, including CoRs on the sole and far away.
+    /// every CoR with `|xc|, |yc| ≤` [`range::COR_MAX`], including CoRs on the sole and far away.
     ///
     /// `Fx = s∫μρ(y−yc)/r`, `Fy = −s∫μρ(x−xc)/r`, `mz = −s∫μρ(x(x−xc)+y(y−yc))/r`,
-    /// `m_cor = −s∫μρ r` (`r = |p − c|`); `mz = m_cor + xc Fy − yc Fx`. A non-finite CoR gives NaN.
+    /// `m_cor = −s∫μρ r` (`r = |p − c|`); `mz = m_cor + xc Fy − yc Fx`. A non-finite CoR, or one
+    /// beyond `COR_MAX`, gives NaN in every component.
     pub fn friction_at_cor(&self, cor: [f64; 2], spin: Spin) -> CorFriction {
-        if !(cor[0].is_finite() && cor[1].is_finite()) {
+        if !(Field::Cor.contains(cor[0]) && Field::Cor.contains(cor[1])) {
             return CorFriction {
                 fx: f64::NAN,
                 fy: f64::NAN,
@@ -244,10 +347,19 @@ impl Contact {
         if !(v[0].is_finite() && v[1].is_finite()) {
             return Err(ContactError::NonFinite);
         }
-        let n = libm::hypot(v[0], v[1]);
-        if n == 0.0 {
+        let big = libm::fabs(v[0]).max(libm::fabs(v[1]));
+        if big == 0.0 {
             return Err(ContactError::ZeroVelocity);
         }
+        // Only the direction matters: a huge or tiny (subnormal) `v` is brought to magnitude ~1
+        // by an exact power-of-two scaling, so that neither `|v|` nor `μ Fz v` over- or underflows.
+        let v = if (1e-100..=1e100).contains(&big) {
+            v
+        } else {
+            let (_, e) = libm::frexp(big);
+            [libm::scalbn(v[0], -e), libm::scalbn(v[1], -e)]
+        };
+        let n = libm::hypot(v[0], v[1]);
         let fx = -self.mu * self.fz * v[0] / n;
         let fy = -self.mu * self.fz * v[1] / n;
         Ok(FrictionWrench {
@@ -284,10 +396,33 @@ impl Contact {
     /// limit surface; `u ≤ 1` means no slip and `u μ` is the friction coefficient required.
     ///
     /// `u ≥ 0`, `u(0, 0) = 0`, `u(λ w) = λ u(w)`; `u ≥ |f|/(μ Fz)` with equality when `mz` is the
-    /// translational moment `px fy − py fx`. Errors: non-finite input → `NonFinite`.
+    /// translational moment `px fy − py fx`. Errors: non-finite input → `NonFinite`;
+    /// `|fx|` or `|fy|` above [`range::FORCE_MAX`] or `|mz|` above [`range::MOMENT_MAX`] →
+    /// `OutOfRange`.
     pub fn utilization(&self, f: [f64; 2], mz: f64) -> Result<f64, ContactError> {
         if !(f[0].is_finite() && f[1].is_finite() && mz.is_finite()) {
             return Err(ContactError::NonFinite);
+        }
+        if !(Field::Force.contains(f[0]) && Field::Force.contains(f[1])) {
+            return Err(ContactError::OutOfRange {
+                field: Field::Force,
+            });
+        }
+        if !Field::Mz.contains(mz) {
+            return Err(ContactError::OutOfRange { field: Field::Mz });
+        }
+        // u is homogeneous: a tiny (e.g. subnormal) load is first scaled up by an exact power of
+        // two so that the solver's products keep their precision; normal loads are untouched.
+        let big = libm::fabs(f[0])
+            .max(libm::fabs(f[1]))
+            .max(libm::fabs(mz) / self.sole.lever_arm());
+        if big > 0.0 && big < 1e-100 {
+            let (_, e) = libm::frexp(big);
+            let s = |x: f64| libm::scalbn(x, -e);
+            let u = self
+                .ctx()
+                .utilization([s(f[0]), s(f[1])], s(mz), self.mz_max0);
+            return Ok(libm::scalbn(u, e));
         }
         Ok(self.ctx().utilization(f, mz, self.mz_max0))
     }

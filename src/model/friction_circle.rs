@@ -96,13 +96,15 @@ pub(crate) fn segment_fan(
     let mut tc = theta_c;
     let two_pi = 2.0 * core::f64::consts::PI;
     // Bring theta_c to the representative closest to the arc's middle.
-    while tc - phi_e > core::f64::consts::PI {
+    // Both angles come from `atan2` (in [−π, π]), so one step suffices.
+    if tc - phi_e > core::f64::consts::PI {
         tc -= two_pi;
     }
-    while tc - phi_e < -core::f64::consts::PI {
+    if tc - phi_e < -core::f64::consts::PI {
         tc += two_pi;
     }
-    let split = tc.clamp(t1, t2);
+    // `max`/`min`, not `clamp`: no panic for a NaN bound (a degenerate segment).
+    let split = tc.max(t1).min(t2);
     let off = libm::fabs(tc - split);
     let first = delta.max(off).max(1e-12);
     graded(split, t2, first, &mut arc);
@@ -117,16 +119,17 @@ pub(crate) fn segment_fan(
 
 /// Integrates `f` over `[from, to]` (either order, signed) with panels whose length grows
 /// geometrically (×3) from `first` at `from`, where the integrand may be nearly singular.
+/// Nothing is added for a non-finite interval or `first`; at most [`MAX_PANELS`] panels.
 fn graded(from: f64, to: f64, first: f64, f: &mut impl FnMut(f64, f64)) {
     let span = to - from;
-    if span == 0.0 {
+    if span == 0.0 || !span.is_finite() || !(first > 0.0) {
         return;
     }
     let sign = if span > 0.0 { 1.0 } else { -1.0 };
     let len = libm::fabs(span);
     let mut d0 = 0.0;
     let mut d1 = first.min(len);
-    loop {
+    for _ in 0..MAX_PANELS {
         // Panels of width ≤ 1 rad away from the singularity keep the rule accurate.
         let (a, b) = (from + sign * d0, from + sign * d1);
         if sign > 0.0 {
@@ -139,5 +142,47 @@ fn graded(from: f64, to: f64, first: f64, f: &mut impl FnMut(f64, f64)) {
         }
         d0 = d1;
         d1 = (3.0 * d1).min(d1 + 1.0).min(len);
+    }
+}
+
+/// Panels of [`graded`]: from a first panel of `1e-12` rad, ×3 up to 1 rad (26 panels), then
+/// 1 rad each over at most 2π (7 more); the cap only guards against a bug.
+const MAX_PANELS: usize = 64;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn graded_is_bounded_for_any_interval() {
+        for (from, to, first) in [
+            (0.0, f64::NAN, 1e-12),
+            (f64::NAN, 1.0, 1e-12),
+            (0.0, f64::INFINITY, 1e-12),
+            (0.0, 1e300, 1e-12),
+            (0.0, 1.0, f64::NAN),
+            (0.0, 1.0, 0.0),
+        ] {
+            let mut calls = 0;
+            graded(from, to, first, &mut |_, _| calls += 1);
+            assert!(calls <= MAX_PANELS, "{from} {to} {first}: {calls}");
+        }
+        // The widest arc the model integrates (2π from a 1e-12 rad first panel) fits the cap.
+        let mut panels = 0;
+        graded(0.0, 2.0 * core::f64::consts::PI, 1e-12, &mut |_, _| {
+            panels += 1
+        });
+        assert!(panels > 0 && panels <= 40, "{panels}");
+        // Degenerate segments (NaN chord angle) give NaN or zero integrals, never a panic.
+        let out = segment_fan(
+            0.1,
+            [1.0, 0.0],
+            f64::NAN,
+            [0.05, 0.0],
+            1.0,
+            [0.0, 0.0],
+            true,
+        );
+        assert!(!out.ir.is_infinite());
     }
 }

@@ -178,7 +178,9 @@ impl Ctx<'_> {
         let excess = m - mtr_g;
         let mut lo = tf;
         let mut hi = tf + excess / mz0;
-        let mut t = libm::hypot(tf, excess / mz0).clamp(lo, hi);
+        // `max`/`min`, not `clamp`: never panics, even if a bound were NaN (the inputs' range
+        // keeps them finite, see `range`).
+        let mut t = libm::hypot(tf, excess / mz0).max(lo).min(hi);
         let scale = libm::fabs(m) + mf * self.lever * t;
         let mut guess = None;
         for _ in 0..100 {

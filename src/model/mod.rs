@@ -2,6 +2,7 @@
 //! compiles this very module (via `#[path]`) to generate the tables: one source of truth.
 
 pub mod contact;
+pub mod range;
 pub mod real;
 pub mod sole;
 pub mod wrench;

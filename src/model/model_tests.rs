@@ -642,3 +642,185 @@ fn limits_and_utilization_near_the_edges_of_their_domain() {
         }
     }
 }
+
+/// Issue 11 item 5: inputs that used to panic in `f64::clamp` (a NaN bound in the utilization
+/// bracket) are refused up front, naming the input.
+#[test]
+fn extreme_contact_inputs_are_out_of_range() {
+    use super::range::Field;
+    let out = |field| Some(ContactError::OutOfRange { field });
+    let e = |sole: Sole, mu, fz| Contact::new(sole, mu, fz, [0.0, 0.0], PressureLaw::Clipped).err();
+    assert_eq!(e(Sole::Circle { r: 1e300 }, MU, FZ), out(Field::SoleR));
+    assert_eq!(e(Sole::Circle { r: 1e-100 }, MU, FZ), out(Field::SoleR));
+    assert_eq!(
+        e(
+            Sole::Rectangle {
+                l: 1e-100,
+                w: 1e-100
+            },
+            MU,
+            FZ
+        ),
+        out(Field::SoleL)
+    );
+    assert_eq!(
+        e(Sole::Rectangle { l: 0.1, w: 1e4 }, MU, FZ),
+        out(Field::SoleW)
+    );
+    assert_eq!(
+        e(Sole::Rectangle { l: 1.0, w: 1e-4 }, MU, FZ),
+        out(Field::SoleAspect)
+    );
+    assert_eq!(e(circ(), MU, 1e308), out(Field::Fz));
+    assert_eq!(e(circ(), MU, 1e-12), out(Field::Fz));
+    assert_eq!(e(circ(), 1e308, FZ), out(Field::Mu));
+    assert_eq!(e(circ(), 1e306, FZ), out(Field::Mu));
+    assert_eq!(e(circ(), 5e-324, FZ), out(Field::Mu));
+    // The ends of the range are accepted and answer finite utilizations.
+    for (sole, mu, fz) in [
+        (Sole::Circle { r: 1e3 }, 10.0, 1e9),
+        (Sole::Circle { r: 1e-6 }, 1e-3, 1e-6),
+        (Sole::Rectangle { l: 1e-6, w: 1e-3 }, 1e-3, 1e9),
+        (Sole::Rectangle { l: 1e3, w: 1.0 }, 10.0, 1e-6),
+    ] {
+        let c = Contact::new(sole, mu, fz, [0.0, 0.0], PressureLaw::Clipped).unwrap();
+        for (f, mz) in [
+            ([1e12, -1e12], 1e15),
+            ([5e-324, 0.0], -5e-324),
+            ([0.0, -0.0], 1e-300),
+            ([1.0, 2.0], 0.5),
+        ] {
+            let u = c.utilization(f, mz).unwrap();
+            assert!(
+                u.is_finite() && u >= 0.0,
+                "{sole:?} {mu} {fz} {f:?} {mz}: {u}"
+            );
+        }
+        assert_eq!(
+            c.utilization([1e13, 0.0], 0.0),
+            Err(ContactError::OutOfRange {
+                field: Field::Force
+            })
+        );
+        assert_eq!(
+            c.utilization([0.0, 0.0], -1e16),
+            Err(ContactError::OutOfRange { field: Field::Mz })
+        );
+    }
+}
+
+/// A tiny load is scaled by a power of two: the same utilization as the load scaled up.
+#[test]
+fn subnormal_loads_keep_homogeneity() {
+    let c = Contact::new(circ(), MU, FZ, [0.03, -0.01], PressureLaw::Clipped).unwrap();
+    let (f, mz) = ([20.0, -30.0], 1.5);
+    let u = c.utilization(f, mz).unwrap();
+    for e in [-400, -1000, -1060] {
+        let k = libm::scalbn(1.0, e);
+        let us = c.utilization([f[0] * k, f[1] * k], mz * k).unwrap();
+        // Relative 1e-9, or a few units of the smallest subnormal for a subnormal result.
+        let tol = 1e-9 * u * k + 4.0 * f64::from_bits(1);
+        assert!((us - u * k).abs() <= tol, "2^{e}: {us:e} vs {:e}", u * k);
+    }
+}
+
+/// Pure translation for huge and subnormal sliding directions: `|F| = μ Fz` along `−v`.
+#[test]
+fn translation_of_extreme_directions() {
+    let c = Contact::new(rect(), MU, FZ, [0.01, 0.0], PressureLaw::Linear).unwrap();
+    for v in [
+        [1e308, 1e308],
+        [-f64::MAX, 1.0],
+        [5e-324, 5e-324],
+        [0.0, -5e-324],
+        [3.0, -4.0],
+    ] {
+        let w = c.translation(v).unwrap();
+        let n = libm::hypot(w.fx, w.fy);
+        assert!((n - MU * FZ).abs() <= 1e-12 * MU * FZ, "{v:?}: {w:?}");
+        assert!(w.fx * v[0] <= 0.0 && w.fy * v[1] <= 0.0, "{v:?}: {w:?}");
+    }
+    assert_eq!(c.translation([0.0, -0.0]), Err(ContactError::ZeroVelocity));
+}
+
+/// `friction_at_cor` beyond `COR_MAX` is NaN (documented), within it finite.
+#[test]
+fn friction_at_far_cors() {
+    for c in contacts() {
+        for cor in [[1e12, -1e12], [5e-324, 0.0], [-0.0, 1e-300]] {
+            let f = c.friction_at_cor(cor, Spin::Cw);
+            assert!(
+                f.fx.is_finite() && f.fy.is_finite() && f.mz.is_finite() && f.m_cor.is_finite(),
+                "{cor:?}: {f:?}"
+            );
+        }
+        let f = c.friction_at_cor([1e300, 0.0], Spin::Ccw);
+        assert!(f.fx.is_nan() && f.m_cor.is_nan());
+    }
+}
+
+/// Issue 11 item 6: a ZMP computed on the kern boundary is a valid linear law.
+#[test]
+fn kern_boundary_is_accepted_for_linear_pressure() {
+    let n = 20_000;
+    let mut refused_by_exact_test = 0;
+    for r in [0.12, 0.1, 1.0, 7.3e-3, 0.333] {
+        let sole = Sole::circle(r).unwrap();
+        for i in 0..n {
+            let th = 2.0 * core::f64::consts::PI * i as f64 / n as f64;
+            let z = [r / 4.0 * libm::cos(th), r / 4.0 * libm::sin(th)];
+            refused_by_exact_test += usize::from(!sole.in_kern(z));
+            let c = Contact::new(sole, MU, FZ, z, PressureLaw::Linear)
+                .unwrap_or_else(|e| panic!("r {r} θ {th}: {e:?}"));
+            // Non-negative pressure on the rim, to rounding.
+            let far = [-r * libm::cos(th), -r * libm::sin(th)];
+            let rho0 = FZ / (core::f64::consts::PI * r * r);
+            assert!(c.pressure().affine(far) >= -1e-13 * rho0);
+            // Clearly beyond the boundary (1e-12 relative) is still refused.
+            let out = [z[0] * (1.0 + 1e-12), z[1] * (1.0 + 1e-12)];
+            assert_eq!(
+                Contact::new(sole, MU, FZ, out, PressureLaw::Linear).err(),
+                Some(ContactError::ZmpOutsideKern)
+            );
+        }
+    }
+    for (l, w) in [(0.104, 0.0708), (0.13, 0.05), (1.0, 1.0), (0.3, 0.017)] {
+        let sole = Sole::rectangle(l, w).unwrap();
+        for i in 0..=n {
+            let t = i as f64 / n as f64;
+            for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
+                let z = [sx * l * t / 3.0, sy * w * (1.0 - t) / 3.0];
+                refused_by_exact_test += usize::from(!sole.in_kern(z));
+                assert!(
+                    Contact::new(sole, MU, FZ, z, PressureLaw::Linear).is_ok(),
+                    "{l}×{w} {z:?}"
+                );
+                let out = [z[0] * (1.0 + 1e-12), z[1] * (1.0 + 1e-12)];
+                assert_eq!(
+                    Contact::new(sole, MU, FZ, out, PressureLaw::Linear).err(),
+                    Some(ContactError::ZmpOutsideKern)
+                );
+            }
+        }
+    }
+    // The exact (slack-free) test refuses a good share of these points: the slack matters.
+    assert!(refused_by_exact_test > 1000, "{refused_by_exact_test}");
+}
+
+#[test]
+fn errors_display_with_hints() {
+    use super::range::Field;
+    let s = |e: ContactError| alloc_free_display(e);
+    assert!(s(ContactError::NonPositiveFz).contains("action-force sign"));
+    assert!(s(ContactError::ZmpOutsideSole).contains("px = -My/Fz"));
+    assert!(s(ContactError::OutOfRange { field: Field::Fz }).contains("Fz is outside"));
+    assert!(s(ContactError::OutOfRange { field: Field::Mu }).contains("1e1"));
+}
+
+/// `Display` into a fixed buffer (the library is `no_std` without `alloc`).
+fn alloc_free_display(e: ContactError) -> heapless::String<256> {
+    use core::fmt::Write;
+    let mut out = heapless::String::new();
+    write!(out, "{e}").unwrap();
+    out
+}

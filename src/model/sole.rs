@@ -30,6 +30,19 @@ pub enum SoleError {
     NonPositive,
 }
 
+impl core::fmt::Display for SoleError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            SoleError::NonFinite => "a sole size is NaN or infinite",
+            SoleError::NonPositive => {
+                "a sole size is zero or negative (sizes are half-lengths, radii: > 0 m)"
+            }
+        })
+    }
+}
+
+impl core::error::Error for SoleError {}
+
 fn check<T: Real>(x: T) -> Result<T, SoleError> {
     if !x.is_finite() {
         Err(SoleError::NonFinite)
@@ -108,7 +121,8 @@ impl<T: Real> Sole<T> {
     }
 
     /// `true` iff the linear pressure law (Eqs. 6–12) is non-negative on the whole sole for ZMP `p`:
-    /// the kern, rectangle `|px|/l + |py|/w ≤ 1/3`, circle `|p| ≤ R/4`.
+    /// the kern, rectangle `|px|/l + |py|/w ≤ 1/3`, circle `|p| ≤ R/4`. Exact (no slack):
+    /// `Contact::new` accepts linear pressure up to a rounding error (8 ε) beyond it.
     pub fn in_kern(&self, p: [T; 2]) -> bool {
         match *self {
             Sole::Rectangle { l, w } => {
