@@ -354,7 +354,12 @@ pub fn contact_error(e: ContactError) -> String {
 /// [`answer_line`], except that a panic (a bug: the model and this tool are meant never to
 /// panic) becomes this line's `{"error": "internal: ..."}` instead of ending the stream.
 pub fn answer_line_guarded(line: &str) -> Value {
-    match std::panic::catch_unwind(|| answer_line(line)) {
+    guarded(|| answer_line(line))
+}
+
+/// The value of `f`, or an `{"error": "internal: ..."}` object if it panics.
+fn guarded(f: impl FnOnce() -> Value + std::panic::UnwindSafe) -> Value {
+    match std::panic::catch_unwind(f) {
         Ok(v) => v,
         Err(payload) => {
             let msg = payload
@@ -526,6 +531,42 @@ mod tests {
         );
         let cor = r#""query": {"cor": {"c": [0.1, 0], "s": 1}}"#;
         assert!(err(&format!("{{{BASE}, \"model\": \"table\", {cor}}}")).contains("table"));
+    }
+
+    #[test]
+    fn a_panic_is_this_line_s_internal_error() {
+        let v = guarded(|| panic!("boom {}", 7));
+        let e = v["error"].as_str().unwrap();
+        assert!(e.starts_with("internal") && e.contains("boom 7"), "{e}");
+        let v = guarded(|| std::panic::panic_any(3u8));
+        assert!(v["error"].as_str().unwrap().contains("no message"), "{v}");
+        assert_eq!(guarded(|| json!({"u": 1})), json!({"u": 1}));
+    }
+
+    #[test]
+    fn out_of_range_errors_name_the_request_field() {
+        let util = r#""query": {"utilization": {"f": [1, 0], "mz": 0}}"#;
+        let rect = |l: f64, w: f64| {
+            err(&format!(
+                r#"{{"sole": {{"rect": {{"l": {l}, "w": {w}}}}}, "mu": 0.6, "fz": 100, "zmp": [0, 0], {util}}}"#
+            ))
+        };
+        assert!(rect(2e3, 1.0).starts_with("sole.rect.l = 2e3 is outside"));
+        assert!(rect(1.0, 1e-7).starts_with("sole.rect.w = 1e-7 is outside"));
+        assert!(rect(1.0, 1e-4).starts_with("sole.rect (l/w or w/l) = 1e4 is outside"));
+        let q = |query: &str| err(&format!("{{{BASE}, {query}}}"));
+        assert!(
+            q(r#""query": {"utilization": {"f": [0, -2e12], "mz": 0}}"#)
+                .starts_with("query.utilization.f[1] = -2e12 is outside")
+        );
+        assert!(
+            q(r#""query": {"utilization": {"f": [0, 0], "mz": 1e16}}"#)
+                .starts_with("query.utilization.mz = 1e16 is outside")
+        );
+        assert!(
+            q(r#""query": {"cor": {"c": [0, -1e13], "s": 1}}"#)
+                .starts_with("query.cor.c[1] = -1e13 is outside")
+        );
     }
 
     #[test]

@@ -124,7 +124,7 @@ pub fn answer(sole: Sole, mu: f64, fz: f64, zmp: [f64; 2], query: &Query) -> Res
                 let mut doublings = 0;
                 while u(outside).ok_or(RANGE)? <= 1.0 {
                     doublings += 1;
-                    if doublings > MAX_DOUBLINGS || !(step > 0.0) {
+                    if doublings > MAX_DOUBLINGS || step.is_nan() || step <= 0.0 {
                         return Err(format!(
                             "internal: the table's utilization stays <= 1 up to mz = {outside:e} N·m"
                         ));

@@ -508,7 +508,8 @@ fn issue_cases_are_clear_errors() {
         ),
         (
             format!(
-                r#"{{"sole": {{"circle": {{"r": 0.12}}}}, "mu": 0.6, "fz": 100, "zmp": [0, 0], "model": "table", "query": {{"utilization": {{"f": [1e39, 0], "mz": 0}}}}}}"#
+                r#"{{"sole": {{"circle": {{"r": 0.12}}}}, "mu": 0.6, "fz": 100, "zmp": [0, 0], "model": "table", {}}}"#,
+                r#""query": {"utilization": {"f": [1e39, 0], "mz": 0}}"#
             ),
             "query.utilization.f[0] = 1e39",
         ),

@@ -122,7 +122,7 @@ pub(crate) fn segment_fan(
 /// Nothing is added for a non-finite interval or `first`; at most [`MAX_PANELS`] panels.
 fn graded(from: f64, to: f64, first: f64, f: &mut impl FnMut(f64, f64)) {
     let span = to - from;
-    if span == 0.0 || !span.is_finite() || !(first > 0.0) {
+    if span == 0.0 || !span.is_finite() || first.is_nan() || first <= 0.0 {
         return;
     }
     let sign = if span > 0.0 { 1.0 } else { -1.0 };
