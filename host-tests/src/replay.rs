@@ -1,12 +1,19 @@
 //! Replays an F/T trace through the exact model (and, side by side, the firmware's monitor with its
 //! tables) and summarises what happened: states over time, first slip and tip, peak utilization.
+//!
+//! With the tables, the monitor also runs a second time with the exact model as its slip limit
+//! (`ExactLimit`, same configuration, same `f32` samples), so the two monitors differ only in the
+//! slip limit: the summary counts every sample whose states differ and every sample where the
+//! tables' `u` is below the exact one, including samples the tables do not cover (where the
+//! monitor falls back to `|F|/(μFz)`).
 
 use crate::trace::TraceSample;
 use serde::Serialize;
 use soleguard::limit_table::builder::Budget;
 use soleguard::monitor::{ContactThresholds, SensorLimits};
 use soleguard::{
-    Config, Contact, Monitor, Mounting, PressureLaw, Sample, SlipLimit, Sole, State, Wrench,
+    Config, ConfigError, Contact, ContactError, Monitor, Mounting, PressureLaw, Sample, SlipLimit,
+    Sole, State, Wrench,
 };
 use std::collections::BTreeMap;
 
@@ -102,6 +109,42 @@ pub struct ReplayOptions {
     pub fz_min: f64,
 }
 
+impl ReplayOptions {
+    /// Checks `mu`, `fz_min` and the monitor configuration they make (sole and mounting
+    /// included) before any sample is judged; the error names the option.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.mu.is_finite() && self.mu > 0.0) {
+            return Err(format!("--mu {:?}: must be a positive number", self.mu));
+        }
+        if !(self.fz_min.is_finite() && self.fz_min > 0.0) {
+            return Err(format!(
+                "--fz-min {:?}: must be a positive number of newtons",
+                self.fz_min
+            ));
+        }
+        monitor_config(self, soleguard::ExactLimit::new(self.sole))
+            .validate()
+            .map_err(|e| match e {
+                ConfigError::Mu => format!(
+                    "--mu {:?}: out of the monitor's range (f32, at least {})",
+                    self.mu,
+                    soleguard::monitor::config::MIN_MU
+                ),
+                ConfigError::Contact => format!(
+                    "--fz-min {:?}: out of the monitor's range for a contact threshold",
+                    self.fz_min
+                ),
+                ConfigError::Sole(_) | ConfigError::SoleSize => {
+                    format!("--sole {:?}: out of the monitor's range ({e:?})", self.sole)
+                }
+                ConfigError::Mounting(_) | ConfigError::MountingRange => {
+                    format!("mounting: out of the monitor's range ({e:?})")
+                }
+                _ => format!("monitor configuration: {e:?}"),
+            })
+    }
+}
+
 /// The exact model's verdict on one sample (no debounce, no hysteresis).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 pub enum ExactState {
@@ -113,6 +156,10 @@ pub enum ExactState {
     Tipping,
     /// `u > 1`: the tangential wrench is outside the limit surface (Sect. 2.4).
     Slipping,
+    /// In contact, but the exact model cannot judge the sample: it returned an error (e.g. a
+    /// value beyond its range) or the wrench overflowed in the frame transform. The error is in
+    /// [`Record::model_error`].
+    OutOfRange,
 }
 
 /// One replayed sample.
@@ -128,8 +175,10 @@ pub struct Record {
     pub exact: ExactState,
     /// Exact utilization `u` when defined (contact, ZMP inside).
     pub u: Option<f64>,
-    /// Translational utilization `|F|/(μFz)` when in contact.
+    /// Translational utilization `|F|/(μFz)` when in contact (and finite).
     pub u_translational: Option<f64>,
+    /// Why the exact model could not judge the sample ([`ExactState::OutOfRange`]).
+    pub model_error: Option<ContactError>,
 }
 
 /// What the firmware's monitor said about one sample.
@@ -212,7 +261,9 @@ pub fn cop_centre(w: &[Wrench]) -> [f64; 2] {
     }
 }
 
-/// The exact model's verdict on one ground-reaction wrench.
+/// The exact model's verdict on one ground-reaction wrench. Every sample gets a state: an error
+/// from the model (or a wrench that overflowed to ±inf in the frame transform) is
+/// [`ExactState::OutOfRange`], never a fallback that could hide a slip.
 pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
     let fz = g.force[2];
     let mut rec = Record {
@@ -222,34 +273,49 @@ pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
         exact: ExactState::NoContact,
         u: None,
         u_translational: None,
+        model_error: None,
     };
     if fz.is_nan() || fz <= opts.fz_min {
         return rec;
     }
+    if !g.is_finite() {
+        rec.exact = ExactState::OutOfRange;
+        rec.model_error = Some(ContactError::NonFinite);
+        return rec;
+    }
+    let f = [g.force[0], g.force[1]];
+    let ut = libm::hypot(f[0], f[1]) / (opts.mu * fz);
+    rec.u_translational = ut.is_finite().then_some(ut);
+    // A finite wrench whose ZMP overflows (|M| / Fz beyond f64) has its ZMP beyond any sole.
     let Some(zmp) = g.zmp() else {
+        rec.exact = ExactState::Tipping;
         return rec;
     };
     rec.zmp = Some(zmp);
-    let f = [g.force[0], g.force[1]];
-    let ut = (f[0] * f[0] + f[1] * f[1]).sqrt() / (opts.mu * fz);
-    rec.u_translational = Some(ut);
     if opts.sole.tip_margin(zmp) <= 0.0 {
         rec.exact = ExactState::Tipping;
         return rec;
     }
     let u = Contact::new(opts.sole, opts.mu, fz, zmp, PressureLaw::Clipped)
-        .and_then(|c| c.utilization(f, g.moment[2]))
-        .ok();
-    rec.u = u;
-    let slip = match u {
-        Some(u) => u > 1.0,
-        None => ut >= 1.0,
-    };
-    rec.exact = if slip {
-        ExactState::Slipping
-    } else {
-        ExactState::Stable
-    };
+        .and_then(|c| c.utilization(f, g.moment[2]));
+    match u {
+        Ok(u) if u.is_finite() => {
+            rec.u = Some(u);
+            rec.exact = if u > 1.0 {
+                ExactState::Slipping
+            } else {
+                ExactState::Stable
+            };
+        }
+        Ok(_) => {
+            rec.exact = ExactState::OutOfRange;
+            rec.model_error = Some(ContactError::NonFinite);
+        }
+        Err(e) => {
+            rec.exact = ExactState::OutOfRange;
+            rec.model_error = Some(e);
+        }
+    }
     rec
 }
 
@@ -257,7 +323,7 @@ pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
 /// sample's tangential force, by the exact model (Sect. 2.4); `None` without contact or beyond it.
 pub fn yaw_limits(opts: &ReplayOptions, r: &Record) -> Option<(f64, f64)> {
     let zmp = r.zmp?;
-    if r.exact == ExactState::Tipping {
+    if !matches!(r.exact, ExactState::Stable | ExactState::Slipping) {
         return None;
     }
     let g = &r.ground;
@@ -303,7 +369,8 @@ pub fn attach_monitor_with(
         );
     }
     if let Some(t) = soleguard::tables::shipped_for(sole) {
-        return attach_monitor(replay, samples, t, "tables");
+        attach_monitor(replay, samples, t, "tables")?;
+        return attach_exact_comparison(replay, samples);
     }
     let budget = Budget {
         max_error: 1.5 * soleguard::tables::RECT_PAPER_MAX_ERROR as f64,
@@ -315,27 +382,25 @@ pub fn attach_monitor_with(
         .map_err(|e| format!("no certified table for {sole:?}: {e:?} (try --limit exact)"))?;
     let view = owned.table();
     let table = soleguard::LimitTable::for_sole(&view, sole).map_err(|e| format!("{e:?}"))?;
-    attach_monitor(replay, samples, table, "run-time table")
+    attach_monitor(replay, samples, table, "run-time table")?;
+    attach_exact_comparison(replay, samples)
 }
 
-/// Runs the firmware's monitor (`soleguard::Monitor` with the slip limit `limit`, normally the
-/// build-time tables) over the same samples, exactly as the firmware would, and attaches its
-/// verdicts. Sensor-frame traces go in as they are with their mounting (and the paper's Mini45
-/// full scale); ground-frame data, already mapped and moved to the sole centre, go in through an
-/// aligned zero-height mounting with no full-scale limit. The contact threshold is `fz_min` to
-/// enter and `fz_min / 2` to leave.
-pub fn attach_monitor<L: SlipLimit>(
-    replay: &mut Replay,
-    samples: &[TraceSample],
-    limit: L,
-    limit_name: &str,
-) -> Result<(), String> {
-    let o = replay.options;
-    let aligned = Mounting::aligned(0.0);
+/// Runs the monitor a second time with the exact model as its slip limit (same configuration,
+/// same samples) and keeps its verdicts in [`Replay::exact_monitor`], the reference the table
+/// monitor ([`Replay::monitor`]) is compared with.
+pub fn attach_exact_comparison(replay: &mut Replay, samples: &[TraceSample]) -> Result<(), String> {
+    let limit = soleguard::ExactLimit::new(replay.options.sole);
+    replay.exact_monitor = Some(run_monitor(replay, samples, limit)?);
+    Ok(())
+}
+
+/// The monitor configuration the replay uses (see [`attach_monitor`]).
+fn monitor_config<L>(o: &ReplayOptions, limit: L) -> Config<L> {
     let (mounting, sensor) = match &o.frame {
         InputFrame::Sensor(m) => (*m, SensorLimits::default()),
         InputFrame::Ground { .. } => (
-            aligned,
+            Mounting::aligned(0.0),
             SensorLimits {
                 force_max: [1.0e6; 3],
                 moment_max: [1.0e6; 3],
@@ -355,8 +420,37 @@ pub fn attach_monitor<L: SlipLimit>(
         ..ContactThresholds::default()
     };
     config.sensor = sensor;
-    let mut monitor: Monitor<L> =
-        Monitor::new(config).map_err(|e| format!("monitor configuration: {e:?}"))?;
+    config
+}
+
+/// Runs the firmware's monitor (`soleguard::Monitor` with the slip limit `limit`, normally the
+/// build-time tables) over the same samples, exactly as the firmware would, and attaches its
+/// verdicts. Sensor-frame traces go in as they are with their mounting (and the paper's Mini45
+/// full scale); ground-frame data, already mapped and moved to the sole centre, go in through an
+/// aligned zero-height mounting with no full-scale limit. The contact threshold is `fz_min` to
+/// enter and `fz_min / 2` to leave.
+pub fn attach_monitor<L: SlipLimit>(
+    replay: &mut Replay,
+    samples: &[TraceSample],
+    limit: L,
+    limit_name: &str,
+) -> Result<(), String> {
+    replay.monitor = Some(run_monitor(replay, samples, limit)?);
+    replay.monitor_limit = limit_name.to_string();
+    replay.exact_monitor = None;
+    Ok(())
+}
+
+/// The monitor's per-sample verdicts with slip limit `limit` (see [`attach_monitor`]).
+fn run_monitor<L: SlipLimit>(
+    replay: &Replay,
+    samples: &[TraceSample],
+    limit: L,
+) -> Result<Vec<MonitorRecord>, String> {
+    let o = &replay.options;
+    let aligned = Mounting::aligned(0.0);
+    let mut monitor: Monitor<L> = Monitor::new(monitor_config(o, limit))
+        .map_err(|e| format!("monitor configuration: {e:?}"))?;
     let mut out = Vec::with_capacity(samples.len());
     for (s, r) in samples.iter().zip(&replay.records) {
         let input = match o.frame {
@@ -384,12 +478,42 @@ pub fn attach_monitor<L: SlipLimit>(
                 .then_some(status.utilization >= 1.0),
         });
     }
-    replay.monitor = Some(out);
-    replay.monitor_limit = limit_name.to_string();
-    Ok(())
+    Ok(out)
+}
+
+/// Relative slack for "the tables' `u` is below the exact `u`": `u_table < (1 − 1e-6) u_exact`
+/// (rounding of the `f32` results).
+pub const UNDER_EXACT_SLACK: f64 = 1e-6;
+
+/// How the table monitor compares with the exact-limit monitor, sample by sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Comparison {
+    /// Samples whose states differ (slip kind included).
+    pub disagreements: usize,
+    /// Samples where the table monitor's `u` is below the exact-limit monitor's (beyond
+    /// [`UNDER_EXACT_SLACK`]).
+    pub under_exact: usize,
+    /// Samples where the exact-limit monitor is `Slipping` and the table monitor is not.
+    pub missed_slip: usize,
+}
+
+/// Compares two monitors' per-sample verdicts (`table` against the reference `exact`).
+pub fn compare(table: &[MonitorRecord], exact: &[MonitorRecord]) -> Comparison {
+    let mut c = Comparison::default();
+    for (t, e) in table.iter().zip(exact) {
+        c.disagreements += usize::from(t.state != e.state);
+        c.under_exact += usize::from(t.u < (1.0 - UNDER_EXACT_SLACK) * e.u);
+        c.missed_slip += usize::from(e.slipping && !t.slipping);
+    }
+    c
 }
 
 /// The summary `--json` prints (exactly these keys).
+///
+/// The first six describe the monitor with the chosen slip limit (`monitor_limit`); `table_*`
+/// compare the table monitor with the same monitor run on the exact model (null when the tables
+/// did not run, i.e. `--limit exact`); `exact_*` are the exact `f64` model's own per-sample
+/// verdicts (no debounce, no hysteresis).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct JsonSummary {
     /// Number of samples.
@@ -404,8 +528,31 @@ pub struct JsonSummary {
     pub max_mu_required: f64,
     /// Seconds spent in each state.
     pub seconds_in_state: BTreeMap<String, f64>,
-    /// Samples where the tables' slip verdict differs from the exact model's.
-    pub table_exact_disagreements: usize,
+    /// The monitor's slip limit: `tables`, `run-time table`, `exact limit` (or `none`: the
+    /// exact model alone).
+    pub monitor_limit: String,
+    /// Samples whose table-monitor and exact-limit-monitor states differ (slip kind included),
+    /// counting samples the tables do not cover.
+    pub table_exact_disagreements: Option<usize>,
+    /// Samples where the table monitor's `u` is below the exact-limit monitor's (relative slack
+    /// [`UNDER_EXACT_SLACK`]): the tables under-report.
+    pub table_under_exact_samples: Option<usize>,
+    /// Samples where the exact-limit monitor is `Slipping` and the table monitor is not.
+    pub table_missed_slip_samples: Option<usize>,
+    /// The exact model's first slipping sample (s), or null.
+    pub exact_first_slip_s: Option<f64>,
+    /// The exact model's first tipping sample (s), or null.
+    pub exact_first_tip_s: Option<f64>,
+    /// The exact model's largest `u` over the loaded samples (`Fz > exact_loaded_above_fz_n`,
+    /// ZMP strictly inside).
+    pub exact_max_utilization: f64,
+    /// The exact model's largest `μ_required = u μ` over the same samples.
+    pub exact_max_mu_required: f64,
+    /// The load threshold of the `exact_*` figures (N): the contact threshold `--fz-min`.
+    pub exact_loaded_above_fz_n: f64,
+    /// Loaded samples the exact model could not judge (an error from the model, e.g. a value
+    /// beyond its range): state `OutOfRange`.
+    pub exact_out_of_range_samples: usize,
 }
 
 /// Everything a replay found.
@@ -421,6 +568,9 @@ pub struct Replay {
     pub monitor: Option<Vec<MonitorRecord>>,
     /// Which slip limit the monitor ran with (e.g. `tables`, `exact`).
     pub monitor_limit: String,
+    /// The same monitor's verdicts with the exact model as its slip limit, when [`Self::monitor`]
+    /// ran with tables ([`attach_exact_comparison`]).
+    pub exact_monitor: Option<Vec<MonitorRecord>>,
 }
 
 /// The duration each sample stands for (s): the step to the next sample, the last one repeating
@@ -455,10 +605,13 @@ pub struct ExactSummary {
     pub seconds_in_state: BTreeMap<String, f64>,
     /// Number of slipping samples.
     pub slipping_samples: usize,
+    /// Number of samples the model could not judge ([`ExactState::OutOfRange`]).
+    pub out_of_range_samples: usize,
 }
 
 impl Replay {
-    /// Runs the exact model over the trace (the monitor is attached separately).
+    /// Runs the exact model over the trace (the monitor is attached separately). Times must
+    /// increase, by at least 1 µs per sample, as [`crate::trace::read_trace`] ensures.
     pub fn exact(samples: &[TraceSample], options: ReplayOptions) -> Self {
         Self::exact_with_progress(samples, options, |_| {})
     }
@@ -484,6 +637,7 @@ impl Replay {
             records,
             monitor: None,
             monitor_limit: String::new(),
+            exact_monitor: None,
         }
     }
 
@@ -499,6 +653,7 @@ impl Replay {
             max_utilization_t: 0.0,
             seconds_in_state: BTreeMap::new(),
             slipping_samples: 0,
+            out_of_range_samples: 0,
         };
         for (r, d) in self.records.iter().zip(&dt) {
             *seconds.entry(format!("{:?}", r.exact)).or_insert(0.0) += d;
@@ -510,10 +665,12 @@ impl Replay {
                 ExactState::Tipping => {
                     s.first_tip_s.get_or_insert(r.t);
                 }
+                ExactState::OutOfRange => s.out_of_range_samples += 1,
                 _ => {}
             }
             if let Some(u) = r.u
                 && u > s.max_utilization
+                && r.ground.force[2] > self.options.fz_min
             {
                 s.max_utilization = u;
                 s.max_utilization_t = r.t;
@@ -532,9 +689,37 @@ impl Replay {
         j
     }
 
+    /// The table/exact comparison, when the table monitor and the exact-limit monitor both ran.
+    pub fn comparison(&self) -> Option<Comparison> {
+        Some(compare(
+            self.monitor.as_ref()?,
+            self.exact_monitor.as_ref()?,
+        ))
+    }
+
     fn json_summary_raw(&self) -> JsonSummary {
         let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
         let dt = sample_durations(&t);
+        let e = self.exact_summary();
+        let c = self.comparison();
+        let mut j = JsonSummary {
+            samples: self.records.len(),
+            first_slip_s: e.first_slip_s,
+            first_tip_s: e.first_tip_s,
+            max_utilization: e.max_utilization,
+            max_mu_required: e.max_utilization * self.options.mu,
+            seconds_in_state: BTreeMap::new(),
+            monitor_limit: "none".to_string(),
+            table_exact_disagreements: c.map(|c| c.disagreements),
+            table_under_exact_samples: c.map(|c| c.under_exact),
+            table_missed_slip_samples: c.map(|c| c.missed_slip),
+            exact_first_slip_s: e.first_slip_s,
+            exact_first_tip_s: e.first_tip_s,
+            exact_max_utilization: e.max_utilization,
+            exact_max_mu_required: e.max_utilization * self.options.mu,
+            exact_loaded_above_fz_n: self.options.fz_min,
+            exact_out_of_range_samples: e.out_of_range_samples,
+        };
         let mut seconds = BTreeMap::new();
         match &self.monitor {
             Some(m) => {
@@ -544,7 +729,6 @@ impl Replay {
                 let mut first_slip = None;
                 let mut first_tip = None;
                 let (mut max_u, mut max_mu) = (0.0f64, 0.0f64);
-                let mut disagree = 0;
                 for ((r, m), d) in self.records.iter().zip(m).zip(&dt) {
                     *seconds.entry(m.state.clone()).or_insert(0.0) += d;
                     if m.slipping {
@@ -555,39 +739,22 @@ impl Replay {
                     }
                     max_u = max_u.max(m.u);
                     max_mu = max_mu.max(m.mu_required);
-                    if let (Some(table), Some(u)) = (m.table_slip, r.u)
-                        && table != (u > 1.0)
-                    {
-                        disagree += 1;
-                    }
                 }
-                JsonSummary {
-                    samples: self.records.len(),
-                    first_slip_s: first_slip,
-                    first_tip_s: first_tip,
-                    max_utilization: max_u,
-                    max_mu_required: max_mu,
-                    seconds_in_state: seconds,
-                    table_exact_disagreements: disagree,
-                }
+                j.first_slip_s = first_slip;
+                j.first_tip_s = first_tip;
+                j.max_utilization = max_u;
+                j.max_mu_required = max_mu;
+                j.monitor_limit = self.monitor_limit.clone();
             }
             None => {
-                let e = self.exact_summary();
-                for name in ["NoContact", "Stable", "Tipping", "Slipping"] {
+                for name in ["NoContact", "Stable", "Tipping", "Slipping", "OutOfRange"] {
                     seconds.insert(name.to_string(), 0.0);
                 }
                 seconds.extend(e.seconds_in_state);
-                JsonSummary {
-                    samples: self.records.len(),
-                    first_slip_s: e.first_slip_s,
-                    first_tip_s: e.first_tip_s,
-                    max_utilization: e.max_utilization,
-                    max_mu_required: e.max_utilization * self.options.mu,
-                    seconds_in_state: seconds,
-                    table_exact_disagreements: 0,
-                }
             }
         }
+        j.seconds_in_state = seconds;
+        j
     }
 
     /// State transitions as CSV: `t_s,source,from,to,zmp_x_m,zmp_y_m,utilization,mu_required`.
@@ -666,7 +833,9 @@ impl Replay {
         ));
         out.push_str(&format!(
             "{:<28}{:>18}{:>18}\n",
-            "", "exact model", "monitor (tables)"
+            "",
+            "exact model",
+            format!("monitor ({})", j.monitor_limit)
         ));
         let mon = self.monitor.is_some();
         let m = |s: String| if mon { s } else { "-".into() };
@@ -700,12 +869,18 @@ impl Replay {
             format!("{:.3}", e.max_utilization * o.mu),
             m(format!("{:.3}", j.max_mu_required))
         ));
+        let count = |c: Option<usize>| c.map_or("-".to_string(), |c| c.to_string());
         out.push_str(&format!(
             "{:<28}{:>18}{:>18}\n",
-            "table/exact disagreements",
-            "",
-            m(j.table_exact_disagreements.to_string())
+            "out of the model's range", e.out_of_range_samples, ""
         ));
+        for (name, c) in [
+            ("table/exact disagreements", j.table_exact_disagreements),
+            ("table u below exact", j.table_under_exact_samples),
+            ("exact slipping, table not", j.table_missed_slip_samples),
+        ] {
+            out.push_str(&format!("{:<28}{:>18}{:>18}\n", name, "", m(count(c))));
+        }
         out.push_str("seconds in state:\n");
         for (k, v) in &e.seconds_in_state {
             out.push_str(&format!("  exact   {k:<24}{v:>10.3}\n"));

@@ -2,6 +2,10 @@
 //!
 //! Reading names the line (1-based, counting the header and any `#` comment lines) and the column
 //! of every problem, so a bad file from a logger can be fixed by hand.
+//!
+//! Times must be seconds within `±2³² s` (where `f64` still resolves a microsecond, the
+//! monitor's clock step) and increase by at least 1 µs from row to row: a repeated or backward
+//! time is refused, not given a zero duration.
 
 use soleguard::Wrench;
 use std::fmt;
@@ -9,6 +13,10 @@ use std::io::{BufRead, Write};
 
 /// The header every trace starts with (after optional `#` comment lines).
 pub const HEADER: [&str; 7] = ["t_s", "fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"];
+
+/// The largest `|t_s|` accepted (s): `2³²` s (136 years, so a Unix time in seconds fits), where
+/// the `f64` spacing is still below the monitor's 1 µs clock step.
+pub const MAX_ABS_TIME_S: f64 = 4_294_967_296.0;
 
 /// One F/T sample: time (s) and wrench (N, N·m) in whatever frame the file is in.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,6 +47,21 @@ pub enum TraceErrorKind {
     NotANumber {
         /// The cell's text.
         text: String,
+    },
+    /// `|t_s|` is above [`MAX_ABS_TIME_S`].
+    TimeOutOfRange {
+        /// The time (s).
+        t: f64,
+    },
+    /// The time is not at least 1 µs after the previous row's (a repeat or a step back, or two
+    /// rows within the same microsecond).
+    TimeNotIncreasing {
+        /// This row's time (s).
+        t: f64,
+        /// The previous row's time (s).
+        previous: f64,
+        /// The previous row's 1-based line.
+        previous_line: usize,
     },
     /// The header is fine but no sample follows.
     NoSamples,
@@ -80,6 +103,29 @@ impl fmt::Display for TraceError {
             TraceErrorKind::MissingValue => write!(f, "missing value"),
             TraceErrorKind::ExtraValue => write!(f, "more values than the 7 header columns"),
             TraceErrorKind::NotANumber { text } => write!(f, "`{text}` is not a finite number"),
+            TraceErrorKind::TimeOutOfRange { t } => write!(
+                f,
+                "time {t:e} s is beyond ±{MAX_ABS_TIME_S} s (2^32 s): `t_s` must be seconds \
+                 (a time in ms or µs, e.g. a Unix time, must be divided by 1e3 or 1e6)"
+            ),
+            TraceErrorKind::TimeNotIncreasing {
+                t,
+                previous,
+                previous_line,
+            } => {
+                let how = if t < previous {
+                    "goes back from"
+                } else if t == previous {
+                    "repeats"
+                } else {
+                    "is less than 1 µs after"
+                };
+                write!(
+                    f,
+                    "time {t} s {how} {previous} s on line {previous_line}: times must increase \
+                     by at least 1 µs (the monitor's clock step), one row per sample in time order"
+                )
+            }
             TraceErrorKind::NoSamples => write!(f, "header but no samples"),
             TraceErrorKind::Io(e) => write!(f, "read error: {e}"),
         }
@@ -95,7 +141,8 @@ fn err(line: usize, column: Option<&'static str>, kind: TraceErrorKind) -> Trace
 /// Reads a whole trace. Blank lines and lines starting with `#` are skipped (but counted).
 pub fn read_trace<R: BufRead>(reader: R) -> Result<Vec<TraceSample>, TraceError> {
     let mut header_seen = false;
-    let mut samples = Vec::new();
+    let mut samples: Vec<TraceSample> = Vec::new();
+    let mut previous: Option<(f64, usize)> = None;
     for (i, line) in reader.lines().enumerate() {
         let n = i + 1;
         let line = line.map_err(|e| err(n, None, TraceErrorKind::Io(e.to_string())))?;
@@ -108,7 +155,10 @@ pub fn read_trace<R: BufRead>(reader: R) -> Result<Vec<TraceSample>, TraceError>
             header_seen = true;
             continue;
         }
-        samples.push(parse_row(n, line)?);
+        let sample = parse_row(n, line)?;
+        check_time(n, sample.t, previous)?;
+        previous = Some((sample.t, n));
+        samples.push(sample);
     }
     if !header_seen {
         return Err(err(0, None, TraceErrorKind::Empty));
@@ -141,6 +191,34 @@ fn check_header(n: usize, line: &str) -> Result<(), TraceError> {
         ));
     }
     Ok(())
+}
+
+/// The time in whole microseconds, as the monitor's clock sees it.
+fn micros(t: f64) -> f64 {
+    (t * 1e6).round()
+}
+
+/// `t` (line `n`) is within [`MAX_ABS_TIME_S`] and at least 1 µs after `previous` (time, line).
+fn check_time(n: usize, t: f64, previous: Option<(f64, usize)>) -> Result<(), TraceError> {
+    if t.abs() > MAX_ABS_TIME_S {
+        return Err(err(
+            n,
+            Some(HEADER[0]),
+            TraceErrorKind::TimeOutOfRange { t },
+        ));
+    }
+    match previous {
+        Some((p, line)) if micros(t) <= micros(p) => Err(err(
+            n,
+            Some(HEADER[0]),
+            TraceErrorKind::TimeNotIncreasing {
+                t,
+                previous: p,
+                previous_line: line,
+            },
+        )),
+        _ => Ok(()),
+    }
 }
 
 fn parse_row(n: usize, line: &str) -> Result<TraceSample, TraceError> {
@@ -252,5 +330,45 @@ mod tests {
         assert_eq!(e.kind, TraceErrorKind::NoSamples);
         let e = read(&format!("{h}0,1,2,3,4,5,NaN\n")).unwrap_err();
         assert_eq!(e.column, Some("mz_nm"));
+    }
+
+    #[test]
+    fn times_must_increase_within_range() {
+        let h = "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n";
+        let rows = |ts: &[&str]| {
+            let mut s = h.to_string();
+            for t in ts {
+                s.push_str(&format!("{t},0,0,100,0,0,0\n"));
+            }
+            read(&s)
+        };
+        assert_eq!(rows(&["0", "0.001", "0.002"]).unwrap().len(), 3);
+        // A Unix time in seconds at 1 kHz is fine.
+        assert_eq!(
+            rows(&["1781000000.000", "1781000000.001"]).unwrap().len(),
+            2
+        );
+        for (ts, bad_line, how) in [
+            (&["0", "0.001", "0.001"][..], 4, "repeats"),
+            (&["0", "0.002", "0.001"][..], 4, "goes back"),
+            (&["0", "0.0000004"][..], 3, "less than 1 µs"),
+        ] {
+            let e = rows(ts).unwrap_err();
+            assert_eq!((e.line, e.column), (bad_line, Some("t_s")), "{ts:?}");
+            assert!(
+                matches!(e.kind, TraceErrorKind::TimeNotIncreasing { previous_line, .. } if previous_line == bad_line - 1),
+                "{e}"
+            );
+            assert!(e.to_string().contains(how), "{e}");
+        }
+        for t in ["1e308", "-1e308", "4294967296.5", "1781000000000"] {
+            let e = rows(&["0", t]).unwrap_err();
+            assert_eq!((e.line, e.column), (3, Some("t_s")), "{t}");
+            assert!(
+                matches!(e.kind, TraceErrorKind::TimeOutOfRange { .. }),
+                "{e}"
+            );
+        }
+        assert_eq!(rows(&["-4294967296", "4294967296"]).unwrap().len(), 2);
     }
 }

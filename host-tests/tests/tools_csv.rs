@@ -8,7 +8,10 @@ const HEADER: &str = "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n";
 fn replay_error(csv: &str) -> String {
     let dir = std::env::temp_dir().join(format!("soleguard-csv-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("t{}.csv", csv.len()));
+    // One file per content: the tests run in parallel.
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    std::hash::Hash::hash(csv, &mut h);
+    let path = dir.join(format!("t{:x}.csv", std::hash::Hasher::finish(&h)));
     std::fs::write(&path, csv).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_soleguard-replay"))
         .arg(&path)
@@ -74,6 +77,66 @@ fn extra_value_and_comments() {
     let e = replay_error(&csv);
     assert!(e.contains("line 3"), "{e}");
     assert!(e.contains("more values"), "{e}");
+}
+
+#[test]
+fn repeated_and_backward_times_name_the_line() {
+    let row = |t: &str| format!("{t},0,0,150,0,0,0\n");
+    let csv = format!("{HEADER}{}{}{}", row("0.000"), row("0.001"), row("0.001"));
+    let e = replay_error(&csv);
+    assert!(e.contains("line 4, column `t_s`"), "{e}");
+    assert!(e.contains("repeats 0.001 s on line 3"), "{e}");
+    let csv = format!(
+        "# logger\n{HEADER}{}{}{}",
+        row("0.000"),
+        row("0.002"),
+        row("0.001")
+    );
+    let e = replay_error(&csv);
+    assert!(e.contains("line 5, column `t_s`"), "{e}");
+    assert!(e.contains("goes back from 0.002 s on line 4"), "{e}");
+    // Within one microsecond (the monitor's clock step) is a repeat too.
+    let csv = format!("{HEADER}{}{}", row("0.0010000"), row("0.0010004"));
+    let e = replay_error(&csv);
+    assert!(
+        e.contains("line 3, column `t_s`") && e.contains("1 µs"),
+        "{e}"
+    );
+}
+
+#[test]
+fn absurd_times_name_the_line() {
+    for t in ["1e308", "-1e308", "1.781e12"] {
+        let csv = format!("{HEADER}0,0,0,150,0,0,0\n{t},0,0,150,0,0,0\n");
+        let e = replay_error(&csv);
+        assert!(e.contains("line 3, column `t_s`"), "{t}: {e}");
+        assert!(e.contains("must be seconds"), "{t}: {e}");
+        let e = read_trace(csv.as_bytes()).unwrap_err();
+        assert_eq!((e.line, e.column), (3, Some("t_s")), "{t}: {:?}", e.kind);
+        assert!(matches!(e.kind, TraceErrorKind::TimeOutOfRange { .. }));
+    }
+}
+
+#[test]
+fn bad_contact_threshold_is_explained() {
+    for fz_min in ["0", "-5", "NaN", "inf"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_soleguard-replay"))
+            .args([
+                "x.csv",
+                "--sole",
+                "circle:0.12",
+                "--mu",
+                "0.3",
+                "--frame",
+                "ground",
+            ])
+            .arg(format!("--fz-min={fz_min}"))
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{fz_min}");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains("--fz-min"), "{fz_min}: {e}");
+    }
 }
 
 #[test]

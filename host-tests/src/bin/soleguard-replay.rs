@@ -1,5 +1,6 @@
 //! `soleguard-replay`: runs an F/T trace through the exact model and the firmware's monitor side
-//! by side; prints a summary (or `--json`), writes state transitions (`--events`) and PNG plots
+//! by side (with the tables, also the same monitor on the exact model, to count where they
+//! differ); prints a summary (or `--json`), writes state transitions (`--events`) and PNG plots
 //! (`--plots`).
 
 use clap::{Parser, ValueEnum};
@@ -95,9 +96,6 @@ fn default_mounting(trace: &Path) -> PathBuf {
 
 fn run(a: Args) -> Result<(), String> {
     let sole = parse_sole(&a.sole)?;
-    if !(a.mu.is_finite() && a.mu > 0.0) {
-        return Err(format!("--mu {}: must be a positive number", a.mu));
-    }
     let frame = match a.frame {
         Frame::Sensor => {
             let path = a
@@ -135,15 +133,16 @@ fn run(a: Args) -> Result<(), String> {
             }
         }
     };
-    let file = std::fs::File::open(&a.trace).map_err(|e| format!("{}: {e}", a.trace.display()))?;
-    let samples =
-        read_trace(BufReader::new(file)).map_err(|e| format!("{}: {e}", a.trace.display()))?;
     let options = ReplayOptions {
         sole,
         mu: a.mu,
         frame,
         fz_min: a.fz_min,
     };
+    options.validate()?;
+    let file = std::fs::File::open(&a.trace).map_err(|e| format!("{}: {e}", a.trace.display()))?;
+    let samples =
+        read_trace(BufReader::new(file)).map_err(|e| format!("{}: {e}", a.trace.display()))?;
     let bar = if samples.len() > 20_000 && !a.json {
         let b = ProgressBar::new(samples.len() as u64);
         if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} samples {eta}") {
