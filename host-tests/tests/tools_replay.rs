@@ -732,8 +732,10 @@ fn extreme_row_gives_a_defined_result() {
             args.extend(&frame);
             let v = replay_json(&args);
             assert_eq!(count(&v, "samples"), 1);
-            // The ground reaction is F = (−1e307, 0, 1e308) (x,−y,−z), resp. (−1e307, 0, 1e308)
-            // (the sensor reads the leg on the foot): ZMP at the centre, Mz = ∓0.1.
+            // The ground reaction about the centre: F = (1e307, 0, 1e308) with axes x,−y,−z,
+            // F = (−1e307, 0, 1e308) with the identity mounting (the sensor reads the leg on the
+            // foot), Mz = −0.1 in both, ZMP at the centre. Both have the u of F = (−1e307, 0),
+            // Mz = 0.1 by the sole's point and mirror symmetry.
             let model = Contact::new(sole, 0.6, 1e308, [0.0, 0.0], PressureLaw::Clipped)
                 .and_then(|c| c.utilization([-1e307, 0.0], 0.1));
             match model {
