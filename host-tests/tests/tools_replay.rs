@@ -711,7 +711,6 @@ fn overflowing_row_is_out_of_the_models_range() {
 /// must give a defined per-row result, never a panic: either the exact model judges it or it is
 /// counted out of the model's range.
 #[test]
-#[ignore = "needs model branch: the exact model panics on Fz = 1e308 (issue 11 item 5)"]
 fn extreme_row_gives_a_defined_result() {
     let csv = write_csv("extreme", &["0,1e307,0,-1e308,0,0,0.1".to_string()]);
     let toml = csv.with_extension("mounting.toml");
