@@ -15,7 +15,8 @@ mod model;
 mod limit_table;
 
 use limit_table::builder::{
-    Budget, Buffers, BuildError, Certificate, ChunkJob, Runner, Sizes, build,
+    Budget, Buffers, BuildError, Certificate, ChunkJob, RimCheck, Runner, Sizes, build,
+    check_rim_bound as check_rim,
 };
 use limit_table::surface::ExactSurface;
 use limit_table::{Axis, Segment, Table, TableShape};
@@ -39,14 +40,32 @@ struct Spec {
     w: Option<f64>,
     grid: GridSpec,
     budget: BudgetSpec,
+    /// Parts for the ZMP band between `grid` and the sole's rim, tried in order where the main
+    /// grid does not reach ([`Table::rim`]).
+    #[serde(default)]
+    rim: Vec<PartSpec>,
+}
+
+/// A rim part: its own grid and budget.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PartSpec {
+    grid: GridSpec,
+    budget: BudgetSpec,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct GridSpec {
-    /// Segments of the first ZMP axis (rectangle `px / l`, circle `|p| / R`), from 0.
+    /// Where the first ZMP axis starts (0 for a main table).
+    #[serde(default)]
+    zmp_x_from: f32,
+    /// Segments of the first ZMP axis (rectangle `px / l`, circle `|p| / R`), from `zmp_x_from`.
     zmp_x: Vec<SegSpec>,
-    /// Segments of the second ZMP axis (rectangle `py / w`), from 0; absent for a circle.
+    /// Where the second ZMP axis starts.
+    #[serde(default)]
+    zmp_y_from: f32,
+    /// Segments of the second ZMP axis (rectangle `py / w`), from `zmp_y_from`; absent for a circle.
     #[serde(default)]
     zmp_y: Vec<SegSpec>,
     /// Segments of the in-face direction axis, from -1 to 1.
@@ -81,15 +100,31 @@ struct BudgetSpec {
     guard_fraction: f32,
     /// Flash budget for the table data (bytes).
     max_bytes: usize,
+    /// `max_error` holds for check ZMPs up to this folded coordinate (default: all of them).
+    #[serde(default)]
+    accurate_to: Option<f32>,
+    /// Largest error beyond `accurate_to` (required with it).
+    #[serde(default)]
+    beyond_max_error: Option<f64>,
 }
 
-/// A spec turned into a table geometry.
+/// One table of a spec (the main one or a rim part) turned into a geometry.
+struct Part {
+    /// `NAME` or `NAME_RIM<k>`.
+    name: String,
+    grid: GridSpec,
+    budget: BudgetSpec,
+    segs: [Vec<Segment>; 3],
+}
+
+/// A spec turned into table geometries.
 struct Job {
     name: String,
     spec_path: String,
-    spec: Spec,
+    description: String,
     shape: TableShape,
-    segs: [Vec<Segment>; 3],
+    /// The main table first, then the rim parts.
+    parts: Vec<Part>,
 }
 
 /// The pipeline's per-ZMP jobs on a fixed number of threads.
@@ -161,29 +196,42 @@ fn job(path: &Path) -> Job {
             path.display()
         ),
     };
-    let segs = [
-        segments(0.0, &spec.grid.zmp_x),
-        segments(0.0, &spec.grid.zmp_y),
-        segments(-1.0, &spec.grid.direction),
-    ];
+    let part = |name: String, grid: GridSpec, budget: BudgetSpec| {
+        let segs = [
+            segments(grid.zmp_x_from, &grid.zmp_x),
+            segments(grid.zmp_y_from, &grid.zmp_y),
+            segments(-1.0, &grid.direction),
+        ];
+        Part {
+            name,
+            grid,
+            budget,
+            segs,
+        }
+    };
+    let mut parts = vec![part(name.clone(), spec.grid, spec.budget)];
+    for (k, r) in spec.rim.into_iter().enumerate() {
+        parts.push(part(format!("{name}_RIM{k}"), r.grid, r.budget));
+    }
     Job {
         name,
         spec_path: path.display().to_string(),
-        spec,
+        description: spec.description,
         shape,
-        segs,
+        parts,
     }
 }
 
-fn geometry(j: &Job) -> Table<'_> {
+fn geometry<'a>(j: &Job, p: &'a Part) -> Table<'a> {
     Table {
         shape: j.shape,
-        zmp: [Axis::new(&j.segs[0]), Axis::new(&j.segs[1])],
-        direction: Axis::new(&j.segs[2]),
-        rotation_sub: j.spec.grid.rotation_sub,
+        zmp: [Axis::new(&p.segs[0]), Axis::new(&p.segs[1])],
+        direction: Axis::new(&p.segs[2]),
+        rotation_sub: p.grid.rotation_sub,
         rotation: &[],
         value_scale: 1.0,
         values: &[],
+        rim: &[],
     }
 }
 
@@ -196,13 +244,19 @@ struct Built {
     seconds: f64,
 }
 
-fn run(j: &Job) -> Built {
+fn run(j: &Job, p: &Part) -> Built {
     let t0 = Instant::now();
-    let g = geometry(j);
+    let g = geometry(j, p);
     if let Err(e) = g.validate_geometry() {
-        panic!("table spec {}: bad grid ({e:?})", j.spec_path);
+        panic!("table spec {}, {}: bad grid ({e:?})", j.spec_path, p.name);
     }
-    let b = &j.spec.budget;
+    let b = &p.budget;
+    assert!(
+        b.accurate_to.is_some() == b.beyond_max_error.is_some(),
+        "table spec {}, {}: accurate_to and beyond_max_error go together",
+        j.spec_path,
+        p.name
+    );
     let budget = Budget {
         max_error: b.max_error,
         u_max: b.u_max,
@@ -210,13 +264,15 @@ fn run(j: &Job) -> Built {
         refine_passes: b.refine_passes,
         sweep: b.sweep,
         guard_fraction: b.guard_fraction,
+        accurate_to: b.accurate_to.unwrap_or(1.0),
+        beyond_max_error: b.beyond_max_error.unwrap_or(0.0),
     };
     assert!(
         budget.sub >= 4,
         "table spec {}: check_sub must be at least 4",
         j.spec_path
     );
-    let rot = j.spec.grid.rotation_sub as usize;
+    let rot = p.grid.rotation_sub as usize;
     match j.shape {
         TableShape::Circle => assert!(
             rot == 0,
@@ -233,7 +289,7 @@ fn run(j: &Job) -> Built {
     let sz = Sizes::of(&g, budget.sub);
     let bytes = sz.values * 2
         + sz.rotation * 4
-        + 16 * j.segs.iter().map(Vec::len).sum::<usize>()
+        + 16 * p.segs.iter().map(Vec::len).sum::<usize>()
         + 3 * limit_table::grid::PREPARED_BYTES;
     assert!(
         bytes <= b.max_bytes,
@@ -265,9 +321,10 @@ fn run(j: &Job) -> Built {
     let cert = match r {
         Ok(c) => c,
         Err(BuildError::Budget(c)) => panic!(
-            "table spec {} misses its budget: max error {:.5} at u = {} (budget {}), min {:.2e}; \
+            "table spec {}, {} misses its budget: max error {:.5} at u = {} (budget {}), min {:.2e}; \
              worst at ZMP {:?} (table coordinates), direction {:?}; {:?}",
             j.spec_path,
+            p.name,
             c.max_error,
             b.u_max,
             b.max_error,
@@ -276,7 +333,7 @@ fn run(j: &Job) -> Built {
             c.worst.direction,
             c
         ),
-        Err(e) => panic!("table spec {}: {e:?}", j.spec_path),
+        Err(e) => panic!("table spec {}, {}: {e:?}", j.spec_path, p.name),
     };
     Built {
         rotation,
@@ -311,71 +368,45 @@ fn axis_lit(segs: &[Segment]) -> String {
     s
 }
 
-fn grid_text(j: &Job) -> String {
+fn grid_text(p: &Part) -> String {
     let axis = |segs: &[Segment]| {
         segs.iter()
             .map(|s| format!("[{}, {}]/{}", s.start, s.end, s.cells))
             .collect::<Vec<_>>()
             .join(" + ")
     };
-    let zmp = if j.segs[1].is_empty() {
-        format!("r/R {}", axis(&j.segs[0]))
+    let zmp = if p.segs[1].is_empty() {
+        format!("r/R {}", axis(&p.segs[0]))
     } else {
-        format!("px/l {}, py/w {}", axis(&j.segs[0]), axis(&j.segs[1]))
+        format!("px/l {}, py/w {}", axis(&p.segs[0]), axis(&p.segs[1]))
     };
-    format!("{zmp}; 3 faces × ({})²", axis(&j.segs[2]))
+    format!("{zmp}; 3 faces × ({})²", axis(&p.segs[2]))
 }
 
-fn code(j: &Job, b: &Built) -> String {
-    let n = &j.name;
-    let c = &b.cert;
+/// The `Table { .. }` expression of part `p` (its data in statics named after it).
+fn table_lit(j: &Job, p: &Part, b: &Built, rim: &str) -> String {
     let shape = match j.shape {
         TableShape::Circle => "TableShape::Circle".to_string(),
         TableShape::Rectangle { aspect } => {
             format!("TableShape::Rectangle {{ aspect: {} }}", f32_lit(aspect))
         }
     };
-    let mut s = format!(
-        "// @generated by soleguard's build.rs from {} — do not edit; change the spec.\n",
-        j.spec_path
-    );
-    writeln!(
-        s,
-        "/// {} Grid: {}. {} bytes; certified on {} points: \
-         `u_table − u_exact ∈ [{:.5}, {:.5}]` at `u = {}` (p99 {:.5}).",
-        j.spec.description,
-        grid_text(j),
-        b.bytes,
-        c.points,
-        c.min_error,
-        c.max_error,
-        j.spec.budget.u_max,
-        c.p99_error
+    let n = &p.name;
+    format!(
+        "Table {{\n    shape: {shape},\n    zmp: [{}, {}],\n    direction: {},\n    \
+         rotation_sub: {},\n    rotation: &{n}_ROTATION,\n    value_scale: {},\n    \
+         values: &{n}_VALUES,\n    rim: {rim},\n}}",
+        axis_lit(&p.segs[0]),
+        axis_lit(&p.segs[1]),
+        axis_lit(&p.segs[2]),
+        p.grid.rotation_sub,
+        f32_lit(b.cert.value_scale)
     )
-    .unwrap();
-    writeln!(
-        s,
-        "pub static {n}: Table<'static> = Table {{\n    shape: {shape},\n    zmp: [{}, {}],\n    \
-         direction: {},\n    rotation_sub: {},\n    rotation: &{n}_ROTATION,\n    \
-         value_scale: {},\n    values: &{n}_VALUES,\n}};",
-        axis_lit(&j.segs[0]),
-        axis_lit(&j.segs[1]),
-        axis_lit(&j.segs[2]),
-        j.spec.grid.rotation_sub,
-        f32_lit(c.value_scale)
-    )
-    .unwrap();
-    writeln!(
-        s,
-        "/// Error budget of [`{n}`] from its spec: `u_table − u_exact ≤` this at `u = {n}_U_MAX`.\n\
-         pub const {n}_MAX_ERROR: f32 = {:?};\n\
-         /// Utilization at which [`{n}_MAX_ERROR`] is stated.\n\
-         pub const {n}_U_MAX: f32 = {:?};",
-        j.spec.budget.max_error as f32,
-        j.spec.budget.u_max as f32
-    )
-    .unwrap();
-    write!(s, "static {n}_ROTATION: [f32; {}] = [", b.rotation.len()).unwrap();
+}
+
+fn data_lit(p: &Part, b: &Built) -> String {
+    let n = &p.name;
+    let mut s = format!("static {n}_ROTATION: [f32; {}] = [", b.rotation.len());
     for (i, x) in b.rotation.iter().enumerate() {
         if i % 4 == 0 {
             s.push_str("\n    ");
@@ -393,62 +424,167 @@ fn code(j: &Job, b: &Built) -> String {
     s
 }
 
-fn report(jobs: &[(Job, Built)], folder: &str) -> String {
+fn code(j: &Job, built: &[Built]) -> String {
+    let n = &j.name;
+    let (main, b) = (&j.parts[0], &built[0]);
+    let c = &b.cert;
+    let mut s = format!(
+        "// @generated by soleguard's build.rs from {} — do not edit; change the spec.\n",
+        j.spec_path
+    );
+    let bytes: usize = built.iter().map(|b| b.bytes).sum();
+    writeln!(
+        s,
+        "/// {} Grid: {}. {} bytes with {} rim part(s); certified on {} points: \
+         `u_table − u_exact ∈ [{:.5}, {:.5}]` at `u = {}` (p99 {:.5}); rim parts in `tables/REPORT.md`.",
+        j.description,
+        grid_text(main),
+        bytes,
+        j.parts.len() - 1,
+        c.points,
+        c.min_error,
+        c.max_error,
+        main.budget.u_max,
+        c.p99_error
+    )
+    .unwrap();
+    let rim: Vec<String> = j.parts[1..]
+        .iter()
+        .zip(&built[1..])
+        .map(|(p, b)| table_lit(j, p, b, "&[]"))
+        .collect();
+    let rim = format!("&[{}]", rim.join(", "));
+    writeln!(
+        s,
+        "pub static {n}: Table<'static> = {};",
+        table_lit(j, main, b, &rim)
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "/// Error budget of [`{n}`] from its spec: `u_table − u_exact ≤` this at `u = {n}_U_MAX`.\n\
+         pub const {n}_MAX_ERROR: f32 = {:?};\n\
+         /// Utilization at which [`{n}_MAX_ERROR`] is stated.\n\
+         pub const {n}_U_MAX: f32 = {:?};",
+        main.budget.max_error as f32,
+        main.budget.u_max as f32
+    )
+    .unwrap();
+    for (p, b) in j.parts.iter().zip(built) {
+        s.push_str(&data_lit(p, b));
+    }
+    s
+}
+
+fn report(jobs: &[(Job, Vec<Built>, RimCheck)]) -> String {
     let mut s = String::from(
-        "<!-- Generated by build.rs from the table specs in this folder on every build: do not edit. -->\n\
+        "<!-- Generated by build.rs from the table specs in this folder: do not edit. -->\n\
          # Friction-limit tables\n\n\
          Error = `u_table − u_exact` of the firmware's lookup against the exact model (clipped \
          pressure), stated at `u_exact = u_max` (it scales with `u`), over check points on a grid \
          `check_sub` times finer than the table in every dimension (nodes and off-grid points, \
-         all quadrants / ZMP angles), ZMPs from the centre to the table's edge (95 % of the way to \
-         the sole's edge). After the guard band every check point has `u_table ≥ u_exact`. \
-         Bytes = node values (`u16`) + `σ` data (`f32`) + axis segments and their prepared bin maps, in flash.\n\n\
-         | table | spec | grid | bytes | check points | max error | p99 error | min error | band before refinement |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+         all quadrants / ZMP angles). A table's main grid reaches 95 % of the way to the sole's \
+         edge; its rim parts reach 99.95 %, with the error stated up to `accurate to` (folded ZMP \
+         coordinate) and, beyond it, in `beyond`. After the guard band every check point has \
+         `u_table ≥ u_exact`. Bytes = node values (`u16`) + `σ` data (`f32`) + axis segments and \
+         their prepared bin maps, in flash.\n\n\
+         | table | spec | grid | bytes | check points | max error | p99 error | min error | accurate to | beyond | band before refinement |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
-    for (j, b) in jobs {
-        let c = &b.cert;
-        writeln!(
-            s,
-            "| `{}` | `{}` | {} | {} | {} | {:.5} | {:.5} | {:.5} | {:.5} |",
-            j.name,
-            Path::new(&j.spec_path)
-                .file_name()
-                .unwrap()
-                .to_string_lossy(),
-            grid_text(j),
-            b.bytes,
-            c.points,
-            c.max_error,
-            c.p99_error,
-            c.min_error,
-            c.raw_band
-        )
-        .unwrap();
+    for (j, built, _) in jobs {
+        for (p, b) in j.parts.iter().zip(built) {
+            let c = &b.cert;
+            let (to, beyond) = match p.budget.accurate_to {
+                Some(a) if c.beyond_max_error.is_finite() => {
+                    (format!("{a}"), format!("{:.5}", c.beyond_max_error))
+                }
+                _ => ("all".to_string(), "–".to_string()),
+            };
+            writeln!(
+                s,
+                "| `{}` | `{}` | {} | {} | {} | {:.5} | {:.5} | {:.5} | {} | {} | {:.5} |",
+                p.name,
+                Path::new(&j.spec_path)
+                    .file_name()
+                    .unwrap()
+                    .to_string_lossy(),
+                grid_text(p),
+                b.bytes,
+                c.points,
+                c.max_error,
+                c.p99_error,
+                c.min_error,
+                to,
+                beyond,
+                c.raw_band
+            )
+            .unwrap();
+        }
     }
     s.push_str(
         "\nWorst points (folded ZMP in table coordinates, unit direction of `(fx, fy, τ/σ)`):\n\n",
     );
-    for (j, b) in jobs {
-        let w = &b.cert.worst;
+    for (j, built, _) in jobs {
+        for (p, b) in j.parts.iter().zip(built) {
+            let w = &b.cert.worst;
+            writeln!(
+                s,
+                "- `{}`: largest error {:.5} at `u = {}`, ZMP ({:.4}, {:.4}), direction ({:.4}, {:.4}, {:.4}); budget {} at `u = {}`.",
+                p.name,
+                w.error * p.budget.u_max,
+                p.budget.u_max,
+                w.zmp[0],
+                w.zmp[1],
+                w.direction[0],
+                w.direction[1],
+                w.direction[2],
+                p.budget.max_error,
+                p.budget.u_max
+            )
+            .unwrap();
+        }
+    }
+    s.push_str(
+        "\nRim bound beyond the last nodes (`u ≤ |F| + |τ|/σ_lb`, see `Table::rim_bound`): \
+         `σ_exact / σ_lb` over ZMPs from the tables' edge to within `1 − z` of the rim:\n\n",
+    );
+    for (j, _, rc) in jobs {
         writeln!(
             s,
-            "- `{}`: max error {:.5} at `u = {}`, ZMP ({:.4}, {:.4}), direction ({:.4}, {:.4}, {:.4}); budget {} at `u = {}`.",
-            j.name,
-            b.cert.max_error,
-            j.spec.budget.u_max,
-            w.zmp[0],
-            w.zmp[1],
-            w.direction[0],
-            w.direction[1],
-            w.direction[2],
-            j.spec.budget.max_error,
-            j.spec.budget.u_max
+            "- `{}`: {} ZMPs, closest `1 − z` = {:.1e}, smallest ratio {:.4} at ({:.6}, {:.6}) (≥ 1: conservative).",
+            j.name, rc.points, rc.closest, rc.min_ratio, rc.at[0], rc.at[1]
         )
         .unwrap();
     }
-    let _ = folder;
     s
+}
+
+/// Checks the rim bound of the assembled table ([`Table::rim_bound`]) against the exact model;
+/// panics (fails the build) where it would under-report.
+fn check_rim_bound(j: &Job, built: &[Built]) -> RimCheck {
+    let parts: Vec<Table<'_>> = j
+        .parts
+        .iter()
+        .zip(built)
+        .map(|(p, b)| Table {
+            rotation: &b.rotation,
+            value_scale: b.cert.value_scale,
+            values: &b.values,
+            ..geometry(j, p)
+        })
+        .collect();
+    let table = Table {
+        rim: &parts[1..],
+        ..parts[0]
+    };
+    let model = ExactSurface::new(j.shape).expect("reference sole");
+    let rc = check_rim(&table, &model, 12);
+    assert!(
+        rc.failed == 0 && rc.min_ratio >= 1.0,
+        "table spec {}: the rim bound is not conservative: {rc:?}",
+        j.spec_path
+    );
+    rc
 }
 
 /// Writes `text` to `path` only if it differs, and then back-dates the file so that cargo's
@@ -515,19 +651,23 @@ fn main() {
                 j.spec_path,
                 j.name
             );
-            let b = run(&j);
+            let b: Vec<Built> = j.parts.iter().map(|p| run(&j, p)).collect();
+            for (p, b) in j.parts.iter().zip(&b) {
+                eprintln!("table {}: {:.1} s, {:?}", p.name, b.seconds, b.cert);
+            }
+            let rc = check_rim_bound(&j, &b);
+            eprintln!("table {}: rim bound {rc:?}", j.name);
             println!("cargo:rerun-if-changed={}", path.display());
             let file = format!("table_{}.rs", j.name.to_lowercase());
             std::fs::write(out.join(&file), code(&j, &b)).unwrap();
             writeln!(index, "include!(concat!(env!(\"OUT_DIR\"), \"/{file}\"));").unwrap();
             all.push(j.name.clone());
-            eprintln!("table {}: {:.1} s, {:?}", j.name, b.seconds, b.cert);
-            built.push((j, b));
+            built.push((j, b, rc));
         }
         if !built.is_empty() {
             write_if_changed(
                 &folder.join("REPORT.md"),
-                &report(&built, &folder.display().to_string()),
+                &report(&built),
                 started,
             );
         }

@@ -71,11 +71,13 @@ impl<'a> LimitTable<'a> {
     }
 
     /// Utilization at `μ = 1` of the friction wrench `(force, mz)` (N, N·m about `o`) under
-    /// normal force `fz` (N) at ZMP `zmp` (m); `None` for `fz ≤ 0`, non-finite input, or a ZMP
-    /// beyond the table's range.
+    /// normal force `fz` (N) at ZMP `zmp` (m): never below the exact model's for a ZMP strictly
+    /// inside the sole (see [`Table::utilization`]); `None` for `fz ≤ 0` or `fz = ∞`, other
+    /// non-finite input, a ZMP on or outside the sole's edge, or a result beyond `f32`.
     #[inline]
     pub fn utilization(&self, zmp: [f32; 2], force: [f32; 2], mz: f32, fz: f32) -> Option<f32> {
-        if fz.is_nan() || fz <= 0.0 {
+        // `!(fz < ∞)` is also true for NaN; `fz = ∞` would scale every load to 0.
+        if !(fz > 0.0 && fz < f32::INFINITY) {
             return None;
         }
         let inv_fz = 1.0 / fz;

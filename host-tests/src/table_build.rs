@@ -2,7 +2,8 @@
 //! certifier (the code `build.rs` runs), spread over the machine's cores.
 
 use soleguard::limit_table::builder::{
-    Budget, Buffers, BuildError, Certificate, ChunkJob, Runner, Sizes, build,
+    Budget, Buffers, BuildError, Certificate, ChunkJob, RimCheck, Runner, Sizes, build,
+    check_rim_bound,
 };
 use soleguard::limit_table::surface::ExactSurface;
 use soleguard::limit_table::{Axis, Segment, Table, TableShape};
@@ -53,8 +54,15 @@ pub struct OwnedTable {
     rotation: Vec<f32>,
     value_scale: f32,
     values: Vec<u16>,
-    /// What the certification measured.
+    /// The rim parts, built like the template's (leaked: a run-time table lives as long as the
+    /// tool that built it, and a `Table` borrows its parts).
+    rim: &'static [Table<'static>],
+    /// What the certification measured (the main grid).
     pub certificate: Certificate,
+    /// The certificates of the rim parts.
+    pub rim_certificates: Vec<Certificate>,
+    /// The rim bound checked against the exact model.
+    pub rim_check: RimCheck,
 }
 
 impl OwnedTable {
@@ -68,25 +76,40 @@ impl OwnedTable {
             rotation: &self.rotation,
             value_scale: self.value_scale,
             values: &self.values,
+            rim: self.rim,
         }
     }
 }
 
-/// Builds and certifies a table for `shape` on the grid of `template` (e.g. a shipped table).
-pub fn build_like(
+/// The budget of a run-time table's rim parts: the main budget's settings, accurate to 99.5 %
+/// of the way to the edge within 10 % of `u` (the shipped rim parts' bound), 15 % beyond.
+pub fn rim_budget(budget: &Budget) -> Budget {
+    Budget {
+        max_error: budget.max_error.max(0.1 * budget.u_max),
+        accurate_to: 0.995,
+        beyond_max_error: 0.15 * budget.u_max,
+        guard_fraction: budget.guard_fraction.max(0.3),
+        ..*budget
+    }
+}
+
+/// Builds and certifies one table on the axes of `template` (its rim ignored).
+fn build_part(
     template: &Table,
     shape: TableShape,
     budget: &Budget,
-) -> Result<OwnedTable, BuildError> {
-    let segments = [
-        template.zmp[0].segments.to_vec(),
-        template.zmp[1].segments.to_vec(),
-        template.direction.segments.to_vec(),
-    ];
+) -> Result<(Table<'static>, Certificate), BuildError> {
+    let leak = |s: &[Segment]| -> &'static [Segment] { Box::leak(s.to_vec().into_boxed_slice()) };
     let geometry = Table {
         shape,
+        zmp: [
+            soleguard::limit_table::Axis::new(leak(template.zmp[0].segments)),
+            soleguard::limit_table::Axis::new(leak(template.zmp[1].segments)),
+        ],
+        direction: soleguard::limit_table::Axis::new(leak(template.direction.segments)),
         rotation: &[],
         values: &[],
+        rim: &[],
         ..*template
     };
     let model = ExactSurface::new(shape).ok_or(BuildError::Buffer)?;
@@ -112,14 +135,58 @@ pub fn build_like(
         },
         &Threads(threads),
     )?;
+    let table = Table {
+        rotation: Box::leak(rotation.into_boxed_slice()),
+        value_scale: certificate.value_scale,
+        values: Box::leak(values.into_boxed_slice()),
+        ..geometry
+    };
+    Ok((table, certificate))
+}
+
+/// Builds and certifies a table for `shape` on the grid of `template` (e.g. a shipped table),
+/// with rim parts on the grids of the template's rim parts ([`rim_budget`]), and checks its
+/// rim bound against the exact model (`BuildError::Check` where it would under-report).
+pub fn build_like(
+    template: &Table,
+    shape: TableShape,
+    budget: &Budget,
+) -> Result<OwnedTable, BuildError> {
+    let (main, certificate) = build_part(template, shape, budget)?;
+    let rb = rim_budget(budget);
+    let mut rim = Vec::new();
+    let mut rim_certificates = Vec::new();
+    for part in template.rim {
+        let (t, c) = build_part(part, shape, &rb)?;
+        rim.push(t);
+        rim_certificates.push(c);
+    }
+    let rim: &'static [Table<'static>] = Box::leak(rim.into_boxed_slice());
+    let whole = Table { rim, ..main };
+    let model = ExactSurface::new(shape).ok_or(BuildError::Buffer)?;
+    let rim_check = check_rim_bound(&whole, &model, 12);
+    if rim_check.failed > 0 || !(rim_check.min_ratio >= 1.0) {
+        return Err(BuildError::Check(soleguard::limit_table::certify::Worst {
+            zmp: rim_check.at,
+            direction: [0.0; 3],
+            error: rim_check.min_ratio - 1.0,
+        }));
+    }
     Ok(OwnedTable {
         shape,
-        segments,
-        rotation_sub: template.rotation_sub,
-        rotation,
-        value_scale: certificate.value_scale,
-        values,
+        segments: [
+            main.zmp[0].segments.to_vec(),
+            main.zmp[1].segments.to_vec(),
+            main.direction.segments.to_vec(),
+        ],
+        rotation_sub: main.rotation_sub,
+        rotation: main.rotation.to_vec(),
+        value_scale: main.value_scale,
+        values: main.values.to_vec(),
+        rim,
         certificate,
+        rim_certificates,
+        rim_check,
     })
 }
 

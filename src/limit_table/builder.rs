@@ -4,7 +4,7 @@
 
 use super::certify::{self, CheckGrid, Distribution, Worst};
 use super::generate::{self, GenError};
-use super::surface::LimitSurface;
+use super::surface::{LimitSurface, LoadedSurface};
 use super::table::Table;
 
 /// A job over one chunk of an output buffer: `f(chunk index, chunk)`.
@@ -55,6 +55,11 @@ pub struct Budget {
     /// Sweep density per check ZMP, in multiples of the fine points per face axis
     /// ([`LoadedSurface::sweep`](super::surface::LoadedSurface::sweep) gets `n = sweep · that`).
     pub sweep: usize,
+    /// `max_error` holds at check ZMPs whose every folded table coordinate is at most this;
+    /// beyond it (the last sliver before the rim) `beyond_max_error` does.
+    pub accurate_to: f32,
+    /// Largest allowed `u_table − u_exact` at `u_max` beyond `accurate_to` (still `≥ 0`).
+    pub beyond_max_error: f64,
 }
 
 impl Default for Budget {
@@ -66,6 +71,8 @@ impl Default for Budget {
             refine_passes: 2,
             guard_fraction: 0.1,
             sweep: 2,
+            accurate_to: 1.0,
+            beyond_max_error: 0.0,
         }
     }
 }
@@ -118,8 +125,11 @@ pub struct Certificate {
     pub points: usize,
     /// `value_scale` of the table.
     pub value_scale: f32,
-    /// Largest `u_table − u_exact` at `u_max`.
+    /// Largest `u_table − u_exact` at `u_max` at check ZMPs up to [`Budget::accurate_to`].
     pub max_error: f64,
+    /// Largest `u_table − u_exact` at `u_max` at check ZMPs beyond [`Budget::accurate_to`]
+    /// (`-∞` when there are none).
+    pub beyond_max_error: f64,
     /// 99th percentile of `u_table − u_exact` at `u_max`.
     pub p99_error: f64,
     /// Smallest `u_table − u_exact` at `u_max` (`≥ 0` once certified).
@@ -261,18 +271,123 @@ pub fn build<S: LimitSurface, R: Runner>(
         .map_err(|_| BuildError::Overflow)?;
 
     let d = pass(values, errors);
+    let (mut within, mut beyond) = (f32::NEG_INFINITY, f32::NEG_INFINITY);
+    for (i, &e) in errors.iter().enumerate() {
+        let (z, _) = grid.zmp(&table, i / dn.max(1));
+        let a = budget.accurate_to as f64;
+        let slot = if z[0] <= a && z[1] <= a {
+            &mut within
+        } else {
+            &mut beyond
+        };
+        // NaN (a model failure) must fail the budget: keep it.
+        if !(e <= *slot) {
+            *slot = e;
+        }
+    }
     let cert = Certificate {
         points: d.points,
         value_scale: scale,
-        max_error: d.max.error * budget.u_max,
+        max_error: within as f64 * budget.u_max,
+        beyond_max_error: beyond as f64 * budget.u_max,
         p99_error: d.p99 * budget.u_max,
         min_error: d.min.error * budget.u_max,
         worst: d.max,
         raw_band,
         solved: solved.load(core::sync::atomic::Ordering::Relaxed),
     };
-    if !(d.min.error >= 0.0 && cert.max_error <= budget.max_error) {
+    let beyond_ok = beyond == f32::NEG_INFINITY || cert.beyond_max_error <= budget.beyond_max_error;
+    if !(d.min.error >= 0.0 && cert.max_error <= budget.max_error && beyond_ok) {
         return Err(BuildError::Budget(cert));
     }
     Ok(cert)
+}
+
+/// What [`check_rim_bound`] measured: the rim bound's `σ_lb` against the exact `σ`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RimCheck {
+    /// ZMPs checked (beyond the tables' last nodes, inside the sole).
+    pub points: usize,
+    /// Smallest `σ_exact / σ_lb` (`≥ 1` means the bound is conservative at every point).
+    pub min_ratio: f64,
+    /// Folded ZMP table coordinates of the smallest ratio.
+    pub at: [f64; 2],
+    /// Closest approach to the rim checked, `1 − z` (table units).
+    pub closest: f64,
+    /// ZMPs where the model gave no `σ` (counted, and a failure of the check).
+    pub failed: usize,
+}
+
+/// Checks the rim bound ([`Table::rim_bound`]) of `table` (with its rim parts) against
+/// `model`: at ZMPs beyond the tables' last nodes `e` — along each axis `1 − z = (1 − e) r` for
+/// `n` values of `r` log-spaced from 1 to 1e-3, crossed with every node and cell midpoint of the
+/// other axis and with the same band points (the corner) — `σ_lb ≤ σ_exact` must hold.
+pub fn check_rim_bound<S: LimitSurface>(table: &Table, model: &S, n: usize) -> RimCheck {
+    let e = table.coverage_end();
+    let mut out = RimCheck {
+        points: 0,
+        min_ratio: f64::INFINITY,
+        at: [0.0; 2],
+        closest: 1.0,
+        failed: 0,
+    };
+    // Candidate coordinates per axis: every part's nodes and midpoints, then the band beyond e.
+    let coords = |i: usize| -> ([f64; 160], usize) {
+        let mut v = [0.0f64; 160];
+        let mut k = 0;
+        let mut push = |x: f64, v: &mut [f64; 160]| {
+            if k < v.len() {
+                v[k] = x;
+                k += 1;
+            }
+        };
+        if table.zmp[i].cells() == 0 {
+            push(0.0, &mut v);
+            return (v, k);
+        }
+        for t in core::iter::once(table).chain(table.rim.iter()) {
+            let a = &t.zmp[i];
+            for c in 0..a.cells() {
+                let (lo, hi) = a.cell_bounds(c);
+                push(lo as f64, &mut v);
+                push(0.5 * (lo as f64 + hi as f64), &mut v);
+            }
+            push(a.end() as f64, &mut v);
+        }
+        let ei = e[i] as f64;
+        for j in 0..n.max(2) {
+            let r = libm::pow(10.0, -3.0 * j as f64 / (n.max(2) - 1) as f64);
+            push(1.0 - (1.0 - ei) * r, &mut v);
+        }
+        (v, k)
+    };
+    let (c0, n0) = coords(0);
+    let (c1, n1) = coords(1);
+    for &z0 in &c0[..n0] {
+        for &z1 in &c1[..n1] {
+            let beyond = z0 > e[0] as f64 || (n1 > 1 && z1 > e[1] as f64);
+            // A rim part's grid may not reach an inner point: only points beyond every grid.
+            if !beyond || z0 >= 1.0 || z1 >= 1.0 {
+                continue;
+            }
+            let zf = [z0 as f32, z1 as f32];
+            let sigma = model
+                .load(table.zmp_position([z0, z1]))
+                .and_then(|l| l.rotation_moment());
+            let inv_lb = table.rim_sigma_inv(zf);
+            out.points += 1;
+            out.closest = out.closest.min(1.0 - z0.max(if n1 > 1 { z1 } else { 0.0 }));
+            match (sigma, inv_lb) {
+                (Some(s), Some(inv)) if s.is_finite() && s > 0.0 => {
+                    let ratio = s * inv as f64;
+                    if ratio < out.min_ratio {
+                        out.min_ratio = ratio;
+                        out.at = [z0, z1];
+                    }
+                }
+                _ => out.failed += 1,
+            }
+        }
+    }
+    out
 }

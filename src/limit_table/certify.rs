@@ -53,8 +53,8 @@ pub struct Distribution {
 }
 
 /// Histogram bin width of [`Distribution::p99`] (at `u = 1`).
-pub const HIST_BIN: f64 = 1e-5;
-const HIST_BINS: usize = 8192;
+pub const HIST_BIN: f64 = 2e-5;
+const HIST_BINS: usize = 16384;
 const HIST_LO: f64 = -(HIST_BINS as f64) * HIST_BIN / 2.0;
 
 impl CheckGrid {

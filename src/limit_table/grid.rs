@@ -37,6 +37,11 @@ pub const MAX_BINS: usize = 64;
 /// bin scale and origin, cell count, flag), as counted in a table's flash size.
 pub const PREPARED_BYTES: usize = MAX_BINS + 2 * 4 * MAX_SEGMENTS + 4 * 4 + 2 + 2;
 
+/// How far (in axis units) [`Axis::locate`] accepts a coordinate beyond either end, evaluating
+/// the end cell there: `f32` rounding of a folded coordinate (a ZMP computed on a part's boundary
+/// by rotation or division) must not fall between two tables that share that boundary.
+pub const ROUNDING_SLACK: f32 = 2.0e-6;
+
 /// One table axis: consecutive segments (each starts where the previous one ends). An axis with
 /// no segment is a single node at 0 (a dimension the table does not resolve).
 ///
@@ -54,7 +59,7 @@ pub struct Axis<'a> {
     /// `false` when the segments are malformed, more than [`MAX_SEGMENTS`], or their ends do
     /// not fit a grid of fewer than [`MAX_BINS`] equal bins.
     well_formed: bool,
-    /// First and last covered coordinate.
+    /// First and last accepted coordinate: the covered span widened by [`ROUNDING_SLACK`].
     span: [f32; 2],
     /// Bins per unit of the coordinate.
     inv_bin: f32,
@@ -156,7 +161,7 @@ impl<'a> Axis<'a> {
             k += 1;
         }
         axis.cells = cells as u16;
-        axis.span = [lo, hi];
+        axis.span = [lo - ROUNDING_SLACK, hi + ROUNDING_SLACK];
         axis.inv_bin = inv_bin;
         axis.bin_origin = -lo * inv_bin;
         axis
@@ -188,16 +193,16 @@ impl<'a> Axis<'a> {
         self.cells as usize
     }
 
-    /// Lowest covered coordinate.
+    /// Lowest covered coordinate (0 for the single-node axis).
     #[inline]
     pub fn start(&self) -> f32 {
-        self.span[0]
+        self.segments.first().map_or(0.0, |s| s.start)
     }
 
-    /// Highest covered coordinate.
+    /// Highest covered coordinate (0 for the single-node axis).
     #[inline]
     pub fn end(&self) -> f32 {
-        self.span[1]
+        self.segments.last().map_or(0.0, |s| s.end)
     }
 
     /// Coordinate of node `i` (`i < nodes()`), computed exactly as [`Axis::locate`] inverts it.
@@ -222,7 +227,8 @@ impl<'a> Axis<'a> {
         (self.node(i), self.node(i + 1))
     }
 
-    /// Cell index and fraction in `[0, 1]` of the coordinate `t`; `None` outside the axis or NaN.
+    /// Cell index and fraction in `[0, 1]` of the coordinate `t`; `None` outside the axis (more
+    /// than [`ROUNDING_SLACK`] beyond an end, where the end cell is extrapolated) or NaN.
     #[inline]
     pub fn locate(&self, t: f32) -> Option<(usize, f32)> {
         if self.cells == 0 {
@@ -234,7 +240,7 @@ impl<'a> Axis<'a> {
         Some(self.cell_at(t))
     }
 
-    /// As [`Axis::locate`], with `t` first clamped into the axis (for coordinates that are in
+    /// As [`Axis::locate`], with `t` first clamped into the accepted span (for coordinates that are in
     /// range by construction but may overshoot by rounding). `None` only for NaN.
     #[inline]
     pub fn locate_clamped(&self, t: f32) -> Option<(usize, f32)> {

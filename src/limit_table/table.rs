@@ -50,7 +50,15 @@ pub struct Table<'a> {
     pub value_scale: f32,
     /// `1/r` in fixed point, index `[[[[z0] z1] face] d0] d1`.
     pub values: &'a [u16],
+    /// Tables of the same shape for the ZMP band between this table's grid and the sole's rim,
+    /// tried in order where this one does not reach ([`Table::utilization`]); empty for a part.
+    pub rim: &'a [Table<'a>],
 }
+
+/// The factor `κ` on the tabulated pure-rotation limit `σ` in the rim bound
+/// ([`Table::rim_bound`]): covers the interpolation error of `σ` at the tables' last nodes, so
+/// that the bound's `σ_lb ≤ σ_exact` (checked by the build on a fine grid beyond the tables).
+pub const RIM_SIGMA_FACTOR: f32 = 0.9;
 
 /// Where a load falls in a table ([`Table::cell_of`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -243,13 +251,88 @@ impl Table<'_> {
 
     /// Utilization `u` (at `μ = 1`, i.e. `μ_required`) of the normalised load: ZMP `zmp` (table
     /// axes), force `force` (units of `Fz`), moment `mz` about the sole centre (units of `Fz L`).
-    /// `None` for non-finite input or a ZMP beyond the table's range.
+    ///
+    /// Where this table's grid reaches, its lookup; beyond it, the first [`Table::rim`] part
+    /// that reaches; beyond every part but strictly inside the sole, the conservative
+    /// [`Table::rim_bound`]. `None` for non-finite input, a ZMP on or outside the sole's
+    /// boundary, or a result that overflows `f32`.
     #[inline]
     pub fn utilization(&self, zmp: [f32; 2], force: [f32; 2], mz: f32) -> Option<f32> {
         // Non-finite input cannot give a finite result (a NaN or ±∞ ZMP is outside every axis, a
         // non-finite load makes the norm NaN), so one check of the result covers the input.
-        self.utilization_folded(&self.fold(zmp, force, mz))
-            .filter(|u| u.is_finite())
+        let folded = self.fold(zmp, force, mz);
+        match self.utilization_folded(&folded) {
+            Some(u) => Some(u),
+            None => self.beyond_grid(&folded),
+        }
+        .filter(|u| u.is_finite())
+    }
+
+    /// The rim parts, then the rim bound, for a load this table's own grid does not reach.
+    #[cold]
+    fn beyond_grid(&self, l: &Folded) -> Option<f32> {
+        if !self.strictly_inside(l.zmp) {
+            return None;
+        }
+        self.rim
+            .iter()
+            .find_map(|part| part.utilization_folded(l))
+            .or_else(|| self.rim_bound(l))
+    }
+
+    /// `true` iff folded ZMP table coordinates lie strictly inside the sole: `|p|/R < 1`
+    /// (circle), `px/l < 1` and `py/w < 1` (rectangle); false for NaN.
+    pub fn strictly_inside(&self, z: [f32; 2]) -> bool {
+        z[0] >= 0.0 && z[0] < 1.0 && z[1] >= 0.0 && z[1] < 1.0
+    }
+
+    /// The largest coordinate along each ZMP axis that this table or one of its rim parts reaches.
+    pub fn coverage_end(&self) -> [f32; 2] {
+        let mut e = [self.zmp[0].end(), self.zmp[1].end()];
+        for p in self.rim {
+            e = [e[0].max(p.zmp[0].end()), e[1].max(p.zmp[1].end())];
+        }
+        e
+    }
+
+    /// A utilization that is never below the exact one, for a folded load whose ZMP lies beyond
+    /// every tabulated node but strictly inside the sole (the outermost band, 99.95 % to 100 %
+    /// of the way to the edge for the shipped tables).
+    ///
+    /// Why it is conservative: the friction wrench set `W` is convex and contains the unit disk
+    /// of pure translations (`|F| ≤ μFz` at `τ = 0`, the moment about the ZMP) and the two
+    /// pure rotations `(0, 0, ±σ)`, `σ` the pure-rotation limit at this ZMP. Their convex hull,
+    /// a double cone, lies in `W`, so its gauge `|F|/(μFz) + |τ|/(μFz L σ)` is at least the
+    /// exact `u`; any `σ_lb ≤ σ` in its place only raises it. `σ_lb` is `κ` ([`RIM_SIGMA_FACTOR`])
+    /// times the tabulated `σ` at the ZMP clamped to the tables' edge `e`, times
+    /// `(1 − z)/(1 − e)` along each axis the ZMP passes `e` on: `σ` falls towards the rim no
+    /// faster than linearly (a circle's like `√(1 − z)`, a rectangle's to a line contact's
+    /// positive value along an edge, linearly into a corner), which the build checks on a fine
+    /// grid from `e` to within `5e-7` of the rim. `None` where no table gives `σ` at the clamped ZMP.
+    pub fn rim_bound(&self, l: &Folded) -> Option<f32> {
+        if !self.strictly_inside(l.zmp) {
+            return None;
+        }
+        let inv_sigma = self.rim_sigma_inv(l.zmp)?;
+        let force = libm::sqrtf(l.force[0] * l.force[0] + l.force[1] * l.force[1]);
+        Some(force + libm::fabsf(l.tau) * inv_sigma)
+    }
+
+    /// `1/σ_lb` of [`Table::rim_bound`] at folded ZMP table coordinates `z` (inside the sole).
+    pub fn rim_sigma_inv(&self, z: [f32; 2]) -> Option<f32> {
+        let e = self.coverage_end();
+        let mut decay = RIM_SIGMA_FACTOR;
+        let mut clamped = z;
+        for i in 0..2 {
+            if z[i] > e[i] {
+                decay *= (1.0 - z[i]) / (1.0 - e[i]);
+                clamped[i] = e[i];
+            }
+        }
+        let inv_sigma = core::iter::once(self)
+            .chain(self.rim.iter())
+            .find_map(|t| t.rotation_inv_interp(clamped))?;
+        Some(inv_sigma / decay)
     }
 
     /// The table cell a folded load falls in: ZMP cell and fractions, face, direction cell and

@@ -175,6 +175,7 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
         rotation: &[],
         value_scale: 1.0,
         values: &[],
+        rim: &[],
     };
     let model = RectStandIn {
         aspect: aspect as f64,
@@ -221,9 +222,17 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
     // Certified at the check points; between them the guard band still holds to a small slack.
     assert!(worst_low > -1e-3, "under-report {worst_low}");
     assert!(worst_high <= 0.01, "over-report {worst_high}");
-    // Outside the covered ZMP range: no answer.
-    assert_eq!(t.utilization([0.96, 0.0], [0.1, 0.0], 0.0), None);
-    assert_eq!(t.utilization([0.0, -0.97], [0.1, 0.0], 0.0), None);
+    // Beyond the grid but inside the sole (no rim parts here): the rim bound, which is at
+    // least the translational utilization and grows as the yaw capacity shrinks to the edge.
+    let ut = t.utilization([0.96, 0.0], [0.1, 0.0], 0.0).unwrap();
+    assert!((ut - 0.1).abs() < 1e-6, "{ut}");
+    let near = t.utilization([0.0, -0.97], [0.0, 0.0], 0.01).unwrap();
+    let nearer = t.utilization([0.0, -0.999], [0.0, 0.0], 0.01).unwrap();
+    assert!(near > 0.0 && nearer > near, "{near} {nearer}");
+    // On or outside the edge: no answer.
+    assert_eq!(t.utilization([1.0, 0.0], [0.1, 0.0], 0.0), None);
+    assert_eq!(t.utilization([0.0, -1.0], [0.1, 0.0], 0.0), None);
+    assert_eq!(t.utilization([1.2, 0.3], [0.1, 0.0], 0.0), None);
     assert_eq!(t.utilization([0.0, 0.0], [f32::NAN, 0.0], 0.0), None);
     assert_eq!(t.utilization([0.0, 0.0], [0.0, 0.0], 0.0), Some(0.0));
 }
@@ -238,6 +247,7 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
         rotation: &[],
         value_scale: 1.0,
         values: &[],
+        rim: &[],
     };
     let (o, cert) = run(&geometry, &CircleStandIn, &Budget::default());
     let cert = cert.expect("stand-in table within budget");
@@ -269,7 +279,14 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
         worst_low = worst_low.min((ut - ue) / ue);
     }
     assert!(worst_low > -1e-3, "relative under-report {worst_low}");
-    assert_eq!(t.utilization([0.7, 0.7], [0.1, 0.0], 0.0), None);
+    // Inside the sole past the grid: the rim bound (a pure translation, moment about the ZMP
+    // zero, gives the translational u); on or outside the rim: no answer.
+    let diag = t.utilization([0.7, 0.7], [0.1, 0.0], -0.07).unwrap();
+    assert!((diag - 0.1).abs() < 1e-6, "{diag}");
+    assert_eq!(t.utilization([0.8, 0.7], [0.1, 0.0], 0.0), None);
+    let rim = t.utilization([0.97, 0.0], [0.0, 0.0], 0.01).unwrap();
+    assert!(rim > 0.0 && rim.is_finite(), "{rim}");
+    assert_eq!(t.utilization([0.0, 1.01], [0.1, 0.0], 0.0), None);
 }
 
 #[test]
@@ -283,6 +300,7 @@ fn impossible_budget_fails_with_the_worst_point() {
         rotation: &[],
         value_scale: 1.0,
         values: &[],
+        rim: &[],
     };
     let budget = Budget {
         max_error: 1e-4,
@@ -308,6 +326,7 @@ fn lookup_reproduces_node_values() {
         rotation: &[],
         value_scale: 1.0,
         values: &[],
+        rim: &[],
     };
     let (o, cert) = run(&geometry, &CircleStandIn, &Budget::default());
     let cert = cert.unwrap();
@@ -344,6 +363,7 @@ fn rectangle_rotation_grid_holding_every_check_point_is_refused() {
         rotation: &[],
         value_scale: 1.0,
         values: &[],
+        rim: &[],
     };
     let model = RectStandIn {
         aspect: aspect as f64,

@@ -37,7 +37,7 @@ pub const DEFAULT_EVENT_CAPACITY: usize = 8;
 pub const TRANSLATIONAL_SHARE: f32 = 0.866_025_4;
 /// `s = u_t/u` at or below which a slip is [`SlipKind::Rotational`] (`cos 60°`).
 pub const ROTATIONAL_SHARE: f32 = 0.5;
-/// A `μ_required` above this from the slip limit is treated as not covered (keeps `u` finite).
+/// A `μ_required` above this from the slip limit is reported as this (keeps `u` finite).
 const MAX_MU_REQUIRED: f32 = 1.0e30;
 
 /// The tip and slip monitor of one foot, with the slip limit `L` and an event queue of `Q` entries.
@@ -285,10 +285,17 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
                 mz: wrench.moment[2],
                 fz,
             };
+            // A demand beyond the cap (a yaw moment at a ZMP a hair from the rim, where the
+            // limit surface has almost no yaw capacity) saturates at the cap: it is a slip,
+            // never a reason to fall back to the translational check.
             if let Some(mu_req) = self.limit.mu_required(&query)
-                && covered(mu_req)
+                && mu_req >= 0.0
             {
-                coupled = Some(mu_req);
+                coupled = Some(if covered(mu_req) {
+                    mu_req
+                } else {
+                    MAX_MU_REQUIRED
+                });
             }
         }
         let (mu_required, is_coupled) = match coupled {

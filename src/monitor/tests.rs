@@ -311,13 +311,7 @@ fn tipping_takes_precedence_over_slipping() {
 
 #[test]
 fn a_limit_that_does_not_cover_the_query_falls_back_to_the_lower_bound() {
-    for answer in [
-        None,
-        Some(f32::NAN),
-        Some(f32::INFINITY),
-        Some(-1.0),
-        Some(1.0e35),
-    ] {
+    for answer in [None, Some(f32::NAN), Some(-1.0)] {
         let mut m: Monitor<Fixed> = Monitor::new(config(Fixed(answer))).unwrap();
         let s = m.update(at_zmp(1, 100.0, [0.0; 2], [30.0, 0.0], 0.5));
         assert!(!s.coupled && s.is_finite(), "{answer:?}");
@@ -326,6 +320,17 @@ fn a_limit_that_does_not_cover_the_query_falls_back_to_the_lower_bound() {
     let mut m: Monitor<Fixed> = Monitor::new(config(Fixed(Some(0.45)))).unwrap();
     let s = m.update(at_zmp(1, 100.0, [0.0; 2], [30.0, 0.0], 0.5));
     assert!(s.coupled && (s.utilization - 0.9).abs() < 1e-6);
+}
+
+#[test]
+fn a_demand_beyond_the_cap_saturates_instead_of_falling_back() {
+    for answer in [Some(f32::INFINITY), Some(1.0e35), Some(2.0e30)] {
+        let mut m: Monitor<Fixed> = Monitor::new(config(Fixed(answer))).unwrap();
+        let s = m.update(at_zmp(1, 100.0, [0.0; 2], [30.0, 0.0], 0.5));
+        assert!(s.coupled && s.is_finite(), "{answer:?}");
+        assert_eq!(s.mu_required, MAX_MU_REQUIRED, "{answer:?}");
+        assert!(s.utilization > 1.0e29, "{answer:?}");
+    }
 }
 
 #[test]
