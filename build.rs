@@ -98,6 +98,9 @@ struct BudgetSpec {
     sweep: usize,
     /// Extra guard between check points, as a fraction of each cell's error band.
     guard_fraction: f32,
+    /// Extra guard as a fraction of each node's value (default 0).
+    #[serde(default)]
+    guard_relative: f32,
     /// Flash budget for the table data (bytes).
     max_bytes: usize,
     /// `max_error` holds for check ZMPs up to this folded coordinate (default: all of them).
@@ -264,6 +267,7 @@ fn run(j: &Job, p: &Part) -> Built {
         refine_passes: b.refine_passes,
         sweep: b.sweep,
         guard_fraction: b.guard_fraction,
+        guard_relative: b.guard_relative,
         accurate_to: b.accurate_to.unwrap_or(1.0),
         beyond_max_error: b.beyond_max_error.unwrap_or(0.0),
     };
@@ -665,11 +669,7 @@ fn main() {
             built.push((j, b, rc));
         }
         if !built.is_empty() {
-            write_if_changed(
-                &folder.join("REPORT.md"),
-                &report(&built),
-                started,
-            );
+            write_if_changed(&folder.join("REPORT.md"), &report(&built), started);
         }
     }
     write!(

@@ -13,3 +13,4 @@ pub mod status_stream;
 pub mod table_build;
 pub mod trace;
 pub mod tracegen;
+pub mod validate;

@@ -89,6 +89,7 @@ pub fn rim_budget(budget: &Budget) -> Budget {
         accurate_to: 0.995,
         beyond_max_error: 0.15 * budget.u_max,
         guard_fraction: budget.guard_fraction.max(0.3),
+        guard_relative: budget.guard_relative.max(1e-3),
         ..*budget
     }
 }
@@ -165,7 +166,8 @@ pub fn build_like(
     let whole = Table { rim, ..main };
     let model = ExactSurface::new(shape).ok_or(BuildError::Buffer)?;
     let rim_check = check_rim_bound(&whole, &model, 12);
-    if rim_check.failed > 0 || !(rim_check.min_ratio >= 1.0) {
+    // NaN ratio fails too.
+    if rim_check.failed > 0 || rim_check.min_ratio.is_nan() || rim_check.min_ratio < 1.0 {
         return Err(BuildError::Check(soleguard::limit_table::certify::Worst {
             zmp: rim_check.at,
             direction: [0.0; 3],

@@ -52,6 +52,8 @@ pub struct Budget {
     pub refine_passes: usize,
     /// Extra guard for the points between check points, as a fraction of each cell's error band.
     pub guard_fraction: f32,
+    /// Extra guard as a fraction of each node's value (relative to `u`).
+    pub guard_relative: f32,
     /// Sweep density per check ZMP, in multiples of the fine points per face axis
     /// ([`LoadedSurface::sweep`](super::surface::LoadedSurface::sweep) gets `n = sweep · that`).
     pub sweep: usize,
@@ -70,6 +72,7 @@ impl Default for Budget {
             sub: 4,
             refine_passes: 2,
             guard_fraction: 0.1,
+            guard_relative: 0.0,
             sweep: 2,
             accurate_to: 1.0,
             beyond_max_error: 0.0,
@@ -267,8 +270,14 @@ pub fn build<S: LimitSurface, R: Runner>(
     // Guard band: lift every node by its cells' worst under-report.
     pass(values, errors);
     certify::cell_ranges(&Table { values, ..table }, &grid, samples, errors, ranges);
-    certify::guard_nodes(&table, ranges, budget.guard_fraction, values)
-        .map_err(|_| BuildError::Overflow)?;
+    certify::guard_nodes(
+        &table,
+        ranges,
+        budget.guard_fraction,
+        budget.guard_relative,
+        values,
+    )
+    .map_err(|_| BuildError::Overflow)?;
 
     let d = pass(values, errors);
     let (mut within, mut beyond) = (f32::NEG_INFINITY, f32::NEG_INFINITY);

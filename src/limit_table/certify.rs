@@ -384,10 +384,14 @@ pub fn centre_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) {
 /// error band (rounded up, plus one unit), so that every checked point is lifted to
 /// `u_table ≥ u_exact` and points between check points (where the error can dip below the
 /// checked minimum by a part of the band) keep a margin. `Err(node)` if a value overflows.
+///
+/// `relative` adds that fraction of each node's own value on top (a floor for cells whose
+/// checked band is narrow but whose surface bends between check points).
 pub fn guard_nodes(
     table: &Table,
     ranges: &[(f32, f32)],
     fraction: f32,
+    relative: f32,
     values: &mut [u16],
 ) -> Result<(), usize> {
     for (node, v) in values.iter_mut().enumerate() {
@@ -400,7 +404,7 @@ pub fn guard_nodes(
                 need = need.max(-lo + fraction * (hi - lo));
             }
         });
-        let raised = *v as f32 + libm::ceilf(need) + 1.0;
+        let raised = *v as f32 + libm::ceilf(need + relative * *v as f32) + 1.0;
         if !(raised <= 65535.0) {
             return Err(node);
         }

@@ -60,6 +60,12 @@ pub struct Table<'a> {
 /// that the bound's `σ_lb ≤ σ_exact` (checked by the build on a fine grid beyond the tables).
 pub const RIM_SIGMA_FACTOR: f32 = 0.9;
 
+/// How far (table units) a folded ZMP coordinate may be off the exact one by `f32` rounding
+/// (the scaling by `1/l` and a circle's `|p|` from a reciprocal square root): the rim bound
+/// takes the distance to the rim as `1 − z − RIM_ROUNDING`, and within that of the rim any yaw
+/// moment about the ZMP counts as an unbounded demand ([`Table::rim_bound`]).
+pub const RIM_ROUNDING: f32 = 2.0e-6;
+
 /// Where a load falls in a table ([`Table::cell_of`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CellHit {
@@ -254,8 +260,8 @@ impl Table<'_> {
     ///
     /// Where this table's grid reaches, its lookup; beyond it, the first [`Table::rim`] part
     /// that reaches; beyond every part but strictly inside the sole, the conservative
-    /// [`Table::rim_bound`]. `None` for non-finite input, a ZMP on or outside the sole's
-    /// boundary, or a result that overflows `f32`.
+    /// [`Table::rim_bound`]. `None` for non-finite input, a ZMP outside the sole's boundary
+    /// (beyond its `f32` rounding, [`RIM_ROUNDING`]), or a result that overflows `f32`.
     #[inline]
     pub fn utilization(&self, zmp: [f32; 2], force: [f32; 2], mz: f32) -> Option<f32> {
         // Non-finite input cannot give a finite result (a NaN or ±∞ ZMP is outside every axis, a
@@ -263,27 +269,30 @@ impl Table<'_> {
         let folded = self.fold(zmp, force, mz);
         match self.utilization_folded(&folded) {
             Some(u) => Some(u),
-            None => self.beyond_grid(&folded),
+            None => self.beyond_grid(&folded, tau_rounding(self.shape, zmp, force, mz)),
         }
         .filter(|u| u.is_finite())
     }
 
-    /// The rim parts, then the rim bound, for a load this table's own grid does not reach.
+    /// The rim parts, then the rim bound, for a load this table's own grid does not reach;
+    /// `tau_error` bounds the rounding error of `l.tau`.
     #[cold]
-    fn beyond_grid(&self, l: &Folded) -> Option<f32> {
+    fn beyond_grid(&self, l: &Folded, tau_error: f32) -> Option<f32> {
         if !self.strictly_inside(l.zmp) {
             return None;
         }
         self.rim
             .iter()
             .find_map(|part| part.utilization_folded(l))
-            .or_else(|| self.rim_bound(l))
+            .or_else(|| self.rim_bound(l, tau_error))
     }
 
-    /// `true` iff folded ZMP table coordinates lie strictly inside the sole: `|p|/R < 1`
-    /// (circle), `px/l < 1` and `py/w < 1` (rectangle); false for NaN.
+    /// `true` iff folded ZMP table coordinates lie inside the sole up to the `f32` rounding of
+    /// the coordinates ([`RIM_ROUNDING`]): `|p|/R`, `px/l`, `py/w` below `1 + RIM_ROUNDING`;
+    /// false for NaN.
     pub fn strictly_inside(&self, z: [f32; 2]) -> bool {
-        z[0] >= 0.0 && z[0] < 1.0 && z[1] >= 0.0 && z[1] < 1.0
+        let edge = 1.0 + RIM_ROUNDING;
+        z[0] >= 0.0 && z[0] < edge && z[1] >= 0.0 && z[1] < edge
     }
 
     /// The largest coordinate along each ZMP axis that this table or one of its rim parts reaches.
@@ -309,25 +318,39 @@ impl Table<'_> {
     /// faster than linearly (a circle's like `√(1 − z)`, a rectangle's to a line contact's
     /// positive value along an edge, linearly into a corner), which the build checks on a fine
     /// grid from `e` to within `5e-7` of the rim. `None` where no table gives `σ` at the clamped ZMP.
-    pub fn rim_bound(&self, l: &Folded) -> Option<f32> {
+    ///
+    /// `tau_error` bounds the rounding error of `l.tau` (a small difference of two moments where
+    /// the load is nearly a translation, [`tau_rounding`]); it is added to `|τ|`, as the rim's
+    /// tiny `σ` would otherwise magnify it into an under-report.
+    pub fn rim_bound(&self, l: &Folded, tau_error: f32) -> Option<f32> {
         if !self.strictly_inside(l.zmp) {
             return None;
         }
-        let inv_sigma = self.rim_sigma_inv(l.zmp)?;
         let force = libm::sqrtf(l.force[0] * l.force[0] + l.force[1] * l.force[1]);
-        Some(force + libm::fabsf(l.tau) * inv_sigma)
+        let tau = libm::fabsf(l.tau) + tau_error;
+        if tau == 0.0 {
+            return Some(force);
+        }
+        let inv_sigma = self.rim_sigma_inv(l.zmp)?;
+        // `∞ · |τ|` within rounding of the rim: report the largest finite demand instead.
+        Some((force * (1.0 + 4.0 * f32::EPSILON) + tau * inv_sigma).min(f32::MAX))
     }
 
-    /// `1/σ_lb` of [`Table::rim_bound`] at folded ZMP table coordinates `z` (inside the sole).
+    /// `1/σ_lb` of [`Table::rim_bound`] at folded ZMP table coordinates `z` (inside the sole);
+    /// `+∞` within [`RIM_ROUNDING`] of the rim.
     pub fn rim_sigma_inv(&self, z: [f32; 2]) -> Option<f32> {
         let e = self.coverage_end();
         let mut decay = RIM_SIGMA_FACTOR;
         let mut clamped = z;
         for i in 0..2 {
             if z[i] > e[i] {
-                decay *= (1.0 - z[i]) / (1.0 - e[i]);
+                let gap = (1.0 - z[i] - RIM_ROUNDING).max(0.0);
+                decay *= gap / (1.0 - e[i]);
                 clamped[i] = e[i];
             }
+        }
+        if decay == 0.0 {
+            return Some(f32::INFINITY);
         }
         let inv_sigma = core::iter::once(self)
             .chain(self.rim.iter())
@@ -450,6 +473,19 @@ impl Table<'_> {
             TableShape::Circle => [z[0], 0.0],
         }
     }
+}
+
+/// A bound on the `f32` rounding error of the moment about the ZMP that [`Table::fold`]
+/// computes from `(zmp, force, mz)`: `τ = mz − (t0 fy − a t1 fx)` (`a` the aspect ratio, 1 for a
+/// circle) has at most three roundings of terms no larger than these, plus the input's own.
+pub fn tau_rounding(shape: TableShape, zmp: [f32; 2], force: [f32; 2], mz: f32) -> f32 {
+    let a = match shape {
+        TableShape::Rectangle { aspect } => aspect,
+        TableShape::Circle => 1.0,
+    };
+    let terms =
+        libm::fabsf(mz) + libm::fabsf(zmp[0] * force[1]) + libm::fabsf(a * zmp[1] * force[0]);
+    4.0 * f32::EPSILON * terms
 }
 
 /// Nodes `i` and `i + 1` of `values` (one bounds check for both).

@@ -278,7 +278,9 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         let translational_utilization = traction * self.inv_mu;
 
         let mut coupled = None;
-        if tip_margin_normalized > 0.0 {
+        // Asked at every ZMP: a table answers up to the rim (conservatively at it, within
+        // rounding) and refuses beyond it, where the state is `Tipping` anyway.
+        {
             let query = SlipQuery {
                 zmp,
                 force: [fx, fy],
