@@ -50,7 +50,21 @@ pub struct Table<'a> {
     pub value_scale: f32,
     /// `1/r` in fixed point, index `[[[[z0] z1] face] d0] d1`.
     pub values: &'a [u16],
+    /// Tables of the same shape for the ZMP band between this table's grid and the sole's rim,
+    /// tried in order where this one does not reach ([`Table::utilization`]); empty for a part.
+    pub rim: &'a [Table<'a>],
 }
+
+/// The factor `κ` on the tabulated pure-rotation limit `σ` in the rim bound
+/// ([`Table::rim_bound`]): covers the interpolation error of `σ` at the tables' last nodes, so
+/// that the bound's `σ_lb ≤ σ_exact` (checked by the build on a fine grid beyond the tables).
+pub const RIM_SIGMA_FACTOR: f32 = 0.9;
+
+/// How far (table units) a folded ZMP coordinate may be off the exact one by `f32` rounding
+/// (the scaling by `1/l` and a circle's `|p|` from a reciprocal square root): the rim bound
+/// takes the distance to the rim as `1 − z − RIM_ROUNDING`, and within that of the rim any yaw
+/// moment about the ZMP counts as an unbounded demand ([`Table::rim_bound`]).
+pub const RIM_ROUNDING: f32 = 2.0e-6;
 
 /// Where a load falls in a table ([`Table::cell_of`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -243,13 +257,105 @@ impl Table<'_> {
 
     /// Utilization `u` (at `μ = 1`, i.e. `μ_required`) of the normalised load: ZMP `zmp` (table
     /// axes), force `force` (units of `Fz`), moment `mz` about the sole centre (units of `Fz L`).
-    /// `None` for non-finite input or a ZMP beyond the table's range.
+    ///
+    /// Where this table's grid reaches, its lookup; beyond it, the first [`Table::rim`] part
+    /// that reaches; beyond every part but strictly inside the sole, the conservative
+    /// [`Table::rim_bound`]. `None` for non-finite input, a ZMP outside the sole's boundary
+    /// (beyond its `f32` rounding, [`RIM_ROUNDING`]), or a result that overflows `f32`.
     #[inline]
     pub fn utilization(&self, zmp: [f32; 2], force: [f32; 2], mz: f32) -> Option<f32> {
         // Non-finite input cannot give a finite result (a NaN or ±∞ ZMP is outside every axis, a
         // non-finite load makes the norm NaN), so one check of the result covers the input.
-        self.utilization_folded(&self.fold(zmp, force, mz))
-            .filter(|u| u.is_finite())
+        let folded = self.fold(zmp, force, mz);
+        match self.utilization_folded(&folded) {
+            Some(u) => Some(u),
+            None => self.beyond_grid(&folded, tau_rounding(self.shape, zmp, force, mz)),
+        }
+        .filter(|u| u.is_finite())
+    }
+
+    /// The rim parts, then the rim bound, for a load this table's own grid does not reach;
+    /// `tau_error` bounds the rounding error of `l.tau`.
+    #[cold]
+    fn beyond_grid(&self, l: &Folded, tau_error: f32) -> Option<f32> {
+        if !self.strictly_inside(l.zmp) {
+            return None;
+        }
+        self.rim
+            .iter()
+            .find_map(|part| part.utilization_folded(l))
+            .or_else(|| self.rim_bound(l, tau_error))
+    }
+
+    /// `true` iff folded ZMP table coordinates lie inside the sole up to the `f32` rounding of
+    /// the coordinates ([`RIM_ROUNDING`]): `|p|/R`, `px/l`, `py/w` below `1 + RIM_ROUNDING`;
+    /// false for NaN.
+    pub fn strictly_inside(&self, z: [f32; 2]) -> bool {
+        let edge = 1.0 + RIM_ROUNDING;
+        z[0] >= 0.0 && z[0] < edge && z[1] >= 0.0 && z[1] < edge
+    }
+
+    /// The largest coordinate along each ZMP axis that this table or one of its rim parts reaches.
+    pub fn coverage_end(&self) -> [f32; 2] {
+        let mut e = [self.zmp[0].end(), self.zmp[1].end()];
+        for p in self.rim {
+            e = [e[0].max(p.zmp[0].end()), e[1].max(p.zmp[1].end())];
+        }
+        e
+    }
+
+    /// A utilization that is never below the exact one, for a folded load whose ZMP lies beyond
+    /// every tabulated node but strictly inside the sole (the outermost band, 99.95 % to 100 %
+    /// of the way to the edge for the shipped tables).
+    ///
+    /// Why it is conservative: the friction wrench set `W` is convex and contains the unit disk
+    /// of pure translations (`|F| ≤ μFz` at `τ = 0`, the moment about the ZMP) and the two
+    /// pure rotations `(0, 0, ±σ)`, `σ` the pure-rotation limit at this ZMP. Their convex hull,
+    /// a double cone, lies in `W`, so its gauge `|F|/(μFz) + |τ|/(μFz L σ)` is at least the
+    /// exact `u`; any `σ_lb ≤ σ` in its place only raises it. `σ_lb` is `κ` ([`RIM_SIGMA_FACTOR`])
+    /// times the tabulated `σ` at the ZMP clamped to the tables' edge `e`, times
+    /// `(1 − z)/(1 − e)` along each axis the ZMP passes `e` on: `σ` falls towards the rim no
+    /// faster than linearly (a circle's like `√(1 − z)`, a rectangle's to a line contact's
+    /// positive value along an edge, linearly into a corner), which the build checks on a fine
+    /// grid from `e` to within `5e-7` of the rim. `None` where no table gives `σ` at the clamped ZMP.
+    ///
+    /// `tau_error` bounds the rounding error of `l.tau` (a small difference of two moments where
+    /// the load is nearly a translation, [`tau_rounding`]); it is added to `|τ|`, as the rim's
+    /// tiny `σ` would otherwise magnify it into an under-report.
+    pub fn rim_bound(&self, l: &Folded, tau_error: f32) -> Option<f32> {
+        if !self.strictly_inside(l.zmp) {
+            return None;
+        }
+        let force = libm::sqrtf(l.force[0] * l.force[0] + l.force[1] * l.force[1]);
+        let tau = libm::fabsf(l.tau) + tau_error;
+        if tau == 0.0 {
+            return Some(force);
+        }
+        let inv_sigma = self.rim_sigma_inv(l.zmp)?;
+        // `∞ · |τ|` within rounding of the rim: report the largest finite demand instead.
+        Some((force * (1.0 + 4.0 * f32::EPSILON) + tau * inv_sigma).min(f32::MAX))
+    }
+
+    /// `1/σ_lb` of [`Table::rim_bound`] at folded ZMP table coordinates `z` (inside the sole);
+    /// `+∞` within [`RIM_ROUNDING`] of the rim.
+    pub fn rim_sigma_inv(&self, z: [f32; 2]) -> Option<f32> {
+        let e = self.coverage_end();
+        let mut decay = RIM_SIGMA_FACTOR;
+        let mut clamped = z;
+        for i in 0..2 {
+            if z[i] > e[i] {
+                let gap = (1.0 - z[i] - RIM_ROUNDING).max(0.0);
+                decay *= gap / (1.0 - e[i]);
+                clamped[i] = e[i];
+            }
+        }
+        if decay == 0.0 {
+            return Some(f32::INFINITY);
+        }
+        let inv_sigma = core::iter::once(self)
+            .chain(self.rim.iter())
+            .find_map(|t| t.rotation_inv_interp(clamped))?;
+        Some(inv_sigma / decay)
     }
 
     /// The table cell a folded load falls in: ZMP cell and fractions, face, direction cell and
@@ -367,6 +473,19 @@ impl Table<'_> {
             TableShape::Circle => [z[0], 0.0],
         }
     }
+}
+
+/// A bound on the `f32` rounding error of the moment about the ZMP that [`Table::fold`]
+/// computes from `(zmp, force, mz)`: `τ = mz − (t0 fy − a t1 fx)` (`a` the aspect ratio, 1 for a
+/// circle) has at most three roundings of terms no larger than these, plus the input's own.
+pub fn tau_rounding(shape: TableShape, zmp: [f32; 2], force: [f32; 2], mz: f32) -> f32 {
+    let a = match shape {
+        TableShape::Rectangle { aspect } => aspect,
+        TableShape::Circle => 1.0,
+    };
+    let terms =
+        libm::fabsf(mz) + libm::fabsf(zmp[0] * force[1]) + libm::fabsf(a * zmp[1] * force[0]);
+    4.0 * f32::EPSILON * terms
 }
 
 /// Nodes `i` and `i + 1` of `values` (one bounds check for both).
