@@ -278,7 +278,10 @@ impl Table<'_> {
     /// `tau_error` bounds the rounding error of `l.tau`.
     #[cold]
     fn beyond_grid(&self, l: &Folded, tau_error: f32) -> Option<f32> {
-        if !self.strictly_inside(l.zmp) {
+        // Only a ZMP past this grid (not a load the grid refused, e.g. NaN), inside the sole.
+        let reached =
+            self.zmp[0].locate(l.zmp[0]).is_some() && self.zmp[1].locate(l.zmp[1]).is_some();
+        if reached || !self.strictly_inside(l.zmp) {
             return None;
         }
         self.rim
@@ -332,8 +335,13 @@ impl Table<'_> {
             return Some(force);
         }
         let inv_sigma = self.rim_sigma_inv(l.zmp)?;
-        // `∞ · |τ|` within rounding of the rim: report the largest finite demand instead.
-        Some((force * (1.0 + 4.0 * f32::EPSILON) + tau * inv_sigma).min(f32::MAX))
+        let u = force * (1.0 + 4.0 * f32::EPSILON) + tau * inv_sigma;
+        // NaN in, nothing out; `∞ · |τ|` within rounding of the rim: the largest finite demand.
+        if u.is_nan() {
+            None
+        } else {
+            Some(u.min(f32::MAX))
+        }
     }
 
     /// `1/σ_lb` of [`Table::rim_bound`] at folded ZMP table coordinates `z` (inside the sole);

@@ -225,13 +225,15 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
     // Beyond the grid but inside the sole (no rim parts here): the rim bound, which is at
     // least the translational utilization and grows as the yaw capacity shrinks to the edge.
     let ut = t.utilization([0.96, 0.0], [0.1, 0.0], 0.0).unwrap();
-    assert!((ut - 0.1).abs() < 1e-6, "{ut}");
+    assert!((0.1..1.0001e-1).contains(&ut), "{ut}");
     let near = t.utilization([0.0, -0.97], [0.0, 0.0], 0.01).unwrap();
     let nearer = t.utilization([0.0, -0.999], [0.0, 0.0], 0.01).unwrap();
     assert!(near > 0.0 && nearer > near, "{near} {nearer}");
     // On or outside the edge: no answer.
-    assert_eq!(t.utilization([1.0, 0.0], [0.1, 0.0], 0.0), None);
-    assert_eq!(t.utilization([0.0, -1.0], [0.1, 0.0], 0.0), None);
+    assert_eq!(t.utilization([1.0001, 0.0], [0.1, 0.0], 0.0), None);
+    assert_eq!(t.utilization([0.0, -1.0001], [0.1, 0.0], 0.0), None);
+    // On the edge itself, within rounding: any yaw moment is an unbounded demand.
+    assert_eq!(t.utilization([1.0, 0.0], [0.1, 0.0], 0.01), Some(f32::MAX));
     assert_eq!(t.utilization([1.2, 0.3], [0.1, 0.0], 0.0), None);
     assert_eq!(t.utilization([0.0, 0.0], [f32::NAN, 0.0], 0.0), None);
     assert_eq!(t.utilization([0.0, 0.0], [0.0, 0.0], 0.0), Some(0.0));
@@ -282,7 +284,7 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
     // Inside the sole past the grid: the rim bound (a pure translation, moment about the ZMP
     // zero, gives the translational u); on or outside the rim: no answer.
     let diag = t.utilization([0.7, 0.7], [0.1, 0.0], -0.07).unwrap();
-    assert!((diag - 0.1).abs() < 1e-6, "{diag}");
+    assert!((0.1..1.0001e-1).contains(&diag), "{diag}");
     assert_eq!(t.utilization([0.8, 0.7], [0.1, 0.0], 0.0), None);
     let rim = t.utilization([0.97, 0.0], [0.0, 0.0], 0.01).unwrap();
     assert!(rim > 0.0 && rim.is_finite(), "{rim}");

@@ -330,9 +330,9 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
         let translational_utilization = traction * self.inv_mu;
 
         let mut coupled = None;
-        // Asked at every ZMP: a table answers up to the rim (conservatively at it, within
-        // rounding) and refuses beyond it, where the state is `Tipping` anyway.
-        {
+        // Asked for every ZMP on the sole, its edge included (a table answers conservatively up
+        // to the rim); beyond it the state is `Tipping`, judged on the ZMP alone.
+        if tip_margin_normalized >= 0.0 {
             let query = SlipQuery {
                 zmp,
                 force: [fx, fy],
