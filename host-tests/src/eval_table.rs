@@ -54,7 +54,7 @@ fn with_table<R>(sole: Sole, f: impl FnOnce(&LimitTable) -> R) -> Result<R, Stri
     Ok(f(&lt))
 }
 
-const RANGE: &str = "the ZMP is beyond the table's range (95 % of the way to the edge)";
+const RANGE: &str = "the table gives no answer here: the ZMP is on or outside the sole's edge, or the load overflows f32";
 
 /// Doublings of the moment step in the `limits` search: from `0.01 μ Fz L` the bracket reaches
 /// `2^200` times that, far beyond the `~μ Fz L` where the utilization exceeds 1.
@@ -198,13 +198,20 @@ mod tests {
     #[test]
     fn table_errors() {
         let base = r#""sole": {"circle": {"r": 0.12}}, "mu": 0.6, "fz": 176.4, "model": "table", "pressure": "clipped""#;
+        // The rim band (96.7 % of the radius) is answered, never below the exact model.
+        let rim = |model: &str| {
+            let v = answer_line(&format!(
+                r#"{{"sole": {{"circle": {{"r": 0.12}}}}, "mu": 0.6, "fz": 176.4, "model": "{model}", "pressure": "clipped", "zmp": [0.116, 0], "query": {{"utilization": {{"f": [10, 0], "mz": 0.5}}}}}}"#
+            ));
+            v["utilization"].as_f64().unwrap_or_else(|| panic!("{v}"))
+        };
+        let (ut, ue) = (rim("table"), rim("exact"));
+        assert!(ut >= ue * (1.0 - 1e-6) && ut <= ue * 1.1, "{ut} vs {ue}");
+        // Outside the sole: an error.
         let v = answer_line(&format!(
-            r#"{{{base}, "zmp": [0.116, 0], "query": {{"utilization": {{"f": [1, 0], "mz": 0}}}}}}"#
+            r#"{{{base}, "zmp": [0.121, 0], "query": {{"utilization": {{"f": [1, 0], "mz": 0}}}}}}"#
         ));
-        assert!(
-            v["error"].as_str().unwrap().contains("beyond the table"),
-            "{v}"
-        );
+        assert!(v["error"].is_string(), "{v}");
         let v = answer_line(&format!(
             r#"{{{base}, "zmp": [0, 0], "query": {{"translation": {{"v": [1, 0]}}}}}}"#
         ));

@@ -82,12 +82,14 @@ impl OwnedTable {
 }
 
 /// The budget of a run-time table's rim parts: the main budget's settings, accurate to 99.5 %
-/// of the way to the edge within 10 % of `u` (the shipped rim parts' bound), 15 % beyond.
+/// of the way to the edge within 15 % of `u` (the shipped rim parts reach 10 % for their aspect
+/// ratio; other aspect ratios on the same grid were measured at up to 13 % in the corner), 20 %
+/// beyond.
 pub fn rim_budget(budget: &Budget) -> Budget {
     Budget {
-        max_error: budget.max_error.max(0.1 * budget.u_max),
+        max_error: budget.max_error.max(0.15 * budget.u_max),
         accurate_to: 0.995,
-        beyond_max_error: 0.15 * budget.u_max,
+        beyond_max_error: 0.2 * budget.u_max,
         guard_fraction: budget.guard_fraction.max(0.3),
         guard_relative: budget.guard_relative.max(1e-3),
         ..*budget
