@@ -1,21 +1,31 @@
-//! Hysteresis and debounce in time of a three-level alarm (0 = ok, 1 = risk, 2 = failure): a
-//! level is raised once the samples whose *enter* level is higher cover `enter_us`, and lowered
-//! once the samples whose *leave* level (computed with the lower leave thresholds) is lower cover
-//! `leave_us`. Each sample covers the time since the previous one, capped at half the duration it
-//! counts towards; a sample that does neither restarts both. Samples that cannot be judged are
+//! Hysteresis and debounce in time of a three-level alarm (0 = ok, 1 = risk, 2 = failure).
+//! Each level `k` has its own evidence: the time covered by consecutive samples whose *enter*
+//! level is at least `k` (raises to `k` once it reaches `enter_us`), and the time covered by
+//! consecutive samples whose *leave* level (computed with the lower leave thresholds) is below
+//! `k` (lowers from `k` once it reaches `leave_us`). Each sample covers the time since the
+//! previous one, capped at half the duration it counts towards. Samples that cannot be judged are
 //! simply not fed: they neither add nor restart (the monitor drops the history after `hold_us`).
+//!
+//! Per-level evidence makes the filter **monotone**: a sample sequence whose levels are never
+//! lower than another's is never at a lower confirmed level, at any time. So a slip limit that
+//! never under-reports `u` (the tables against the exact model) never confirms a slip later, or
+//! leaves it earlier, than the exact model would. (One shared counter, restarted when the risk
+//! level is confirmed, broke this: a table whose higher `u` confirmed `SlipRisk` first then
+//! reached `Slipping` 2.5 ms after the exact model on real toe-off data.)
 
 use super::config::Debounce;
 
 /// An alarm level: ok, risk, failure.
 pub type Level = u8;
 
-/// Debounced level with the time (µs) its rising and falling evidence covers.
+/// Debounced level with the time (µs) the rising and falling evidence of levels 1 and 2 covers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Debounced {
     level: Level,
-    rising_us: u32,
-    falling_us: u32,
+    /// `[level 1, level 2]`: time of consecutive samples with enter level `≥ k`.
+    rising_us: [u32; 2],
+    /// `[level 1, level 2]`: time of consecutive samples with leave level `< k`.
+    falling_us: [u32; 2],
 }
 
 /// [`Debounce`] prepared for the hot path: each duration with the most one sample counts
@@ -71,29 +81,35 @@ impl Debounced {
 
     /// Feeds one judged sample taken `dt_us` after the previous sample (0 for the first of a
     /// history): its `enter` level (with the enter thresholds) and `stay` level (with the leave
-    /// thresholds, so `stay ≥ enter`). Returns `true` when the confirmed level changed.
+    /// thresholds; taken as at least `enter`). Returns `true` when the confirmed level changed.
     pub fn update(&mut self, enter: Level, stay: Level, dt_us: u32, d: &Timing) -> bool {
-        if enter > self.level {
-            self.falling_us = 0;
-            self.rising_us = self.rising_us.saturating_add(credit(dt_us, d.enter_cap));
-            if self.rising_us >= d.enter_us {
-                self.level = enter;
-                self.rising_us = 0;
-                return true;
+        let stay = if stay < enter { enter } else { stay };
+        let (c_in, c_out) = (credit(dt_us, d.enter_cap), credit(dt_us, d.leave_cap));
+        let mut up = 0;
+        let mut keep = 0;
+        for k in 1..=2u8 {
+            let i = (k - 1) as usize;
+            self.rising_us[i] = if enter >= k {
+                self.rising_us[i].saturating_add(c_in)
+            } else {
+                0
+            };
+            self.falling_us[i] = if stay < k {
+                self.falling_us[i].saturating_add(c_out)
+            } else {
+                0
+            };
+            if self.rising_us[i] >= d.enter_us {
+                up = k;
             }
-        } else if stay < self.level {
-            self.rising_us = 0;
-            self.falling_us = self.falling_us.saturating_add(credit(dt_us, d.leave_cap));
-            if self.falling_us >= d.leave_us {
-                self.level = stay;
-                self.falling_us = 0;
-                return true;
+            if k <= self.level && self.falling_us[i] < d.leave_us {
+                keep = k;
             }
-        } else {
-            self.rising_us = 0;
-            self.falling_us = 0;
         }
-        false
+        let level = if up > keep { up } else { keep };
+        let changed = level != self.level;
+        self.level = level;
+        changed
     }
 }
 
@@ -266,6 +282,34 @@ mod tests {
             for &x in &xs {
                 assert_eq!(key(x) < Threshold::new(t).key(), x < t, "{x} < {t}");
                 assert_eq!(key(x) >= Threshold::new(t).key(), x >= t, "{x} >= {t}");
+            }
+        }
+    }
+
+    /// Monotone in the evidence: a sequence whose enter and stay levels are never lower than
+    /// another's is never at a lower confirmed level (the property that makes "the tables never
+    /// under-report `u`" mean "the table monitor never confirms a slip later").
+    #[test]
+    fn higher_levels_never_confirm_later_or_leave_earlier() {
+        let mut seed = 0x1234_5678_9abc_def0u64;
+        let mut next = |n: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % n
+        };
+        for _ in 0..2000 {
+            let (mut lo, mut hi) = (Debounced::default(), Debounced::default());
+            for _ in 0..200 {
+                let dt = [0, 500, 1000, 1700, 3000][next(5) as usize];
+                let enter_lo = next(3) as Level;
+                let stay_lo = enter_lo + next(3 - enter_lo as u64) as Level;
+                let enter_hi = enter_lo + next(3 - enter_lo as u64) as Level;
+                let stay_hi =
+                    stay_lo.max(enter_hi) + next(3 - stay_lo.max(enter_hi) as u64) as Level;
+                lo.update(enter_lo, stay_lo, dt, &C);
+                hi.update(enter_hi, stay_hi, dt, &C);
+                assert!(hi.level() >= lo.level(), "{hi:?} {lo:?}");
             }
         }
     }
