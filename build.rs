@@ -572,7 +572,10 @@ fn report(tables: &[String]) -> String {
     let lines = |prefix: &str| {
         let mut out = String::new();
         for t in tables {
-            for l in t.lines().filter_map(|l| l.strip_prefix("// ")?.strip_prefix(prefix)) {
+            for l in t
+                .lines()
+                .filter_map(|l| l.strip_prefix("// ")?.strip_prefix(prefix))
+            {
                 out.push_str(l);
                 out.push('\n');
             }
@@ -705,8 +708,8 @@ fn generator_hash(manifest: &Path) -> Fnv {
     let mut h = Fnv::new();
     h.piece(CACHE_TAG.as_bytes());
     for f in &files {
-        let text = std::fs::read(manifest.join(f))
-            .unwrap_or_else(|e| panic!("generator source {f}: {e}"));
+        let text =
+            std::fs::read(manifest.join(f)).unwrap_or_else(|e| panic!("generator source {f}: {e}"));
         h.piece(f.as_bytes());
         h.piece(&text);
     }
@@ -860,12 +863,16 @@ fn main() {
                         }
                     } else if !bless {
                         let why = cached.err().unwrap_or("");
+                        let how = if folder.label == "tables" {
+                            "`SOLEGUARD_BLESS_TABLES=1 cargo build -p soleguard --release`"
+                        } else {
+                            "this build again with SOLEGUARD_BLESS_TABLES=1 and the same \
+                             SOLEGUARD_TABLES_DIR"
+                        };
                         println!(
-                            "cargo:warning=soleguard: table {} built and certified in {secs:.0} s, \
-                             because {shown} cannot be reused: {why}. To keep the result, rerun \
-                             the build with SOLEGUARD_BLESS_TABLES=1 (e.g. \
-                             `SOLEGUARD_BLESS_TABLES=1 cargo build -p soleguard --release`): it \
-                             writes {shown} and {}/REPORT.md; commit them.",
+                            "cargo:warning=soleguard: table {} built and certified in {secs:.1} s \
+                             because {shown} cannot be reused: {why}. To keep the result, run \
+                             {how}: it writes {shown} and {}/REPORT.md; commit them.",
                             j.name, folder.shown
                         );
                     }
@@ -876,7 +883,11 @@ fn main() {
             if bless && bless_write(&committed_path, &text) {
                 println!("cargo:warning=soleguard: wrote {shown}");
             }
-            writeln!(index, "include!(concat!(env!(\"OUT_DIR\"), \"/table_{file}\"));").unwrap();
+            writeln!(
+                index,
+                "include!(concat!(env!(\"OUT_DIR\"), \"/table_{file}\"));"
+            )
+            .unwrap();
             all.push(j.name.clone());
             files.insert(file);
             tables.push(text);

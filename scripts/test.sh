@@ -4,6 +4,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh host arm qemu
 
+# The committed, certified tables (tables/generated/, tables/REPORT.md) are what the generator
+# makes from the specs now: one fresh build of every table (~2 min), compared byte for byte.
+# On failure: `SOLEGUARD_BLESS_TABLES=1 cargo build -p soleguard --release` and commit.
+echo "== tables: the committed certified tables are current" >&2
+SOLEGUARD_REGENERATE_TABLES=1 cargo build -p soleguard --release
+
 echo "== host: library, exact model, tables, monitor, tools" >&2
 cargo test --workspace --release
 
