@@ -683,10 +683,12 @@ fn check_cached(committed: &str, inputs: u64) -> Result<(), &'static str> {
 }
 
 /// Hash of what a table depends on besides its spec: the cache format and every source file of
-/// the generator (`build.rs`, `src/model/**.rs`, `src/limit_table/**.rs`, by relative path).
-/// The compiler, its version, the optimisation level and the host are deliberately not in it:
-/// the generator is IEEE `f64`/`f32` arithmetic with `libm` (no fused or reordered operations, no
-/// host maths library) and gives the same bits everywhere — the regeneration check shows it.
+/// the generator — `build.rs` and the modules it includes by `#[path]` with their submodules
+/// (`src/model/**.rs`, `src/limit_table/**.rs`), by relative path. Prints their
+/// `rerun-if-changed`. The compiler, its version, the optimisation level and the host are
+/// deliberately not in it: the generator is IEEE `f64`/`f32` arithmetic with `libm` (no fused or
+/// reordered operations, no host maths library) and gives the same bits everywhere — the
+/// regeneration check shows it.
 fn generator_hash(manifest: &Path) -> Fnv {
     fn rs_files(root: &Path, dir: &str, out: &mut Vec<String>) {
         let entries = std::fs::read_dir(root.join(dir))
@@ -701,10 +703,35 @@ fn generator_hash(manifest: &Path) -> Fnv {
             }
         }
     }
+    let this = std::fs::read_to_string(manifest.join("build.rs"))
+        .unwrap_or_else(|e| panic!("build.rs: {e}"));
     let mut files = vec!["build.rs".to_string()];
-    rs_files(manifest, "src/model", &mut files);
-    rs_files(manifest, "src/limit_table", &mut files);
+    println!("cargo:rerun-if-changed=build.rs");
+    for line in this.lines() {
+        let Some(module) = line
+            .trim()
+            .strip_prefix("#[path = \"")
+            .and_then(|r| r.strip_suffix("\"]"))
+        else {
+            continue;
+        };
+        // `x/mod.rs` has its submodules in `x/`; so has `x.rs`.
+        let dir = match module.strip_suffix("/mod.rs") {
+            Some(dir) => dir,
+            None => {
+                files.push(module.to_string());
+                module.strip_suffix(".rs").unwrap_or(module)
+            }
+        };
+        println!("cargo:rerun-if-changed={module}");
+        if manifest.join(dir).is_dir() {
+            println!("cargo:rerun-if-changed={dir}");
+            rs_files(manifest, dir, &mut files);
+        }
+    }
     files.sort();
+    files.dedup();
+    eprintln!("generator sources hashed: {files:?}");
     let mut h = Fnv::new();
     h.piece(CACHE_TAG.as_bytes());
     for f in &files {
@@ -772,9 +799,6 @@ struct Folder {
 }
 
 fn main() {
-    println!("cargo:rerun-if-changed=build.rs");
-    println!("cargo:rerun-if-changed=src/model");
-    println!("cargo:rerun-if-changed=src/limit_table");
     println!("cargo:rerun-if-changed=tables");
     println!("cargo:rerun-if-env-changed=SOLEGUARD_TABLES_DIR");
     // The model derives `defmt::Format` under this cfg rather than `feature = "defmt"`, because
