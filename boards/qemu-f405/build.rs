@@ -3,8 +3,9 @@
 //!
 //! Traces: every `traces/<name>.csv` of the repository (`t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm`,
 //! sensor frame) with its `traces/<name>.mounting.toml` (the mounting, and under `[generator]`
-//! the sole, `μ` and whether a slip is expected). Channels are stored as `i16` with a per-channel
-//! `f32` scale (see `src/trace.rs`).
+//! the sole, `μ` and whether a slip is expected), read by `soleguard-logs`, the same reader as
+//! `soleguard-replay`'s. Channels are stored as `i16` with a per-channel `f32` scale (see
+//! `src/trace.rs`).
 //!
 //! Expected events: the same dequantised `f32` samples, the same `Monitor` and configuration as
 //! the firmware, but with the exact `f64` model (`ExactLimit`) answering the slip question
@@ -20,6 +21,8 @@ use std::{
 use soleguard::{
     Config, ExactLimit, Fault, Monitor, Mounting, Sample, SlipKind, Sole, State, Wrench,
 };
+use soleguard_logs::mounting::{mounting_f32, mounting_path, parse_generator, parse_mounting};
+use soleguard_logs::trace::{TraceSample, read_trace};
 
 /// What a trace's mounting file says: the mounting, the sole, `μ`, the generator's slip claim.
 struct Setup {
@@ -42,96 +45,40 @@ struct Prepared {
     expected: Vec<soleguard::Event>,
 }
 
-/// Reads a trace CSV: `#` comment lines, the header, then 7 numbers per line.
-fn read_csv(path: &Path) -> Vec<[f64; 7]> {
-    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-    let (_, header) = lines.next().expect("trace has a header");
-    assert_eq!(
-        header.trim(),
-        "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm",
-        "{}: unexpected header",
-        path.display()
-    );
-    lines
-        .map(|(n, l)| {
-            let v: Vec<f64> = l
-                .split(',')
-                .map(|c| {
-                    c.trim()
-                        .parse()
-                        .unwrap_or_else(|e| panic!("{}:{}: {c:?}: {e}", path.display(), n + 1))
-                })
-                .collect();
-            v.try_into()
-                .unwrap_or_else(|_| panic!("{}:{}: expected 7 values", path.display(), n + 1))
-        })
-        .collect()
+/// Reads a trace CSV (`soleguard_logs::trace`); the build fails with the file, line and column
+/// of any problem.
+fn read_csv(path: &Path) -> Vec<TraceSample> {
+    let file = fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    read_trace(std::io::BufReader::new(file)).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// `circle:R` or `rect:LxW` (half-length × half-width), metres.
-fn parse_sole(s: &str) -> Sole<f64> {
-    let sole = if let Some(r) = s.strip_prefix("circle:") {
-        Sole::circle(r.parse().expect("circle radius"))
-    } else if let Some(lw) = s.strip_prefix("rect:") {
-        let (l, w) = lw.split_once('x').expect("rect:LxW");
-        Sole::rectangle(l.parse().expect("l"), w.parse().expect("w"))
-    } else {
-        panic!("unknown sole {s:?}")
-    };
-    sole.unwrap_or_else(|e| panic!("sole {s:?}: {e:?}"))
-}
-
-fn floats<const N: usize>(v: &toml::Value) -> [f64; N] {
-    let a = v.as_array().expect("array");
-    let f: Vec<f64> = a
-        .iter()
-        .map(|x| {
-            x.as_float()
-                .or(x.as_integer().map(|i| i as f64))
-                .expect("number")
-        })
-        .collect();
-    f.try_into().expect("array length")
-}
-
-/// The mounting file: `rotation`, `offset_m`, `mass_below_kg`, `mass_centre_m`, and
-/// `[generator]` `sole`, `mu`, `slip_expected`.
+/// The mounting file (`soleguard_logs::mounting`): the mounting, and from its `[generator]`
+/// table the sole, `μ` and the slip claim.
 fn read_mounting(path: &Path) -> Setup {
     let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let t: toml::Table = text
-        .parse()
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let rows: [[f64; 3]; 3] = {
-        let r = t["rotation"].as_array().expect("rotation rows");
-        [floats(&r[0]), floats(&r[1]), floats(&r[2])]
-    };
-    let mounting = Mounting {
-        rotation: rows,
-        offset: floats(&t["offset_m"]),
-        mass_below: t["mass_below_kg"].as_float().expect("mass_below_kg"),
-        mass_centre: t.get("mass_centre_m").map_or([0.0; 3], floats),
-    };
-    let g = t["generator"].as_table().expect("[generator] table");
-    let sole = parse_sole(g["sole"].as_str().expect("generator.sole"));
-    let mu = g["mu"].as_float().expect("generator.mu");
-    let slip_expected = g.get("slip_expected").and_then(toml::Value::as_bool);
+    let fail = |e: String| -> ! { panic!("{}: {e}", path.display()) };
+    let mounting = parse_mounting(&text).unwrap_or_else(|e| fail(e));
+    let generator = parse_generator(&text)
+        .unwrap_or_else(|e| fail(e))
+        .unwrap_or_else(|| fail("no [generator] table (the sole and mu of the trace)".into()));
     Setup {
         mounting,
-        sole,
-        mu,
-        slip_expected,
+        sole: generator.sole,
+        mu: generator.mu,
+        slip_expected: Some(generator.slip_expected),
     }
 }
 
 /// Quantises channels to i16 with scale `max|x| / 32767` per channel.
-fn quantize(rows: &[[f64; 7]]) -> (Vec<u32>, Vec<[i16; 6]>, [f32; 6]) {
+/// Channels 0–5: `fx, fy, fz, mx, my, mz`.
+fn quantize(rows: &[TraceSample]) -> (Vec<u32>, Vec<[i16; 6]>, [f32; 6]) {
+    let channel = |r: &TraceSample, c: usize| {
+        let w = &r.wrench;
+        if c < 3 { w.force[c] } else { w.moment[c - 3] }
+    };
     let mut scale = [0f32; 6];
     for (c, s) in scale.iter_mut().enumerate() {
-        let max = rows.iter().map(|r| r[c + 1].abs()).fold(0.0, f64::max);
+        let max = rows.iter().map(|r| channel(r, c).abs()).fold(0.0, f64::max);
         *s = if max > 0.0 {
             (max / 32767.0) as f32
         } else {
@@ -142,13 +89,13 @@ fn quantize(rows: &[[f64; 7]]) -> (Vec<u32>, Vec<[i16; 6]>, [f32; 6]) {
         .iter()
         .map(|r| {
             core::array::from_fn(|c| {
-                (r[c + 1] / f64::from(scale[c]))
+                (channel(r, c) / f64::from(scale[c]))
                     .round()
                     .clamp(-32767.0, 32767.0) as i16
             })
         })
         .collect();
-    let t_us = rows.iter().map(|r| (r[0] * 1e6).round() as u32).collect();
+    let t_us = rows.iter().map(|r| (r.t * 1e6).round() as u32).collect();
     (t_us, raw, scale)
 }
 
@@ -162,16 +109,7 @@ fn sample(t_us: u32, raw: &[i16; 6], scale: &[f32; 6]) -> Sample {
     }
 }
 
-fn cast_mounting(m: &Mounting) -> Mounting<f32> {
-    Mounting {
-        rotation: m.rotation.map(|r| r.map(|x| x as f32)),
-        offset: m.offset.map(|x| x as f32),
-        mass_below: m.mass_below as f32,
-        mass_centre: m.mass_centre.map(|x| x as f32),
-    }
-}
-
-fn prepare(name: &str, rows: &[[f64; 7]], setup: Setup) -> Prepared {
+fn prepare(name: &str, rows: &[TraceSample], setup: Setup) -> Prepared {
     let Setup {
         mounting,
         sole,
@@ -179,7 +117,7 @@ fn prepare(name: &str, rows: &[[f64; 7]], setup: Setup) -> Prepared {
         slip_expected,
     } = setup;
     let (t_us, raw, scale) = quantize(rows);
-    let (sole32, mu32, mounting32) = (sole.cast::<f32>(), mu as f32, cast_mounting(&mounting));
+    let (sole32, mu32, mounting32) = (sole.cast::<f32>(), mu as f32, mounting_f32(&mounting));
     // The firmware builds its exact monitor from the f32 sole too (`install_exact`).
     let config = Config::new(
         ExactLimit::new(sole32.cast::<f64>()),
@@ -211,7 +149,7 @@ fn prepare(name: &str, rows: &[[f64; 7]], setup: Setup) -> Prepared {
 /// The trace used when the repository has no `traces/` yet: 2 s at 1 kHz, Fz = 176.4 N, the ZMP
 /// spiralling from the centre of an R = 0.12 m sole to r = 0.14 m (it leaves the sole at
 /// t ≈ 1.71 s), a small yaw moment; sensor aligned 5 cm above the sole centre.
-fn analytic_trace() -> (Vec<[f64; 7]>, Setup) {
+fn analytic_trace() -> (Vec<TraceSample>, Setup) {
     let mounting = Mounting::aligned(0.05);
     let rows = (0..2000)
         .map(|i| {
@@ -220,16 +158,10 @@ fn analytic_trace() -> (Vec<[f64; 7]>, Setup) {
             let fz = 176.4;
             let p = [r * a.cos(), r * a.sin()];
             let ground = Wrench::new([2.0, -1.0, fz], [p[1] * fz, -p[0] * fz, 0.5 * a.sin()]);
-            let s = mounting.sensor_reading(&ground);
-            [
+            TraceSample {
                 t,
-                s.force[0],
-                s.force[1],
-                s.force[2],
-                s.moment[0],
-                s.moment[1],
-                s.moment[2],
-            ]
+                wrench: mounting.sensor_reading(&ground),
+            }
         })
         .collect();
     let sole = Sole::circle(0.12).expect("valid");
@@ -349,7 +281,7 @@ fn main() {
             .file_stem()
             .and_then(|s| s.to_str())
             .expect("utf-8 name");
-        let toml = csv.with_file_name(format!("{stem}.mounting.toml"));
+        let toml = mounting_path(csv);
         println!("cargo:rerun-if-changed={}", csv.display());
         println!("cargo:rerun-if-changed={}", toml.display());
         traces.push(prepare(stem, &read_csv(csv), read_mounting(&toml)));

@@ -6,11 +6,14 @@ pub mod baselines;
 pub mod eval;
 pub mod eval_table;
 pub mod figures;
-pub mod mounting_file;
 pub mod plots;
 pub mod replay;
 pub mod status_stream;
 pub mod table_build;
-pub mod trace;
 pub mod tracegen;
 pub mod validate;
+
+// The file formats live in `soleguard-logs` (shared with `boards/qemu-f405`'s build script);
+// re-exported under the module names the tools and tests use.
+pub use soleguard_logs::mounting as mounting_file;
+pub use soleguard_logs::trace;

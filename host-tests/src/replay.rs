@@ -15,29 +15,9 @@ use soleguard::{
     Config, ConfigError, Contact, ContactError, Monitor, Mounting, PressureLaw, Sample, SlipLimit,
     Sole, State, Wrench,
 };
+use soleguard_logs::mounting::mounting_f32;
+pub use soleguard_logs::sole::parse_sole;
 use std::collections::BTreeMap;
-
-/// Parses `--sole` text: `circle:R` or `rect:LxW` (half-length × half-width), metres.
-pub fn parse_sole(s: &str) -> Result<Sole, String> {
-    let num = |t: &str| {
-        t.trim()
-            .parse::<f64>()
-            .map_err(|_| format!("`{t}` in `--sole {s}` is not a number"))
-    };
-    let sole = if let Some(r) = s.strip_prefix("circle:") {
-        Sole::circle(num(r)?)
-    } else if let Some(lw) = s.strip_prefix("rect:") {
-        let (l, w) = lw
-            .split_once('x')
-            .ok_or_else(|| format!("`--sole {s}`: expected rect:LxW, e.g. rect:0.104x0.0708"))?;
-        Sole::rectangle(num(l)?, num(w)?)
-    } else {
-        return Err(format!(
-            "`--sole {s}`: expected circle:R or rect:LxW (metres; L, W half-length and half-width)"
-        ));
-    };
-    sole.map_err(|e| format!("`--sole {s}`: {e:?}"))
-}
 
 /// How the trace's columns relate to the sole frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -330,17 +310,6 @@ pub fn yaw_limits(opts: &ReplayOptions, r: &Record) -> Option<(f64, f64)> {
     let c = Contact::new(opts.sole, opts.mu, g.force[2], zmp, PressureLaw::Clipped).ok()?;
     let l = c.limits([g.force[0], g.force[1]]).ok()?;
     Some((l.mz_min, l.mz_max))
-}
-
-/// `f64` mounting to the monitor's `f32`.
-fn mounting_f32(m: &Mounting) -> Mounting<f32> {
-    let v = |a: [f64; 3]| a.map(|x| x as f32);
-    Mounting {
-        rotation: m.rotation.map(v),
-        offset: v(m.offset),
-        mass_below: m.mass_below as f32,
-        mass_centre: v(m.mass_centre),
-    }
 }
 
 /// Which slip limit the monitor runs with.

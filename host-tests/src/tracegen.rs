@@ -14,6 +14,7 @@
 //! are added in sensor axes. Everything is seeded and uses `libm`, so a trace is reproducible
 //! byte for byte on any machine.
 
+use crate::mounting_file::{Generator, format_mounting};
 use crate::trace::TraceSample;
 use soleguard::monitor::YawModel;
 use soleguard::{Mounting, Sole, Wrench};
@@ -117,10 +118,7 @@ impl Scenario {
 
     /// The sole as a `--sole` argument.
     pub fn sole_arg(self) -> String {
-        match self.sole() {
-            Sole::Rectangle { l, w } => format!("rect:{l}x{w}"),
-            Sole::Circle { r } => format!("circle:{r}"),
-        }
+        soleguard_logs::sole::format_sole(&self.sole())
     }
 }
 
@@ -453,15 +451,14 @@ impl GeneratedTrace {
             s.mu(),
             s.name()
         );
-        let extra = format!(
-            "\n[generator]\nscenario = \"{}\"\nseed = {}\nsole = \"{}\"\nmu = {:?}\nslip_expected = {}\n",
-            s.name(),
-            self.seed,
-            s.sole_arg(),
-            s.mu(),
-            s.slip_expected()
-        );
-        crate::mounting_file::format_mounting(&self.mounting, &header, &extra)
+        let generator = Generator {
+            scenario: s.name().into(),
+            seed: self.seed,
+            sole: s.sole(),
+            mu: s.mu(),
+            slip_expected: s.slip_expected(),
+        };
+        format_mounting(&self.mounting, &header, &generator.to_toml())
     }
 }
 

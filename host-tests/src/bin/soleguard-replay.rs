@@ -5,14 +5,14 @@
 
 use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use soleguard_host_tests::mounting_file::parse_mounting;
+use soleguard_host_tests::mounting_file::{mounting_path, parse_mounting};
 use soleguard_host_tests::replay::{
     InputFrame, LimitChoice, Origin, Replay, ReplayOptions, attach_monitor_with, parse_axes,
     parse_sole,
 };
 use soleguard_host_tests::trace::read_trace;
 use std::io::BufReader;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -86,14 +86,6 @@ struct Args {
     plots: Option<PathBuf>,
 }
 
-fn default_mounting(trace: &Path) -> PathBuf {
-    let s = trace.to_string_lossy();
-    PathBuf::from(format!(
-        "{}.mounting.toml",
-        s.strip_suffix(".csv").unwrap_or(&s)
-    ))
-}
-
 fn run(a: Args) -> Result<(), String> {
     let sole = parse_sole(&a.sole)?;
     let frame = match a.frame {
@@ -101,7 +93,7 @@ fn run(a: Args) -> Result<(), String> {
             let path = a
                 .mounting
                 .clone()
-                .unwrap_or_else(|| default_mounting(&a.trace));
+                .unwrap_or_else(|| mounting_path(&a.trace));
             let text = std::fs::read_to_string(&path).map_err(|e| {
                 format!(
                     "{}: {e} (give the sensor mounting with --mounting FILE, or use --frame ground)",

@@ -4,6 +4,7 @@
 //! writes one (`FILE` and `FILE` with `.csv` replaced by `.mounting.toml`).
 
 use clap::Parser;
+use soleguard_host_tests::mounting_file::mounting_path;
 use soleguard_host_tests::tracegen::{BUNDLED_SEED, Scenario, generate};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -31,9 +32,7 @@ struct Args {
 fn write(s: Scenario, seed: u64, csv: &Path) -> std::io::Result<()> {
     let g = generate(s, seed);
     std::fs::write(csv, g.csv())?;
-    let stem = csv.to_string_lossy();
-    let stem = stem.strip_suffix(".csv").unwrap_or(&stem);
-    let toml = PathBuf::from(format!("{stem}.mounting.toml"));
+    let toml = mounting_path(csv);
     std::fs::write(&toml, g.mounting_toml())?;
     eprintln!(
         "wrote {} ({} samples) and {}",

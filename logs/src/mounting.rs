@@ -1,5 +1,6 @@
 //! The sensor mounting as a TOML file (paper Eqs. 1–2), read by `soleguard-replay --mounting` and
-//! written next to every generated trace as `<trace>.mounting.toml`.
+//! by `boards/qemu-f405`'s build script, and written next to every generated trace as
+//! `<trace>.mounting.toml` ([`mounting_path`]).
 //!
 //! ```toml
 //! # Q: sensor axes -> sole axes, row-major, proper rotation
@@ -7,13 +8,23 @@
 //! offset_m = [0.005, 0.0, 0.065]       # sensor origin r1 in the sole frame (m)
 //! mass_below_kg = 0.35                 # m0, everything below the sensor (kg)
 //! mass_centre_m = [0.0, 0.0, 0.02]     # r_cm of m0 in the sole frame (m); optional, default o
+//!
+//! [generator]                          # optional: how soleguard-tracegen made the trace
+//! scenario = "turn-slow-mu060"
+//! seed = 20130916
+//! sole = "circle:0.12"                 # as `--sole` takes it
+//! mu = 0.6
+//! slip_expected = false
 //! ```
-//! Any other table (e.g. `[generator]`) is ignored by the reader; any other top-level key is an
+//! [`parse_mounting`] ignores any table (e.g. `[generator]`); any other top-level key is an
 //! error naming it and the valid keys (a misspelt optional key must not silently default).
+//! [`parse_generator`] reads the `[generator]` table.
 
+use crate::sole::{format_sole, parse_sole};
 use serde::{Deserialize, Serialize};
-use soleguard::{Mounting, MountingError};
+use soleguard::{Mounting, MountingError, Sole};
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 #[derive(Deserialize, Serialize)]
 struct MountingToml {
@@ -71,6 +82,88 @@ pub fn parse_mounting(text: &str) -> Result<Mounting, String> {
         format!("invalid mounting ({e:?}): {what}")
     })?;
     Ok(mounting)
+}
+
+/// The mounting as the monitor takes it (`Config` is `f32`): every field rounded to `f32`.
+pub fn mounting_f32(m: &Mounting) -> Mounting<f32> {
+    let v = |a: [f64; 3]| a.map(|x| x as f32);
+    Mounting {
+        rotation: m.rotation.map(v),
+        offset: v(m.offset),
+        mass_below: m.mass_below as f32,
+        mass_centre: v(m.mass_centre),
+    }
+}
+
+/// The mounting file of a trace: `NAME.mounting.toml` next to `NAME.csv` (a path without the
+/// `.csv` ending gets `.mounting.toml` appended).
+pub fn mounting_path(trace: &Path) -> PathBuf {
+    let s = trace.to_string_lossy();
+    PathBuf::from(format!(
+        "{}.mounting.toml",
+        s.strip_suffix(".csv").unwrap_or(&s)
+    ))
+}
+
+/// A mounting file's `[generator]` table: the settings `soleguard-tracegen` made the trace
+/// with, and what the trace should show.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Generator {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The noise seed.
+    pub seed: u64,
+    /// The sole the trace was made for (`sole = "circle:R"` or `"rect:LxW"`).
+    pub sole: Sole,
+    /// The friction coefficient it was made for.
+    pub mu: f64,
+    /// Whether a slip is expected on it.
+    pub slip_expected: bool,
+}
+
+#[derive(Deserialize)]
+struct GeneratorToml {
+    scenario: String,
+    seed: u64,
+    sole: String,
+    mu: f64,
+    slip_expected: bool,
+}
+
+impl Generator {
+    /// The `[generator]` table as TOML, starting with a blank line (to append to
+    /// [`format_mounting`]'s text).
+    pub fn to_toml(&self) -> String {
+        let text = |s: &str| toml::Value::from(s).to_string();
+        format!(
+            "\n[generator]\nscenario = {}\nseed = {}\nsole = {}\nmu = {:?}\nslip_expected = {}\n",
+            text(&self.scenario),
+            self.seed,
+            text(&format_sole(&self.sole)),
+            self.mu,
+            self.slip_expected
+        )
+    }
+}
+
+/// Reads a mounting file's `[generator]` table (`None` when the file has none). Errors name
+/// the table and the key.
+pub fn parse_generator(text: &str) -> Result<Option<Generator>, String> {
+    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| e.to_string())?;
+    let Some(value) = table.remove("generator") else {
+        return Ok(None);
+    };
+    let g: GeneratorToml = value
+        .try_into()
+        .map_err(|e: toml::de::Error| format!("[generator]: {e}"))?;
+    let sole = parse_sole(&g.sole).map_err(|e| format!("[generator] `sole`: {e}"))?;
+    Ok(Some(Generator {
+        scenario: g.scenario,
+        seed: g.seed,
+        sole,
+        mu: g.mu,
+        slip_expected: g.slip_expected,
+    }))
 }
 
 /// Levenshtein distance (for the "did you mean" hint).
@@ -165,6 +258,56 @@ mod tests {
         // Tables stay ignored.
         let extra = format!("{text}\n[notes]\nwho = \"me\"\n");
         assert_eq!(parse_mounting(&extra).unwrap(), m);
+    }
+
+    #[test]
+    fn generator_round_trip_and_errors() {
+        let m = Mounting::aligned(0.05);
+        let g = Generator {
+            scenario: "walk-rect".into(),
+            seed: 20130916,
+            sole: Sole::rectangle(0.104, 0.0708).unwrap(),
+            mu: 0.6,
+            slip_expected: false,
+        };
+        let text = format_mounting(&m, "test", &g.to_toml());
+        assert!(
+            text.contains("\n[generator]\nscenario = \"walk-rect\"\n"),
+            "{text}"
+        );
+        assert!(
+            text.contains("\nsole = \"rect:0.104x0.0708\"\nmu = 0.6\n"),
+            "{text}"
+        );
+        assert_eq!(parse_generator(&text).unwrap(), Some(g.clone()));
+        // The mounting reader ignores the table; a file without one has no generator.
+        assert_eq!(parse_mounting(&text).unwrap(), m);
+        assert_eq!(parse_generator(&format_mounting(&m, "", "")).unwrap(), None);
+        let e = parse_generator(&text.replace("rect:0.104x", "rect:0.104*")).unwrap_err();
+        assert!(e.starts_with("[generator] `sole`: "), "{e}");
+        let e = parse_generator(&text.replace("mu = 0.6\n", "")).unwrap_err();
+        assert!(e.contains("[generator]") && e.contains("mu"), "{e}");
+        let e = parse_generator(&text.replace("slip_expected = false", "slip_expected = 1"))
+            .unwrap_err();
+        assert!(e.contains("[generator]"), "{e}");
+    }
+
+    #[test]
+    fn f32_cast_and_file_name() {
+        let m = Mounting {
+            rotation: [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
+            offset: [0.1, 0.0, 0.065],
+            mass_below: 0.35,
+            mass_centre: [0.0, 0.0, 1.0 / 3.0],
+        };
+        let f = mounting_f32(&m);
+        assert_eq!(f.rotation[2], [0.0, 0.0, -1.0]);
+        assert_eq!(f.offset, [0.1f32, 0.0, 0.065]);
+        assert_eq!(f.mass_below, 0.35f32);
+        assert_eq!(f.mass_centre[2], 1.0f32 / 3.0);
+        let p = |s: &str| mounting_path(Path::new(s));
+        assert_eq!(p("traces/a.csv"), PathBuf::from("traces/a.mounting.toml"));
+        assert_eq!(p("run.log"), PathBuf::from("run.log.mounting.toml"));
     }
 
     #[test]

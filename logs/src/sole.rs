@@ -1,0 +1,72 @@
+//! A sole as text, as `soleguard-replay --sole` takes it and a mounting file's `[generator]`
+//! table stores it: `circle:R` (radius) or `rect:LxW` (half-length × half-width), metres.
+
+use soleguard::Sole;
+
+/// Parses sole text: `circle:R` or `rect:LxW` (half-length × half-width), metres. The error
+/// quotes the text as `--sole TEXT`, the command-line option it usually comes from.
+pub fn parse_sole(s: &str) -> Result<Sole, String> {
+    let num = |t: &str| {
+        t.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("`{t}` in `--sole {s}` is not a number"))
+    };
+    let sole = if let Some(r) = s.strip_prefix("circle:") {
+        Sole::circle(num(r)?)
+    } else if let Some(lw) = s.strip_prefix("rect:") {
+        let (l, w) = lw
+            .split_once('x')
+            .ok_or_else(|| format!("`--sole {s}`: expected rect:LxW, e.g. rect:0.104x0.0708"))?;
+        Sole::rectangle(num(l)?, num(w)?)
+    } else {
+        return Err(format!(
+            "`--sole {s}`: expected circle:R or rect:LxW (metres; L, W half-length and half-width)"
+        ));
+    };
+    sole.map_err(|e| format!("`--sole {s}`: {e:?}"))
+}
+
+/// The text [`parse_sole`] reads back as the same sole (shortest round-trip decimals).
+pub fn format_sole(sole: &Sole) -> String {
+    match *sole {
+        Sole::Rectangle { l, w } => format!("rect:{l}x{w}"),
+        Sole::Circle { r } => format!("circle:{r}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip() {
+        for sole in [
+            Sole::circle(0.12).unwrap(),
+            Sole::rectangle(0.104, 0.0708).unwrap(),
+            Sole::rectangle(0.1 + 0.2, 1.0 / 3.0).unwrap(),
+        ] {
+            let text = format_sole(&sole);
+            assert_eq!(parse_sole(&text).unwrap(), sole, "{text}");
+        }
+        assert_eq!(
+            parse_sole("rect: 0.104 x 0.0708 ").unwrap(),
+            Sole::Rectangle {
+                l: 0.104,
+                w: 0.0708
+            }
+        );
+    }
+
+    #[test]
+    fn errors_quote_the_text() {
+        let e = parse_sole("circle:abc").unwrap_err();
+        assert_eq!(e, "`abc` in `--sole circle:abc` is not a number");
+        let e = parse_sole("rect:0.1").unwrap_err();
+        assert!(e.contains("expected rect:LxW"), "{e}");
+        let e = parse_sole("square:0.1").unwrap_err();
+        assert!(e.contains("expected circle:R or rect:LxW"), "{e}");
+        // The model's own check (a negative radius) is named too.
+        let e = parse_sole("circle:-0.1").unwrap_err();
+        assert!(e.starts_with("`--sole circle:-0.1`: "), "{e}");
+    }
+}
