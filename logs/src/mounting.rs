@@ -218,14 +218,19 @@ pub fn format_mounting(m: &Mounting, header: &str, extra: &str) -> String {
 mod tests {
     use super::*;
 
-    #[test]
-    fn round_trip_and_rejects() {
-        let m = Mounting {
+    /// The bundled traces' mounting: sensor x, y swapped and z down, 6.5 cm above the sole.
+    fn paper_mounting() -> Mounting {
+        Mounting {
             rotation: [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
             offset: [0.005, 0.0, 0.065],
             mass_below: 0.35,
             mass_centre: [0.0, 0.0, 0.02],
-        };
+        }
+    }
+
+    #[test]
+    fn round_trip_and_rejects() {
+        let m = paper_mounting();
         let text = format_mounting(&m, "test", "\n[generator]\nseed = 1\n");
         assert_eq!(parse_mounting(&text).unwrap(), m);
         let bad = text.replace("[0.0, 0.0, -1.0]]", "[0.0, 0.0, 1.0]]");
@@ -295,13 +300,15 @@ mod tests {
     #[test]
     fn f32_cast_and_file_name() {
         let m = Mounting {
-            rotation: [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
             offset: [0.1, 0.0, 0.065],
-            mass_below: 0.35,
             mass_centre: [0.0, 0.0, 1.0 / 3.0],
+            ..paper_mounting()
         };
         let f = mounting_f32(&m);
-        assert_eq!(f.rotation[2], [0.0, 0.0, -1.0]);
+        assert_eq!(
+            f.rotation,
+            [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]
+        );
         assert_eq!(f.offset, [0.1f32, 0.0, 0.065]);
         assert_eq!(f.mass_below, 0.35f32);
         assert_eq!(f.mass_centre[2], 1.0f32 / 3.0);
