@@ -26,6 +26,23 @@ pub enum CalibrationError {
     ZeroRow(usize),
 }
 
+impl core::fmt::Display for CalibrationError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            CalibrationError::NonFinite => {
+                f.write_str("calibration: a matrix entry or offset is NaN or infinite")
+            }
+            CalibrationError::ZeroRow(i) => write!(
+                f,
+                "calibration: matrix row {i} is all zero, so output channel {i} (Fx, Fy, Fz, Mx, \
+                 My, Mz order) would always read 0"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for CalibrationError {}
+
 impl Calibration {
     /// A calibration after checking every entry is finite and no row is zero.
     pub fn new(matrix: [[f32; 6]; 6], offsets: [f32; 6]) -> Result<Self, CalibrationError> {

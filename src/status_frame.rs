@@ -142,6 +142,32 @@ pub enum FrameError {
     },
 }
 
+impl core::fmt::Display for FrameError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            FrameError::TooShort(n) => {
+                write!(f, "status frame: {n} bytes, a frame is {STATUS_FRAME_LEN}")
+            }
+            FrameError::Sync(b) => write!(
+                f,
+                "status frame: sync byte is {b:#04x}, expected {SYNC:#04x} (out of step with \
+                 the stream?)"
+            ),
+            FrameError::Version(v) => write!(
+                f,
+                "status frame: version {v} is unknown to this decoder (knows {VERSION})"
+            ),
+            FrameError::Crc { received, computed } => write!(
+                f,
+                "status frame: CRC {received:#06x} in the frame, {computed:#06x} computed over \
+                 bytes 0..28"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for FrameError {}
+
 impl From<&Status> for StatusFrame {
     /// The frame of one monitor result; the board adds [`Flags::TARED`] and
     /// [`Flags::SENSOR_FAULT`] itself.

@@ -29,6 +29,27 @@ pub enum LimitTableError {
     BadTable,
 }
 
+impl core::fmt::Display for LimitTableError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            LimitTableError::ShapeMismatch => f.write_str(
+                "limit table: the table is for the other sole shape (circle vs rectangle)",
+            ),
+            LimitTableError::AspectMismatch { table, sole } => write!(
+                f,
+                "limit table: the sole's aspect ratio w/l = {sole} differs from the table's \
+                 {table} (l, w are the half-length along x and half-width along y; swapped axes \
+                 give the inverse ratio); build a table for this sole with SOLEGUARD_TABLES_DIR"
+            ),
+            LimitTableError::BadTable => f.write_str(
+                "limit table: the table's data is inconsistent (wrong buffer lengths or scales)",
+            ),
+        }
+    }
+}
+
+impl core::error::Error for LimitTableError {}
+
 /// A friction-limit table bound to one sole: converts the load to the table's normalised units
 /// (two multiplies per component, one division by `Fz`) and looks it up.
 #[derive(Clone, Copy, Debug)]
@@ -42,6 +63,30 @@ pub struct LimitTable<'a> {
 
 impl<'a> LimitTable<'a> {
     /// Binds `table` to `sole`, checking that the shape (and a rectangle's aspect ratio) match.
+    ///
+    /// One circle table serves every radius; a rectangle table serves one aspect ratio `w / l`
+    /// (here the paper's foot, any size):
+    ///
+    /// ```
+    /// use soleguard::{LimitTable, LimitTableError, Sole, tables};
+    ///
+    /// let foot = Sole::rectangle(0.208f32, 0.1416)?; // twice the paper's foot, same w/l
+    /// let limit = LimitTable::for_sole(&tables::RECT_PAPER, foot)?;
+    /// // Utilization at μ = 1 of a 50 N sideways force, no yaw moment, ZMP at the centre, Fz 176.4 N:
+    /// let u = limit.utilization([0.0, 0.0], [0.0, 50.0], 0.0, 176.4).unwrap();
+    /// assert!(u >= 50.0 / 176.4); // never below the pure-translation bound |F|/Fz
+    ///
+    /// let square = Sole::rectangle(0.1f32, 0.1)?;
+    /// assert!(matches!(
+    ///     LimitTable::for_sole(&tables::RECT_PAPER, square),
+    ///     Err(LimitTableError::AspectMismatch { .. })
+    /// ));
+    /// assert_eq!(
+    ///     LimitTable::for_sole(&tables::CIRCLE, square).unwrap_err(),
+    ///     LimitTableError::ShapeMismatch
+    /// );
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn for_sole<T: Real>(table: &'a Table<'a>, sole: Sole<T>) -> Result<Self, LimitTableError> {
         table.validate().map_err(|_| LimitTableError::BadTable)?;
         let (zmp_scale, inv_length) = match (table.shape, sole.cast::<f32>()) {

@@ -169,6 +169,42 @@ pub enum SoleguardConfigError {
     Sensor = 15,
 }
 
+impl core::fmt::Display for SoleguardConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            Self::None => "the configuration is valid",
+            Self::SoleShape => "sole_shape: not CIRCLE or RECTANGLE",
+            Self::SoleNonFinite => "sole_size: a size is NaN or infinite",
+            Self::SoleNonPositive => {
+                "sole_size: a size is zero or negative (radius, or half-length and half-width)"
+            }
+            Self::SoleSize => "sole_size: every size must be 1 mm to 10 m",
+            Self::NoTable => {
+                "sole_size: no friction-limit table ships for this sole (rectangles: only the \
+                 paper's aspect ratio w/l; l along x, w along y)"
+            }
+            Self::MountingNonFinite => "mounting: a component is NaN or infinite",
+            Self::MountingNegativeMass => "mounting.mass_below: negative",
+            Self::MountingNotARotation => {
+                "mounting.rotation: not orthonormal with determinant +1 (a mirrored axis is a \
+                 sensor sign convention)"
+            }
+            Self::MountingRange => "mounting: an offset above 10 m or a mass above 10^4 kg",
+            Self::Mu => "mu: must be a friction coefficient from 0.001 to 10",
+            Self::Contact => {
+                "contact: need fz_leave <= fz_enter and fz_pull > 0 (fz positive when the foot \
+                 is pressed down)"
+            }
+            Self::Tip => "tip: thresholds non-finite or out of order",
+            Self::Slip => "slip: thresholds non-finite or out of order",
+            Self::Debounce => "debounce: enter_us, leave_us and hold_us must each be 1 to 1000000",
+            Self::Sensor => "sensor: a full scale or max_gap_us is out of range",
+        })
+    }
+}
+
+impl core::error::Error for SoleguardConfigError {}
+
 impl From<ConfigError> for SoleguardConfigError {
     fn from(e: ConfigError) -> Self {
         match e {
@@ -185,6 +221,7 @@ impl From<ConfigError> for SoleguardConfigError {
             ConfigError::Slip => Self::Slip,
             ConfigError::Debounce => Self::Debounce,
             ConfigError::Sensor => Self::Sensor,
+            ConfigError::Table(_) => Self::NoTable,
         }
     }
 }

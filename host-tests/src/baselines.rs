@@ -1,6 +1,6 @@
 //! The slip tests other people use, side by side with the exact model (issue 4): the contact
 //! wrench cone of Caron, Pham & Nakamura (ICRA 2015) and the ellipsoid limit surface of
-//! Howe & Cutkosky (1996). Formulas as in `shared/docs/physics.md`, "Other models users know".
+//! Howe & Cutkosky (1996). Formulas as in `docs/model.md`, "Other models, for comparison".
 
 use soleguard::model::sole::Sole;
 use soleguard::{SlipLimit, SlipQuery};

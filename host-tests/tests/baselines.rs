@@ -165,7 +165,7 @@ fn baselines_against_the_exact_model() {
 }
 
 /// The facts behind the table, each checkable on its own: where the baselines agree with the
-/// exact model exactly, and the cone's larger yaw capacity (physics.md).
+/// exact model exactly, and the cone's larger yaw capacity (docs/model.md).
 #[test]
 fn where_the_baselines_are_exact_and_where_not() {
     let rect = Sole::rectangle(0.104, 0.0708).unwrap();

@@ -1,4 +1,4 @@
-//! Identities and known values the exact model must satisfy (physics.md, issue 2): the moment
+//! Identities and known values the exact model must satisfy (docs/model.md, issue 2): the moment
 //! transfer `Moz = M_CoR + xc Fy − yc Fx`, spin flip and central symmetry, the rectangle's mirror
 //! and the circle's rotational symmetry, limits → pure translation (Eqs. 14–18), the utilization
 //! gauge (`u = 1` on the limit surface, linear in the load), clipped == linear in the kern, the
@@ -140,7 +140,7 @@ proptest! {
         let contact = s.contact();
         let c = scale2(c, s.sole.lever_arm());
         let f = contact.friction_at_cor(c, sp);
-        // Moz = M_CoR + xc Fy − yc Fx (physics.md; the paper prints the sign wrong).
+        // Moz = M_CoR + xc Fy − yc Fx (docs/model.md; the paper prints the sign wrong).
         let scale = s.moment_scale() * (1.0 + c[0].hypot(c[1]) / s.sole.lever_arm());
         close("Moz transfer", f.mz, f.m_cor + c[0] * f.fy - c[1] * f.fx, scale)?;
         // |F| ≤ μ Fz, M_CoR opposes the spin.

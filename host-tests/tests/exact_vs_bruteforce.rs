@@ -1,5 +1,5 @@
 //! The exact model's friction for a given CoR (Eqs. 19–22) against an independent brute-force
-//! integrator written here from `physics.md`, not from the model's closed forms.
+//! integrator written here from `docs/model.md`, not from the model's closed forms.
 //!
 //! The integrator works in polar coordinates centred at the CoR `c`: with `p = c + r (cos θ, sin θ)`
 //! the `1/r` of the friction integrands cancels against `dA = r dr dθ`, so every integrand is a
@@ -77,7 +77,7 @@ impl Plane {
     }
 }
 
-/// Eqs. 6–12, from physics.md.
+/// Eqs. 6–12, from docs/model.md.
 fn linear_plane(sole: Sole, fz: f64, zmp: [f64; 2]) -> Plane {
     match sole {
         Sole::Rectangle { l, w } => Plane {
@@ -772,7 +772,7 @@ fn report(title: &str, err: &MaxErr, failures: &[String]) {
 
 #[test]
 fn brute_force_is_accurate_on_known_values() {
-    // The integrator itself, on closed forms physics.md gives (ZMP at the centre, CoR at o):
+    // The integrator itself, on closed forms docs/model.md gives (ZMP at the centre, CoR at o):
     // M_CoR = -μ Fz (2/3) R for the circle and the rectangle formula; and the moments of the
     // uniform pressure about an off-centre point equal Fz, 0, 0.
     let (mu, fz) = (0.6, 176.4);
@@ -1007,7 +1007,7 @@ fn clipped_pressure_99_percent_to_the_edge() {
 }
 
 #[test]
-#[ignore = "model bug: CoRs 1e3 L from a 99.9 % strip, m_cor off by 4e-9 (MODEL_BUGS.md 1)"]
+#[ignore = "model bug: CoRs 1e3 L from a 99.9 % strip, m_cor off by 4e-9 (docs/model-notes.md 1)"]
 fn clipped_pressure_99_9_percent_to_the_edge() {
     // Slivers: a strip 0.3 mm high on the rectangle, a cap 0.3 mm high on the circle.
     compare_near_edge("clipped, 99.9 % to the edge", &[0.999]);

@@ -1,5 +1,5 @@
 //! The numbers behind the paper's figures (Figs. 5–9, 11–13), checked at their closed-form ends:
-//! pure rotation about the centre gives the closed-form maximum moment (Eq. 37, physics.md), pure
+//! pure rotation about the centre gives the closed-form maximum moment (Eq. 37, docs/model.md), pure
 //! translation gives `|F| = μ Fz` with no moment about the centre (ZMP at the centre).
 
 use soleguard::{Sole, Spin};
@@ -99,7 +99,7 @@ fn axis_scans_of_figs_5_to_9() {
     let lam = 0.3;
     let c1 = circle.friction_at_cor([lam, 0.0], Spin::Ccw);
     assert!(c1.fx.abs() < 1e-9, "Fλ = 0 on the ray");
-    // Moz = M_CoR + xc Fy - yc Fx (physics.md).
+    // Moz = M_CoR + xc Fy - yc Fx (docs/model.md).
     assert!((c1.mz - (c1.m_cor + lam * c1.fy)).abs() < 1e-9);
 }
 

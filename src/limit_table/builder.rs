@@ -55,7 +55,7 @@ pub struct Budget {
     /// Extra guard as a fraction of each node's value (relative to `u`).
     pub guard_relative: f32,
     /// Sweep density per check ZMP, in multiples of the fine points per face axis
-    /// ([`LoadedSurface::sweep`](super::surface::LoadedSurface::sweep) gets `n = sweep · that`).
+    /// ([`LoadedSurface::sweep`] gets `n = sweep · that`).
     pub sweep: usize,
     /// `max_error` holds at check ZMPs whose every folded table coordinate is at most this;
     /// beyond it (the last sliver before the rim) `beyond_max_error` does.

@@ -5,6 +5,7 @@
 
 /// Face index and in-face coordinates `(x, y) ∈ [-1, 1]²` of `q`; `None` for the zero vector or NaN.
 #[inline]
+#[cfg_attr(not(test), allow(dead_code))] // the lookup uses `to_face_parts`; the tests this
 pub fn to_face(q: [f32; 3]) -> Option<(usize, f32, f32)> {
     to_face_parts(q).map(|(k, u, v, inv)| (k, u * inv, v * inv))
 }

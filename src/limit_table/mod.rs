@@ -23,14 +23,14 @@
 //! - **`1/r` rather than the gauge on a face**: in these coordinates `W` is close to the unit
 //!   ball, so `1/r` varies by some ten percent where the face gauge `|q|∞ · g(face point)` would
 //!   carry the ball's whole curvature. `|q|` is the Euclidean norm, from a bit-trick reciprocal
-//!   square root with two Newton steps ([`fastmath`]), not `libm::sqrtf`.
-//! - **Cube map of the direction** ([`direction`]): the face is the largest component, the
+//!   square root with three Newton steps (`soleguard::fastmath`), not `libm::sqrtf`.
+//! - **Cube map of the direction**: the face is the largest component, the
 //!   coordinates are the other two divided by it — one division, no trigonometry — and the face
 //!   edges (where the map folds) are grid lines. Central symmetry (`W = −W`) leaves 3 faces.
 //! - **Symmetry folds of the ZMP**: rectangle — the mirrors `x → −x` (`Fx, τ → −Fx, −τ`) and
 //!   `y → −y` put the ZMP in the first quadrant (table axes `px/l`, `py/w`); circle — rotating the
 //!   load so that the ZMP lies on `+x` leaves one ZMP axis, `|p|/R`.
-//! - **ZMP axes as runs of uniform segments** ([`grid`]): denser near the edge where the clipped
+//! - **ZMP axes as runs of uniform segments** ([`Axis`]): denser near the edge where the clipped
 //!   pressure patch shrinks and `W` changes fastest, yet a cell is found without a search (a
 //!   bin map prepared at compile time).
 //! - **Fixed point**: node values are `u16` with one scale per table; the `σ` data is `f32`.
@@ -42,7 +42,7 @@
 //! at every check point `u_table ≥ u_exact`. A table whose band exceeds the budget is an error
 //! naming the worst point.
 //!
-//! # The lookup, operation by operation ([`table::Table::utilization`])
+//! # The lookup, operation by operation ([`Table::utilization`])
 //! Moment about the ZMP and the fold (a few multiply-adds, sign flips; circle: one `rsqrt` and a
 //! 2×2 rotation), two bin-map cell lookups for the ZMP, `σ` (rectangle: `1/σ` bilinear, 4
 //! loads; circle: a cubic, 4 loads and one division), the norm (`rsqrt`), the cube face (3
@@ -53,16 +53,29 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod builder;
+#[doc(hidden)] // `Worst` appears in `builder`'s certificate; the checking itself is internal.
 pub mod certify;
-pub mod direction;
+pub(crate) mod direction;
+mod errors;
+// The crate-level `soleguard::fastmath` (the monitor uses it too). The file sits beside
+// `lib.rs`; it is included here by path because `build.rs` compiles this folder on its own.
+#[doc(hidden)]
+#[path = "../fastmath.rs"]
 pub mod fastmath;
-pub mod generate;
-pub mod grid;
+pub(crate) mod generate;
+pub(crate) mod grid;
 pub mod surface;
-pub mod table;
+pub(crate) mod table;
 
 pub use grid::{Axis, Segment};
 pub use table::{Table, TableShape};
+// Named by the crate's API but not by `build.rs`, which includes this folder too.
+#[allow(unused_imports)]
+pub use {
+    generate::GenError,
+    grid::{AxisError, MAX_BINS, MAX_SEGMENTS, PREPARED_BYTES, ROUNDING_SLACK},
+    table::{Folded, RIM_ROUNDING, RIM_SIGMA_FACTOR, TableError, tau_rounding},
+};
 
 #[cfg(test)]
 mod tests;

@@ -2,7 +2,7 @@
 //! supply (paper Eqs. 6–22, Appendices A and B). This is the exact (f64) model's public face.
 //!
 //! The signatures are the contract between the model, the tables, the monitor and the host
-//! tests. Conventions (physics.md): forces and moments are friction *on the sole*, moments about
+//! tests. Conventions (docs/model.md): forces and moments are friction *on the sole*, moments about
 //! the sole centre `o` unless named otherwise, `Spin::Ccw` (`s = +1`) is counter-clockwise
 //! sliding seen from above.
 

@@ -1,6 +1,6 @@
 //! Normal pressure under the sole: the linear law (Eqs. 6–12) and the clipped partial-contact law
 //! `ρ = max(0, a x + b y + c)` fitted to the same three moments `∫ρ = Fz`, `∫xρ = Fz px`,
-//! `∫yρ = Fz py` (physics.md, "Normal pressure").
+//! `∫yρ = Fz py` (docs/model.md, "Normal pressure").
 
 use super::gauss::gl16;
 use super::sole::Sole;
@@ -146,7 +146,7 @@ impl Pressure {
     }
 }
 
-/// Linear-law coefficients `(a, b, ρ0)` (Eqs. 6–12, physics.md).
+/// Linear-law coefficients `(a, b, ρ0)` (Eqs. 6–12, docs/model.md).
 fn linear_coefficients(sole: Sole, fz: f64, zmp: [f64; 2]) -> (f64, f64, f64) {
     match sole {
         Sole::Rectangle { l, w } => (

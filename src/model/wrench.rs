@@ -88,6 +88,27 @@ pub enum MountingError {
     NotARotation,
 }
 
+impl core::fmt::Display for MountingError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            MountingError::NonFinite => {
+                "mounting: a rotation, offset or mass_centre component or mass_below is NaN or \
+                 infinite"
+            }
+            MountingError::NegativeMass => {
+                "mounting: mass_below is negative (the mass below the sensor, kg, is >= 0)"
+            }
+            MountingError::NotARotation => {
+                "mounting: rotation is not orthonormal with determinant +1 (row i = sole axis i \
+                 in sensor axes, sensor -> sole; determinant -1 means a mirrored axis, usually a \
+                 sensor's flipped-z or left-handed sign convention)"
+            }
+        })
+    }
+}
+
+impl core::error::Error for MountingError {}
+
 impl<T: Real> Mounting<T> {
     /// Sensor axes = sole axes, sensor origin `height` (m) above the sole centre, no mass below.
     pub fn aligned(height: T) -> Self {

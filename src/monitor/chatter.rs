@@ -24,11 +24,6 @@ pub struct ChatterWatch {
 }
 
 impl ChatterWatch {
-    /// `true` while the contact chatters.
-    pub fn chatter(&self) -> bool {
-        self.chatter
-    }
-
     /// No run, no chatter (after a stale gap or a reset).
     pub fn reset(&mut self) {
         *self = Self::default();

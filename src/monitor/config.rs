@@ -5,6 +5,7 @@
 
 use crate::model::sole::{Sole, SoleError};
 use crate::model::wrench::{Mounting, MountingError};
+use crate::tables::LimitTableError;
 
 /// Everything [`super::Monitor::new`] needs; `limit` answers the slip question for this `sole`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -137,7 +138,7 @@ pub const MAX_UTILIZATION_THRESHOLD: f32 = 100.0;
 
 /// Why a [`Config`] was rejected. The ranges (the `MIN_*`/`MAX_*` constants of this module) are
 /// wide for any robot and guarantee that no `f32` overflow can occur while monitoring.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ConfigError {
     /// The sole is not a valid sole.
@@ -161,6 +162,28 @@ pub enum ConfigError {
     /// A sensor full scale is non-finite, `≤ 0` or above [`MAX_FULL_SCALE`], or `max_gap_us` is
     /// zero or `≥ 2³¹` µs.
     Sensor,
+    /// The friction-limit table does not fit the sole (from [`LimitTable::for_sole`]).
+    ///
+    /// [`LimitTable::for_sole`]: crate::tables::LimitTable::for_sole
+    Table(LimitTableError),
+}
+
+impl From<SoleError> for ConfigError {
+    fn from(e: SoleError) -> Self {
+        ConfigError::Sole(e)
+    }
+}
+
+impl From<MountingError> for ConfigError {
+    fn from(e: MountingError) -> Self {
+        ConfigError::Mounting(e)
+    }
+}
+
+impl From<LimitTableError> for ConfigError {
+    fn from(e: LimitTableError) -> Self {
+        ConfigError::Table(e)
+    }
 }
 
 impl core::fmt::Display for ConfigError {
@@ -216,11 +239,21 @@ impl core::fmt::Display for ConfigError {
                 "sensor: force_max and moment_max must be finite, > 0 and at most \
                  {MAX_FULL_SCALE}; max_gap_us must be 1 to 2^31 - 1 µs"
             ),
+            Self::Table(e) => write!(f, "{e}"),
         }
     }
 }
 
-impl core::error::Error for ConfigError {}
+impl core::error::Error for ConfigError {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::Sole(e) => Some(e),
+            Self::Mounting(e) => Some(e),
+            Self::Table(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 impl Default for ContactThresholds {
     /// 20 N to enter, 10 N to leave (an 18 kg robot's foot carries ~176 N), 50 N of pull is a fault.

@@ -12,15 +12,15 @@
 //! repeated time, pull) or a no-contact sample reports its own state but counts neither for nor
 //! against a tip or slip level; the evidence is dropped only once such samples cover more than
 //! `hold_us`, or at a stale gap (`max_gap_us`). Contact that keeps switching is
-//! [`Fault::Chatter`] (see [`chatter`]) until it is steady again.
+//! [`Fault::Chatter`] until it is steady again.
 
-pub mod chatter;
+mod chatter;
 pub mod config;
-pub mod debounce;
-pub mod events;
-pub mod frame;
-pub mod status;
-pub mod tip;
+mod debounce;
+mod events;
+mod frame;
+mod status;
+mod tip;
 pub mod yaw;
 
 pub use config::{
@@ -30,7 +30,7 @@ pub use events::{Event, EventQueue};
 pub use status::{Fault, Sample, SlipKind, State, Status};
 pub use yaw::{YawCompensation, YawError, YawModel};
 
-use crate::limit_table::fastmath;
+use crate::fastmath;
 use crate::model::sole::Sole;
 use crate::model::wrench::Wrench;
 use crate::slip_limit::{SlipLimit, SlipQuery};
@@ -129,6 +129,35 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
     }
 
     /// Judges one sample: returns its status and queues an [`Event`] if the state changed.
+    ///
+    /// `sample.wrench` is what the leg exerts on the foot in sensor axes (the configured
+    /// [`Mounting`](crate::Mounting) turns it into the ground reaction in sole axes); `sample.t` is
+    /// a wrapping µs timestamp. A level (tip or slip) is raised only once the samples beyond its
+    /// threshold cover the debounce time, 3 ms by default:
+    ///
+    /// ```
+    /// use soleguard::{Config, Monitor, Mounting, Sample, Sole, State, Wrench, tables};
+    ///
+    /// let sole = Sole::rectangle(0.104, 0.0708).unwrap(); // half-length along x, half-width (m)
+    /// let limit = tables::shipped_for(sole).unwrap(); // the paper's aspect ratio ships
+    /// let mut foot: Monitor<_> =
+    ///     Monitor::new(Config::new(limit, sole, 0.6, Mounting::aligned(0.0))).unwrap();
+    /// // 176.4 N on the foot, pushed 130 N forward: above μ·Fz = 105.8 N.
+    /// let push = |ms: u32, fx: f32| Sample {
+    ///     t: ms * 1000,
+    ///     wrench: Wrench::new([-fx, 0.0, -176.4], [0.0; 3]),
+    ///     saturated: false,
+    /// };
+    /// assert_eq!(foot.update(push(0, 0.0)).state, State::Stable);
+    /// let first = foot.update(push(1, 130.0));
+    /// assert!(first.utilization > 1.0);
+    /// assert_eq!(first.state, State::Stable); // one sample does not confirm a slip
+    /// let states: Vec<State> = (2..8).map(|ms| foot.update(push(ms, 130.0)).state).collect();
+    /// assert!(matches!(states.last(), Some(State::Slipping(_))));
+    /// // NaN is a fault for that sample, not a panic or a NaN status.
+    /// let bad = foot.update(push(8, f32::NAN));
+    /// assert!(matches!(bad.state, State::Fault(_)) && bad.utilization == 0.0);
+    /// ```
     pub fn update(&mut self, sample: Sample) -> Status {
         let t = sample.t;
         let (time_fault, dt_us) = self.check_time(t);
@@ -431,7 +460,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
 }
 
 /// `true` iff `0 ≤ μ_required ≤ MAX_MU_REQUIRED` (false for NaN): one unsigned compare of the
-/// ordered key ([`debounce::key`]), since negative floats (sign bit set) and NaN have larger
+/// ordered key (`debounce::key`), since negative floats (sign bit set) and NaN have larger
 /// patterns than any non-negative float up to the limit.
 #[inline]
 fn covered(mu_required: f32) -> bool {

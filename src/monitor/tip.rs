@@ -2,7 +2,7 @@
 //! no division and at most one (fast) square root. Same values as [`Sole::tip_margin`] and
 //! [`Sole::normalized_tip_margin`] (tested), which stay the reference.
 
-use crate::limit_table::fastmath::sqrt;
+use crate::fastmath::sqrt;
 use crate::model::sole::Sole;
 
 /// A sole prepared for the per-sample tip test.

@@ -43,6 +43,23 @@ pub struct YawCompensation {
     pub limited: bool,
 }
 
+impl core::fmt::Display for YawError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            YawError::NonFinite => {
+                "yaw model: body_inertia, swing_inertia or max_swing_acceleration is NaN or \
+                 infinite"
+            }
+            YawError::NonPositive => {
+                "yaw model: need body_inertia >= 0, swing_inertia > 0 (kg m^2) and \
+                 max_swing_acceleration > 0 (rad/s^2)"
+            }
+        })
+    }
+}
+
+impl core::error::Error for YawError {}
+
 impl YawModel {
     /// From the body's yaw inertia about `o`, `J_b` (kg·m², ≥ 0), the swing foot's inertia about
     /// its own rotation axis, `J_s` (kg·m², > 0), and the swing-foot joint's acceleration limit (rad/s², > 0).

@@ -212,6 +212,32 @@ pub enum Error<E> {
     Timeout,
 }
 
+impl<E: core::fmt::Debug> core::fmt::Display for Error<E> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Error::Spi(e) => write!(f, "ADS131M06: SPI bus error {e:?}"),
+            Error::Drdy => f.write_str("ADS131M06: the DRDY pin could not be read"),
+            Error::Crc { received, computed } => write!(
+                f,
+                "ADS131M06: output CRC {received:#06x} sent, {computed:#06x} computed over the \
+                 frame (wiring, SPI mode 1 or the word length?)"
+            ),
+            Error::Framing { expected, received } => write!(
+                f,
+                "ADS131M06: response word {received:#06x}, expected {expected:#06x} (word length \
+                 out of step?)"
+            ),
+            Error::WrongId(id) => write!(
+                f,
+                "ADS131M06: ID/RESET response {id:#06x} is not an ADS131M06's (0x26xx / 0xFF26)"
+            ),
+            Error::Timeout => f.write_str("ADS131M06: DRDY did not go low within the timeout"),
+        }
+    }
+}
+
+impl<E: core::fmt::Debug> core::error::Error for Error<E> {}
+
 /// ADS131M06 driver; owns the SPI device, the DRDY input and a delay.
 #[derive(Debug)]
 pub struct Ads131m06<SPI, DRDY, D> {
