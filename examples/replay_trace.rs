@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             .ok_or(format!("{mounting_path}: no `{key}`"))?;
         let value = line.split_once('=').map_or("", |(_, v)| v);
         value
-            .split(|c: char| c == ',' || c == '[' || c == ']')
+            .split([',', '[', ']'])
             .map(str::trim)
             .filter(|s| !s.is_empty())
             .map(|s| {

@@ -103,3 +103,8 @@ pub use monitor::{Config, ConfigError, Event, Fault, Monitor, Sample, SlipKind, 
 pub use slip_limit::{SlipLimit, SlipQuery};
 pub use status_frame::{FrameError, StatusFrame};
 pub use tables::{LimitTable, LimitTableError};
+
+/// The README's Rust snippets, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
