@@ -729,6 +729,46 @@ fn generator_hash(manifest: &Path) -> Fnv {
             rs_files(manifest, dir, &mut files);
         }
     }
+    // Files the included modules pull in by `#[path]` themselves (e.g. `limit_table`'s
+    // `#[path = "../fastmath.rs"]`), relative to the including file's folder.
+    let mut i = 0;
+    while i < files.len() {
+        let f = files[i].clone();
+        i += 1;
+        if f == "build.rs" {
+            continue;
+        }
+        let Ok(text) = std::fs::read_to_string(manifest.join(&f)) else {
+            continue;
+        };
+        let base = Path::new(&f).parent().unwrap_or(Path::new(""));
+        for line in text.lines() {
+            let Some(rel) = line
+                .trim()
+                .strip_prefix("#[path = \"")
+                .and_then(|r| r.strip_suffix("\"]"))
+            else {
+                continue;
+            };
+            // Normalise `a/b/../c.rs` to `a/c.rs`.
+            let joined = base.join(rel).to_string_lossy().into_owned();
+            let mut parts: Vec<&str> = Vec::new();
+            for c in joined.split('/') {
+                match c {
+                    ".." => {
+                        parts.pop();
+                    }
+                    "." | "" => {}
+                    c => parts.push(c),
+                }
+            }
+            let path = parts.join("/");
+            if !files.contains(&path) {
+                println!("cargo:rerun-if-changed={path}");
+                files.push(path);
+            }
+        }
+    }
     files.sort();
     files.dedup();
     eprintln!("generator sources hashed: {files:?}");

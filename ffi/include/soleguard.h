@@ -30,14 +30,14 @@
 /**
  * Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
  */
-#define SOLEGUARD_MONITOR_SIZE 556
+#define SOLEGUARD_MONITOR_SIZE 540
 #endif
 
 #if defined(SOLEGUARD_POINTER_64)
 /**
  * Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
  */
-#define SOLEGUARD_MONITOR_SIZE 584
+#define SOLEGUARD_MONITOR_SIZE 568
 #endif
 
 #if defined(SOLEGUARD_POINTER_32)

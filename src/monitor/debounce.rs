@@ -18,14 +18,14 @@ use super::config::Debounce;
 /// An alarm level: ok, risk, failure.
 pub type Level = u8;
 
-/// Debounced level with the time (µs) the rising and falling evidence of levels 1 and 2 covers.
+/// Debounced level with the time (µs) the evidence of levels 1 and 2 covers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Debounced {
     level: Level,
-    /// `[level 1, level 2]`: time of consecutive samples with enter level `≥ k`.
-    rising_us: [u32; 2],
-    /// `[level 1, level 2]`: time of consecutive samples with leave level `< k`.
-    falling_us: [u32; 2],
+    /// `[level 1, level 2]`: `+` the time of consecutive samples with enter level `≥ k`, or `−`
+    /// the time of consecutive samples with leave level `< k`. One signed counter per level
+    /// holds both, because the two never run at once (leave level `≥` enter level).
+    evidence_us: [i32; 2],
 }
 
 /// [`Debounce`] prepared for the hot path: each duration with the most one sample counts
@@ -84,25 +84,26 @@ impl Debounced {
     /// thresholds; taken as at least `enter`). Returns `true` when the confirmed level changed.
     pub fn update(&mut self, enter: Level, stay: Level, dt_us: u32, d: &Timing) -> bool {
         let stay = if stay < enter { enter } else { stay };
-        let (c_in, c_out) = (credit(dt_us, d.enter_cap), credit(dt_us, d.leave_cap));
+        // Durations are at most 1 s (validated), so the credits and sums fit `i32`.
+        let (c_in, c_out) = (
+            credit(dt_us, d.enter_cap) as i32,
+            credit(dt_us, d.leave_cap) as i32,
+        );
         let mut up = 0;
         let mut keep = 0;
         for k in 1..=2u8 {
-            let i = (k - 1) as usize;
-            self.rising_us[i] = if enter >= k {
-                self.rising_us[i].saturating_add(c_in)
+            let e = &mut self.evidence_us[(k - 1) as usize];
+            *e = if enter >= k {
+                (if *e > 0 { *e } else { 0 }).saturating_add(c_in)
+            } else if stay < k {
+                (if *e < 0 { *e } else { 0 }).saturating_sub(c_out)
             } else {
                 0
             };
-            self.falling_us[i] = if stay < k {
-                self.falling_us[i].saturating_add(c_out)
-            } else {
-                0
-            };
-            if self.rising_us[i] >= d.enter_us {
+            if *e >= d.enter_us as i32 {
                 up = k;
             }
-            if k <= self.level && self.falling_us[i] < d.leave_us {
+            if k <= self.level && -*e < d.leave_us as i32 {
                 keep = k;
             }
         }
