@@ -73,8 +73,11 @@ pub struct Validation {
     pub rim_loads: u64,
     /// Loads with `u_table < u_exact (1 − SLACK)`.
     pub below_exact: u64,
-    /// Loads the table or the model did not answer (must be 0: every ZMP is strictly inside).
+    /// Loads the table did not answer (must be 0: every ZMP is strictly inside).
     pub unanswered: u64,
+    /// Loads the exact model could not judge (a ZMP within rounding of the edge in `f64`, or
+    /// an `f32` overflow of the wrench): not a table miss, counted apart.
+    pub model_unanswered: u64,
     /// Surface loads whose table answer was below `m`, re-judged against the exact
     /// utilization of the f32-rounded wrench (solved).
     pub resolved: u64,
@@ -97,6 +100,7 @@ impl Validation {
         self.rim_loads += o.rim_loads;
         self.below_exact += o.below_exact;
         self.unanswered += o.unanswered;
+        self.model_unanswered += o.model_unanswered;
         self.resolved += o.resolved;
         if o.min.relative < self.min.relative || self.loads == o.loads {
             self.min = o.min;
@@ -205,7 +209,7 @@ fn run(table: &LimitTable<'_>, sole: Sole, kind: LoadKind, n: u64, seed: u64) ->
             v.rim_loads += 1;
         }
         let Ok(contact) = Contact::new(sole, 1.0, fz, zmp, PressureLaw::Clipped) else {
-            v.unanswered += 1;
+            v.model_unanswered += 1;
             continue;
         };
         // The load in N, N·m, rounded to what the f32 lookup receives.
@@ -248,7 +252,7 @@ fn run(table: &LimitTable<'_>, sole: Sole, kind: LoadKind, n: u64, seed: u64) ->
         };
         let wf = [w[0] as f32, w[1] as f32, w[2] as f32];
         if !wf.iter().all(|x| x.is_finite()) {
-            v.unanswered += 1;
+            v.model_unanswered += 1;
             continue;
         }
         let u_exact = match kind {
@@ -263,7 +267,7 @@ fn run(table: &LimitTable<'_>, sole: Sole, kind: LoadKind, n: u64, seed: u64) ->
                         match contact.utilization([wr[0], wr[1]], wr[2]) {
                             Ok(u) if u.is_finite() && u > 0.0 => u,
                             _ => {
-                                v.unanswered += 1;
+                                v.model_unanswered += 1;
                                 continue;
                             }
                         }
@@ -274,7 +278,7 @@ fn run(table: &LimitTable<'_>, sole: Sole, kind: LoadKind, n: u64, seed: u64) ->
             LoadKind::Direction => match exact_of_rounded {
                 Some(u) if u.is_finite() && u > 0.0 => u,
                 _ => {
-                    v.unanswered += 1;
+                    v.model_unanswered += 1;
                     continue;
                 }
             },

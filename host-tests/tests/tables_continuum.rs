@@ -16,6 +16,8 @@ fn check(sole: Sole, surface: u64, direction: u64, seed: u64) {
         assert_eq!(v.loads, n);
         assert!(v.rim_loads > n / 3, "{v:?}");
         assert_eq!(v.unanswered, 0, "{budget:?} {kind:?}: {v:?}");
+        // The exact model refuses a ZMP within f64 rounding of the edge: rare, not a table miss.
+        assert!(v.model_unanswered <= n / 100_000, "{kind:?}: {v:?}");
         assert_eq!(v.below_exact, 0, "{budget:?} {kind:?}: worst {:?}", v.min);
         // Useful where it must be: within 10 % from 95 % to 99.5 % of the way to the edge.
         assert!(v.max_band <= 0.10, "{kind:?}: {v:?}");

@@ -45,9 +45,9 @@ fn main() -> ExitCode {
         ("RECT_PAPER", Sole::rectangle(0.104, 0.0708).unwrap()),
     ];
     println!(
-        "| table | loads | kind | rim-band loads | below exact (slack {SLACK:.0e}) | unanswered | min rel. error | max rel. error ≤95 % | 95–99.5 % | 99.5–99.95 % | loads >99.95 % (rim bound) | seconds |"
+        "| table | loads | kind | rim-band loads | below exact (slack {SLACK:.0e}) | table unanswered | model unanswered | min rel. error | max rel. error ≤95 % | 95–99.5 % | 99.5–99.95 % | loads >99.95 % (rim bound) | seconds |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut bad = false;
     for (name, sole) in soles {
         let table = LimitTable::for_sole(
@@ -66,11 +66,12 @@ fn main() -> ExitCode {
             let v = validate(&table, sole, kind, n, threads, seed);
             bad |= v.below_exact > 0 || v.unanswered > 0;
             println!(
-                "| `{name}` | {} | {kind:?} | {} | {} | {} | {:+.2e} | {:+.4} | {:+.4} | {:+.4} | {} | {:.0} |",
+                "| `{name}` | {} | {kind:?} | {} | {} | {} | {} | {:+.2e} | {:+.4} | {:+.4} | {:+.4} | {} | {:.0} |",
                 v.loads,
                 v.rim_loads,
                 v.below_exact,
                 v.unanswered,
+                v.model_unanswered,
                 v.min.relative,
                 v.max_inner,
                 v.max_band,
