@@ -83,6 +83,12 @@ impl Debounced {
     /// history): its `enter` level (with the enter thresholds) and `stay` level (with the leave
     /// thresholds; taken as at least `enter`). Returns `true` when the confirmed level changed.
     pub fn update(&mut self, enter: Level, stay: Level, dt_us: u32, d: &Timing) -> bool {
+        // The common case on the ground: level 0 and nothing to rise to. Falling evidence only
+        // matters for a level above 0 and rising evidence restarts: the same as the loop below.
+        if (self.level | enter) == 0 {
+            self.evidence_us = [0; 2];
+            return false;
+        }
         let stay = if stay < enter { enter } else { stay };
         // Durations are at most 1 s (validated), so the credits and sums fit `i32`.
         let (c_in, c_out) = (
