@@ -531,8 +531,14 @@ fn report_lines(j: &Job, built: &[Built], rc: &RimCheck) -> Vec<String> {
     }
     for (p, b) in j.parts.iter().zip(built) {
         let w = &b.cert.worst;
+        let budget = match (p.budget.accurate_to, p.budget.beyond_max_error) {
+            (Some(a), Some(beyond)) => {
+                format!("{} up to {a}, {beyond} beyond", p.budget.max_error)
+            }
+            _ => format!("{}", p.budget.max_error),
+        };
         v.push(format!(
-            "{REPORT_WORST}- `{}`: largest error {:.5} at `u = {}`, ZMP ({:.4}, {:.4}), direction ({:.4}, {:.4}, {:.4}); budget {} at `u = {}`.",
+            "{REPORT_WORST}- `{}`: largest error {:.5} at `u = {}`, ZMP ({:.4}, {:.4}), direction ({:.4}, {:.4}, {:.4}); budget {budget} at `u = {}`.",
             p.name,
             w.error * p.budget.u_max,
             p.budget.u_max,
@@ -541,7 +547,6 @@ fn report_lines(j: &Job, built: &[Built], rc: &RimCheck) -> Vec<String> {
             w.direction[0],
             w.direction[1],
             w.direction[2],
-            p.budget.max_error,
             p.budget.u_max
         ));
     }
