@@ -621,7 +621,7 @@ fn check_rim_bound(j: &Job, built: &[Built]) -> RimCheck {
     let model = ExactSurface::new(j.shape).expect("reference sole");
     let rc = check_rim(&table, &model, 12);
     assert!(
-        rc.failed == 0 && rc.min_ratio >= 1.0,
+        rc.is_conservative(),
         "table spec {}: the rim bound is not conservative: {rc:?}",
         j.spec_path
     );
@@ -687,6 +687,13 @@ fn check_cached(committed: &str, inputs: u64) -> Result<(), &'static str> {
     Ok(())
 }
 
+/// The file a `#[path = "…"]` line names, if `line` is one.
+fn path_attribute(line: &str) -> Option<&str> {
+    line.trim()
+        .strip_prefix("#[path = \"")
+        .and_then(|r| r.strip_suffix("\"]"))
+}
+
 /// Hash of what a table depends on besides its spec: the cache format and every source file of
 /// the generator — `build.rs` and the modules it includes by `#[path]` with their submodules
 /// (`src/model/**.rs`, `src/limit_table/**.rs`), by relative path. Prints their
@@ -713,11 +720,7 @@ fn generator_hash(manifest: &Path) -> Fnv {
     let mut files = vec!["build.rs".to_string()];
     println!("cargo:rerun-if-changed=build.rs");
     for line in this.lines() {
-        let Some(module) = line
-            .trim()
-            .strip_prefix("#[path = \"")
-            .and_then(|r| r.strip_suffix("\"]"))
-        else {
+        let Some(module) = path_attribute(line) else {
             continue;
         };
         // `x/mod.rs` has its submodules in `x/`; so has `x.rs`.
@@ -748,11 +751,7 @@ fn generator_hash(manifest: &Path) -> Fnv {
         };
         let base = Path::new(&f).parent().unwrap_or(Path::new(""));
         for line in text.lines() {
-            let Some(rel) = line
-                .trim()
-                .strip_prefix("#[path = \"")
-                .and_then(|r| r.strip_suffix("\"]"))
-            else {
+            let Some(rel) = path_attribute(line) else {
                 continue;
             };
             // Normalise `a/b/../c.rs` to `a/c.rs`.

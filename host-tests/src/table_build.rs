@@ -45,18 +45,12 @@ impl Runner for Threads {
     }
 }
 
-/// A table owned by the host, with its certificate.
+/// A table built at run time, with its certificates.
 #[derive(Clone, Debug)]
 pub struct OwnedTable {
-    shape: TableShape,
-    segments: [Vec<Segment>; 3],
-    rotation_sub: u16,
-    rotation: Vec<f32>,
-    value_scale: f32,
-    values: Vec<u16>,
-    /// The rim parts, built like the template's (leaked: a run-time table lives as long as the
-    /// tool that built it, and a `Table` borrows its parts).
-    rim: &'static [Table<'static>],
+    /// The main grid with its rim parts; its data is leaked: a run-time table lives as long as
+    /// the tool that built it, and a `Table` borrows its parts.
+    table: Table<'static>,
     /// What the certification measured (the main grid).
     pub certificate: Certificate,
     /// The certificates of the rim parts.
@@ -66,18 +60,9 @@ pub struct OwnedTable {
 }
 
 impl OwnedTable {
-    /// A borrowed view, usable with [`soleguard::LimitTable::for_sole`].
+    /// The table, usable with [`soleguard::LimitTable::for_sole`].
     pub fn table(&self) -> Table<'_> {
-        Table {
-            shape: self.shape,
-            zmp: [Axis::new(&self.segments[0]), Axis::new(&self.segments[1])],
-            direction: Axis::new(&self.segments[2]),
-            rotation_sub: self.rotation_sub,
-            rotation: &self.rotation,
-            value_scale: self.value_scale,
-            values: &self.values,
-            rim: self.rim,
-        }
+        self.table
     }
 }
 
@@ -106,10 +91,10 @@ fn build_part(
     let geometry = Table {
         shape,
         zmp: [
-            soleguard::limit_table::Axis::new(leak(template.zmp[0].segments)),
-            soleguard::limit_table::Axis::new(leak(template.zmp[1].segments)),
+            Axis::new(leak(template.zmp[0].segments)),
+            Axis::new(leak(template.zmp[1].segments)),
         ],
-        direction: soleguard::limit_table::Axis::new(leak(template.direction.segments)),
+        direction: Axis::new(leak(template.direction.segments)),
         rotation: &[],
         values: &[],
         rim: &[],
@@ -165,11 +150,10 @@ pub fn build_like(
         rim_certificates.push(c);
     }
     let rim: &'static [Table<'static>] = Box::leak(rim.into_boxed_slice());
-    let whole = Table { rim, ..main };
+    let table = Table { rim, ..main };
     let model = ExactSurface::new(shape).ok_or(BuildError::Buffer)?;
-    let rim_check = check_rim_bound(&whole, &model, 12);
-    // NaN ratio fails too.
-    if rim_check.failed > 0 || rim_check.min_ratio.is_nan() || rim_check.min_ratio < 1.0 {
+    let rim_check = check_rim_bound(&table, &model, 12);
+    if !rim_check.is_conservative() {
         return Err(BuildError::Check(soleguard::limit_table::certify::Worst {
             zmp: rim_check.at,
             direction: [0.0; 3],
@@ -177,17 +161,7 @@ pub fn build_like(
         }));
     }
     Ok(OwnedTable {
-        shape,
-        segments: [
-            main.zmp[0].segments.to_vec(),
-            main.zmp[1].segments.to_vec(),
-            main.direction.segments.to_vec(),
-        ],
-        rotation_sub: main.rotation_sub,
-        rotation: main.rotation.to_vec(),
-        value_scale: main.value_scale,
-        values: main.values.to_vec(),
-        rim,
+        table,
         certificate,
         rim_certificates,
         rim_check,

@@ -95,6 +95,17 @@ pub struct Validation {
 }
 
 impl Validation {
+    /// No loads yet (the smallest error `+∞`).
+    fn empty() -> Self {
+        Validation {
+            min: WorstLoad {
+                relative: f64::INFINITY,
+                ..WorstLoad::default()
+            },
+            ..Validation::default()
+        }
+    }
+
     fn merge(&mut self, o: &Validation) {
         self.loads += o.loads;
         self.rim_loads += o.rim_loads;
@@ -102,7 +113,7 @@ impl Validation {
         self.unanswered += o.unanswered;
         self.model_unanswered += o.model_unanswered;
         self.resolved += o.resolved;
-        if o.min.relative < self.min.relative || self.loads == o.loads {
+        if o.min.relative < self.min.relative {
             self.min = o.min;
         }
         self.max_inner = self.max_inner.max(o.max_inner);
@@ -166,13 +177,7 @@ pub fn validate(
     seed: u64,
 ) -> Validation {
     let threads = threads.max(1);
-    let mut total = Validation {
-        min: WorstLoad {
-            relative: f64::INFINITY,
-            ..WorstLoad::default()
-        },
-        ..Validation::default()
-    };
+    let mut total = Validation::empty();
     let parts: Vec<Validation> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
             .map(|k| {
@@ -190,13 +195,7 @@ pub fn validate(
 
 fn run(table: &LimitTable<'_>, sole: Sole, kind: LoadKind, n: u64, seed: u64) -> Validation {
     let mut rng = Rng(seed);
-    let mut v = Validation {
-        min: WorstLoad {
-            relative: f64::INFINITY,
-            ..WorstLoad::default()
-        },
-        ..Validation::default()
-    };
+    let mut v = Validation::empty();
     let lever = sole.lever_arm();
     for i in 0..n {
         let zf = random_zmp(sole, &mut rng, i % 2 == 1);

@@ -327,6 +327,13 @@ pub struct RimCheck {
     pub failed: usize,
 }
 
+impl RimCheck {
+    /// `σ_lb ≤ σ_exact` at every checked ZMP, none failed (false for a NaN ratio).
+    pub fn is_conservative(&self) -> bool {
+        self.failed == 0 && self.min_ratio >= 1.0
+    }
+}
+
 /// Checks the rim bound ([`Table::rim_bound`]) of `table` (with its rim parts) against
 /// `model`: at ZMPs beyond the tables' last nodes `e` — along each axis `1 − z = (1 − e) r` for
 /// `n` values of `r` log-spaced from 1 to 1e-3, crossed with every node and cell midpoint of the
