@@ -386,6 +386,18 @@ mod tests {
     use crate::types::{SoleguardSoleShape, SoleguardStateKind};
     use soleguard::{Sample, Wrench};
 
+    /// An event slot for `pop_event` to fill.
+    fn blank_event() -> SoleguardEvent {
+        SoleguardEvent::from(&soleguard::Event {
+            t: 0,
+            from: soleguard::State::Stable,
+            to: soleguard::State::Stable,
+            zmp: [0.0; 2],
+            utilization: 0.0,
+            mu_required: 0.0,
+        })
+    }
+
     fn circle_config() -> SoleguardConfig {
         let mut c = SoleguardConfig::library_default();
         c.sole_shape = SoleguardSoleShape::Circle as u32;
@@ -463,14 +475,7 @@ mod tests {
             assert_eq!(got, SoleguardStatus::from(&want));
             kinds[got.state.kind as usize] += 1;
             loop {
-                let mut e = SoleguardEvent::from(&soleguard::Event {
-                    t: 0,
-                    from: soleguard::State::Stable,
-                    to: soleguard::State::Stable,
-                    zmp: [0.0; 2],
-                    utilization: 0.0,
-                    mu_required: 0.0,
-                });
+                let mut e = blank_event();
                 // SAFETY: as above.
                 let r = unsafe { soleguard_monitor_pop_event(m, &mut e) };
                 match direct.pop_event() {
@@ -536,14 +541,7 @@ mod tests {
             assert_eq!(soleguard_monitor_dropped_events(m, &mut n), released);
             assert_eq!(soleguard_monitor_reset(m), released);
             assert_eq!(soleguard_monitor_deinit(m), released);
-            let mut e = SoleguardEvent::from(&soleguard::Event {
-                t: 0,
-                from: soleguard::State::Stable,
-                to: soleguard::State::Stable,
-                zmp: [0.0; 2],
-                utilization: 0.0,
-                mu_required: 0.0,
-            });
+            let mut e = blank_event();
             assert_eq!(soleguard_monitor_pop_event(m, &mut e), released);
             // A new monitor in the same storage works.
             let r = soleguard_monitor_init(place, SOLEGUARD_MONITOR_SIZE, &c, &mut m, null);
