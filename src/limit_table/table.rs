@@ -317,7 +317,8 @@ impl Table<'_> {
     /// a double cone, lies in `W`, so its gauge `|F|/(μFz) + |τ|/(μFz L σ)` is at least the
     /// exact `u`; any `σ_lb ≤ σ` in its place only raises it. `σ_lb` is `κ` ([`RIM_SIGMA_FACTOR`])
     /// times the tabulated `σ` at the ZMP clamped to the tables' edge `e`, times
-    /// `(1 − z)/(1 − e)` along each axis the ZMP passes `e` on: `σ` falls towards the rim no
+    /// `(1 − z − RIM_ROUNDING)/(1 − e)` (at least 0) along each axis the ZMP passes `e` on
+    /// ([`Table::rim_sigma_inv`]): `σ` falls towards the rim no
     /// faster than linearly (a circle's like `√(1 − z)`, a rectangle's to a line contact's
     /// positive value along an edge, linearly into a corner), which the build checks on a fine
     /// grid from `e` to within `5e-7` of the rim. `None` where no table gives `σ` at the clamped ZMP.
