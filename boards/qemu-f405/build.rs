@@ -24,6 +24,16 @@ use soleguard::{
 use soleguard_logs::mounting::{mounting_f32, mounting_path, parse_generator, parse_mounting};
 use soleguard_logs::trace::{TraceSample, read_trace};
 
+/// The baselines of `host-tests` (contact wrench cone, ellipsoid limit surface): the firmware's
+/// `src/baselines.rs` must give the same verdicts on the same samples.
+#[path = "../../host-tests/src/baselines.rs"]
+#[allow(dead_code)]
+mod baselines;
+
+/// The baseline verdicts are also compared at this fraction of the trace's `μ`, where many
+/// contact samples are outside (at the trace's `μ` a walking trace is inside everywhere).
+const CHECK_MU_FRACTION: f32 = 0.25;
+
 /// What a trace's mounting file says: the mounting, the sole, `μ`, the generator's slip claim.
 struct Setup {
     mounting: Mounting,
@@ -43,6 +53,11 @@ struct Prepared {
     raw: Vec<[i16; 6]>,
     scale: [f32; 6],
     expected: Vec<soleguard::Event>,
+    /// Samples the monitor judged in contact (`Status::state.in_contact()`).
+    contact_samples: u32,
+    /// Rectangle sole only: contact samples outside host-tests' contact wrench cone and outside
+    /// its ellipsoid limit surface, at the trace's `μ` and at [`CHECK_MU_FRACTION`] of it.
+    outside: Option<[(u32, u32); 2]>,
 }
 
 /// Reads a trace CSV (`soleguard_logs::trace`); the build fails with the file, line and column
@@ -128,10 +143,31 @@ fn prepare(name: &str, rows: &[TraceSample], setup: Setup) -> Prepared {
     let mut monitor: Monitor<ExactLimit> =
         Monitor::new(config).unwrap_or_else(|e| panic!("{name}: config rejected: {e:?}"));
     let mut expected = Vec::new();
+    let sole64 = sole32.cast::<f64>();
+    let (mut contact_samples, mut outside) = (0, [(0, 0); 2]);
     for (t, r) in t_us.iter().zip(&raw) {
-        monitor.update(sample(*t, r, &scale));
+        let status = monitor.update(sample(*t, r, &scale));
         expected.extend(monitor.drain_events());
+        if status.state.in_contact() {
+            contact_samples += 1;
+            let f = status.wrench.force.map(f64::from);
+            let m = status.wrench.moment.map(f64::from);
+            let zmp = [-m[1] / f[2], m[0] / f[2]];
+            for (mu, (cwc_out, ellipsoid_out)) in [mu32, mu32 * CHECK_MU_FRACTION]
+                .into_iter()
+                .zip(&mut outside)
+            {
+                let mu = f64::from(mu);
+                let cwc = baselines::contact_wrench_cone(&sole64, mu, f, m);
+                *cwc_out += u32::from(cwc == Some(false));
+                let u =
+                    baselines::ellipsoid_utilization(&sole64, mu, f[2], zmp, [f[0], f[1]], m[2]);
+                // NaN counts as outside, as `u ≤ 1` fails for it.
+                *ellipsoid_out += u32::from(u.partial_cmp(&1.0).is_none_or(|o| o.is_gt()));
+            }
+        }
     }
+    let outside = matches!(sole32, Sole::Rectangle { .. }).then_some(outside);
     assert_eq!(monitor.dropped_events(), 0, "{name}: event queue overflow");
     Prepared {
         name: name.into(),
@@ -143,6 +179,8 @@ fn prepare(name: &str, rows: &[TraceSample], setup: Setup) -> Prepared {
         raw,
         scale,
         expected,
+        contact_samples,
+        outside,
     }
 }
 
@@ -232,8 +270,8 @@ fn emit(traces: &[Prepared]) -> String {
         .unwrap();
         writeln!(
             out,
-            "slip_expected: {:?}, scale: {:?},",
-            p.slip_expected, p.scale
+            "slip_expected: {:?}, scale: {:?}, contact_samples: {},",
+            p.slip_expected, p.scale, p.contact_samples
         )
         .unwrap();
         out.push_str("expected: &[\n");
@@ -254,6 +292,27 @@ fn emit(traces: &[Prepared]) -> String {
         out.push_str("},\n");
     }
     out.push_str("];\n");
+    // The rectangle trace the baselines are timed on (the first one), with the centred
+    // pure-spin capacity of its sole at `μ = Fz = 1` (host-tests' `mz_max_centred`).
+    let rect = traces
+        .iter()
+        .enumerate()
+        .find_map(|(i, p)| match (p.sole, p.outside) {
+            (Sole::Rectangle { l, w }, Some(outside)) => Some((i, p, l, w, outside)),
+            _ => None,
+        });
+    match rect {
+        Some((i, p, l, w, [(cwc, ellipsoid), (cwc_check, ellipsoid_check)])) => {
+            let k = baselines::mz_max_centred(&p.sole.cast::<f64>(), 1.0, 1.0) as f32;
+            writeln!(
+                out,
+                "pub const RECT_BASELINE: Option<RectBaseline> = Some(RectBaseline {{ trace: {i}, l: {l:?}, w: {w:?}, mu: {:?}, k: {k:?}, contact_samples: {}, cwc_outside: {cwc}, ellipsoid_outside: {ellipsoid}, check_mu: {:?}, cwc_outside_check_mu: {cwc_check}, ellipsoid_outside_check_mu: {ellipsoid_check} }});",
+                p.mu, p.contact_samples, p.mu * CHECK_MU_FRACTION
+            )
+            .unwrap();
+        }
+        None => out.push_str("pub const RECT_BASELINE: Option<RectBaseline> = None;\n"),
+    }
     out
 }
 
@@ -264,6 +323,7 @@ fn main() {
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=../../host-tests/src/baselines.rs");
 
     let dir = manifest.join("../../traces");
     println!("cargo:rerun-if-changed={}", dir.display());

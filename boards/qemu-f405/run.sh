@@ -4,16 +4,34 @@
 # 120 s timeout fired, or defmt-print's if decoding failed.
 #   -icount shift=0: one guest instruction per nanosecond of virtual time, so SysTick counts
 #   executed instructions repeatably (see src/cycles.rs).
+# After a passing run, `cycles.sh` estimates the cycles of the worst contact samples the run
+# logged (instruction mix from QEMU's execution log; needs python3 and binutils-arm-none-eabi,
+# skipped with a note when they are missing or SOLEGUARD_CYCLES=0). Its outcome never changes
+# the exit status.
 set -uo pipefail
 elf="${1:?usage: run.sh <elf>}"
 command -v qemu-system-arm >/dev/null || { echo "run.sh: qemu-system-arm missing; run scripts/setup.sh qemu" >&2; exit 127; }
 command -v defmt-print >/dev/null || { echo "run.sh: defmt-print missing; run scripts/setup.sh defmt" >&2; exit 127; }
+log="$(mktemp)"
+trap 'rm -f "$log"' EXIT
 start=$(date +%s%N)
 timeout 120 qemu-system-arm -cpu cortex-m4 -machine netduinoplus2 -nographic \
-  -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" \
-  | defmt-print -e "$elf"
+  -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" </dev/null \
+  | defmt-print -e "$elf" | tee "$log"
 status=("${PIPESTATUS[@]}")
 ms=$(( ($(date +%s%N) - start) / 1000000 ))
 printf "run.sh: qemu exit status %s, wall time %d.%03d s\n" "${status[0]}" $((ms / 1000)) $((ms % 1000)) >&2
 [ "${status[0]}" -ne 0 ] && exit "${status[0]}"
-exit "${status[1]}"
+[ "${status[1]}" -ne 0 ] && exit "${status[1]}"
+if [ "${SOLEGUARD_CYCLES:-1}" != 0 ]; then
+  missing=""
+  for tool in python3 arm-none-eabi-objdump arm-none-eabi-addr2line; do
+    command -v "$tool" >/dev/null || missing="$missing $tool"
+  done
+  if [ -n "$missing" ]; then
+    echo "cycles: skipped (missing:$missing; scripts/setup.sh arm)"
+  else
+    "$(dirname "$0")/cycles.sh" "$elf" "$log" || echo "cycles: cycles.sh failed (the run itself passed)"
+  fi
+fi
+exit 0

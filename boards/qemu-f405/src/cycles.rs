@@ -122,4 +122,11 @@ impl Calibration {
     pub fn difference(&self, ticks: u64, baseline_ticks: u64) -> u64 {
         ticks.saturating_sub(baseline_ticks) * self.loop_instructions / self.loop_ticks.max(1)
     }
+
+    /// Instructions per repetition in `ticks - baseline_ticks` for a region that repeats its
+    /// work `repeats` times, rounded to the nearest instruction.
+    pub fn per_repeat(&self, ticks: u64, baseline_ticks: u64, repeats: u32) -> u64 {
+        let den = self.loop_ticks.max(1) * u64::from(repeats.max(1));
+        (ticks.saturating_sub(baseline_ticks) * self.loop_instructions + den / 2) / den
+    }
 }

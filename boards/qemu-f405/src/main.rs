@@ -8,9 +8,12 @@
 #![deny(unsafe_code)]
 #![deny(missing_docs)]
 
+mod baselines;
 mod check;
 mod cycles;
 mod footprint;
+mod persample;
+mod probe;
 mod trace;
 
 use core::hint::black_box;
@@ -24,7 +27,8 @@ use soleguard::{
 
 use check::Checker;
 use cycles::{Calibration, Ticks};
-use trace::{TRACES, Trace};
+use persample::{Stats, TraceCosts};
+use trace::{RECT_BASELINE, TRACES, Trace};
 
 /// The firmware's monitor: tables answer the slip question.
 type TableMonitor = Monitor<LimitTable<'static>>;
@@ -211,13 +215,142 @@ fn time_constant_limit(ticks: &Ticks) -> Option<(u64, u64)> {
     Some((full, base))
 }
 
+/// What [`per_sample`] found, for the summary.
+struct ContactFigures {
+    /// Largest instructions of one contact sample, all traces.
+    max: u64,
+    /// Mean instructions per contact sample, all traces.
+    mean: u64,
+    /// Largest instructions of the contact wrench cone (face form) + transform on the rectangle
+    /// trace's contact samples (0 without a rectangle trace).
+    cwc_max: u64,
+}
+
+/// Times each sample of each trace alone ([`persample::time_trace`]) and logs per trace, per sole
+/// shape and for the baselines on the rectangle trace. Not inlined: its statistics live in this
+/// frame only (not in the firmware's stack figure, measured before). `None` if a monitor could
+/// not be built.
+#[inline(never)]
+fn per_sample(
+    ticks: &Ticks,
+    cal: &Calibration,
+    table_slot: &mut Option<TableMonitor>,
+    tally: &mut Tally,
+) -> Option<ContactFigures> {
+    // The state before each sample (a static, as the monitor's).
+    let saved_slot = cortex_m::singleton!(: Option<TableMonitor> = None)?;
+    // Per contact sample, by sole shape: circle, rectangle; and all shapes.
+    let (mut per_shape, mut contact) = ([Stats::default(); 2], Stats::default());
+    let mut rect_costs = None;
+    for (index, trace) in TRACES.iter().enumerate() {
+        let m = install_table(table_slot, trace)?;
+        let saved = install_table(saved_slot, trace)?;
+        let costs = persample::time_trace(ticks, cal, index, trace, m, saved);
+        tally.failures += log_trace_costs(trace, &costs);
+        let shape = usize::from(matches!(trace.sole, soleguard::Sole::Rectangle { .. }));
+        per_shape[shape].merge(&costs.contact);
+        contact.merge(&costs.contact);
+        if let Some(b) = costs.baselines {
+            rect_costs = Some((b, costs.contact.n));
+        }
+    }
+    for (stats, name) in per_shape.iter().zip(["circle", "rectangle"]) {
+        if stats.n > 0 {
+            defmt::info!(
+                "per contact sample, {=str} sole: {=u32} contact samples, max {=u64} instructions, mean {=u64}",
+                name,
+                stats.n,
+                stats.max,
+                stats.mean()
+            );
+            persample::log_worst(name, stats);
+        }
+    }
+    persample::log_worst("contact sample, all traces", &contact);
+    let mut cwc_max = 0;
+    if let Some((b, n)) = &rect_costs {
+        if !persample::baselines_agree(b, *n) {
+            tally.failures += 1;
+        }
+        let name = RECT_BASELINE.map_or("", |r| TRACES[r.trace].name);
+        for (label, s) in [
+            ("sensor -> sole transform alone", &b.transform),
+            (
+                "contact wrench cone (face form, 16 rows U w <= 0, U constants) + transform",
+                &b.cwc,
+            ),
+            (
+                "contact wrench cone (closed form, shared terms) + transform",
+                &b.cwc_closed,
+            ),
+        ] {
+            defmt::info!(
+                "baseline on {=str}, {=u32} contact samples: {=str}: max {=u64} instructions, mean {=u64}",
+                name,
+                s.n,
+                label,
+                s.max,
+                s.mean()
+            );
+        }
+        defmt::info!(
+            "ellipsoid: baseline on {=str}, {=u32} contact samples: ellipsoid limit surface + transform: max {=u64} instructions, mean {=u64}",
+            name,
+            b.ellipsoid.n,
+            b.ellipsoid.max,
+            b.ellipsoid.mean()
+        );
+        cwc_max = b.cwc.max;
+    }
+    Some(ContactFigures {
+        max: contact.max,
+        mean: contact.mean(),
+        cwc_max,
+    })
+}
+
+/// Logs one trace's per-sample costs; returns 1 if its contact samples are not the ones
+/// `build.rs` counted on the host, else 0.
+fn log_trace_costs(trace: &Trace, c: &TraceCosts) -> u32 {
+    let at = |s: &Stats| s.worst.map_or((0, 0), |w| (w.index, w.status.t));
+    let (worst, steady) = (at(&c.contact), at(&c.steady));
+    defmt::info!(
+        "per sample {=str} ({=str}): {=u32} contact samples of {=usize}: max {=u64} instructions (sample {=usize}, t={=u32}us), mean {=u64}; without a state change: max {=u64} (t={=u32}us); all samples: max {=u64}, mean {=u64}",
+        trace.name,
+        persample::shape_name(trace),
+        c.contact.n,
+        trace.len(),
+        c.contact.max,
+        worst.0,
+        worst.1,
+        c.contact.mean(),
+        c.steady.max,
+        steady.1,
+        c.all.max,
+        c.all.mean()
+    );
+    if c.contact.n == trace.contact_samples {
+        0
+    } else {
+        defmt::error!(
+            "{=str}: {=u32} contact samples, build.rs counted {=u32}",
+            trace.name,
+            c.contact.n,
+            trace.contact_samples
+        );
+        1
+    }
+}
+
 /// Evenly spread subset of `0..n` with about [`EXACT_SUBSET`] indices.
 fn subset(n: usize) -> impl Iterator<Item = usize> + Clone {
     let stride = (n / EXACT_SUBSET).max(1);
     (stride / 2..n).step_by(stride)
 }
 
-fn run(ticks: &Ticks) -> bool {
+/// The measured run: replay and check every trace, time it, log the figures and the summary.
+/// `table_slot` is the static the firmware's monitor lives in.
+fn run(ticks: &Ticks, table_slot: &'static mut Option<TableMonitor>) -> bool {
     let cal = Calibration::measure(ticks);
     defmt::info!(
         "SysTick calibration: {=u64} instructions in {=u64} ticks = {=u64} milli-instructions/tick (168 MHz SysTick, 1 GHz -icount), overhead {=u64} ticks",
@@ -233,11 +366,7 @@ fn run(ticks: &Ticks) -> bool {
         size_of::<Status>(),
         size_of::<Event>()
     );
-    // The monitors live in statics, as a sensor interrupt's monitor would.
-    let (Some(table_slot), Some(exact_slot)) = (
-        cortex_m::singleton!(: Option<TableMonitor> = None),
-        cortex_m::singleton!(: Option<ExactMonitor> = None),
-    ) else {
+    let Some(exact_slot) = cortex_m::singleton!(: Option<ExactMonitor> = None) else {
         return false;
     };
 
@@ -265,6 +394,11 @@ fn run(ticks: &Ticks) -> bool {
     // The firmware's peak stack: replay, logging and the table benchmark. The diagnostics
     // below (constant limit, exact model) are not part of the firmware's path.
     let stack_bytes = footprint::peak_stack_bytes();
+
+    // Each sample alone (issue 13): per contact sample max and mean, and the baselines.
+    let Some(contact) = per_sample(ticks, &cal, table_slot, &mut tally) else {
+        return false;
+    };
 
     // The monitor's own share: the same full replay with a constant slip limit.
     let Some((const_ticks, const_base)) = time_constant_limit(ticks) else {
@@ -311,7 +445,7 @@ fn run(ticks: &Ticks) -> bool {
         footprint::stack_reserved_bytes()
     );
     defmt::info!(
-        "summary: samples={=usize} slips={=u32} tips={=u32} faults={=u32} instructions_per_sample={=u64} exact_instructions_per_sample={=u64} flash_bytes={=usize} ram_bytes={=usize} stack_bytes={=usize}",
+        "summary: samples={=usize} slips={=u32} tips={=u32} faults={=u32} instructions_per_sample={=u64} exact_instructions_per_sample={=u64} flash_bytes={=usize} ram_bytes={=usize} stack_bytes={=usize} contact_instructions_max={=u64} contact_instructions_mean={=u64} cwc_instructions_per_sample={=u64}",
         tally.samples,
         tally.slips,
         tally.tips,
@@ -320,7 +454,10 @@ fn run(ticks: &Ticks) -> bool {
         y,
         footprint::flash_bytes(),
         footprint::ram_bytes(),
-        stack_bytes
+        stack_bytes,
+        contact.max,
+        contact.mean,
+        contact.cwc_max
     );
     if tally.failures > 0 {
         defmt::error!(
@@ -337,7 +474,15 @@ fn main() -> ! {
         exit(false)
     };
     let ticks = Ticks::start(core.SYST);
-    let ok = run(&ticks);
+    // The monitors live in statics, as a sensor interrupt's monitor would.
+    let Some(table_slot) = cortex_m::singleton!(: Option<TableMonitor> = None) else {
+        exit(false)
+    };
+    // `cycles.sh` asks for a probe on the semihosting command line; otherwise the measured run.
+    let ok = match probe::run_if_requested(table_slot) {
+        Some(passed) => passed,
+        None => run(&ticks, table_slot),
+    };
     exit(ok)
 }
 

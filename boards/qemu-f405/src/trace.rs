@@ -34,6 +34,9 @@ pub struct Trace {
     pub slip_expected: Option<bool>,
     /// The events the exact model produces on this trace, in order.
     pub expected: &'static [Expected],
+    /// Samples the monitor judges in contact (`Status::state.in_contact()`), counted by
+    /// `build.rs` on the host.
+    pub contact_samples: u32,
     /// Channel scales `fx, fy, fz` (N per count), `mx, my, mz` (N·m per count).
     pub scale: [f32; 6],
     /// Sample times (µs).
@@ -60,6 +63,34 @@ impl Trace {
             saturated: false,
         })
     }
+}
+
+/// The rectangle trace the baselines (`src/baselines.rs`) are timed on, and what host-tests'
+/// baseline formulas (run by `build.rs` on the same samples) say about its contact samples.
+#[derive(Clone, Copy)]
+pub struct RectBaseline {
+    /// Index of the trace in [`TRACES`].
+    pub trace: usize,
+    /// Half-length along x (m).
+    pub l: f32,
+    /// Half-width along y (m).
+    pub w: f32,
+    /// Friction coefficient.
+    pub mu: f32,
+    /// Centred pure-spin capacity at `μ = Fz = 1` (m): host-tests' `mz_max_centred(sole, 1, 1)`.
+    pub k: f32,
+    /// Contact samples of the trace.
+    pub contact_samples: u32,
+    /// Contact samples outside host-tests' contact wrench cone (friction pyramids of `μ`).
+    pub cwc_outside: u32,
+    /// Contact samples outside host-tests' ellipsoid limit surface.
+    pub ellipsoid_outside: u32,
+    /// A smaller friction coefficient (a fraction of `mu`) at which the verdicts are compared too.
+    pub check_mu: f32,
+    /// Contact samples outside host-tests' contact wrench cone at `check_mu`.
+    pub cwc_outside_check_mu: u32,
+    /// Contact samples outside host-tests' ellipsoid limit surface at `check_mu`.
+    pub ellipsoid_outside_check_mu: u32,
 }
 
 include!(concat!(env!("OUT_DIR"), "/traces.rs"));

@@ -1,0 +1,80 @@
+//! Probe mode for `cycles.sh`: with the semihosting command line `… probe TRACE INDEX` (QEMU
+//! `-semihosting-config …,arg=soleguard,arg=probe,arg=TRACE,arg=INDEX`) the firmware replays
+//! `TRACE` up to sample `INDEX` through `update_table` and then runs that sample's update once
+//! between two calls of [`probe_marker`], and exits. `cycles.sh` logs the executed instructions
+//! (QEMU `-d in_asm,exec,nochain`) and takes the last `update_table` call between the markers:
+//! the instruction mix the sample actually executes, in the same ELF as the measured run.
+
+use core::hint::black_box;
+
+use cortex_m_semihosting::{nr, syscall1};
+
+use crate::trace::TRACES;
+use crate::{TableMonitor, install_table, update_table};
+
+/// Bytes of the command line read.
+const CMDLINE_MAX: usize = 128;
+
+/// A call `cycles.sh` finds in the execution log: before (`0`) and after (`1`) the probed update.
+#[inline(never)]
+pub fn probe_marker(which: u32) {
+    black_box(which);
+}
+
+/// The semihosting command line (`SYS_GET_CMDLINE`) in `buf`, if the host gives one.
+#[allow(unsafe_code)]
+fn cmdline(buf: &mut [u8; CMDLINE_MAX]) -> Option<&str> {
+    let mut block = [buf.as_mut_ptr() as usize, buf.len()];
+    // SAFETY: SYS_GET_CMDLINE writes at most `block[1]` bytes to `block[0]` (our buffer) and the
+    // length it wrote back into `block[1]`; the asm has no `nomem`, so the writes are seen.
+    let status = unsafe { syscall1(nr::GET_CMDLINE, block.as_mut_ptr() as usize) };
+    let len = block[1];
+    if status != 0 || len > buf.len() {
+        return None;
+    }
+    core::str::from_utf8(&buf[..len]).ok()
+}
+
+/// `(trace, index)` when the command line asks for a probe.
+fn parse(line: &str) -> Option<(&str, usize)> {
+    let mut words = line.split_ascii_whitespace();
+    words.find(|w| *w == "probe")?;
+    let trace = words.next()?;
+    let index = words.next()?.parse().ok()?;
+    Some((trace, index))
+}
+
+/// Runs the probe when the command line asks for one: `Some(passed)`, else `None`.
+pub fn run_if_requested(slot: &mut Option<TableMonitor>) -> Option<bool> {
+    let mut buf = [0u8; CMDLINE_MAX];
+    let (name, index) = parse(cmdline(&mut buf)?)?;
+    let Some(trace) = TRACES.iter().find(|t| t.name == name) else {
+        defmt::error!("probe: no trace {=str}", name);
+        return Some(false);
+    };
+    let Some(sample) = trace.sample(index) else {
+        defmt::error!("probe: {=str} has no sample {=usize}", name, index);
+        return Some(false);
+    };
+    let Some(m) = install_table(slot, trace) else {
+        return Some(false);
+    };
+    for i in 0..index {
+        let Some(s) = trace.sample(i) else { break };
+        black_box(update_table(m, s));
+        while m.pop_event().is_some() {}
+    }
+    probe_marker(0);
+    // The sample copied into the call, as the timed loop of `persample` passes it.
+    let status = update_table(m, *black_box(&sample));
+    while m.pop_event().is_some() {}
+    probe_marker(1);
+    defmt::info!(
+        "probe: {=str} sample {=usize} t={=u32}us {}",
+        name,
+        index,
+        status.t,
+        status.state
+    );
+    Some(true)
+}
