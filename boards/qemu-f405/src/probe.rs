@@ -44,7 +44,9 @@ fn parse(line: &str) -> Option<(&str, usize)> {
     Some((trace, index))
 }
 
-/// Runs the probe when the command line asks for one: `Some(passed)`, else `None`.
+/// Runs the probe when the command line asks for one: `Some(passed)`, else `None`. Not
+/// inlined: its locals (the command line buffer) stay out of `main`'s frame.
+#[inline(never)]
 pub fn run_if_requested(slot: &mut Option<TableMonitor>) -> Option<bool> {
     let mut buf = [0u8; CMDLINE_MAX];
     let (name, index) = parse(cmdline(&mut buf)?)?;
