@@ -1,5 +1,6 @@
-//! The host-side file formats of soleguard, read and written in one place: F/T traces as CSV
-//! ([`trace`]), the sensor mounting and the generator settings as TOML ([`mounting`]), and a sole
+//! The host-side file formats of soleguard, read and written in one place: F/T traces as
+//! delimited text ([`trace`]), OpenSim storage files with ground reactions ([`mot`]), the sensor
+//! mounting and the generator settings as TOML ([`mounting`]), and a sole
 //! as text (`circle:R`, `rect:LxW`: [`sole`]).
 //!
 //! Used by the host tools (`soleguard-host-tests`: `soleguard-replay`, `soleguard-tracegen`, …)
@@ -9,6 +10,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod mot;
 pub mod mounting;
 pub mod sole;
 pub mod trace;

@@ -1,4 +1,11 @@
-//! F/T traces as CSV: `t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm`, one sample per line (s, N, N·m).
+//! F/T traces as delimited text: by default `t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm` (s, N, N·m),
+//! one sample per line.
+//!
+//! The header names the columns: the seven are found by name ([`Columns`], default [`HEADER`]),
+//! in any order, and any other columns are ignored. The delimiter is the header's: a tab, else a
+//! semicolon, else a comma (with a tab or semicolon, a decimal comma `1,5` is read as `1.5`). A
+//! UTF-8 byte-order mark is skipped. An OpenSim storage file (`.mot`, `.sto`, with its
+//! `endheader` line) is recognised and refused with a pointer to [`crate::mot`].
 //!
 //! Reading names the line (1-based, counting the header and any `#` comment lines) and the column
 //! of every problem, so a bad file from a logger can be fixed by hand.
@@ -11,7 +18,7 @@ use soleguard::Wrench;
 use std::fmt;
 use std::io::{BufRead, Write};
 
-/// The header every trace starts with (after optional `#` comment lines).
+/// The default column names, in the order [`Columns`] keeps them (and [`write_trace`] writes).
 pub const HEADER: [&str; 7] = ["t_s", "fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"];
 
 /// The largest `|t_s|` accepted (s): `2³²` s (136 years, so a Unix time in seconds fits), where
@@ -27,22 +34,99 @@ pub struct TraceSample {
     pub wrench: Wrench,
 }
 
+/// The header names of the seven quantities, in [`HEADER`] order (time, force x y z, moment
+/// x y z).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Columns {
+    /// The names, `names[k]` standing for `HEADER[k]`.
+    pub names: [String; 7],
+}
+
+impl Default for Columns {
+    fn default() -> Self {
+        Columns {
+            names: HEADER.map(String::from),
+        }
+    }
+}
+
+impl Columns {
+    /// Parses `--columns` text: either seven names in [`HEADER`] order (`time,Fx,Fy,Fz,Mx,My,Mz`)
+    /// or `QUANTITY=NAME` pairs for the ones that differ from the default
+    /// (`t_s=time,fz_n=Fz`). Names may not repeat; the error quotes the text.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+        let mut c = Columns::default();
+        if parts.iter().all(|p| !p.contains('=')) {
+            if parts.len() != HEADER.len() || parts.iter().any(|p| p.is_empty()) {
+                return Err(format!(
+                    "--columns {text}: expected seven names in the order {} (time, force, \
+                     moment), or QUANTITY=NAME pairs like t_s=time,fz_n=Fz",
+                    HEADER.join(",")
+                ));
+            }
+            for (k, p) in parts.iter().enumerate() {
+                c.names[k] = (*p).to_string();
+            }
+        } else {
+            for p in parts {
+                let Some((q, name)) = p.split_once('=') else {
+                    return Err(format!(
+                        "--columns {text}: `{p}` is not QUANTITY=NAME (do not mix the two forms)"
+                    ));
+                };
+                let (q, name) = (q.trim(), name.trim());
+                let Some(k) = HEADER.iter().position(|h| *h == q) else {
+                    return Err(format!(
+                        "--columns {text}: `{q}` is not a quantity; they are {}",
+                        HEADER.join(", ")
+                    ));
+                };
+                if name.is_empty() {
+                    return Err(format!("--columns {text}: no column name for `{q}`"));
+                }
+                c.names[k] = name.to_string();
+            }
+        }
+        for i in 0..7 {
+            for j in 0..i {
+                if c.names[i] == c.names[j] {
+                    return Err(format!(
+                        "--columns {text}: `{}` is given for both {} and {}",
+                        c.names[i], HEADER[j], HEADER[i]
+                    ));
+                }
+            }
+        }
+        Ok(c)
+    }
+}
+
 /// What is wrong with a trace file.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TraceErrorKind {
     /// The file has no header line.
     Empty,
-    /// The header is not [`HEADER`]; `found` is the offending header cell (or the whole line).
-    WrongHeader {
-        /// What the header said.
-        found: String,
+    /// A required column is not in the header; `found` lists the header's cells.
+    MissingColumn {
+        /// The header's cells as read (with the detected delimiter).
+        found: Vec<String>,
+        /// The delimiter the header was split on.
+        delimiter: char,
     },
-    /// A required column is missing from the header.
-    MissingColumn,
-    /// A row has fewer cells than the header.
+    /// A column name appears twice in the header.
+    DuplicateColumn,
+    /// The file is an OpenSim storage file (`endheader` on this line).
+    OpenSimStorage,
+    /// A row has fewer cells than the columns read need.
     MissingValue,
     /// A row has more cells than the header.
-    ExtraValue,
+    ExtraValue {
+        /// Cells in the row.
+        cells: usize,
+        /// Cells in the header.
+        header: usize,
+    },
     /// A cell is not a finite number.
     NotANumber {
         /// The cell's text.
@@ -74,10 +158,18 @@ pub enum TraceErrorKind {
 pub struct TraceError {
     /// 1-based line number (0 when the error is not tied to a line).
     pub line: usize,
-    /// Column name when the error is tied to one.
-    pub column: Option<&'static str>,
+    /// Column name (as in the file's header) when the error is tied to one.
+    pub column: Option<String>,
     /// What is wrong.
     pub kind: TraceErrorKind,
+}
+
+fn delimiter_name(d: char) -> &'static str {
+    match d {
+        '\t' => "tab",
+        ';' => "semicolon",
+        _ => "comma",
+    }
 }
 
 impl fmt::Display for TraceError {
@@ -85,27 +177,49 @@ impl fmt::Display for TraceError {
         if self.line > 0 {
             write!(f, "line {}", self.line)?;
         }
-        if let Some(c) = self.column {
-            write!(f, ", column `{c}`")?;
+        if let Some(c) = &self.column {
+            if self.line > 0 {
+                write!(f, ", ")?;
+            }
+            write!(f, "column `{c}`")?;
         }
         if self.line > 0 || self.column.is_some() {
             write!(f, ": ")?;
         }
         let expected = HEADER.join(",");
         match &self.kind {
-            TraceErrorKind::Empty => write!(f, "empty file: expected the header `{expected}`"),
-            TraceErrorKind::WrongHeader { found } => {
-                write!(f, "wrong header cell `{found}`: expected `{expected}`")
+            TraceErrorKind::Empty => write!(
+                f,
+                "empty file: expected a header naming the columns `{expected}`"
+            ),
+            TraceErrorKind::MissingColumn { found, delimiter } => {
+                let found = found
+                    .iter()
+                    .map(|c| format!("`{c}`"))
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                write!(
+                    f,
+                    "missing from the header (split on {}: {found}); the columns read are \
+                     `{expected}` by default, map other names with --columns",
+                    delimiter_name(*delimiter)
+                )
             }
-            TraceErrorKind::MissingColumn => {
-                write!(f, "missing column in header: expected `{expected}`")
-            }
+            TraceErrorKind::DuplicateColumn => write!(f, "appears twice in the header"),
+            TraceErrorKind::OpenSimStorage => write!(
+                f,
+                "`endheader`: this is an OpenSim storage file (.mot/.sto), not a CSV trace; \
+                 name it *.mot (or *.sto) and choose the foot with --force/--point/--torque"
+            ),
             TraceErrorKind::MissingValue => write!(f, "missing value"),
-            TraceErrorKind::ExtraValue => write!(f, "more values than the 7 header columns"),
+            TraceErrorKind::ExtraValue { cells, header } => write!(
+                f,
+                "{cells} values, more than the {header} header columns"
+            ),
             TraceErrorKind::NotANumber { text } => write!(f, "`{text}` is not a finite number"),
             TraceErrorKind::TimeOutOfRange { t } => write!(
                 f,
-                "time {t:e} s is beyond ±{MAX_ABS_TIME_S} s (2^32 s): `t_s` must be seconds \
+                "time {t:e} s is beyond ±{MAX_ABS_TIME_S} s (2^32 s): the time must be seconds \
                  (a time in ms or µs, e.g. a Unix time, must be divided by 1e3 or 1e6)"
             ),
             TraceErrorKind::TimeNotIncreasing {
@@ -134,33 +248,68 @@ impl fmt::Display for TraceError {
 
 impl std::error::Error for TraceError {}
 
-fn err(line: usize, column: Option<&'static str>, kind: TraceErrorKind) -> TraceError {
-    TraceError { line, column, kind }
+fn err(line: usize, column: Option<&str>, kind: TraceErrorKind) -> TraceError {
+    TraceError {
+        line,
+        column: column.map(String::from),
+        kind,
+    }
 }
 
-/// Reads a whole trace. Blank lines and lines starting with `#` are skipped (but counted).
+/// The delimiter of a header line: a tab, else a semicolon, else a comma.
+pub fn detect_delimiter(header: &str) -> char {
+    if header.contains('\t') {
+        '\t'
+    } else if header.contains(';') {
+        ';'
+    } else {
+        ','
+    }
+}
+
+/// Reads a whole trace with the default columns ([`HEADER`]); see [`read_trace_with`].
 pub fn read_trace<R: BufRead>(reader: R) -> Result<Vec<TraceSample>, TraceError> {
-    let mut header_seen = false;
+    read_trace_with(reader, &Columns::default())
+}
+
+/// Reads a whole trace, taking the columns named by `columns` from the header. Blank lines and
+/// lines starting with `#` are skipped (but counted).
+pub fn read_trace_with<R: BufRead>(
+    reader: R,
+    columns: &Columns,
+) -> Result<Vec<TraceSample>, TraceError> {
+    let mut header: Option<(char, usize, [usize; 7])> = None;
     let mut samples: Vec<TraceSample> = Vec::new();
     let mut previous: Option<(f64, usize)> = None;
+    let mut lines = Vec::new();
     for (i, line) in reader.lines().enumerate() {
+        lines.push(line.map_err(|e| err(i + 1, None, TraceErrorKind::Io(e.to_string())))?);
+    }
+    // An OpenSim storage file: its header ends with `endheader` within its first lines.
+    if let Some(i) = lines.iter().take(200).position(|l| l.trim() == "endheader") {
+        return Err(err(i + 1, None, TraceErrorKind::OpenSimStorage));
+    }
+    for (i, line) in lines.iter().enumerate() {
         let n = i + 1;
-        let line = line.map_err(|e| err(n, None, TraceErrorKind::Io(e.to_string())))?;
+        let line = if n == 1 {
+            line.trim_start_matches('\u{feff}')
+        } else {
+            line
+        };
         let line = line.trim_end_matches('\r');
         if line.trim().is_empty() || line.trim_start().starts_with('#') {
             continue;
         }
-        if !header_seen {
-            check_header(n, line)?;
-            header_seen = true;
+        let Some((delimiter, width, index)) = header else {
+            header = Some(find_columns(n, line, columns)?);
             continue;
-        }
-        let sample = parse_row(n, line)?;
-        check_time(n, sample.t, previous)?;
+        };
+        let sample = parse_row(n, line, delimiter, width, &index, columns)?;
+        check_time(n, sample.t, previous, &columns.names[0])?;
         previous = Some((sample.t, n));
         samples.push(sample);
     }
-    if !header_seen {
+    if header.is_none() {
         return Err(err(0, None, TraceErrorKind::Empty));
     }
     if samples.is_empty() {
@@ -169,28 +318,35 @@ pub fn read_trace<R: BufRead>(reader: R) -> Result<Vec<TraceSample>, TraceError>
     Ok(samples)
 }
 
-fn check_header(n: usize, line: &str) -> Result<(), TraceError> {
-    let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-    for (k, want) in HEADER.iter().enumerate() {
-        match cells.get(k) {
-            Some(c) if c == want => {}
-            Some(c) if cells.len() >= HEADER.len() => {
-                let found = (*c).to_string();
-                return Err(err(n, Some(want), TraceErrorKind::WrongHeader { found }));
+/// The delimiter, the number of header cells and the cell index of each of the seven columns.
+fn find_columns(
+    n: usize,
+    line: &str,
+    columns: &Columns,
+) -> Result<(char, usize, [usize; 7]), TraceError> {
+    let delimiter = detect_delimiter(line);
+    let cells: Vec<&str> = line.split(delimiter).map(str::trim).collect();
+    let mut index = [0usize; 7];
+    for (k, want) in columns.names.iter().enumerate() {
+        let mut hits = cells.iter().enumerate().filter(|(_, c)| *c == want);
+        match (hits.next(), hits.next()) {
+            (Some((i, _)), None) => index[k] = i,
+            (Some(_), Some(_)) => {
+                return Err(err(n, Some(want), TraceErrorKind::DuplicateColumn));
             }
-            _ => return Err(err(n, Some(want), TraceErrorKind::MissingColumn)),
+            (None, _) => {
+                return Err(err(
+                    n,
+                    Some(want),
+                    TraceErrorKind::MissingColumn {
+                        found: cells.iter().map(|c| (*c).to_string()).collect(),
+                        delimiter,
+                    },
+                ));
+            }
         }
     }
-    if cells.len() > HEADER.len() {
-        return Err(err(
-            n,
-            None,
-            TraceErrorKind::WrongHeader {
-                found: cells[HEADER.len()].to_string(),
-            },
-        ));
-    }
-    Ok(())
+    Ok((delimiter, cells.len(), index))
 }
 
 /// The time in whole microseconds, as the monitor's clock sees it.
@@ -199,18 +355,20 @@ fn micros(t: f64) -> f64 {
 }
 
 /// `t` (line `n`) is within [`MAX_ABS_TIME_S`] and at least 1 µs after `previous` (time, line).
-fn check_time(n: usize, t: f64, previous: Option<(f64, usize)>) -> Result<(), TraceError> {
+/// `column` names the time column in errors.
+pub fn check_time(
+    n: usize,
+    t: f64,
+    previous: Option<(f64, usize)>,
+    column: &str,
+) -> Result<(), TraceError> {
     if t.abs() > MAX_ABS_TIME_S {
-        return Err(err(
-            n,
-            Some(HEADER[0]),
-            TraceErrorKind::TimeOutOfRange { t },
-        ));
+        return Err(err(n, Some(column), TraceErrorKind::TimeOutOfRange { t }));
     }
     match previous {
         Some((p, line)) if micros(t) <= micros(p) => Err(err(
             n,
-            Some(HEADER[0]),
+            Some(column),
             TraceErrorKind::TimeNotIncreasing {
                 t,
                 previous: p,
@@ -221,31 +379,57 @@ fn check_time(n: usize, t: f64, previous: Option<(f64, usize)>) -> Result<(), Tr
     }
 }
 
-fn parse_row(n: usize, line: &str) -> Result<TraceSample, TraceError> {
+/// Parses one cell as a finite number; with a delimiter other than a comma a decimal comma is
+/// accepted.
+pub fn parse_number(text: &str, delimiter: char) -> Option<f64> {
+    let x = match text.parse::<f64>() {
+        Ok(x) => x,
+        Err(_) if delimiter != ',' && text.contains(',') => text.replace(',', ".").parse().ok()?,
+        Err(_) => return None,
+    };
+    x.is_finite().then_some(x)
+}
+
+fn parse_row(
+    n: usize,
+    line: &str,
+    delimiter: char,
+    width: usize,
+    index: &[usize; 7],
+    columns: &Columns,
+) -> Result<TraceSample, TraceError> {
+    let cells: Vec<&str> = line.split(delimiter).map(str::trim).collect();
+    // A trailing empty cell from a delimiter at the end of the line is not a value.
+    let len = if cells.len() > width && cells.last() == Some(&"") {
+        cells.len() - 1
+    } else {
+        cells.len()
+    };
+    if len > width {
+        return Err(err(
+            n,
+            None,
+            TraceErrorKind::ExtraValue {
+                cells: len,
+                header: width,
+            },
+        ));
+    }
     let mut v = [0.0f64; 7];
-    let mut cells = line.split(',');
-    for (k, name) in HEADER.iter().enumerate() {
+    for (k, name) in columns.names.iter().enumerate() {
         let text = cells
-            .next()
-            .map(str::trim)
+            .get(index[k])
             .filter(|c| !c.is_empty())
             .ok_or_else(|| err(n, Some(name), TraceErrorKind::MissingValue))?;
-        v[k] = text
-            .parse::<f64>()
-            .ok()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| {
-                err(
-                    n,
-                    Some(name),
-                    TraceErrorKind::NotANumber {
-                        text: text.to_string(),
-                    },
-                )
-            })?;
-    }
-    if cells.next().is_some() {
-        return Err(err(n, None, TraceErrorKind::ExtraValue));
+        v[k] = parse_number(text, delimiter).ok_or_else(|| {
+            err(
+                n,
+                Some(name),
+                TraceErrorKind::NotANumber {
+                    text: (*text).to_string(),
+                },
+            )
+        })?;
     }
     Ok(TraceSample {
         t: v[0],
@@ -299,6 +483,8 @@ mod tests {
         read_trace(s.as_bytes())
     }
 
+    const H: &str = "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n";
+
     #[test]
     fn round_trip() {
         let s = vec![TraceSample {
@@ -313,30 +499,118 @@ mod tests {
 
     #[test]
     fn errors_name_line_and_column() {
-        let h = "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n";
-        let e = read(&format!("{h}0,1,2,3,4,5,6\n0.1,1,2,x,4,5,6\n")).unwrap_err();
-        assert_eq!((e.line, e.column), (3, Some("fz_n")));
+        let e = read(&format!("{H}0,1,2,3,4,5,6\n0.1,1,2,x,4,5,6\n")).unwrap_err();
+        assert_eq!((e.line, e.column.as_deref()), (3, Some("fz_n")));
         assert!(e.to_string().contains("line 3, column `fz_n`"), "{e}");
-        let e = read(&format!("{h}0,1,2,3,4,5\n")).unwrap_err();
+        let e = read(&format!("{H}0,1,2,3,4,5\n")).unwrap_err();
         assert_eq!(
-            (e.line, e.column, e.kind),
+            (e.line, e.column.as_deref(), e.kind),
             (2, Some("mz_nm"), TraceErrorKind::MissingValue)
         );
         let e = read("t_s,fx_n,fy_n,fz_n,mx_nm,my_nm\n0,1,2,3,4,5\n").unwrap_err();
-        assert_eq!((e.line, e.kind), (1, TraceErrorKind::MissingColumn));
+        assert_eq!((e.line, e.column.as_deref()), (1, Some("mz_nm")));
+        assert!(matches!(e.kind, TraceErrorKind::MissingColumn { .. }));
+        assert!(e.to_string().contains("`my_nm`") && e.to_string().contains("--columns"));
         let e = read("").unwrap_err();
         assert_eq!(e.kind, TraceErrorKind::Empty);
-        let e = read(h).unwrap_err();
+        let e = read(H).unwrap_err();
         assert_eq!(e.kind, TraceErrorKind::NoSamples);
-        let e = read(&format!("{h}0,1,2,3,4,5,NaN\n")).unwrap_err();
-        assert_eq!(e.column, Some("mz_nm"));
+        let e = read(&format!("{H}0,1,2,3,4,5,NaN\n")).unwrap_err();
+        assert_eq!(e.column.as_deref(), Some("mz_nm"));
+        let e = read(&format!("{H}0,1,2,3,4,5,6,7\n")).unwrap_err();
+        assert_eq!(
+            e.kind,
+            TraceErrorKind::ExtraValue {
+                cells: 8,
+                header: 7
+            }
+        );
+        let e = read("t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm,fz_n\n0,1,2,3,4,5,6,7\n").unwrap_err();
+        assert_eq!(
+            (e.column.as_deref(), e.kind),
+            (Some("fz_n"), TraceErrorKind::DuplicateColumn)
+        );
+    }
+
+    /// The same three samples in every accepted layout.
+    #[test]
+    fn delimiters_extra_columns_order_and_bom() {
+        let want = read(&format!(
+            "{H}0,1,2,100,0.5,-0.25,0.125\n0.001,1.5,2,101,0,0,0\n0.002,0,0,99,1,2,3\n"
+        ))
+        .unwrap();
+        let rows = [
+            ["0", "1", "2", "100", "0.5", "-0.25", "0.125"],
+            ["0.001", "1.5", "2", "101", "0", "0", "0"],
+            ["0.002", "0", "0", "99", "1", "2", "3"],
+        ];
+        for d in ['\t', ';', ','] {
+            // Columns shuffled, two extra (one of them text), a decimal comma unless `,` splits.
+            let order = [3usize, 0, 6, 1, 2, 5, 4];
+            let mut s = String::from("\u{feff}# logger\n");
+            let mut head: Vec<&str> = order.iter().map(|&k| HEADER[k]).collect();
+            head.insert(2, "label");
+            head.push("cop_x");
+            s.push_str(&head.join(&d.to_string()));
+            s.push('\n');
+            for r in &rows {
+                let mut cells: Vec<String> = order
+                    .iter()
+                    .map(|&k| {
+                        if d == ',' {
+                            r[k].to_string()
+                        } else {
+                            r[k].replace('.', ",")
+                        }
+                    })
+                    .collect();
+                cells.insert(2, "heel strike".into());
+                cells.push("7".into());
+                s.push_str(&cells.join(&d.to_string()));
+                s.push_str("\r\n");
+            }
+            assert_eq!(read(&s).unwrap(), want, "delimiter {d:?}");
+        }
+        // A BOM on a header-first file.
+        assert_eq!(
+            read(&format!("\u{feff}{H}0,1,2,100,0.5,-0.25,0.125\n"))
+                .unwrap()
+                .len(),
+            1
+        );
+    }
+
+    #[test]
+    fn columns_map_other_names() {
+        let text = "Time\tFX\tFY\tFZ\tMX\tMY\tMZ\n0\t1\t2\t3\t4\t5\t6\n";
+        let c = Columns::parse("Time,FX,FY,FZ,MX,MY,MZ").unwrap();
+        let s = read_trace_with(text.as_bytes(), &c).unwrap();
+        assert_eq!(s[0].wrench, Wrench::new([1.0, 2.0, 3.0], [4.0, 5.0, 6.0]));
+        let c = Columns::parse("t_s=time,fz_n=Fz").unwrap();
+        assert_eq!(c.names[0], "time");
+        assert_eq!(c.names[3], "Fz");
+        assert_eq!(c.names[1], "fx_n");
+        let text = "time,fx_n,fy_n,Fz,mx_nm,my_nm,mz_nm\n0.5,0,0,80,0,0,0\n0.4,0,0,80,0,0,0\n";
+        let e = read_trace_with(text.as_bytes(), &c).unwrap_err();
+        assert_eq!((e.line, e.column.as_deref()), (3, Some("time")));
+        for bad in ["a,b", "t_s=a,b", "speed=v", "t_s=", "t_s=a,fx_n=a", "a,b,c,d,e,f,a"] {
+            assert!(Columns::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn opensim_storage_is_recognised() {
+        let mot = "walk.mot\nversion=1\nnRows=1\nnColumns=2\ninDegrees=no\nendheader\n\
+                   time\tground_force_vy\n0\t700\n";
+        let e = read(mot).unwrap_err();
+        assert_eq!((e.line, &e.kind), (6, &TraceErrorKind::OpenSimStorage));
+        assert!(e.to_string().contains("OpenSim"), "{e}");
     }
 
     #[test]
     fn times_must_increase_within_range() {
-        let h = "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n";
         let rows = |ts: &[&str]| {
-            let mut s = h.to_string();
+            let mut s = H.to_string();
             for t in ts {
                 s.push_str(&format!("{t},0,0,100,0,0,0\n"));
             }
@@ -354,7 +628,7 @@ mod tests {
             (&["0", "0.0000004"][..], 3, "less than 1 µs"),
         ] {
             let e = rows(ts).unwrap_err();
-            assert_eq!((e.line, e.column), (bad_line, Some("t_s")), "{ts:?}");
+            assert_eq!((e.line, e.column.as_deref()), (bad_line, Some("t_s")), "{ts:?}");
             assert!(
                 matches!(e.kind, TraceErrorKind::TimeNotIncreasing { previous_line, .. } if previous_line == bad_line - 1),
                 "{e}"
@@ -363,7 +637,7 @@ mod tests {
         }
         for t in ["1e308", "-1e308", "4294967296.5", "1781000000000"] {
             let e = rows(&["0", t]).unwrap_err();
-            assert_eq!((e.line, e.column), (3, Some("t_s")), "{t}");
+            assert_eq!((e.line, e.column.as_deref()), (3, Some("t_s")), "{t}");
             assert!(
                 matches!(e.kind, TraceErrorKind::TimeOutOfRange { .. }),
                 "{e}"
