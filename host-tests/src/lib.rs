@@ -10,6 +10,7 @@ pub mod plots;
 pub mod replay;
 pub mod status_stream;
 pub mod table_build;
+pub mod table_cache;
 pub mod tracegen;
 pub mod validate;
 

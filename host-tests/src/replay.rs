@@ -1,5 +1,12 @@
 //! Replays an F/T trace through the exact model (and, side by side, the firmware's monitor with its
-//! tables) and summarises what happened: states over time, first slip and tip, peak utilization.
+//! tables) and summarises what happened: states over time, first slip and tip, peak utilization,
+//! per stance and overall.
+//!
+//! A recording is split into stances (runs of samples loaded above `fz_min / 2` that reach
+//! `fz_min`, [`find_stances`]); ground-frame data (a force plate, a treadmill) get the sole placed
+//! per stance ([`Origin`]), on a treadmill moving with the belt ([`InputFrame::Ground`]'s
+//! `belt_speed`). [`Replay::warnings`] says when the data look mis-signed, misplaced or in the
+//! wrong frame.
 //!
 //! With the tables, the monitor also runs a second time with the exact model as its slip limit
 //! (`ExactLimit`, same configuration, same `f32` samples), so the two monitors differ only in the
@@ -32,17 +39,96 @@ pub enum InputFrame {
         axes: [[f64; 3]; 3],
         /// Where the sole centre is, in sole axes relative to the data's origin (m), on `z = 0`.
         origin: Origin,
+        /// Treadmill belt speed (m/s): the belt, and a foot standing on it, moves along sole
+        /// `−x` at this speed, so within a stance the sole centre is at
+        /// `origin − (belt_speed (t − t_stance), 0)` (`t_stance`: the stance's first loaded
+        /// sample). `0` for a fixed floor.
+        belt_speed: f64,
+        /// The columns hold the wrench the foot exerts on the ground (the action force, as some
+        /// plates report it): every force and moment is negated first.
+        negate: bool,
     },
 }
 
-/// The sole centre for ground-frame data.
+impl InputFrame {
+    /// Ground-frame data on a fixed floor, ground reaction sign (no belt, no negation).
+    pub fn ground(axes: [[f64; 3]; 3], origin: Origin) -> Self {
+        InputFrame::Ground {
+            axes,
+            origin,
+            belt_speed: 0.0,
+            negate: false,
+        }
+    }
+}
+
+/// The sole centre for ground-frame data, per stance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Origin {
-    /// At this point `(x, y)` (m, sole axes, relative to the data origin).
+    /// At this point `(x, y)` (m, sole axes, relative to the data origin) in every stance (with
+    /// a belt: at each stance's first loaded sample).
     At([f64; 2]),
-    /// The centre of the bounding box of the centre of pressure over the samples with
-    /// `Fz` above a quarter of its peak (a foot on a force plate).
+    /// Per stance, the centre of the bounding box of the centre of pressure (on a treadmill, in
+    /// the belt's frame) over the stance's samples with `Fz` above a quarter of its peak (a foot
+    /// on a force plate).
     Auto,
+}
+
+/// One stance: a run of loaded samples, and the samples around it that it claims.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stance {
+    /// 0-based index in the recording.
+    pub index: usize,
+    /// The run of samples with `Fz > fz_min / 2` (at least one above `fz_min`).
+    pub loaded: std::ops::Range<usize>,
+    /// The samples judged with this stance's sole placement: from half-way through the gap
+    /// before the run to half-way through the gap after it (the whole file's ends included).
+    pub samples: std::ops::Range<usize>,
+    /// Ground-frame data: the sole centre (m, sole axes, relative to the data origin) at the
+    /// run's first sample; `None` for sensor-frame data (the sole moves with the sensor).
+    pub origin: Option<[f64; 2]>,
+}
+
+/// Splits a recording into stances by its vertical force `fz` (N): runs of samples with
+/// `fz > fz_min / 2` that reach above `fz_min` (the monitor's contact hysteresis), each claiming
+/// the samples up to half-way to its neighbours. `origin` is left `None`.
+pub fn find_stances(fz: &[f64], fz_min: f64) -> Vec<Stance> {
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    let mut i = 0;
+    while i < fz.len() {
+        if fz[i] > fz_min / 2.0 {
+            let start = i;
+            while i < fz.len() && fz[i] > fz_min / 2.0 {
+                i += 1;
+            }
+            if fz[start..i].iter().any(|&f| f > fz_min) {
+                runs.push(start..i);
+            }
+        } else {
+            i += 1;
+        }
+    }
+    let n = runs.len();
+    (0..n)
+        .map(|k| {
+            let from = if k == 0 {
+                0
+            } else {
+                (runs[k - 1].end + runs[k].start) / 2
+            };
+            let to = if k + 1 == n {
+                fz.len()
+            } else {
+                (runs[k].end + runs[k + 1].start) / 2
+            };
+            Stance {
+                index: k,
+                loaded: runs[k].clone(),
+                samples: from..to,
+                origin: None,
+            }
+        })
+        .collect()
 }
 
 /// Parses `--axes` text like `y,-x,z`: sole x = input y, sole y = −input x, sole z = input z.
@@ -178,45 +264,91 @@ pub struct MonitorRecord {
     pub table_slip: Option<bool>,
 }
 
-/// Turns trace rows into ground-reaction wrenches in the sole frame about the sole centre, and
-/// says which origin was used for ground-frame data.
-pub fn to_ground(samples: &[TraceSample], frame: &InputFrame) -> (Vec<Wrench>, Option<[f64; 2]>) {
+/// Turns trace rows into ground-reaction wrenches in the sole frame about the sole centre, split
+/// into stances ([`find_stances`] with `fz_min`); for ground-frame data each stance says where
+/// its sole centre is.
+pub fn to_ground(
+    samples: &[TraceSample],
+    frame: &InputFrame,
+    fz_min: f64,
+) -> (Vec<Wrench>, Vec<Stance>) {
     match frame {
-        InputFrame::Sensor(m) => (
-            samples
+        InputFrame::Sensor(m) => {
+            let g: Vec<Wrench> = samples
                 .iter()
                 .map(|s| m.ground_reaction(&s.wrench))
-                .collect(),
-            None,
-        ),
-        InputFrame::Ground { axes, origin } => {
-            let rot = |v: [f64; 3]| soleguard::model::wrench::rotate(axes, v);
+                .collect();
+            let fz: Vec<f64> = g.iter().map(|w| w.force[2]).collect();
+            (g, find_stances(&fz, fz_min))
+        }
+        InputFrame::Ground {
+            axes,
+            origin,
+            belt_speed,
+            negate,
+        } => {
+            let sign = if *negate { -1.0 } else { 1.0 };
+            let rot = |v: [f64; 3]| soleguard::model::wrench::rotate(axes, v.map(|x| sign * x));
             let rotated: Vec<Wrench> = samples
                 .iter()
                 .map(|s| Wrench::new(rot(s.wrench.force), rot(s.wrench.moment)))
                 .collect();
-            let c = match origin {
+            let fz: Vec<f64> = rotated.iter().map(|w| w.force[2]).collect();
+            let mut stances = find_stances(&fz, fz_min);
+            // Belt travel since the stance's first loaded sample (m along sole −x).
+            let travel = |t: f64, t0: f64| belt_speed * (t - t0);
+            for st in &mut stances {
+                let t0 = samples[st.loaded.start].t;
+                let c = match origin {
+                    Origin::At(c) => *c,
+                    Origin::Auto => {
+                        let run = st.loaded.clone();
+                        // The CoP in the belt's frame: the data origin moves with the belt.
+                        let belt: Vec<Wrench> = run
+                            .clone()
+                            .map(|i| shift(&rotated[i], [-travel(samples[i].t, t0), 0.0]))
+                            .collect();
+                        cop_centre(&belt)
+                    }
+                };
+                st.origin = Some(c);
+            }
+            let fixed = match origin {
                 Origin::At(c) => *c,
-                Origin::Auto => cop_centre(&rotated),
+                Origin::Auto => [0.0, 0.0],
             };
-            let r = [c[0], c[1], 0.0];
-            let moved = rotated
-                .iter()
-                .map(|w| {
-                    let rxf = soleguard::model::wrench::cross(r, w.force);
-                    Wrench::new(
-                        w.force,
-                        [
-                            w.moment[0] - rxf[0],
-                            w.moment[1] - rxf[1],
-                            w.moment[2] - rxf[2],
-                        ],
-                    )
-                })
-                .collect();
-            (moved, Some(c))
+            let mut moved = Vec::with_capacity(samples.len());
+            let mut k = 0;
+            for (i, w) in rotated.iter().enumerate() {
+                while k + 1 < stances.len() && i >= stances[k].samples.end {
+                    k += 1;
+                }
+                let c = match stances.get(k) {
+                    Some(st) => {
+                        let c = st.origin.unwrap_or(fixed);
+                        let d = travel(samples[i].t, samples[st.loaded.start].t);
+                        [c[0] - d, c[1]]
+                    }
+                    None => fixed,
+                };
+                moved.push(shift(w, c));
+            }
+            (moved, stances)
         }
     }
+}
+
+/// The same wrench about the point `(c, 0)` (sole axes): `M − r × F`.
+fn shift(w: &Wrench, c: [f64; 2]) -> Wrench {
+    let rxf = soleguard::model::wrench::cross([c[0], c[1], 0.0], w.force);
+    Wrench::new(
+        w.force,
+        [
+            w.moment[0] - rxf[0],
+            w.moment[1] - rxf[1],
+            w.moment[2] - rxf[2],
+        ],
+    )
 }
 
 /// Centre of the bounding box of the CoP over samples with `Fz > 0.25 max Fz` (m).
@@ -341,18 +473,38 @@ pub fn attach_monitor_with(
         attach_monitor(replay, samples, t, "tables")?;
         return attach_exact_comparison(replay, samples);
     }
-    let budget = Budget {
+    let budget = runtime_budget();
+    let dir = crate::table_cache::cache_dir();
+    let name = crate::table_cache::cache_file_name(sole, &budget);
+    if !dir.join(&name).exists() {
+        eprintln!(
+            "no shipped table for {sole:?}: building and certifying one (takes ~30 s; cached \
+             as {})",
+            dir.join(&name).display()
+        );
+    }
+    let (built, notes) = crate::table_cache::table_for(sole, &budget, &dir);
+    for n in notes {
+        eprintln!("table cache: {n}");
+    }
+    let cached = built.map_err(|(e, _)| {
+        format!("no certified table for {sole:?}: {e} (try --limit exact)")
+    })?;
+    let table: &'static soleguard::limit_table::Table<'static> =
+        Box::leak(Box::new(cached.table));
+    let table = soleguard::LimitTable::for_sole(table, sole).map_err(|e| format!("{e:?}"))?;
+    attach_monitor(replay, samples, table, "run-time table")?;
+    attach_exact_comparison(replay, samples)
+}
+
+/// The budget of the replay's run-time tables: 1.5× the shipped rectangle's error budget, a
+/// 0.3 guard.
+pub fn runtime_budget() -> Budget {
+    Budget {
         max_error: 1.5 * soleguard::tables::RECT_PAPER_MAX_ERROR as f64,
         guard_fraction: 0.3,
         ..Budget::default()
-    };
-    eprintln!("no shipped table for {sole:?}: building and certifying one (takes ~30 s)");
-    let owned = crate::table_build::build_for(sole, &budget)
-        .map_err(|e| format!("no certified table for {sole:?}: {e:?} (try --limit exact)"))?;
-    let view = owned.table();
-    let table = soleguard::LimitTable::for_sole(&view, sole).map_err(|e| format!("{e:?}"))?;
-    attach_monitor(replay, samples, table, "run-time table")?;
-    attach_exact_comparison(replay, samples)
+    }
 }
 
 /// Runs the monitor a second time with the exact model as its slip limit (same configuration,
@@ -477,29 +629,84 @@ pub fn compare(table: &[MonitorRecord], exact: &[MonitorRecord]) -> Comparison {
     c
 }
 
-/// The summary `--json` prints (exactly these keys).
+/// Figures over some samples (one stance or the whole recording): the monitor's and the exact
+/// model's. The maxima are over the loaded samples, `Fz` above the contact threshold
+/// (`loaded_above_fz_n` of the [`JsonSummary`]), never down to the monitor's leave threshold.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Figures {
+    /// The monitor's first slipping sample (s), or null.
+    pub first_slip_s: Option<f64>,
+    /// The monitor's first tipping sample (s), or null.
+    pub first_tip_s: Option<f64>,
+    /// The monitor's largest `u` over the loaded samples.
+    pub max_utilization: f64,
+    /// Time of that `u` (s), or null when no sample is loaded.
+    pub max_utilization_t_s: Option<f64>,
+    /// The monitor's largest `μ_required` over the loaded samples.
+    pub max_mu_required: f64,
+    /// Seconds the monitor spent in each state.
+    pub seconds_in_state: BTreeMap<String, f64>,
+    /// The exact model's first slipping sample (s), or null.
+    pub exact_first_slip_s: Option<f64>,
+    /// The exact model's first tipping sample (s), or null.
+    pub exact_first_tip_s: Option<f64>,
+    /// The exact model's largest `u` over the loaded samples with the ZMP strictly inside.
+    pub exact_max_utilization: f64,
+    /// Time of that `u` (s), or null.
+    pub exact_max_utilization_t_s: Option<f64>,
+    /// The exact model's largest `μ_required = u μ` over the same samples.
+    pub exact_max_mu_required: f64,
+    /// Seconds per exact state.
+    pub exact_seconds_in_state: BTreeMap<String, f64>,
+    /// Loaded samples the exact model could not judge (state `OutOfRange`).
+    pub exact_out_of_range_samples: usize,
+}
+
+/// One stance in the `--json` summary.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StanceSummary {
+    /// 0-based stance index.
+    pub index: usize,
+    /// First and last sample of the loaded run (s).
+    pub start_s: f64,
+    /// Last sample of the loaded run (s).
+    pub end_s: f64,
+    /// Samples with `Fz` above the contact threshold.
+    pub loaded_samples: usize,
+    /// The sole centre (m, sole axes, relative to the data origin; on a treadmill at
+    /// `start_s`), or null for sensor-frame data.
+    pub origin_m: Option<[f64; 2]>,
+    /// How far the ZMP moves along sole x from the first to the last sample above a quarter of
+    /// the stance's peak `Fz` (m; on a treadmill in the belt's frame): negative is backwards.
+    pub cop_travel_x_m: Option<f64>,
+    /// The stance's figures.
+    #[serde(flatten)]
+    pub figures: Figures,
+}
+
+/// The summary `--json` prints.
 ///
-/// The first six describe the monitor with the chosen slip limit (`monitor_limit`); `table_*`
-/// compare the table monitor with the same monitor run on the exact model (null when the tables
-/// did not run, i.e. `--limit exact`); `exact_*` are the exact `f64` model's own per-sample
-/// verdicts (no debounce, no hysteresis).
+/// The monitor figures (`first_slip_s`, …) describe the monitor with the chosen slip limit
+/// (`monitor_limit`; the exact model's own when no monitor ran); `table_*` compare the table
+/// monitor with the same monitor run on the exact model (null when the tables did not run, i.e.
+/// `--limit exact`); `exact_*` are the exact `f64` model's own per-sample verdicts (no
+/// debounce, no hysteresis).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct JsonSummary {
     /// Number of samples.
     pub samples: usize,
-    /// Time (s) of the first slipping sample, or null.
-    pub first_slip_s: Option<f64>,
-    /// Time (s) of the first tipping sample, or null.
-    pub first_tip_s: Option<f64>,
-    /// Largest utilization `u`.
-    pub max_utilization: f64,
-    /// Largest friction coefficient required.
-    pub max_mu_required: f64,
-    /// Seconds spent in each state.
-    pub seconds_in_state: BTreeMap<String, f64>,
     /// The monitor's slip limit: `tables`, `run-time table`, `exact limit` (or `none`: the
     /// exact model alone).
     pub monitor_limit: String,
+    /// The load above which samples count as loaded for the maxima (N): the contact threshold.
+    pub loaded_above_fz_n: f64,
+    /// How the sole was placed: `mounting` (sensor frame), `fixed` or `auto` (per stance).
+    pub origin: String,
+    /// The treadmill belt speed used (m/s; 0 for a fixed floor), null for sensor-frame data.
+    pub belt_speed_m_s: Option<f64>,
+    /// The whole recording's figures.
+    #[serde(flatten)]
+    pub overall: Figures,
     /// Samples whose table-monitor and exact-limit-monitor states differ (slip kind included),
     /// counting samples the tables do not cover.
     pub table_exact_disagreements: Option<usize>,
@@ -508,20 +715,10 @@ pub struct JsonSummary {
     pub table_under_exact_samples: Option<usize>,
     /// Samples where the exact-limit monitor is `Slipping` and the table monitor is not.
     pub table_missed_slip_samples: Option<usize>,
-    /// The exact model's first slipping sample (s), or null.
-    pub exact_first_slip_s: Option<f64>,
-    /// The exact model's first tipping sample (s), or null.
-    pub exact_first_tip_s: Option<f64>,
-    /// The exact model's largest `u` over the loaded samples (`Fz > exact_loaded_above_fz_n`,
-    /// ZMP strictly inside).
-    pub exact_max_utilization: f64,
-    /// The exact model's largest `μ_required = u μ` over the same samples.
-    pub exact_max_mu_required: f64,
-    /// The load threshold of the `exact_*` figures (N): the contact threshold `--fz-min`.
-    pub exact_loaded_above_fz_n: f64,
-    /// Loaded samples the exact model could not judge (an error from the model, e.g. a value
-    /// beyond its range): state `OutOfRange`.
-    pub exact_out_of_range_samples: usize,
+    /// Per stance ([`find_stances`]).
+    pub stances: Vec<StanceSummary>,
+    /// What looks wrong with the data or the options ([`Replay::warnings`]).
+    pub warnings: Vec<String>,
 }
 
 /// Everything a replay found.
@@ -529,8 +726,8 @@ pub struct JsonSummary {
 pub struct Replay {
     /// The options used.
     pub options: ReplayOptions,
-    /// The sole-centre origin used for ground-frame data.
-    pub origin: Option<[f64; 2]>,
+    /// The stances, with the sole-centre origin each used for ground-frame data.
+    pub stances: Vec<Stance>,
     /// Per-sample exact verdicts.
     pub records: Vec<Record>,
     /// Per-sample monitor verdicts, when the monitor ran.
@@ -566,7 +763,7 @@ pub struct ExactSummary {
     pub first_slip_s: Option<f64>,
     /// First tipping sample (s).
     pub first_tip_s: Option<f64>,
-    /// Largest `u` (contact, ZMP inside).
+    /// Largest `u` (loaded, ZMP inside).
     pub max_utilization: f64,
     /// Time of the largest `u` (s).
     pub max_utilization_t: f64,
@@ -576,6 +773,17 @@ pub struct ExactSummary {
     pub slipping_samples: usize,
     /// Number of samples the model could not judge ([`ExactState::OutOfRange`]).
     pub out_of_range_samples: usize,
+}
+
+fn round_seconds(m: &mut BTreeMap<String, f64>) {
+    for v in m.values_mut() {
+        *v = (*v * 1e6).round() / 1e6;
+    }
+}
+
+/// `"(x, y)"` with 4 decimals (m).
+fn point_text(c: [f64; 2]) -> String {
+    format!("({:.4}, {:.4})", c[0], c[1])
 }
 
 impl Replay {
@@ -591,7 +799,7 @@ impl Replay {
         options: ReplayOptions,
         mut tick: impl FnMut(u64),
     ) -> Self {
-        let (ground, origin) = to_ground(samples, &options.frame);
+        let (ground, stances) = to_ground(samples, &options.frame, options.fz_min);
         let mut records = Vec::with_capacity(samples.len());
         for (i, (s, g)) in samples.iter().zip(&ground).enumerate() {
             records.push(judge_exact(&options, s.t, g));
@@ -602,7 +810,7 @@ impl Replay {
         tick((samples.len() % 256) as u64);
         Replay {
             options,
-            origin,
+            stances,
             records,
             monitor: None,
             monitor_limit: String::new(),
@@ -610,52 +818,185 @@ impl Replay {
         }
     }
 
+    /// `true` for a sample loaded above the contact threshold.
+    fn loaded(&self, r: &Record) -> bool {
+        r.ground.force[2] > self.options.fz_min
+    }
+
     /// The exact model's summary.
     pub fn exact_summary(&self) -> ExactSummary {
+        let f = self.figures(0..self.records.len());
+        ExactSummary {
+            first_slip_s: f.exact_first_slip_s,
+            first_tip_s: f.exact_first_tip_s,
+            max_utilization: f.exact_max_utilization,
+            max_utilization_t: f.exact_max_utilization_t_s.unwrap_or(0.0),
+            seconds_in_state: self.exact_seconds(0..self.records.len(), false),
+            slipping_samples: self
+                .records
+                .iter()
+                .filter(|r| r.exact == ExactState::Slipping)
+                .count(),
+            out_of_range_samples: f.exact_out_of_range_samples,
+        }
+    }
+
+    /// Seconds per exact state over `range` (with `all`, every state named, zeros included).
+    fn exact_seconds(&self, range: std::ops::Range<usize>, all: bool) -> BTreeMap<String, f64> {
         let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
         let dt = sample_durations(&t);
         let mut seconds = BTreeMap::new();
-        let mut s = ExactSummary {
+        if all {
+            for name in ["NoContact", "Stable", "Tipping", "Slipping", "OutOfRange"] {
+                seconds.insert(name.to_string(), 0.0);
+            }
+        }
+        for i in range {
+            *seconds
+                .entry(format!("{:?}", self.records[i].exact))
+                .or_insert(0.0) += dt[i];
+        }
+        seconds
+    }
+
+    /// The monitor's and the exact model's figures over the samples `range`.
+    pub fn figures(&self, range: std::ops::Range<usize>) -> Figures {
+        let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
+        let dt = sample_durations(&t);
+        let mu = self.options.mu;
+        let mut f = Figures {
             first_slip_s: None,
             first_tip_s: None,
             max_utilization: 0.0,
-            max_utilization_t: 0.0,
+            max_utilization_t_s: None,
+            max_mu_required: 0.0,
             seconds_in_state: BTreeMap::new(),
-            slipping_samples: 0,
-            out_of_range_samples: 0,
+            exact_first_slip_s: None,
+            exact_first_tip_s: None,
+            exact_max_utilization: 0.0,
+            exact_max_utilization_t_s: None,
+            exact_max_mu_required: 0.0,
+            exact_seconds_in_state: self.exact_seconds(range.clone(), true),
+            exact_out_of_range_samples: 0,
         };
-        for (r, d) in self.records.iter().zip(&dt) {
-            *seconds.entry(format!("{:?}", r.exact)).or_insert(0.0) += d;
+        for r in &self.records[range.clone()] {
             match r.exact {
                 ExactState::Slipping => {
-                    s.slipping_samples += 1;
-                    s.first_slip_s.get_or_insert(r.t);
+                    f.exact_first_slip_s.get_or_insert(r.t);
                 }
                 ExactState::Tipping => {
-                    s.first_tip_s.get_or_insert(r.t);
+                    f.exact_first_tip_s.get_or_insert(r.t);
                 }
-                ExactState::OutOfRange => s.out_of_range_samples += 1,
+                ExactState::OutOfRange => f.exact_out_of_range_samples += 1,
                 _ => {}
             }
             if let Some(u) = r.u
-                && u > s.max_utilization
-                && r.ground.force[2] > self.options.fz_min
+                && self.loaded(r)
+                && (f.exact_max_utilization_t_s.is_none() || u > f.exact_max_utilization)
             {
-                s.max_utilization = u;
-                s.max_utilization_t = r.t;
+                f.exact_max_utilization = u;
+                f.exact_max_utilization_t_s = Some(r.t);
             }
         }
-        s.seconds_in_state = seconds;
-        s
+        f.exact_max_mu_required = f.exact_max_utilization * mu;
+        match &self.monitor {
+            Some(m) => {
+                for name in ["NoContact", "Stable", "TipRisk", "Tipping", "SlipRisk"] {
+                    f.seconds_in_state.insert(name.to_string(), 0.0);
+                }
+                for i in range {
+                    let (r, m) = (&self.records[i], &m[i]);
+                    *f.seconds_in_state.entry(m.state.clone()).or_insert(0.0) += dt[i];
+                    if m.slipping {
+                        f.first_slip_s.get_or_insert(r.t);
+                    }
+                    if m.tipping {
+                        f.first_tip_s.get_or_insert(r.t);
+                    }
+                    if self.loaded(r) {
+                        if f.max_utilization_t_s.is_none() || m.u > f.max_utilization {
+                            f.max_utilization = m.u;
+                            f.max_utilization_t_s = Some(r.t);
+                        }
+                        f.max_mu_required = f.max_mu_required.max(m.mu_required);
+                    }
+                }
+            }
+            None => {
+                f.first_slip_s = f.exact_first_slip_s;
+                f.first_tip_s = f.exact_first_tip_s;
+                f.max_utilization = f.exact_max_utilization;
+                f.max_utilization_t_s = f.exact_max_utilization_t_s;
+                f.max_mu_required = f.exact_max_mu_required;
+                f.seconds_in_state = f.exact_seconds_in_state.clone();
+            }
+        }
+        round_seconds(&mut f.seconds_in_state);
+        round_seconds(&mut f.exact_seconds_in_state);
+        f
     }
 
-    /// The `--json` summary: the monitor's verdicts when it ran, else the exact model's.
+    /// The ZMP's travel along sole x over stance `st` (see [`StanceSummary::cop_travel_x_m`]).
+    pub fn cop_travel_x(&self, st: &Stance) -> Option<f64> {
+        let run = &self.records[st.loaded.clone()];
+        let peak = run.iter().map(|r| r.ground.force[2]).fold(0.0, f64::max);
+        let mut heavy = run
+            .iter()
+            .filter(|r| r.ground.force[2] > 0.25 * peak)
+            .filter_map(|r| r.ground.zmp());
+        let first = heavy.next()?;
+        let last = heavy.last().unwrap_or(first);
+        Some(last[0] - first[0])
+    }
+
+    /// The `--json` summary.
     pub fn json_summary(&self) -> JsonSummary {
-        let mut j = self.json_summary_raw();
-        for v in j.seconds_in_state.values_mut() {
-            *v = (*v * 1e6).round() / 1e6;
+        let c = self.comparison();
+        let (origin, belt) = match self.options.frame {
+            InputFrame::Sensor(_) => ("mounting", None),
+            InputFrame::Ground {
+                origin, belt_speed, ..
+            } => (
+                match origin {
+                    Origin::At(_) => "fixed",
+                    Origin::Auto => "auto",
+                },
+                Some(belt_speed),
+            ),
+        };
+        let stances = self
+            .stances
+            .iter()
+            .map(|st| StanceSummary {
+                index: st.index,
+                start_s: self.records[st.loaded.start].t,
+                end_s: self.records[st.loaded.end - 1].t,
+                loaded_samples: self.records[st.loaded.clone()]
+                    .iter()
+                    .filter(|r| self.loaded(r))
+                    .count(),
+                origin_m: st.origin,
+                cop_travel_x_m: self.cop_travel_x(st),
+                figures: self.figures(st.samples.clone()),
+            })
+            .collect();
+        JsonSummary {
+            samples: self.records.len(),
+            monitor_limit: if self.monitor.is_some() {
+                self.monitor_limit.clone()
+            } else {
+                "none".to_string()
+            },
+            loaded_above_fz_n: self.options.fz_min,
+            origin: origin.to_string(),
+            belt_speed_m_s: belt,
+            overall: self.figures(0..self.records.len()),
+            table_exact_disagreements: c.map(|c| c.disagreements),
+            table_under_exact_samples: c.map(|c| c.under_exact),
+            table_missed_slip_samples: c.map(|c| c.missed_slip),
+            stances,
+            warnings: self.warnings(),
         }
-        j
     }
 
     /// The table/exact comparison, when the table monitor and the exact-limit monitor both ran.
@@ -666,64 +1007,159 @@ impl Replay {
         ))
     }
 
-    fn json_summary_raw(&self) -> JsonSummary {
-        let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
-        let dt = sample_durations(&t);
-        let e = self.exact_summary();
-        let c = self.comparison();
-        let mut j = JsonSummary {
-            samples: self.records.len(),
-            first_slip_s: e.first_slip_s,
-            first_tip_s: e.first_tip_s,
-            max_utilization: e.max_utilization,
-            max_mu_required: e.max_utilization * self.options.mu,
-            seconds_in_state: BTreeMap::new(),
-            monitor_limit: "none".to_string(),
-            table_exact_disagreements: c.map(|c| c.disagreements),
-            table_under_exact_samples: c.map(|c| c.under_exact),
-            table_missed_slip_samples: c.map(|c| c.missed_slip),
-            exact_first_slip_s: e.first_slip_s,
-            exact_first_tip_s: e.first_tip_s,
-            exact_max_utilization: e.max_utilization,
-            exact_max_mu_required: e.max_utilization * self.options.mu,
-            exact_loaded_above_fz_n: self.options.fz_min,
-            exact_out_of_range_samples: e.out_of_range_samples,
-        };
-        let mut seconds = BTreeMap::new();
-        match &self.monitor {
-            Some(m) => {
-                for name in ["NoContact", "Stable", "TipRisk", "Tipping", "SlipRisk"] {
-                    seconds.insert(name.to_string(), 0.0);
+    /// What looks wrong, as sentences with the option that fixes it: most loaded samples pulling
+    /// (`Fz < 0`: the action-force sign, `--negate`), most loaded samples tipping (the sole
+    /// misplaced: `--origin`, `--axes`, `--sole`), the centre of pressure running backwards by
+    /// more than the sole's length within a stance (a treadmill: `--belt-speed`).
+    pub fn warnings(&self) -> Vec<String> {
+        let o = &self.options;
+        let ground = matches!(o.frame, InputFrame::Ground { .. });
+        let mut out = Vec::new();
+        let pushing = self.records.iter().filter(|r| self.loaded(r)).count();
+        let pulling = self
+            .records
+            .iter()
+            .filter(|r| r.ground.force[2] < -o.fz_min)
+            .count();
+        if pulling > pushing {
+            out.push(if ground {
+                format!(
+                    "{pulling} of {} samples with |Fz| > {} N have Fz < 0 (the monitor's \
+                     Fault(Pulling)): the file seems to hold the force the foot exerts on the \
+                     ground (the action force, some plates' sign); --negate turns it into the \
+                     ground reaction on the foot (or check --axes: sole z is up)",
+                    pulling + pushing,
+                    o.fz_min
+                )
+            } else {
+                format!(
+                    "{pulling} of {} samples with |Fz| > {} N have Fz < 0 after the mounting \
+                     (the monitor's Fault(Pulling)): check the mounting's rotation (the sensor \
+                     axis along the leg) and the sign of the sensor's force",
+                    pulling + pushing,
+                    o.fz_min
+                )
+            });
+        }
+        let judged: Vec<&Record> = self
+            .records
+            .iter()
+            .filter(|r| self.loaded(r) && r.exact != ExactState::OutOfRange)
+            .collect();
+        let tipping = judged
+            .iter()
+            .filter(|r| r.exact == ExactState::Tipping)
+            .count();
+        if 2 * tipping > judged.len() {
+            let hint = match o.frame {
+                InputFrame::Sensor(_) => {
+                    "check the mounting (offset_m: the sensor origin in the sole frame; rotation) \
+                     and --sole"
+                        .to_string()
                 }
-                let mut first_slip = None;
-                let mut first_tip = None;
-                let (mut max_u, mut max_mu) = (0.0f64, 0.0f64);
-                for ((r, m), d) in self.records.iter().zip(m).zip(&dt) {
-                    *seconds.entry(m.state.clone()).or_insert(0.0) += d;
-                    if m.slipping {
-                        first_slip.get_or_insert(r.t);
-                    }
-                    if m.tipping {
-                        first_tip.get_or_insert(r.t);
-                    }
-                    max_u = max_u.max(m.u);
-                    max_mu = max_mu.max(m.mu_required);
-                }
-                j.first_slip_s = first_slip;
-                j.first_tip_s = first_tip;
-                j.max_utilization = max_u;
-                j.max_mu_required = max_mu;
-                j.monitor_limit = self.monitor_limit.clone();
-            }
-            None => {
-                for name in ["NoContact", "Stable", "Tipping", "Slipping", "OutOfRange"] {
-                    seconds.insert(name.to_string(), 0.0);
-                }
-                seconds.extend(e.seconds_in_state);
+                InputFrame::Ground {
+                    origin: Origin::At(c),
+                    ..
+                } => format!(
+                    "the sole centre --origin {},{} may be far from where the foot stood; \
+                     --origin auto places it on each stance's centre of pressure (also check \
+                     --axes and --sole)",
+                    c[0], c[1]
+                ),
+                InputFrame::Ground {
+                    origin: Origin::Auto,
+                    ..
+                } => "check --axes (sole x forward, y left, z up), --sole (half-length x \
+                      half-width) and, on a treadmill, --belt-speed"
+                    .to_string(),
+            };
+            out.push(format!(
+                "{tipping} of {} loaded samples are Tipping (the ZMP off the sole): {hint}",
+                judged.len()
+            ));
+        }
+        if ground {
+            let length = match o.sole {
+                Sole::Rectangle { l, .. } => 2.0 * l,
+                Sole::Circle { r } => 2.0 * r,
+            };
+            let back: Vec<(&Stance, f64)> = self
+                .stances
+                .iter()
+                .filter_map(|st| Some((st, self.cop_travel_x(st)?)))
+                .filter(|(_, d)| *d < -length)
+                .collect();
+            if let Some((st, d)) = back.first() {
+                let (t0, t1) = (
+                    self.records[st.loaded.start].t,
+                    self.records[st.loaded.end - 1].t,
+                );
+                let belt = match o.frame {
+                    InputFrame::Ground { belt_speed, .. } => belt_speed,
+                    InputFrame::Sensor(_) => 0.0,
+                };
+                let fix = if belt == 0.0 {
+                    "a treadmill? give the belt speed with --belt-speed M/S (the belt moving \
+                     along sole -x); or the walking direction is -x: check --axes"
+                        .to_string()
+                } else {
+                    format!(
+                        "with --belt-speed {belt} the belt's frame still runs backwards: the \
+                         belt may be faster, or the walking direction is -x (check --axes)"
+                    )
+                };
+                out.push(format!(
+                    "{} of {} stances have the centre of pressure running backwards by more \
+                     than the sole's length ({length} m), e.g. stance {} ({t0:.3}-{t1:.3} s): \
+                     {:.3} m: {fix}",
+                    back.len(),
+                    self.stances.len(),
+                    st.index,
+                    -d
+                ));
             }
         }
-        j.seconds_in_state = seconds;
-        j
+        out
+    }
+
+    /// One row per sample, as CSV: `t_s,stance,fz_n,state,exact_state,zmp_x_m,zmp_y_m,
+    /// tip_margin_m,u_t,u_monitor,u_exact,mu_required,mu_required_exact` (empty cells where a
+    /// value is undefined: no stance, no monitor, no contact, the ZMP off the sole).
+    /// `u_monitor` and `mu_required` are the monitor's (its slip limit: [`Self::monitor_limit`]),
+    /// the rest the exact `f64` model's; numbers are printed in full (shortest round trip).
+    pub fn samples_csv(&self) -> String {
+        let mut out = String::from(
+            "t_s,stance,fz_n,state,exact_state,zmp_x_m,zmp_y_m,tip_margin_m,u_t,u_monitor,\
+             u_exact,mu_required,mu_required_exact\n",
+        );
+        let opt = |x: Option<f64>| x.map_or(String::new(), |x| x.to_string());
+        let mut k = 0;
+        for (i, r) in self.records.iter().enumerate() {
+            while k + 1 < self.stances.len() && i >= self.stances[k].samples.end {
+                k += 1;
+            }
+            let stance = self
+                .stances
+                .get(k)
+                .map_or(String::new(), |s| s.index.to_string());
+            let m = self.monitor.as_ref().map(|m| &m[i]);
+            out.push_str(&format!(
+                "{},{stance},{},{},{:?},{},{},{},{},{},{},{},{}\n",
+                r.t,
+                r.ground.force[2],
+                m.map_or("", |m| m.state.as_str()),
+                r.exact,
+                opt(r.zmp.map(|p| p[0])),
+                opt(r.zmp.map(|p| p[1])),
+                opt(r.zmp.map(|p| self.options.sole.tip_margin(p))),
+                opt(r.u_translational),
+                opt(m.map(|m| m.u)),
+                opt(r.u),
+                opt(m.map(|m| m.mu_required)),
+                opt(r.u.map(|u| u * self.options.mu)),
+            ));
+        }
+        out
     }
 
     /// State transitions as CSV: `t_s,source,from,to,zmp_x_m,zmp_y_m,utilization,mu_required`.
@@ -781,82 +1217,130 @@ impl Replay {
         out
     }
 
-    /// The human-readable summary: exact model and (when it ran) the monitor side by side.
+    /// The human-readable summary: exact model and (when it ran) the monitor side by side,
+    /// overall and per stance.
     pub fn summary_table(&self) -> String {
-        let e = self.exact_summary();
         let j = self.json_summary();
+        let f = &j.overall;
         let opt = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{t:.3} s"));
         let mut out = String::new();
         let o = &self.options;
+        let placement = match o.frame {
+            InputFrame::Sensor(_) => String::new(),
+            InputFrame::Ground {
+                origin, belt_speed, ..
+            } => {
+                let mut p = match origin {
+                    Origin::At(c) => format!(", sole centre at {} m", point_text(c)),
+                    Origin::Auto => ", sole centre per stance (auto)".to_string(),
+                };
+                if belt_speed != 0.0 {
+                    p.push_str(&format!(", belt {belt_speed} m/s"));
+                }
+                p
+            }
+        };
         out.push_str(&format!(
-            "sole {:?}, mu = {}, Fz_min = {} N{}\n",
-            o.sole,
-            o.mu,
-            o.fz_min,
-            self.origin
-                .map(|c| format!(
-                    ", sole centre at ({:.4}, {:.4}) m of the data origin",
-                    c[0], c[1]
-                ))
-                .unwrap_or_default()
-        ));
-        out.push_str(&format!(
-            "{:<28}{:>18}{:>18}\n",
-            "",
-            "exact model",
-            format!("monitor ({})", j.monitor_limit)
+            "sole {:?}, mu = {}, Fz_min = {} N (maxima over Fz > {} N){placement}\n",
+            o.sole, o.mu, o.fz_min, j.loaded_above_fz_n
         ));
         let mon = self.monitor.is_some();
+        let monitor_head = if mon {
+            format!("monitor ({})", j.monitor_limit)
+        } else {
+            "monitor (not run)".to_string()
+        };
+        out.push_str(&format!(
+            "{:<28}{:>18}  {:>24}\n",
+            "", "exact model", monitor_head
+        ));
         let m = |s: String| if mon { s } else { "-".into() };
-        out.push_str(&format!(
-            "{:<28}{:>18}{:>18}\n",
+        let row = |out: &mut String, name: &str, e: String, mo: String| {
+            out.push_str(&format!("{name:<28}{e:>18}  {mo:>24}\n"));
+        };
+        row(
+            &mut out,
             "samples",
-            self.records.len(),
-            m(j.samples.to_string())
-        ));
-        out.push_str(&format!(
-            "{:<28}{:>18}{:>18}\n",
+            self.records.len().to_string(),
+            m(j.samples.to_string()),
+        );
+        row(
+            &mut out,
+            "stances",
+            self.stances.len().to_string(),
+            String::new(),
+        );
+        row(
+            &mut out,
             "first slip",
-            opt(e.first_slip_s),
-            m(opt(j.first_slip_s))
-        ));
-        out.push_str(&format!(
-            "{:<28}{:>18}{:>18}\n",
+            opt(f.exact_first_slip_s),
+            m(opt(f.first_slip_s)),
+        );
+        row(
+            &mut out,
             "first tip",
-            opt(e.first_tip_s),
-            m(opt(j.first_tip_s))
-        ));
-        out.push_str(&format!(
-            "{:<28}{:>18}{:>18}\n",
-            "max u",
-            format!("{:.3} @ {:.3} s", e.max_utilization, e.max_utilization_t),
-            m(format!("{:.3}", j.max_utilization))
-        ));
-        out.push_str(&format!(
-            "{:<28}{:>18}{:>18}\n",
-            "max mu_required",
-            format!("{:.3}", e.max_utilization * o.mu),
-            m(format!("{:.3}", j.max_mu_required))
-        ));
+            opt(f.exact_first_tip_s),
+            m(opt(f.first_tip_s)),
+        );
+        let at = |u: f64, t: Option<f64>| match t {
+            Some(t) => format!("{u:.3} @ {t:.3} s"),
+            None => "-".to_string(),
+        };
+        row(
+            &mut out,
+            "max u (loaded)",
+            at(f.exact_max_utilization, f.exact_max_utilization_t_s),
+            m(at(f.max_utilization, f.max_utilization_t_s)),
+        );
+        row(
+            &mut out,
+            "max mu_required (loaded)",
+            format!("{:.3}", f.exact_max_mu_required),
+            m(format!("{:.3}", f.max_mu_required)),
+        );
+        row(
+            &mut out,
+            "out of the model's range",
+            f.exact_out_of_range_samples.to_string(),
+            String::new(),
+        );
         let count = |c: Option<usize>| c.map_or("-".to_string(), |c| c.to_string());
-        out.push_str(&format!(
-            "{:<28}{:>18}{:>18}\n",
-            "out of the model's range", e.out_of_range_samples, ""
-        ));
         for (name, c) in [
             ("table/exact disagreements", j.table_exact_disagreements),
             ("table u below exact", j.table_under_exact_samples),
             ("exact slipping, table not", j.table_missed_slip_samples),
         ] {
-            out.push_str(&format!("{:<28}{:>18}{:>18}\n", name, "", m(count(c))));
+            row(&mut out, name, String::new(), m(count(c)));
         }
         out.push_str("seconds in state:\n");
-        for (k, v) in &e.seconds_in_state {
+        for (k, v) in &f.exact_seconds_in_state {
             out.push_str(&format!("  exact   {k:<24}{v:>10.3}\n"));
         }
         if mon {
-            for (k, v) in &j.seconds_in_state {
+            for (k, v) in &f.seconds_in_state {
                 out.push_str(&format!("  monitor {k:<24}{v:>10.3}\n"));
+            }
+        }
+        if !j.stances.is_empty() {
+            out.push_str(&format!(
+                "stances (exact | {monitor_head}):\n  {:>3} {:>15} {:>20} {:>7} {:>9} {:>9} | {:>7} {:>9} {:>9}\n",
+                "#", "loaded (s)", "sole centre (m)", "max u", "slip", "tip", "max u", "slip", "tip"
+            ));
+            for st in &j.stances {
+                let g = &st.figures;
+                let t = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{t:.3}"));
+                out.push_str(&format!(
+                    "  {:>3} {:>15} {:>20} {:>7.3} {:>9} {:>9} | {:>7} {:>9} {:>9}\n",
+                    st.index,
+                    format!("{:.3}-{:.3}", st.start_s, st.end_s),
+                    st.origin_m.map_or("-".to_string(), point_text),
+                    g.exact_max_utilization,
+                    t(g.exact_first_slip_s),
+                    t(g.exact_first_tip_s),
+                    m(format!("{:.3}", g.max_utilization)),
+                    m(t(g.first_slip_s)),
+                    m(t(g.first_tip_s)),
+                ));
             }
         }
         out
@@ -929,7 +1413,8 @@ impl Replay {
                 .step_by(step)
                 .map(|(r, m)| if r.zmp.is_some() { (r.t, m.u) } else { nan })
                 .collect();
-            series.push(Series::new("u monitor (tables)", palette::ORANGE, mu).dashed());
+            let label = format!("u monitor ({})", self.monitor_limit);
+            series.push(Series::new(&label, palette::ORANGE, mu).dashed());
         }
         line_chart(
             &dir.join("utilization.png"),
@@ -963,12 +1448,10 @@ mod tests {
             t: 0.0,
             wrench: Wrench::new([0.0, 0.0, 100.0], [-20.0, -3.0, 0.0]),
         }];
-        let frame = InputFrame::Ground {
-            axes: parse_axes("x,y,z").unwrap(),
-            origin: Origin::Auto,
-        };
-        let (g, origin) = to_ground(&s, &frame);
-        let c = origin.unwrap();
+        let frame = InputFrame::ground(parse_axes("x,y,z").unwrap(), Origin::Auto);
+        let (g, stances) = to_ground(&s, &frame, 20.0);
+        assert_eq!(stances.len(), 1);
+        let c = stances[0].origin.unwrap();
         assert!((c[0] - 0.03).abs() < 1e-12 && (c[1] + 0.2).abs() < 1e-12);
         let p = g[0].zmp().unwrap();
         assert!(p[0].abs() < 1e-12 && p[1].abs() < 1e-12);

@@ -208,8 +208,9 @@ impl fmt::Display for TraceError {
             TraceErrorKind::DuplicateColumn => write!(f, "appears twice in the header"),
             TraceErrorKind::OpenSimStorage => write!(
                 f,
-                "`endheader`: this is an OpenSim storage file (.mot/.sto), not a CSV trace; \
-                 name it *.mot (or *.sto) and choose the foot with --force/--point/--torque"
+                "`endheader`: this is an OpenSim storage file (.mot/.sto), not a CSV trace: \
+                 read it as one (`soleguard_logs::mot`; soleguard-replay does so by itself, the \
+                 foot chosen with --force/--point/--torque)"
             ),
             TraceErrorKind::MissingValue => write!(f, "missing value"),
             TraceErrorKind::ExtraValue { cells, header } => write!(

@@ -1,7 +1,8 @@
-//! `soleguard-replay`: runs an F/T trace through the exact model and the firmware's monitor side
-//! by side (with the tables, also the same monitor on the exact model, to count where they
-//! differ); prints a summary (or `--json`), writes state transitions (`--events`) and PNG plots
-//! (`--plots`).
+//! `soleguard-replay`: runs an F/T trace (CSV, or an OpenSim `.mot`/`.sto` storage file) through
+//! the exact model and the firmware's monitor side by side (with the tables, also the same
+//! monitor on the exact model, to count where they differ), stance by stance; prints a summary
+//! (or `--json`), writes state transitions (`--events`), one row per sample (`--samples`) and
+//! PNG plots (`--plots`).
 
 use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -10,12 +11,12 @@ use soleguard_host_tests::replay::{
     InputFrame, LimitChoice, Origin, Replay, ReplayOptions, attach_monitor_with, parse_axes,
     parse_sole,
 };
-use soleguard_host_tests::trace::read_trace;
-use std::io::BufReader;
-use std::path::PathBuf;
+use soleguard_host_tests::trace::{Columns, TraceSample, read_trace_with};
+use soleguard_logs::mot::{ExternalLoad, SOLE_AXES, foot_wrenches, read_storage};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-#[derive(Clone, Copy, ValueEnum)]
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
 enum Frame {
     /// Ankle-sensor readings, turned into the sole frame by `--mounting`.
     Sensor,
@@ -46,7 +47,9 @@ impl From<Limit> for LimitChoice {
     about = "Replay an F/T trace through the soleguard monitor and the exact model"
 )]
 struct Args {
-    /// CSV trace: t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm.
+    /// The recording: a CSV trace (comma, tab or semicolon; columns by header name, default
+    /// t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm; see --columns) or an OpenSim storage file
+    /// (.mot/.sto, recognised by its `endheader`; see --force).
     trace: PathBuf,
     /// Sole: circle:R or rect:LxW (half-length x half-width), metres.
     #[arg(long)]
@@ -54,25 +57,52 @@ struct Args {
     /// Friction coefficient.
     #[arg(long)]
     mu: f64,
-    /// What the columns are.
-    #[arg(long, value_enum, default_value = "sensor")]
-    frame: Frame,
+    /// What the columns are (default: sensor for a CSV, ground for an OpenSim file).
+    #[arg(long, value_enum)]
+    frame: Option<Frame>,
     /// Mounting TOML for --frame sensor (default: the trace's NAME.mounting.toml next to it).
     #[arg(long)]
     mounting: Option<PathBuf>,
+    /// CSV column names: seven names in the order time,fx,fy,fz,mx,my,mz, or pairs like
+    /// `t_s=time,fz_n=Fz` for the ones that differ from the default.
+    #[arg(long)]
+    columns: Option<String>,
+    /// OpenSim file: the force identifier of the foot (as in ExternalLoads), e.g.
+    /// `ground_force_r_v` (columns ..._vx/vy/vz); needed when the file has more than one.
+    #[arg(long)]
+    force: Option<String>,
+    /// OpenSim file: the point identifier (default: the force's with `v` -> `p`, e.g.
+    /// `ground_force_r_p`).
+    #[arg(long)]
+    point: Option<String>,
+    /// OpenSim file: the torque identifier (default: the force's with `force` -> `torque` and
+    /// no final `v`, e.g. `ground_torque_r_`).
+    #[arg(long)]
+    torque: Option<String>,
     /// For --frame ground: input axes giving sole x (forward), y (left), z (up), e.g. `y,-x,z`
-    /// for data whose +y is the walking direction and +x the walker's right.
-    #[arg(long, default_value = "x,y,z")]
-    axes: String,
-    /// For --frame ground: the sole centre relative to the data origin (m, sole axes) as `X,Y`,
-    /// or `auto` (centre of the centre-of-pressure's bounding box while loaded).
-    #[arg(long, default_value = "0,0")]
-    origin: String,
+    /// for data whose +y is the walking direction and +x the walker's right [default: x,y,z;
+    /// for an OpenSim file x,-z,y (X forward, Y up, Z right)].
+    #[arg(long)]
+    axes: Option<String>,
+    /// For --frame ground: the sole centre relative to the data origin (m, sole axes) as `X,Y`
+    /// in every stance, or `auto` (per stance, the centre of the centre of pressure's bounding
+    /// box while loaded) [default: 0,0; for an OpenSim file auto].
+    #[arg(long)]
+    origin: Option<String>,
+    /// For --frame ground on a treadmill: the belt speed (m/s), the belt moving along sole -x
+    /// (backwards); the sole moves with the belt during each stance.
+    #[arg(long, default_value_t = 0.0)]
+    belt_speed: f64,
+    /// For --frame ground: the file holds the force the foot exerts on the ground (action
+    /// force): negate it.
+    #[arg(long)]
+    negate: bool,
     /// Slip limit for the monitor: `tables` (the firmware's; built at run time for a rectangle
-    /// of another aspect ratio) or `exact`.
+    /// of another aspect ratio, cached on disk) or `exact`.
     #[arg(long, value_enum, default_value = "tables")]
     limit: Limit,
-    /// Contact threshold (N).
+    /// Contact threshold (N): the monitor enters contact above it and leaves below half of it;
+    /// the maxima are over the samples above it.
     #[arg(long, default_value_t = 20.0)]
     fz_min: f64,
     /// Print one JSON object instead of the table.
@@ -81,15 +111,124 @@ struct Args {
     /// Write state transitions to this CSV file.
     #[arg(long)]
     events: Option<PathBuf>,
+    /// Write one row per sample to this CSV file.
+    #[arg(long)]
+    samples: Option<PathBuf>,
     /// Draw zmp.png, yaw.png and utilization.png into this folder.
     #[arg(long)]
     plots: Option<PathBuf>,
 }
 
-fn run(a: Args) -> Result<(), String> {
-    let sole = parse_sole(&a.sole)?;
-    let frame = match a.frame {
+/// `true` when the text is an OpenSim storage file (an `endheader` line near the top).
+fn is_storage(text: &str) -> bool {
+    text.lines().take(200).any(|l| l.trim() == "endheader")
+}
+
+/// Reads the recording: a CSV trace or one foot of an OpenSim storage file.
+fn read_input(a: &Args, text: &str, storage: bool) -> Result<Vec<TraceSample>, String> {
+    let at = |e: String| format!("{}: {e}", a.trace.display());
+    if !storage {
+        for (name, given) in [
+            ("--force", &a.force),
+            ("--point", &a.point),
+            ("--torque", &a.torque),
+        ] {
+            if given.is_some() {
+                return Err(format!(
+                    "{name} names an OpenSim ExternalLoads identifier, but {} is not an OpenSim \
+                     storage file (no `endheader` line)",
+                    a.trace.display()
+                ));
+            }
+        }
+        let columns = match &a.columns {
+            Some(c) => Columns::parse(c)?,
+            None => Columns::default(),
+        };
+        return read_trace_with(text.as_bytes(), &columns).map_err(|e| at(e.to_string()));
+    }
+    if a.columns.is_some() {
+        return Err(format!(
+            "--columns is for CSV traces; {} is an OpenSim storage file: choose the foot with \
+             --force (and --point, --torque)",
+            a.trace.display()
+        ));
+    }
+    let s = read_storage(text.as_bytes()).map_err(|e| at(e.to_string()))?;
+    let force = match &a.force {
+        Some(f) => f.clone(),
+        None => {
+            let ids = s.force_identifiers();
+            match &ids[..] {
+                [one] => one.clone(),
+                _ => {
+                    let list = if ids.is_empty() {
+                        "none (no columns ..._vx, _vy, _vz)".to_string()
+                    } else {
+                        ids.iter()
+                            .map(|i| format!("`{i}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    };
+                    return Err(at(format!(
+                        "choose the foot with --force ID (e.g. --force ground_force_r_v \
+                         --point ground_force_r_p --torque ground_torque_r_); the force \
+                         identifiers in the file: {list}"
+                    )));
+                }
+            }
+        }
+    };
+    let mut load = ExternalLoad::from_force(&force);
+    if let Some(p) = &a.point {
+        load.point = p.clone();
+    }
+    if let Some(t) = &a.torque {
+        load.torque = t.clone();
+    }
+    foot_wrenches(&s, &load).map_err(|e| at(e.to_string()))
+}
+
+fn parse_origin(text: &str) -> Result<Origin, String> {
+    if text.trim() == "auto" {
+        return Ok(Origin::Auto);
+    }
+    let bad = || format!("--origin {text}: expected X,Y (m) or auto");
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad())?;
+    match v[..] {
+        [x, y] if x.is_finite() && y.is_finite() => Ok(Origin::At([x, y])),
+        _ => Err(bad()),
+    }
+}
+
+fn frame_of(a: &Args, storage: bool) -> Result<InputFrame, String> {
+    let frame = a
+        .frame
+        .unwrap_or(if storage { Frame::Ground } else { Frame::Sensor });
+    if storage && frame == Frame::Sensor {
+        return Err(
+            "--frame sensor: an OpenSim file holds ground reactions (--frame ground)".into(),
+        );
+    }
+    match frame {
         Frame::Sensor => {
+            for (name, given) in [
+                ("--axes", a.axes.is_some()),
+                ("--origin", a.origin.is_some()),
+                ("--belt-speed", a.belt_speed != 0.0),
+                ("--negate", a.negate),
+            ] {
+                if given {
+                    return Err(format!(
+                        "{name} is for --frame ground (force-plate data); --frame sensor takes \
+                         the mounting"
+                    ));
+                }
+            }
             let path = a
                 .mounting
                 .clone()
@@ -100,31 +239,60 @@ fn run(a: Args) -> Result<(), String> {
                     path.display()
                 )
             })?;
-            InputFrame::Sensor(
+            Ok(InputFrame::Sensor(
                 parse_mounting(&text).map_err(|e| format!("{}: {e}", path.display()))?,
-            )
+            ))
         }
         Frame::Ground => {
-            let origin = if a.origin.trim() == "auto" {
-                Origin::Auto
-            } else {
-                let v: Vec<f64> = a
-                    .origin
-                    .split(',')
-                    .map(|x| x.trim().parse::<f64>())
-                    .collect::<Result<_, _>>()
-                    .map_err(|_| format!("--origin {}: expected X,Y (m) or auto", a.origin))?;
-                match v[..] {
-                    [x, y] if x.is_finite() && y.is_finite() => Origin::At([x, y]),
-                    _ => return Err(format!("--origin {}: expected X,Y (m) or auto", a.origin)),
-                }
-            };
-            InputFrame::Ground {
-                axes: parse_axes(&a.axes).map_err(|e| format!("--axes {e}"))?,
-                origin,
+            if a.mounting.is_some() {
+                return Err("--mounting is for --frame sensor".into());
             }
+            let default_origin = if storage { "auto" } else { "0,0" };
+            let origin = parse_origin(a.origin.as_deref().unwrap_or(default_origin))?;
+            let axes_text = a
+                .axes
+                .as_deref()
+                .unwrap_or(if storage { SOLE_AXES } else { "x,y,z" });
+            if !a.belt_speed.is_finite() {
+                return Err(format!(
+                    "--belt-speed {}: must be a finite speed (m/s)",
+                    a.belt_speed
+                ));
+            }
+            Ok(InputFrame::Ground {
+                axes: parse_axes(axes_text).map_err(|e| format!("--axes {e}"))?,
+                origin,
+                belt_speed: a.belt_speed,
+                negate: a.negate,
+            })
         }
-    };
+    }
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn run(a: Args) -> Result<(), String> {
+    let sole = parse_sole(&a.sole)?;
+    // The options that do not depend on the file first (the mounting is checked below).
+    ReplayOptions {
+        sole,
+        mu: a.mu,
+        frame: InputFrame::ground(parse_axes("x,y,z")?, Origin::At([0.0, 0.0])),
+        fz_min: a.fz_min,
+    }
+    .validate()?;
+    let text = std::fs::read(&a.trace).map_err(|e| format!("{}: {e}", a.trace.display()))?;
+    let text = String::from_utf8(text).map_err(|e| {
+        format!(
+            "{}: not UTF-8 text (byte {}): save the file as UTF-8 (or ASCII) text",
+            a.trace.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })?;
+    let storage = is_storage(&text);
+    let frame = frame_of(&a, storage)?;
     let options = ReplayOptions {
         sole,
         mu: a.mu,
@@ -132,9 +300,7 @@ fn run(a: Args) -> Result<(), String> {
         fz_min: a.fz_min,
     };
     options.validate()?;
-    let file = std::fs::File::open(&a.trace).map_err(|e| format!("{}: {e}", a.trace.display()))?;
-    let samples =
-        read_trace(BufReader::new(file)).map_err(|e| format!("{}: {e}", a.trace.display()))?;
+    let samples = read_input(&a, &text, storage)?;
     let bar = if samples.len() > 20_000 && !a.json {
         let b = ProgressBar::new(samples.len() as u64);
         if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} samples {eta}") {
@@ -148,17 +314,23 @@ fn run(a: Args) -> Result<(), String> {
     bar.finish_and_clear();
     attach_monitor_with(&mut replay, &samples, a.limit.into())?;
 
+    let summary = replay.json_summary();
+    for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
     if a.json {
         println!(
             "{}",
-            serde_json::to_string(&replay.json_summary()).map_err(|e| e.to_string())?
+            serde_json::to_string(&summary).map_err(|e| e.to_string())?
         );
     } else {
         print!("{}", replay.summary_table());
     }
     if let Some(path) = &a.events {
-        std::fs::write(path, replay.events_csv())
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        write(path, &replay.events_csv())?;
+    }
+    if let Some(path) = &a.samples {
+        write(path, &replay.samples_csv())?;
     }
     if let Some(dir) = &a.plots {
         let title = a
