@@ -29,14 +29,17 @@ fn non_number_names_line_and_column() {
     assert!(e.contains("line 3, column `my_nm`"), "{e}");
     assert!(e.contains("`abc` is not a finite number"), "{e}");
     let e = read_trace(csv.as_bytes()).unwrap_err();
-    assert_eq!((e.line, e.column), (3, Some("my_nm")));
+    assert_eq!((e.line, e.column.as_deref()), (3, Some("my_nm")));
 }
 
 #[test]
 fn missing_column_in_header() {
     let csv = "t_s,fx_n,fz_n,mx_nm,my_nm,mz_nm\n0,1,100,0,0,0\n";
     let e = replay_error(csv);
-    assert!(e.contains("line 1, column `fy_n`: missing column"), "{e}");
+    assert!(
+        e.contains("line 1, column `fy_n`: missing from the header (split on comma: `t_s` `fx_n` `fz_n`"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -51,9 +54,10 @@ fn wrong_header() {
     let csv = "time,fx,fy,fz,mx,my,mz\n0,1,2,100,0,0,0\n";
     let e = replay_error(csv);
     assert!(
-        e.contains("line 1, column `t_s`: wrong header cell `time`"),
+        e.contains("line 1, column `t_s`: missing from the header (split on comma: `time` `fx`"),
         "{e}"
     );
+    assert!(e.contains("--columns"), "{e}");
     // A file without any header: the first data row is reported as the header.
     let e = replay_error("0,1,2,100,0,0,0\n");
     assert!(e.contains("line 1, column `t_s`"), "{e}");
@@ -112,7 +116,7 @@ fn absurd_times_name_the_line() {
         assert!(e.contains("line 3, column `t_s`"), "{t}: {e}");
         assert!(e.contains("must be seconds"), "{t}: {e}");
         let e = read_trace(csv.as_bytes()).unwrap_err();
-        assert_eq!((e.line, e.column), (3, Some("t_s")), "{t}: {:?}", e.kind);
+        assert_eq!((e.line, e.column.as_deref()), (3, Some("t_s")), "{t}: {:?}", e.kind);
         assert!(matches!(e.kind, TraceErrorKind::TimeOutOfRange { .. }));
     }
 }

@@ -24,23 +24,30 @@ fn repo() -> PathBuf {
 }
 
 /// The `--json` keys, exactly.
-const JSON_KEYS: [&str; 16] = [
+const JSON_KEYS: [&str; 23] = [
     "samples",
+    "monitor_limit",
+    "loaded_above_fz_n",
+    "origin",
+    "belt_speed_m_s",
     "first_slip_s",
     "first_tip_s",
     "max_utilization",
+    "max_utilization_t_s",
     "max_mu_required",
     "seconds_in_state",
-    "monitor_limit",
-    "table_exact_disagreements",
-    "table_under_exact_samples",
-    "table_missed_slip_samples",
     "exact_first_slip_s",
     "exact_first_tip_s",
     "exact_max_utilization",
+    "exact_max_utilization_t_s",
     "exact_max_mu_required",
-    "exact_loaded_above_fz_n",
+    "exact_seconds_in_state",
     "exact_out_of_range_samples",
+    "table_exact_disagreements",
+    "table_under_exact_samples",
+    "table_missed_slip_samples",
+    "stances",
+    "warnings",
 ];
 
 fn replay_json(args: &[&str]) -> Value {
@@ -298,7 +305,7 @@ fn bundled_traces_through_the_tool() {
             "{}: {em} vs {eu}",
             s.name()
         );
-        assert_eq!(v["exact_loaded_above_fz_n"].as_f64(), Some(20.0));
+        assert_eq!(v["loaded_above_fz_n"].as_f64(), Some(20.0));
         let u = v["max_utilization"].as_f64().unwrap();
         let m = v["max_mu_required"].as_f64().unwrap();
         assert!(
@@ -368,10 +375,7 @@ fn ground_options() -> ReplayOptions {
         // A shod adult foot: 20 cm x 10 cm (pyCGM2 FootLength 198 mm; width not measured).
         sole: soleguard::Sole::Rectangle { l: 0.10, w: 0.05 },
         mu: 0.6,
-        frame: InputFrame::Ground {
-            axes: parse_axes("y,-x,z").unwrap(),
-            origin: Origin::Auto,
-        },
+        frame: InputFrame::ground(parse_axes("y,-x,z").unwrap(), Origin::Auto),
         fz_min: 20.0,
     }
 }
@@ -525,10 +529,7 @@ fn disagreements_count_every_differing_sample_including_fallback() {
     let options = ReplayOptions {
         sole,
         mu: 0.6,
-        frame: InputFrame::Ground {
-            axes: parse_axes("x,y,z").unwrap(),
-            origin: Origin::At([0.0, 0.0]),
-        },
+        frame: InputFrame::ground(parse_axes("x,y,z").unwrap(), Origin::At([0.0, 0.0])),
         fz_min: 20.0,
     };
     let (r, counts) = recount(&samples, options);
@@ -586,10 +587,7 @@ fn comparison_counts_equal_their_recount_on_a_sweep() {
     let options = ReplayOptions {
         sole: Sole::circle(0.12).unwrap(),
         mu: 0.5,
-        frame: InputFrame::Ground {
-            axes: parse_axes("x,y,z").unwrap(),
-            origin: Origin::At([0.0, 0.0]),
-        },
+        frame: InputFrame::ground(parse_axes("x,y,z").unwrap(), Origin::At([0.0, 0.0])),
         fz_min: 20.0,
     };
     let (r, counts) = recount(&samples, options);

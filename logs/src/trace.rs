@@ -215,7 +215,7 @@ impl fmt::Display for TraceError {
             TraceErrorKind::MissingValue => write!(f, "missing value"),
             TraceErrorKind::ExtraValue { cells, header } => write!(
                 f,
-                "{cells} values, more than the {header} header columns"
+                "more values ({cells}) than the {header} header columns"
             ),
             TraceErrorKind::NotANumber { text } => write!(f, "`{text}` is not a finite number"),
             TraceErrorKind::TimeOutOfRange { t } => write!(
