@@ -1008,8 +1008,8 @@ impl Replay {
     }
 
     /// What looks wrong, as sentences with the option that fixes it: most loaded samples pulling
-    /// (`Fz < 0`: the action-force sign, `--negate`), most loaded samples tipping (the sole
-    /// misplaced: `--origin`, `--axes`, `--sole`), the centre of pressure running backwards by
+    /// (`Fz < 0`: the action-force sign, `--negate`), most loaded samples of a stance tipping
+    /// (the sole misplaced: `--origin`, `--axes`, `--sole`), the centre of pressure running backwards by
     /// more than the sole's length within a stance (a treadmill: `--belt-speed`).
     pub fn warnings(&self) -> Vec<String> {
         let o = &self.options;
@@ -1041,16 +1041,25 @@ impl Replay {
                 )
             });
         }
-        let judged: Vec<&Record> = self
-            .records
+        // Per stance: a sole misplaced in one stance of several is a majority there only.
+        let judged = |st: &Stance| -> (usize, usize) {
+            let loaded: Vec<&Record> = self.records[st.loaded.clone()]
+                .iter()
+                .filter(|r| self.loaded(r) && r.exact != ExactState::OutOfRange)
+                .collect();
+            let tipping = loaded
+                .iter()
+                .filter(|r| r.exact == ExactState::Tipping)
+                .count();
+            (tipping, loaded.len())
+        };
+        let tipping: Vec<(&Stance, (usize, usize))> = self
+            .stances
             .iter()
-            .filter(|r| self.loaded(r) && r.exact != ExactState::OutOfRange)
+            .map(|st| (st, judged(st)))
+            .filter(|(_, (t, n))| 2 * t > *n)
             .collect();
-        let tipping = judged
-            .iter()
-            .filter(|r| r.exact == ExactState::Tipping)
-            .count();
-        if 2 * tipping > judged.len() {
+        if let Some((st, (t, n))) = tipping.first() {
             let hint = match o.frame {
                 InputFrame::Sensor(_) => {
                     "check the mounting (offset_m: the sensor origin in the sole frame; rotation) \
@@ -1073,9 +1082,17 @@ impl Replay {
                       half-width) and, on a treadmill, --belt-speed"
                     .to_string(),
             };
+            let centre = st
+                .origin
+                .map_or(String::new(), |c| format!(", sole centre {} m", point_text(c)));
             out.push(format!(
-                "{tipping} of {} loaded samples are Tipping (the ZMP off the sole): {hint}",
-                judged.len()
+                "{} of {} stances are mostly Tipping (the ZMP off the sole), e.g. stance {} \
+                 ({:.3}-{:.3} s{centre}: {t} of {n} loaded samples): {hint}",
+                tipping.len(),
+                self.stances.len(),
+                st.index,
+                self.records[st.loaded.start].t,
+                self.records[st.loaded.end - 1].t,
             ));
         }
         if ground {

@@ -434,6 +434,26 @@ mod tests {
         assert!(matches!(decode(&bytes, "k"), Some(Entry::Failed(e)) if e == "Generate"));
     }
 
+    /// A cached failure comes back as the error, without a build.
+    #[test]
+    fn a_cached_failure_is_returned() {
+        let dir = std::env::temp_dir().join(format!("soleguard-cache-unit-{}", std::process::id()));
+        let sole = Sole::rectangle(0.1, 0.0123).unwrap();
+        let budget = Budget::default();
+        let name = cache_file_name(sole, &budget);
+        let bytes = encode(&Entry::Failed("Generate(Stalled)".into()), &name);
+        write_atomic(&dir, &dir.join(&name), &bytes).unwrap();
+        let start = std::time::Instant::now();
+        let (r, notes) = table_for(sole, &budget, &dir);
+        assert!(start.elapsed().as_secs_f64() < 1.0);
+        assert!(notes.is_empty(), "{notes:?}");
+        let (e, cached) = r.unwrap_err();
+        assert!(cached);
+        assert!(e.starts_with("Generate(Stalled) (cached in "), "{e}");
+        assert!(e.contains("delete it to retry"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn keys_differ_by_aspect_bits_and_budget() {
         let b = Budget::default();

@@ -309,10 +309,19 @@ fn opensim_file_with_known_wrenches() {
     // A fixed origin far from both stances: every loaded sample tips, and the warning says why.
     let (v, err) = json(&p, &[&args[..], &["--origin", "5,5"]].concat());
     let w = v["warnings"][0].as_str().unwrap();
-    assert!(w.contains("602 of 602 loaded samples are Tipping"), "{w}");
+    assert!(w.contains("2 of 2 stances are mostly Tipping"), "{w}");
+    assert!(w.contains("301 of 301 loaded samples"), "{w}");
     assert!(w.contains("--origin auto"), "{w}");
-    assert!(err.contains("warning: 602 of 602"), "{err}");
+    assert!(err.contains("warning: 2 of 2 stances"), "{err}");
     assert_eq!(v["stances"][1]["origin_m"][0], 5.0);
+    // One fixed centre for the file, on the first stance: the second is misplaced, and named.
+    let (v, _) = json(&p, &[&args[..], &["--origin", "1,-0.3"]].concat());
+    let w = v["warnings"][0].as_str().unwrap();
+    assert!(
+        w.contains("1 of 2 stances are mostly Tipping") && w.contains("stance 1 (0.600-0.900 s"),
+        "{w}"
+    );
+    assert_eq!(v["stances"][0]["exact_seconds_in_state"]["Tipping"], 0.0);
 }
 
 #[test]
