@@ -487,11 +487,9 @@ pub fn attach_monitor_with(
     for n in notes {
         eprintln!("table cache: {n}");
     }
-    let cached = built.map_err(|(e, _)| {
-        format!("no certified table for {sole:?}: {e} (try --limit exact)")
-    })?;
-    let table: &'static soleguard::limit_table::Table<'static> =
-        Box::leak(Box::new(cached.table));
+    let cached = built
+        .map_err(|(e, _)| format!("no certified table for {sole:?}: {e} (try --limit exact)"))?;
+    let table: &'static soleguard::limit_table::Table<'static> = Box::leak(Box::new(cached.table));
     let table = soleguard::LimitTable::for_sole(table, sole).map_err(|e| format!("{e:?}"))?;
     attach_monitor(replay, samples, table, "run-time table")?;
     attach_exact_comparison(replay, samples)
@@ -945,7 +943,7 @@ impl Replay {
             .filter(|r| r.ground.force[2] > 0.25 * peak)
             .filter_map(|r| r.ground.zmp());
         let first = heavy.next()?;
-        let last = heavy.last().unwrap_or(first);
+        let last = heavy.next_back().unwrap_or(first);
         Some(last[0] - first[0])
     }
 
@@ -1082,9 +1080,9 @@ impl Replay {
                       half-width) and, on a treadmill, --belt-speed"
                     .to_string(),
             };
-            let centre = st
-                .origin
-                .map_or(String::new(), |c| format!(", sole centre {} m", point_text(c)));
+            let centre = st.origin.map_or(String::new(), |c| {
+                format!(", sole centre {} m", point_text(c))
+            });
             out.push(format!(
                 "{} of {} stances are mostly Tipping (the ZMP off the sole), e.g. stance {} \
                  ({:.3}-{:.3} s{centre}: {t} of {n} loaded samples): {hint}",
@@ -1347,14 +1345,19 @@ impl Replay {
                 let g = &st.figures;
                 let t = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{t:.3}"));
                 out.push_str(&format!(
-                    "  {:>3} {:>15} {:>20} {:>7.3} {:>9} {:>9} | {:>7} {:>9} {:>9}\n",
+                    "  {:>3} {:>15} {:>20} {:>7} {:>9} {:>9} | {:>7} {:>9} {:>9}\n",
                     st.index,
                     format!("{:.3}-{:.3}", st.start_s, st.end_s),
                     st.origin_m.map_or("-".to_string(), point_text),
-                    g.exact_max_utilization,
+                    g.exact_max_utilization_t_s
+                        .map_or("-".to_string(), |_| format!(
+                            "{:.3}",
+                            g.exact_max_utilization
+                        )),
                     t(g.exact_first_slip_s),
                     t(g.exact_first_tip_s),
-                    m(format!("{:.3}", g.max_utilization)),
+                    m(g.max_utilization_t_s
+                        .map_or("-".to_string(), |_| format!("{:.3}", g.max_utilization))),
                     m(t(g.first_slip_s)),
                     m(t(g.first_tip_s)),
                 ));

@@ -149,7 +149,11 @@ pub fn table_for(
     dir: &Path,
 ) -> (Result<CachedTable, (String, bool)>, Vec<String>) {
     let path = dir.join(cache_file_name(sole, budget));
-    let key = path.file_name().unwrap_or_default().to_string_lossy().into_owned();
+    let key = path
+        .file_name()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned();
     let mut notes = Vec::new();
     match std::fs::read(&path) {
         Ok(bytes) => match decode(&bytes, &key) {
@@ -166,7 +170,10 @@ pub fn table_for(
             }
             Some(Entry::Failed(e)) => {
                 return (
-                    Err((format!("{e} (cached in {}; delete it to retry)", path.display()), true)),
+                    Err((
+                        format!("{e} (cached in {}; delete it to retry)", path.display()),
+                        true,
+                    )),
                     notes,
                 );
             }
@@ -222,6 +229,7 @@ fn write_atomic(dir: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     })
 }
 
+#[allow(clippy::large_enum_variant)] // one at a time, never stored in bulk
 enum Entry<'a> {
     Built(Table<'a>, String),
     Failed(String),

@@ -48,7 +48,11 @@ fn json(path: &Path, args: &[&str]) -> (Value, String) {
 /// The stderr of a run that must fail.
 fn fails(path: &Path, args: &[&str]) -> String {
     let out = replay(path, args);
-    assert!(!out.status.success(), "must fail: {} {args:?}", path.display());
+    assert!(
+        !out.status.success(),
+        "must fail: {} {args:?}",
+        path.display()
+    );
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
@@ -110,7 +114,11 @@ fn csv_rows(path: &Path) -> Vec<[f64; 7]> {
 #[test]
 fn csv_layouts_give_the_same_answer() {
     let base = real("walk_fp2_left_stance.csv");
-    let args = [&REAL[..], &["--sole", "circle:0.12", "--mu", "0.6", "--limit", "exact"]].concat();
+    let args = [
+        &REAL[..],
+        &["--sole", "circle:0.12", "--mu", "0.6", "--limit", "exact"],
+    ]
+    .concat();
     let (want, _) = json(&base, &args);
     let rows = csv_rows(&base);
     let names = ["t_s", "fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"];
@@ -258,7 +266,10 @@ fn opensim_file_with_known_wrenches() {
         assert!((o[1].as_f64().unwrap() + z).abs() < 1e-12, "{st}");
         assert!((st["start_s"].as_f64().unwrap() - t0).abs() < 1e-9, "{st}");
         assert_eq!(st["loaded_samples"], STANCE_ROWS);
-        assert!((st["cop_travel_x_m"].as_f64().unwrap() - 0.1).abs() < 1e-9, "{st}");
+        assert!(
+            (st["cop_travel_x_m"].as_f64().unwrap() - 0.1).abs() < 1e-9,
+            "{st}"
+        );
     }
     // Every loaded row against the model fed with the wrench derived by hand.
     let rows = samples(&p, &args);
@@ -266,11 +277,9 @@ fn opensim_file_with_known_wrenches() {
     let mut checked = 0;
     for r in &rows {
         let t = num(r, "t_s").unwrap();
-        let Some((k, (t0, f, _, _, tq))) = STEPS
-            .iter()
-            .enumerate()
-            .find(|(_, s)| ((t - s.0) * 1e3).round() >= 0.0 && ((t - s.0) * 1e3).round() < STANCE_ROWS as f64)
-        else {
+        let Some((k, (t0, f, _, _, tq))) = STEPS.iter().enumerate().find(|(_, s)| {
+            ((t - s.0) * 1e3).round() >= 0.0 && ((t - s.0) * 1e3).round() < STANCE_ROWS as f64
+        }) else {
             assert_eq!(r["exact_state"], "NoContact", "{r:?}");
             continue;
         };
@@ -353,7 +362,10 @@ fn action_force_sign_is_hinted_and_negate_restores_it() {
 fn bundled_mot_matches_the_csv_stances() {
     let mot = real("walk_grf.mot");
     let common = ["--sole", "rect:0.1x0.05", "--mu", "0.6", "--limit", "exact"];
-    let (v, _) = json(&mot, &[&["--force", "ground_force_r_v"][..], &common].concat());
+    let (v, _) = json(
+        &mot,
+        &[&["--force", "ground_force_r_v"][..], &common].concat(),
+    );
     let stances = v["stances"].as_array().unwrap();
     assert_eq!(stances.len(), 2, "{v}");
     // Nexus time of each file's first row, and its plate centre in the lab (m): README table.
@@ -365,8 +377,14 @@ fn bundled_mot_matches_the_csv_stances() {
         let cs = &c["stances"][0];
         assert_eq!(c["stances"].as_array().unwrap().len(), 1);
         // Sole axes are (lab y, -lab x): the origin moves by the plate centre.
-        let o = [st["origin_m"][0].as_f64().unwrap(), st["origin_m"][1].as_f64().unwrap()];
-        let co = [cs["origin_m"][0].as_f64().unwrap(), cs["origin_m"][1].as_f64().unwrap()];
+        let o = [
+            st["origin_m"][0].as_f64().unwrap(),
+            st["origin_m"][1].as_f64().unwrap(),
+        ];
+        let co = [
+            cs["origin_m"][0].as_f64().unwrap(),
+            cs["origin_m"][1].as_f64().unwrap(),
+        ];
         assert!((o[0] - (co[0] + plate[1])).abs() < 2e-6, "{o:?} {co:?}");
         assert!((o[1] - (co[1] - plate[0])).abs() < 2e-6, "{o:?} {co:?}");
         // Times: the same samples (the .mot's points are rounded to 0.1 µm, so a ZMP within
@@ -391,8 +409,14 @@ fn bundled_mot_matches_the_csv_stances() {
         assert!((a - b).abs() < 1e-4 * b, "{file}: {a} {b}");
     }
     // The left foot: one stance, FP2's.
-    let (l, _) = json(&mot, &[&["--force", "ground_force_l_v"][..], &common].concat());
-    let (c, _) = json(&real("walk_fp2_left_stance.csv"), &[&REAL[..], &common].concat());
+    let (l, _) = json(
+        &mot,
+        &[&["--force", "ground_force_l_v"][..], &common].concat(),
+    );
+    let (c, _) = json(
+        &real("walk_fp2_left_stance.csv"),
+        &[&REAL[..], &common].concat(),
+    );
     assert_eq!(l["stances"].as_array().unwrap().len(), 1);
     let (a, b) = (
         l["exact_max_utilization"].as_f64().unwrap(),
@@ -417,7 +441,11 @@ fn treadmill_needs_the_belt_speed() {
         ));
     }
     let belt = write("treadmill.csv", text);
-    let common = [&REAL[..], &["--sole", "rect:0.1x0.05", "--mu", "0.6", "--limit", "exact"]].concat();
+    let common = [
+        &REAL[..],
+        &["--sole", "rect:0.1x0.05", "--mu", "0.6", "--limit", "exact"],
+    ]
+    .concat();
     let (w, err) = json(&belt, &common);
     let warning = w["warnings"]
         .as_array()
@@ -429,7 +457,10 @@ fn treadmill_needs_the_belt_speed() {
     assert!(warning.contains("--belt-speed"), "{warning}");
     println!("{warning}");
     assert!(err.contains("--belt-speed"), "{err}");
-    assert!(w["exact_seconds_in_state"]["Tipping"].as_f64().unwrap() > 0.3, "{w}");
+    assert!(
+        w["exact_seconds_in_state"]["Tipping"].as_f64().unwrap() > 0.3,
+        "{w}"
+    );
 
     // With the belt speed the stance is the overground one again, sample by sample.
     let belt_args = [&common[..], &["--belt-speed", "1.2"]].concat();
@@ -437,7 +468,11 @@ fn treadmill_needs_the_belt_speed() {
     let (g, _) = json(&base, &common);
     assert_eq!(b["warnings"].as_array().unwrap().len(), 0, "{b}");
     assert_eq!(b["belt_speed_m_s"], 1.2);
-    for k in ["exact_first_slip_s", "exact_first_tip_s", "exact_seconds_in_state"] {
+    for k in [
+        "exact_first_slip_s",
+        "exact_first_tip_s",
+        "exact_seconds_in_state",
+    ] {
         assert_eq!(b[k], g[k], "{k}");
     }
     let (ub, ug) = (
@@ -494,7 +529,11 @@ fn maxima_are_over_loaded_samples() {
         if f[2] <= 20.0 {
             continue;
         }
-        let m = [m[0] - o[1] * f[2], m[1] + o[0] * f[2], m[2] - (o[0] * f[1] - o[1] * f[0])];
+        let m = [
+            m[0] - o[1] * f[2],
+            m[1] + o[0] * f[2],
+            m[2] - (o[0] * f[1] - o[1] * f[0]),
+        ];
         let zmp = [-m[1] / f[2], m[0] / f[2]];
         if sole.tip_margin(zmp) <= 0.0 {
             continue;
@@ -518,7 +557,10 @@ fn bad_inputs_name_the_problem() {
         e.contains("--force") && e.contains("`ground_force_r_v`, `ground_force_l_v`"),
         "{e}"
     );
-    let e = fails(&two_feet, &[&sole[..], &["--force", "ground_force_x_v"]].concat());
+    let e = fails(
+        &two_feet,
+        &[&sole[..], &["--force", "ground_force_x_v"]].concat(),
+    );
     assert!(
         e.contains("column `ground_force_x_vx`: not in the file (from --force)")
             && e.contains("`ground_force_r_v`"),
@@ -526,18 +568,31 @@ fn bad_inputs_name_the_problem() {
     );
     let e = fails(
         &two_feet,
-        &[&sole[..], &["--force", "ground_force_r_v", "--torque", "moment_"]].concat(),
+        &[
+            &sole[..],
+            &["--force", "ground_force_r_v", "--torque", "moment_"],
+        ]
+        .concat(),
     );
-    assert!(e.contains("column `moment_x`: not in the file (from --torque)"), "{e}");
+    assert!(
+        e.contains("column `moment_x`: not in the file (from --torque)"),
+        "{e}"
+    );
     let e = fails(&two_feet, &[&sole[..], &["--frame", "sensor"]].concat());
     assert!(e.contains("--frame sensor") && e.contains("ground"), "{e}");
-    let e = fails(&two_feet, &[&sole[..], &["--columns", "a,b,c,d,e,f,g"]].concat());
+    let e = fails(
+        &two_feet,
+        &[&sole[..], &["--columns", "a,b,c,d,e,f,g"]].concat(),
+    );
     assert!(e.contains("--columns is for CSV"), "{e}");
 
     let text = mot_text(&["r"], &hand_rows(false));
     let p = write("bad-rows.mot", text.replace("nRows=1000", "nRows=1200"));
     let e = fails(&p, &sole);
-    assert!(e.contains("nRows=1200") && e.contains("1000 data rows"), "{e}");
+    assert!(
+        e.contains("nRows=1200") && e.contains("1000 data rows"),
+        "{e}"
+    );
     let p = write("bad-cols.mot", text.replace("nColumns=10", "nColumns=19"));
     assert!(fails(&p, &sole).contains("nColumns=19"));
     let p = write("bad-no-names.mot", "walk\nversion=1\nendheader\n\n");
@@ -558,25 +613,62 @@ fn bad_inputs_name_the_problem() {
     assert!(e.contains("column `time`") && e.contains("repeats"), "{e}");
 
     let csv = real("walk_fp4_right_stance.csv");
-    let e = fails(&csv, &[&sole[..], &REAL[..], &["--force", "ground_force_r_v"]].concat());
-    assert!(e.contains("--force") && e.contains("not an OpenSim storage file"), "{e}");
-    let e = fails(&csv, &[&sole[..], &REAL[..], &["--columns", "t_s=a,b"]].concat());
+    let e = fails(
+        &csv,
+        &[&sole[..], &REAL[..], &["--force", "ground_force_r_v"]].concat(),
+    );
+    assert!(
+        e.contains("--force") && e.contains("not an OpenSim storage file"),
+        "{e}"
+    );
+    let e = fails(
+        &csv,
+        &[&sole[..], &REAL[..], &["--columns", "t_s=a,b"]].concat(),
+    );
     assert!(e.contains("--columns t_s=a,b"), "{e}");
-    let e = fails(&csv, &[&sole[..], &REAL[..], &["--belt-speed", "NaN"]].concat());
+    let e = fails(
+        &csv,
+        &[&sole[..], &REAL[..], &["--belt-speed", "NaN"]].concat(),
+    );
     assert!(e.contains("--belt-speed NaN"), "{e}");
-    let e = fails(&csv, &[&sole[..], &REAL[..4], &["--origin", "middle"]].concat());
+    let e = fails(
+        &csv,
+        &[&sole[..], &REAL[..4], &["--origin", "middle"]].concat(),
+    );
     assert!(e.contains("--origin middle"), "{e}");
     let trace = repo().join("traces/walk-rect.csv");
-    let e = fails(&trace, &["--sole", "rect:0.104x0.0708", "--mu", "0.6", "--belt-speed", "1"]);
+    let e = fails(
+        &trace,
+        &[
+            "--sole",
+            "rect:0.104x0.0708",
+            "--mu",
+            "0.6",
+            "--belt-speed",
+            "1",
+        ],
+    );
     assert!(e.contains("--belt-speed is for --frame ground"), "{e}");
-    let e = fails(&trace, &["--sole", "rect:0.104x0.0708", "--mu", "0.6", "--negate"]);
+    let e = fails(
+        &trace,
+        &["--sole", "rect:0.104x0.0708", "--mu", "0.6", "--negate"],
+    );
     assert!(e.contains("--negate is for --frame ground"), "{e}");
-    let p = write("bad-latin1.csv", b"t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n0,\xb5,0,0,0,0,0\n");
+    let p = write(
+        "bad-latin1.csv",
+        b"t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm\n0,\xb5,0,0,0,0,0\n",
+    );
     let e = fails(&p, &[&sole[..], &REAL[..]].concat());
     assert!(e.contains("not UTF-8"), "{e}");
-    let p = write("bad-semi.csv", "t_s;fx_n;fy_n;fz_n;mx_nm;my_nm\n0;0;0;0;0;0\n");
+    let p = write(
+        "bad-semi.csv",
+        "t_s;fx_n;fy_n;fz_n;mx_nm;my_nm\n0;0;0;0;0;0\n",
+    );
     let e = fails(&p, &[&sole[..], &REAL[..]].concat());
-    assert!(e.contains("column `mz_nm`: missing from the header (split on semicolon"), "{e}");
+    assert!(
+        e.contains("column `mz_nm`: missing from the header (split on semicolon"),
+        "{e}"
+    );
 }
 
 /// A non-shipped rectangle: the first run builds and caches its table, the second loads it.

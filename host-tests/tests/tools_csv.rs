@@ -37,7 +37,9 @@ fn missing_column_in_header() {
     let csv = "t_s,fx_n,fz_n,mx_nm,my_nm,mz_nm\n0,1,100,0,0,0\n";
     let e = replay_error(csv);
     assert!(
-        e.contains("line 1, column `fy_n`: missing from the header (split on comma: `t_s` `fx_n` `fz_n`"),
+        e.contains(
+            "line 1, column `fy_n`: missing from the header (split on comma: `t_s` `fx_n` `fz_n`"
+        ),
         "{e}"
     );
 }
@@ -116,7 +118,12 @@ fn absurd_times_name_the_line() {
         assert!(e.contains("line 3, column `t_s`"), "{t}: {e}");
         assert!(e.contains("must be seconds"), "{t}: {e}");
         let e = read_trace(csv.as_bytes()).unwrap_err();
-        assert_eq!((e.line, e.column.as_deref()), (3, Some("t_s")), "{t}: {:?}", e.kind);
+        assert_eq!(
+            (e.line, e.column.as_deref()),
+            (3, Some("t_s")),
+            "{t}: {:?}",
+            e.kind
+        );
         assert!(matches!(e.kind, TraceErrorKind::TimeOutOfRange { .. }));
     }
 }

@@ -462,7 +462,10 @@ mod tests {
         assert_eq!(l.point, "ground_force_r_p");
         assert_eq!(l.torque, "ground_torque_r_");
         let l = ExternalLoad::from_force("1_ground_force_v");
-        assert_eq!((l.point.as_str(), l.torque.as_str()), ("1_ground_force_p", "1_ground_torque_"));
+        assert_eq!(
+            (l.point.as_str(), l.torque.as_str()),
+            ("1_ground_force_p", "1_ground_torque_")
+        );
     }
 
     /// A vertical 700 N load at (0.3, 0, -0.1) with a 2 N·m free torque: moment by hand.
@@ -493,22 +496,46 @@ mod tests {
         assert_eq!(e.kind, MotErrorKind::NoColumnRow);
         let text = mot(&[row]).replace("nRows=1", "nRows=3");
         let e = read_mot(text.as_bytes(), &load()).unwrap_err();
-        assert_eq!(e.kind, MotErrorKind::RowCount { header: 3, found: 1 });
+        assert_eq!(
+            e.kind,
+            MotErrorKind::RowCount {
+                header: 3,
+                found: 1
+            }
+        );
         assert!(e.to_string().contains("nRows=3"), "{e}");
         let text = mot(&[row]).replace("nColumns=10", "nColumns=11");
         let e = read_mot(text.as_bytes(), &load()).unwrap_err();
-        assert!(matches!(e.kind, MotErrorKind::ColumnCount { header: 11, found: 10 }));
+        assert!(matches!(
+            e.kind,
+            MotErrorKind::ColumnCount {
+                header: 11,
+                found: 10
+            }
+        ));
         let text = mot(&[row]).replace("nRows=1", "nRows=one");
         assert!(matches!(
             read_mot(text.as_bytes(), &load()).unwrap_err().kind,
             MotErrorKind::BadHeaderValue { .. }
         ));
-        let e = read_mot(mot(&[row]).as_bytes(), &ExternalLoad::from_force("ground_force_l_v"))
-            .unwrap_err();
+        let e = read_mot(
+            mot(&[row]).as_bytes(),
+            &ExternalLoad::from_force("ground_force_l_v"),
+        )
+        .unwrap_err();
         assert_eq!(e.column.as_deref(), Some("ground_force_l_vx"));
         assert!(e.to_string().contains("`ground_force_r_v`"), "{e}");
         let e = read_mot(mot(&["0 0 700 0 0.1 0 0 0 0"]).as_bytes(), &load()).unwrap_err();
-        assert_eq!((e.line, &e.kind), (8, &MotErrorKind::RowLength { cells: 9, columns: 10 }));
+        assert_eq!(
+            (e.line, &e.kind),
+            (
+                8,
+                &MotErrorKind::RowLength {
+                    cells: 9,
+                    columns: 10
+                }
+            )
+        );
         let e = read_mot(mot(&["0 0 700 0 nan 0 0 0 0 0"]).as_bytes(), &load()).unwrap_err();
         assert_eq!(e.column.as_deref(), Some("ground_force_r_px"));
         let e = read_mot(mot(&["0 0 700 0 0.1 0 0 0 0 x"]).as_bytes(), &load()).unwrap_err();

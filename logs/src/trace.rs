@@ -88,14 +88,12 @@ impl Columns {
                 c.names[k] = name.to_string();
             }
         }
-        for i in 0..7 {
-            for j in 0..i {
-                if c.names[i] == c.names[j] {
-                    return Err(format!(
-                        "--columns {text}: `{}` is given for both {} and {}",
-                        c.names[i], HEADER[j], HEADER[i]
-                    ));
-                }
+        for (i, name) in c.names.iter().enumerate() {
+            if let Some(j) = c.names[..i].iter().position(|n| n == name) {
+                return Err(format!(
+                    "--columns {text}: `{name}` is given for both {} and {}",
+                    HEADER[j], HEADER[i]
+                ));
             }
         }
         Ok(c)
@@ -213,10 +211,9 @@ impl fmt::Display for TraceError {
                  foot chosen with --force/--point/--torque)"
             ),
             TraceErrorKind::MissingValue => write!(f, "missing value"),
-            TraceErrorKind::ExtraValue { cells, header } => write!(
-                f,
-                "more values ({cells}) than the {header} header columns"
-            ),
+            TraceErrorKind::ExtraValue { cells, header } => {
+                write!(f, "more values ({cells}) than the {header} header columns")
+            }
             TraceErrorKind::NotANumber { text } => write!(f, "`{text}` is not a finite number"),
             TraceErrorKind::TimeOutOfRange { t } => write!(
                 f,
@@ -594,7 +591,14 @@ mod tests {
         let text = "time,fx_n,fy_n,Fz,mx_nm,my_nm,mz_nm\n0.5,0,0,80,0,0,0\n0.4,0,0,80,0,0,0\n";
         let e = read_trace_with(text.as_bytes(), &c).unwrap_err();
         assert_eq!((e.line, e.column.as_deref()), (3, Some("time")));
-        for bad in ["a,b", "t_s=a,b", "speed=v", "t_s=", "t_s=a,fx_n=a", "a,b,c,d,e,f,a"] {
+        for bad in [
+            "a,b",
+            "t_s=a,b",
+            "speed=v",
+            "t_s=",
+            "t_s=a,fx_n=a",
+            "a,b,c,d,e,f,a",
+        ] {
             assert!(Columns::parse(bad).is_err(), "{bad}");
         }
     }
@@ -629,7 +633,11 @@ mod tests {
             (&["0", "0.0000004"][..], 3, "less than 1 µs"),
         ] {
             let e = rows(ts).unwrap_err();
-            assert_eq!((e.line, e.column.as_deref()), (bad_line, Some("t_s")), "{ts:?}");
+            assert_eq!(
+                (e.line, e.column.as_deref()),
+                (bad_line, Some("t_s")),
+                "{ts:?}"
+            );
             assert!(
                 matches!(e.kind, TraceErrorKind::TimeNotIncreasing { previous_line, .. } if previous_line == bad_line - 1),
                 "{e}"

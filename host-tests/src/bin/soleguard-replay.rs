@@ -82,16 +82,16 @@ struct Args {
     /// For --frame ground: input axes giving sole x (forward), y (left), z (up), e.g. `y,-x,z`
     /// for data whose +y is the walking direction and +x the walker's right [default: x,y,z;
     /// for an OpenSim file x,-z,y (X forward, Y up, Z right)].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     axes: Option<String>,
     /// For --frame ground: the sole centre relative to the data origin (m, sole axes) as `X,Y`
     /// in every stance, or `auto` (per stance, the centre of the centre of pressure's bounding
     /// box while loaded) [default: 0,0; for an OpenSim file auto].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     origin: Option<String>,
     /// For --frame ground on a treadmill: the belt speed (m/s), the belt moving along sole -x
     /// (backwards); the sole moves with the belt during each stance.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     belt_speed: f64,
     /// For --frame ground: the file holds the force the foot exerts on the ground (action
     /// force): negate it.
@@ -206,9 +206,11 @@ fn parse_origin(text: &str) -> Result<Origin, String> {
 }
 
 fn frame_of(a: &Args, storage: bool) -> Result<InputFrame, String> {
-    let frame = a
-        .frame
-        .unwrap_or(if storage { Frame::Ground } else { Frame::Sensor });
+    let frame = a.frame.unwrap_or(if storage {
+        Frame::Ground
+    } else {
+        Frame::Sensor
+    });
     if storage && frame == Frame::Sensor {
         return Err(
             "--frame sensor: an OpenSim file holds ground reactions (--frame ground)".into(),
