@@ -43,7 +43,8 @@ pub struct ExternalLoad {
     pub force: String,
     /// Point identifier, e.g. `ground_force_r_p`.
     pub point: String,
-    /// Torque identifier, e.g. `ground_torque_r_`.
+    /// Torque identifier, e.g. `ground_torque_r_`; empty for a file without a free torque (then
+    /// zero).
     pub torque: String,
 }
 
@@ -166,6 +167,9 @@ impl fmt::Display for MotError {
             ),
             MotErrorKind::MissingColumn { role, candidates } => {
                 write!(f, "not in the file (from {role})")?;
+                if *role == "--torque" {
+                    write!(f, "; a file without a free torque takes --torque none")?;
+                }
                 if candidates.is_empty() {
                     write!(f, "; the file has no force columns `…vx`, `…vy`, `…vz`")
                 } else {
@@ -347,12 +351,16 @@ impl Storage {
 /// the module docs), with the times of the `time` column.
 pub fn foot_wrenches(s: &Storage, load: &ExternalLoad) -> Result<Vec<TraceSample>, MotError> {
     let time = s.column("time", "time")?;
-    let mut idx = [0usize; 9];
+    let mut idx = [0usize; 6];
+    let mut torque_idx = [0usize; 3];
     for (a, axis) in ["x", "y", "z"].iter().enumerate() {
         idx[a] = s.column(&format!("{}{axis}", load.force), "--force")?;
         idx[3 + a] = s.column(&format!("{}{axis}", load.point), "--point")?;
-        idx[6 + a] = s.column(&format!("{}{axis}", load.torque), "--torque")?;
+        if !load.torque.is_empty() {
+            torque_idx[a] = s.column(&format!("{}{axis}", load.torque), "--torque")?;
+        }
     }
+    let torque_idx = (!load.torque.is_empty()).then_some(torque_idx);
     let mut out = Vec::with_capacity(s.rows.len());
     let mut previous = None;
     for (n, cells) in &s.rows {
@@ -402,17 +410,19 @@ pub fn foot_wrenches(s: &Storage, load: &ExternalLoad) -> Result<Vec<TraceSample
         let f = [finite(idx[0])?, finite(idx[1])?, finite(idx[2])?];
         let wrench = if f == [0.0; 3] {
             // No load: OpenSim writes any point (often NaN or 0) and no torque.
-            for &k in &idx[3..] {
+            for &k in idx[3..].iter().chain(torque_idx.iter().flatten()) {
                 value(k)?;
             }
             Wrench::new(f, [0.0; 3])
         } else {
-            let mut v = [0.0; 6];
-            for (j, &k) in idx[3..].iter().enumerate() {
-                v[j] = finite(k)?;
+            let (px, pz) = (finite(idx[3])?, finite(idx[5])?);
+            finite(idx[4])?;
+            let mut torque = [0.0; 3];
+            if let Some(ti) = torque_idx {
+                for (j, &k) in ti.iter().enumerate() {
+                    torque[j] = finite(k)?;
+                }
             }
-            let (px, pz) = (v[0], v[2]);
-            let torque = [v[3], v[4], v[5]];
             // (px, 0, pz) × F + T
             Wrench::new(
                 f,
@@ -485,6 +495,23 @@ mod tests {
         for k in 0..3 {
             assert!((m[k] - want[k]).abs() < 1e-12, "{m:?}");
         }
+    }
+
+    /// Without torque columns (`torque` empty) the free torque is zero.
+    #[test]
+    fn no_torque_columns() {
+        let text =
+            "f\nendheader\ntime\tF_vx\tF_vy\tF_vz\tF_px\tF_py\tF_pz\n0\t0\t500\t0\t0.2\t0\t0\n";
+        let load = ExternalLoad {
+            force: "F_v".into(),
+            point: "F_p".into(),
+            torque: String::new(),
+        };
+        let w = read_mot(text.as_bytes(), &load).unwrap();
+        // (0.2, 0, 0) × (0, 500, 0) = (0, 0, 0.2 · 500)
+        assert_eq!(w[0].wrench.moment, [0.0, 0.0, 0.2 * 500.0]);
+        let e = read_mot(text.as_bytes(), &ExternalLoad::from_force("F_v")).unwrap_err();
+        assert!(e.to_string().contains("(from --torque)"), "{e}");
     }
 
     #[test]

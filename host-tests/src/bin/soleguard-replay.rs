@@ -76,7 +76,7 @@ struct Args {
     #[arg(long)]
     point: Option<String>,
     /// OpenSim file: the torque identifier (default: the force's with `force` -> `torque` and
-    /// no final `v`, e.g. `ground_torque_r_`).
+    /// no final `v`, e.g. `ground_torque_r_`), or `none` for a file without a free torque.
     #[arg(long)]
     torque: Option<String>,
     /// For --frame ground: input axes giving sole x (forward), y (left), z (up), e.g. `y,-x,z`
@@ -184,7 +184,11 @@ fn read_input(a: &Args, text: &str, storage: bool) -> Result<Vec<TraceSample>, S
         load.point = p.clone();
     }
     if let Some(t) = &a.torque {
-        load.torque = t.clone();
+        load.torque = if t == "none" {
+            String::new()
+        } else {
+            t.clone()
+        };
     }
     foot_wrenches(&s, &load).map_err(|e| at(e.to_string()))
 }
