@@ -823,13 +823,14 @@ impl Replay {
 
     /// The exact model's summary.
     pub fn exact_summary(&self) -> ExactSummary {
-        let f = self.figures(0..self.records.len());
+        let dt = self.durations();
+        let f = self.figures_with(0..self.records.len(), &dt);
         ExactSummary {
             first_slip_s: f.exact_first_slip_s,
             first_tip_s: f.exact_first_tip_s,
             max_utilization: f.exact_max_utilization,
             max_utilization_t: f.exact_max_utilization_t_s.unwrap_or(0.0),
-            seconds_in_state: self.exact_seconds(0..self.records.len(), false),
+            seconds_in_state: self.exact_seconds(0..self.records.len(), &dt, false),
             slipping_samples: self
                 .records
                 .iter()
@@ -840,9 +841,12 @@ impl Replay {
     }
 
     /// Seconds per exact state over `range` (with `all`, every state named, zeros included).
-    fn exact_seconds(&self, range: std::ops::Range<usize>, all: bool) -> BTreeMap<String, f64> {
-        let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
-        let dt = sample_durations(&t);
+    fn exact_seconds(
+        &self,
+        range: std::ops::Range<usize>,
+        dt: &[f64],
+        all: bool,
+    ) -> BTreeMap<String, f64> {
         let mut seconds = BTreeMap::new();
         if all {
             for name in ["NoContact", "Stable", "Tipping", "Slipping", "OutOfRange"] {
@@ -857,10 +861,19 @@ impl Replay {
         seconds
     }
 
+    /// Every sample's duration ([`sample_durations`]).
+    fn durations(&self) -> Vec<f64> {
+        let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
+        sample_durations(&t)
+    }
+
     /// The monitor's and the exact model's figures over the samples `range`.
     pub fn figures(&self, range: std::ops::Range<usize>) -> Figures {
-        let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
-        let dt = sample_durations(&t);
+        self.figures_with(range, &self.durations())
+    }
+
+    /// [`Self::figures`] with the durations given.
+    fn figures_with(&self, range: std::ops::Range<usize>, dt: &[f64]) -> Figures {
         let mu = self.options.mu;
         let mut f = Figures {
             first_slip_s: None,
@@ -874,7 +887,7 @@ impl Replay {
             exact_max_utilization: 0.0,
             exact_max_utilization_t_s: None,
             exact_max_mu_required: 0.0,
-            exact_seconds_in_state: self.exact_seconds(range.clone(), true),
+            exact_seconds_in_state: self.exact_seconds(range.clone(), dt, true),
             exact_out_of_range_samples: 0,
         };
         for r in &self.records[range.clone()] {
@@ -950,6 +963,7 @@ impl Replay {
     /// The `--json` summary.
     pub fn json_summary(&self) -> JsonSummary {
         let c = self.comparison();
+        let dt = self.durations();
         let (origin, belt) = match self.options.frame {
             InputFrame::Sensor(_) => ("mounting", None),
             InputFrame::Ground {
@@ -975,7 +989,7 @@ impl Replay {
                     .count(),
                 origin_m: st.origin,
                 cop_travel_x_m: self.cop_travel_x(st),
-                figures: self.figures(st.samples.clone()),
+                figures: self.figures_with(st.samples.clone(), &dt),
             })
             .collect();
         JsonSummary {
@@ -988,7 +1002,7 @@ impl Replay {
             loaded_above_fz_n: self.options.fz_min,
             origin: origin.to_string(),
             belt_speed_m_s: belt,
-            overall: self.figures(0..self.records.len()),
+            overall: self.figures_with(0..self.records.len(), &dt),
             table_exact_disagreements: c.map(|c| c.disagreements),
             table_under_exact_samples: c.map(|c| c.under_exact),
             table_missed_slip_samples: c.map(|c| c.missed_slip),
