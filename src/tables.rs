@@ -121,8 +121,9 @@ impl<'a> LimitTable<'a> {
     /// non-finite input, a ZMP on or outside the sole's edge, or a result beyond `f32`.
     #[inline]
     pub fn utilization(&self, zmp: [f32; 2], force: [f32; 2], mz: f32, fz: f32) -> Option<f32> {
-        // `!(fz < ∞)` is also true for NaN; `fz = ∞` would scale every load to 0.
-        if !(fz > 0.0 && fz < f32::INFINITY) {
+        // Positive and finite: the bit patterns 1 ..= f32::MAX (NaN, ±∞, ±0 and negatives are
+        // outside; `fz = ∞` would scale every load to 0). One integer compare.
+        if fz.to_bits().wrapping_sub(1) >= f32::MAX.to_bits() {
             return None;
         }
         let inv_fz = 1.0 / fz;

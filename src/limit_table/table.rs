@@ -414,28 +414,16 @@ impl Table<'_> {
             norm,
             dims: [_, n1, nd],
         } = hit;
-        let s1 = if n1 > 1 { 1 } else { 0 };
-        let z00 = i0 * n1 + i1;
-        let z = [z00, z00 + s1, z00 + n1, z00 + n1 + s1];
-        let d = k * nd * nd + j0 * nd + j1;
         let per_zmp = 3 * nd * nd;
-        let values = self.values;
-        let corner = |zk: usize| -> Option<f32> {
-            let b = zk * per_zmp + d;
-            let (a0, a1) = pair(values, b)?;
-            let (b0, b1) = pair(values, b + nd)?;
-            Some(lerp(lerp(a0, a1, v1), lerp(b0, b1, v1), v0))
+        let base = (i0 * n1 + i1) * per_zmp + (k * nd + j0) * nd + j1;
+        // One ZMP axis (circle): the second ZMP step is 0 and its corners coincide.
+        let step1 = if n1 > 1 { per_zmp } else { 0 };
+        let cell = Cell {
+            base,
+            steps: [n1 * per_zmp, step1, nd],
+            fractions: [w0, w1, v0, v1],
         };
-        let (t0, t1) = if s1 == 0 {
-            // One ZMP axis (circle): 8 nodes.
-            (corner(z[0])?, corner(z[2])?)
-        } else {
-            (
-                lerp(corner(z[0])?, corner(z[1])?, w1),
-                lerp(corner(z[2])?, corner(z[3])?, w1),
-            )
-        };
-        Some(norm * lerp(t0, t1, w0) * self.value_scale)
+        Some(norm * interpolate(self.values, &cell)? * self.value_scale)
     }
 }
 
@@ -458,14 +446,14 @@ impl Table<'_> {
             let s = (x as usize).min(k.wrapping_sub(1));
             (i * k + s, x - s as f32)
         };
-        let at = |i: usize| self.rotation.get(i).copied();
         let (a0, v0) = fine(i0, w0);
         let (a1, v1) = fine(i1, w1);
         let m1 = (n1 - 1) * k + 1;
         let b = a0 * m1 + a1;
-        let r0 = lerp(at(b)?, at(b + 1)?, v1);
-        let r1 = lerp(at(b + m1)?, at(b + m1 + 1)?, v1);
-        Some(lerp(r0, r1, v0))
+        // Two bounds checks for the four nodes.
+        let &[r00, r01] = self.rotation.get(b..)?.first_chunk::<2>()?;
+        let &[r10, r11] = self.rotation.get(b + m1..)?.first_chunk::<2>()?;
+        Some(lerp(lerp(r00, r01, v1), lerp(r10, r11, v1), v0))
     }
 
     /// `1/σ` as the lookup interpolates it at folded ZMP table coordinates `zmp`.
@@ -495,6 +483,44 @@ pub fn tau_rounding(shape: TableShape, zmp: [f32; 2], force: [f32; 2], mz: f32) 
     let terms =
         libm::fabsf(mz) + libm::fabsf(zmp[0] * force[1]) + libm::fabsf(a * zmp[1] * force[0]);
     4.0 * f32::EPSILON * terms
+}
+
+/// A table cell for [`interpolate`]: the index of its first node in `values`, the index steps
+/// of the ZMP axes and of the first direction axis (the second's is 1), and the fractions.
+struct Cell {
+    base: usize,
+    steps: [usize; 3],
+    fractions: [f32; 4],
+}
+
+/// Multilinear interpolation of `values` in `cell` (16 nodes; 8 distinct on one ZMP axis), out
+/// in line.
+#[inline(always)]
+fn interpolate(values: &[u16], cell: &Cell) -> Option<f32> {
+    let [s0, s1, sd] = cell.steps;
+    let [w0, w1, v0, v1] = cell.fractions;
+    let corner = |b: usize| -> Option<f32> {
+        let (a0, a1) = pair(values, b)?;
+        let (b0, b1) = pair(values, b + sd)?;
+        Some(lerp(lerp(a0, a1, v1), lerp(b0, b1, v1), v0))
+    };
+    let b = cell.base;
+    let (t0, t1) = if s1 == 0 {
+        // One ZMP axis (circle): 8 nodes.
+        (corner(b)?, corner(b + s0)?)
+    } else {
+        // Two ZMP axes: the triangle of the ZMP cell the fractions fall in (3 corners).
+        let c00 = corner(b)?;
+        let c11 = corner(b + s0 + s1)?;
+        return Some(if w0 >= w1 {
+            let c10 = corner(b + s0)?;
+            c00 + w0 * (c10 - c00) + w1 * (c11 - c10)
+        } else {
+            let c01 = corner(b + s1)?;
+            c00 + w1 * (c01 - c00) + w0 * (c11 - c01)
+        });
+    };
+    Some(lerp(t0, t1, w0))
 }
 
 /// Nodes `i` and `i + 1` of `values` (one bounds check for both).
