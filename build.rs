@@ -979,7 +979,12 @@ fn main() {
         }
         if !tables.is_empty() {
             let report_path = folder.dir.join("REPORT.md");
-            let text = report(&tables);
+            let mut text = report(&tables);
+            // The hand-written record of the representations tried, kept beside the figures.
+            if let Ok(trials) = std::fs::read_to_string(folder.dir.join("trials.md")) {
+                text.push('\n');
+                text.push_str(&trials);
+            }
             if bless {
                 if bless_write(&report_path, &text) {
                     println!("cargo:warning=soleguard: wrote {}/REPORT.md", folder.shown);
