@@ -97,9 +97,11 @@ pub use model::contact::{
     Contact, ContactError, CorFriction, FrictionWrench, Limits, PressureLaw, Spin,
 };
 pub use model::real::Real;
-pub use model::sole::{Sole, SoleError};
+pub use model::sole::{Polygon, Sole, SoleError};
 pub use model::wrench::{Mounting, MountingError, Wrench};
-pub use monitor::{Config, ConfigError, Event, Fault, Monitor, Sample, SlipKind, State, Status};
+pub use monitor::{
+    Config, ConfigError, Event, Fault, Monitor, PolygonMonitor, Sample, SlipKind, State, Status,
+};
 pub use slip_limit::{SlipLimit, SlipQuery};
 pub use status_frame::{FrameError, StatusFrame};
 pub use tables::{LimitTable, LimitTableError};

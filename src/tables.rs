@@ -27,6 +27,8 @@ pub enum LimitTableError {
     },
     /// The table's data is inconsistent (a run-time built table with wrong buffers).
     BadTable,
+    /// The sole is a polygon: no friction-limit table exists for polygons yet.
+    NoPolygonTable,
 }
 
 impl core::fmt::Display for LimitTableError {
@@ -43,6 +45,10 @@ impl core::fmt::Display for LimitTableError {
             ),
             LimitTableError::BadTable => f.write_str(
                 "limit table: the table's data is inconsistent (wrong buffer lengths or scales)",
+            ),
+            LimitTableError::NoPolygonTable => f.write_str(
+                "limit table: no friction-limit table exists for polygon soles yet; use the \
+                 exact model (ExactLimit) on a host",
             ),
         }
     }
@@ -101,6 +107,7 @@ impl<'a> LimitTable<'a> {
                 }
                 ([1.0 / l, 1.0 / w], 1.0 / l)
             }
+            (_, Sole::Polygon(_)) => return Err(LimitTableError::NoPolygonTable),
             _ => return Err(LimitTableError::ShapeMismatch),
         };
         Ok(LimitTable {

@@ -25,13 +25,13 @@ pub const SOLEGUARD_EVENT_CAPACITY: usize = 8;
 
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
 #[cfg(target_pointer_width = "32")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 540;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 528;
 /// Alignment (bytes) the monitor's storage needs (32-bit targets).
 #[cfg(target_pointer_width = "32")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 4;
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
 #[cfg(target_pointer_width = "64")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 568;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 552;
 /// Alignment (bytes) the monitor's storage needs (64-bit targets).
 #[cfg(target_pointer_width = "64")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 8;

@@ -211,6 +211,8 @@ impl From<ConfigError> for SoleguardConfigError {
             ConfigError::Sole(SoleError::NonFinite) => Self::SoleNonFinite,
             ConfigError::Sole(SoleError::NonPositive) => Self::SoleNonPositive,
             ConfigError::SoleSize => Self::SoleSize,
+            // The C configuration has no polygon yet: these cannot come from it.
+            ConfigError::Sole(_) | ConfigError::PolygonCapacity { .. } => Self::SoleShape,
             ConfigError::Mounting(MountingError::NonFinite) => Self::MountingNonFinite,
             ConfigError::Mounting(MountingError::NegativeMass) => Self::MountingNegativeMass,
             ConfigError::Mounting(MountingError::NotARotation) => Self::MountingNotARotation,

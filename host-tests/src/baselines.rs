@@ -7,7 +7,8 @@ use soleguard::{SlipLimit, SlipQuery};
 
 /// Largest friction moment about the sole centre with the ZMP at the centre and no tangential
 /// force (N·m): circle `(2/3) μ Fz R`; rectangle
-/// `μ Fz / (4 l w) · (2/3) [2 l w d + l³ ln((w + d)/l) + w³ ln((l + d)/w)]`, `d = √(l² + w²)`.
+/// `μ Fz / (4 l w) · (2/3) [2 l w d + l³ ln((w + d)/l) + w³ ln((l + d)/w)]`, `d = √(l² + w²)`;
+/// polygon: the exact model's (NaN if it refuses the contact).
 pub fn mz_max_centred(sole: &Sole<f64>, mu: f64, fz: f64) -> f64 {
     match *sole {
         Sole::Circle { r } => 2.0 / 3.0 * mu * fz * r,
@@ -18,6 +19,12 @@ pub fn mz_max_centred(sole: &Sole<f64>, mu: f64, fz: f64) -> f64 {
                 * (2.0 * l * w * d
                     + l.powi(3) * ((w + d) / l).ln()
                     + w.powi(3) * ((l + d) / w).ln())
+        }
+        // No closed form: the exact model's pure-rotation limit (CoR at o, Eq. 37).
+        Sole::Polygon(_) => {
+            soleguard::Contact::new(*sole, mu, fz, [0.0, 0.0], soleguard::PressureLaw::Clipped)
+                .and_then(|c| c.limits([0.0, 0.0]))
+                .map_or(f64::NAN, |l| l.mz_max)
         }
     }
 }
@@ -150,6 +157,7 @@ mod tests {
         let (a, b) = match *sole {
             Sole::Rectangle { l, w } => (l, w),
             Sole::Circle { r } => (r, r),
+            Sole::Polygon(_) => (sole.lever_arm(), sole.lever_arm()),
         };
         let n = 600;
         let (mut sum, mut count) = (0.0, 0u32);

@@ -329,6 +329,7 @@ fn sole_error(e: SoleError) -> String {
     match e {
         SoleError::NonFinite => "sole size is not finite".into(),
         SoleError::NonPositive => "sole size must be > 0 m".into(),
+        other => other.to_string(),
     }
 }
 

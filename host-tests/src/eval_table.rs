@@ -27,7 +27,7 @@ fn with_table<R>(sole: Sole, f: impl FnOnce(&LimitTable) -> R) -> Result<R, Stri
     if let Some(t) = soleguard::tables::shipped_for(sole) {
         return Ok(f(&t));
     }
-    let TableShape::Rectangle { aspect } = shape_of(sole) else {
+    let Some(TableShape::Rectangle { aspect }) = shape_of(sole) else {
         return Err("no table for this sole".into());
     };
     let owned = {

@@ -47,7 +47,8 @@ pub fn circle_contact() -> Contact {
 }
 
 /// Closed-form largest friction moment with the ZMP at the centre (Eq. 37, CoR at `o`), N·m:
-/// circle `(2/3) μ Fz R`; rectangle `μFz/(4lw) (2/3) [2lwd + l³ ln((w+d)/l) + w³ ln((l+d)/w)]`.
+/// circle `(2/3) μ Fz R`; rectangle `μFz/(4lw) (2/3) [2lwd + l³ ln((w+d)/l) + w³ ln((l+d)/w)]`;
+/// polygon (no closed form): the exact model's.
 pub fn mz_max_closed_form(sole: &Sole, mu: f64, fz: f64) -> f64 {
     match *sole {
         Sole::Circle { r } => 2.0 / 3.0 * mu * fz * r,
@@ -58,6 +59,12 @@ pub fn mz_max_closed_form(sole: &Sole, mu: f64, fz: f64) -> f64 {
                 * (2.0 * l * w * d
                     + l.powi(3) * ((w + d) / l).ln()
                     + w.powi(3) * ((l + d) / w).ln())
+        }
+        // No closed form: the exact model's pure-rotation limit (CoR at o, Eq. 37).
+        Sole::Polygon(_) => {
+            soleguard::Contact::new(*sole, mu, fz, [0.0, 0.0], soleguard::PressureLaw::Clipped)
+                .and_then(|c| c.limits([0.0, 0.0]))
+                .map_or(f64::NAN, |l| l.mz_max)
         }
     }
 }

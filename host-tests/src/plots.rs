@@ -183,6 +183,10 @@ pub fn sole_outline(sole: &Sole) -> Vec<(f64, f64)> {
                 (r * a.cos(), r * a.sin())
             })
             .collect(),
+        Sole::Polygon(ref p) => {
+            let v = p.vertices();
+            v.iter().chain(&v[..1]).map(|&[x, y]| (x, y)).collect()
+        }
     }
 }
 

@@ -168,21 +168,25 @@ pub fn build_like(
     })
 }
 
-/// The table family of `sole`: circles share one, a rectangle needs its aspect ratio `w / l`.
-pub fn shape_of(sole: Sole) -> TableShape {
+/// The table family of `sole`: circles share one, a rectangle needs its aspect ratio `w / l`;
+/// `None` for a polygon (no polygon tables yet).
+pub fn shape_of(sole: Sole) -> Option<TableShape> {
     match sole {
-        Sole::Circle { .. } => TableShape::Circle,
-        Sole::Rectangle { l, w } => TableShape::Rectangle {
+        Sole::Circle { .. } => Some(TableShape::Circle),
+        Sole::Rectangle { l, w } => Some(TableShape::Rectangle {
             aspect: (w / l) as f32,
-        },
+        }),
+        Sole::Polygon(_) => None,
     }
 }
 
-/// Builds a table for any sole on the grid of the shipped table of its shape.
+/// Builds a table for a rectangle or circle on the grid of the shipped table of its shape
+/// (`BuildError::Buffer` for a polygon: no polygon tables yet).
 pub fn build_for(sole: Sole, budget: &Budget) -> Result<OwnedTable, BuildError> {
     let template = match sole {
         Sole::Circle { .. } => &tables::CIRCLE,
         Sole::Rectangle { .. } => &tables::RECT_PAPER,
+        Sole::Polygon(_) => return Err(BuildError::Buffer),
     };
-    build_like(template, shape_of(sole), budget)
+    build_like(template, shape_of(sole).ok_or(BuildError::Buffer)?, budget)
 }

@@ -123,11 +123,13 @@ impl Validation {
     }
 }
 
-/// How far to the edge a ZMP is: rectangle the larger of `|px|/l`, `|py|/w`; circle `|p|/R`.
+/// How far to the edge a ZMP is: rectangle the larger of `|px|/l`, `|py|/w`; circle `|p|/R`;
+/// polygon one minus the normalised tip margin.
 fn edge_fraction(sole: Sole, z: [f64; 2]) -> f64 {
     match sole {
         Sole::Rectangle { l, w } => (z[0].abs() / l).max(z[1].abs() / w),
         Sole::Circle { r } => libm::hypot(z[0], z[1]) / r,
+        Sole::Polygon(_) => 1.0 - sole.normalized_tip_margin(z),
     }
 }
 
@@ -155,6 +157,21 @@ fn random_zmp(sole: Sole, rng: &mut Rng, rim: bool) -> [f32; 2] {
                 } else {
                     [rng.range(-l, l), s * f * w]
                 }
+            }
+            (Sole::Polygon(ref p), rim) => {
+                // A point of a random edge, pulled towards the origin (inside: the polygon is
+                // star-shaped about it): uniform fraction, or the rim band.
+                let v = p.vertices();
+                let i = ((rng.unit() * v.len() as f64) as usize).min(v.len() - 1);
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                let t = rng.unit();
+                let e = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                let f = if rim {
+                    1.0 - 0.05 * rng.unit().powi(3)
+                } else {
+                    rng.unit().sqrt()
+                };
+                [f * e[0], f * e[1]]
             }
         };
         let zf = [z[0] as f32, z[1] as f32];

@@ -38,6 +38,7 @@ fn loads(rng: &mut Rng, sole: &Sole<f64>, mu: f64, n: usize) -> Vec<Load> {
     let (a, b) = match *sole {
         Sole::Rectangle { l, w } => (l, w),
         Sole::Circle { r } => (r, r),
+        Sole::Polygon(_) => (sole.lever_arm(), sole.lever_arm()),
     };
     let mut out = Vec::with_capacity(n);
     while out.len() < n {

@@ -25,7 +25,7 @@ use soleguard::{Contact, PressureLaw, Sole, Spin};
 use std::sync::OnceLock;
 
 mod common;
-use common::{edge_point, kern_point};
+use common::{edge_point, kern_point, test_polygons};
 
 /// Gauss–Legendre nodes and weights on [-1, 1] (Newton on the Legendre recurrence).
 fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
@@ -77,7 +77,31 @@ impl Plane {
     }
 }
 
-/// Eqs. 6–12, from docs/model.md.
+/// Area moments `[∫1, ∫x, ∫y, ∫x², ∫xy, ∫y²]` about `o` of a convex polygon, by the fan of
+/// triangles from its first vertex (`∫ab = A/12 [(Σa)(Σb) + Σ a_i b_i]` on a triangle).
+fn fan_moments(v: &[[f64; 2]]) -> [f64; 6] {
+    let mut m = [0.0; 6];
+    for i in 1..v.len() - 1 {
+        let t = [v[0], v[i], v[i + 1]];
+        let a = 0.5
+            * ((t[1][0] - t[0][0]) * (t[2][1] - t[0][1])
+                - (t[2][0] - t[0][0]) * (t[1][1] - t[0][1]));
+        let sx: f64 = t.iter().map(|p| p[0]).sum();
+        let sy: f64 = t.iter().map(|p| p[1]).sum();
+        let second = |f: &dyn Fn([f64; 2]) -> f64, s: f64| {
+            a / 12.0 * (s + t.iter().map(|&p| f(p)).sum::<f64>())
+        };
+        m[0] += a;
+        m[1] += a * sx / 3.0;
+        m[2] += a * sy / 3.0;
+        m[3] += second(&|p| p[0] * p[0], sx * sx);
+        m[4] += second(&|p| p[0] * p[1], sx * sy);
+        m[5] += second(&|p| p[1] * p[1], sy * sy);
+    }
+    m
+}
+
+/// Eqs. 6–12, from docs/model.md; a polygon: the plane whose three moments are `Fz`, `Fz zmp`.
 fn linear_plane(sole: Sole, fz: f64, zmp: [f64; 2]) -> Plane {
     match sole {
         Sole::Rectangle { l, w } => Plane {
@@ -90,6 +114,14 @@ fn linear_plane(sole: Sole, fz: f64, zmp: [f64; 2]) -> Plane {
             b: 4.0 * fz * zmp[1] / (PI * r.powi(4)),
             c: fz / (PI * r * r),
         },
+        Sole::Polygon(ref p) => {
+            let m = fan_moments(p.vertices());
+            let [a, b, c] = solve3(
+                [[m[3], m[4], m[1]], [m[4], m[5], m[2]], [m[1], m[2], m[0]]],
+                [fz * zmp[0], fz * zmp[1], fz],
+            );
+            Plane { a, b, c }
+        }
     }
 }
 
@@ -102,6 +134,8 @@ struct Region {
     vertices: Vec<[f64; 2]>,
     /// Largest `|p|` in the region (m).
     extent: f64,
+    /// Clipped by the zero-pressure line (its half-plane is the last).
+    clipped: bool,
 }
 
 impl Region {
@@ -127,6 +161,30 @@ impl Region {
                     disk: None,
                     vertices: poly,
                     extent: sole.lever_arm(),
+                    clipped: line.is_some(),
+                }
+            }
+            Sole::Polygon(ref p) => {
+                let v = p.vertices();
+                let mut poly: Vec<[f64; 2]> = v.to_vec();
+                let mut halfplanes: Vec<([f64; 2], f64)> = (0..v.len())
+                    .map(|i| {
+                        let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+                        let n = [(b[1] - a[1]) / len, (a[0] - b[0]) / len];
+                        (n, n[0] * a[0] + n[1] * a[1])
+                    })
+                    .collect();
+                if let Some((n, h)) = line {
+                    poly = clip_polygon(&poly, n, h);
+                    halfplanes.push((n, h));
+                }
+                Region {
+                    halfplanes,
+                    disk: None,
+                    vertices: poly,
+                    extent: sole.lever_arm(),
+                    clipped: line.is_some(),
                 }
             }
             Sole::Circle { r } => {
@@ -135,6 +193,7 @@ impl Region {
                     disk: Some(r),
                     vertices: vec![],
                     extent: r,
+                    clipped: line.is_some(),
                 };
                 if let Some((n, h)) = line {
                     region.halfplanes.push((n, h));
@@ -595,6 +654,9 @@ fn soles() -> Vec<(&'static str, Sole)> {
         ("rect 0.2x0.2", Sole::rectangle(0.2, 0.2).unwrap()),
         ("circle 0.03", Sole::circle(0.03).unwrap()),
     ]
+    .into_iter()
+    .chain(test_polygons())
+    .collect()
 }
 
 /// ZMPs in the kern (fractions of the kern boundary along several directions).
@@ -662,6 +724,16 @@ fn cors(sole: Sole, zmp: [f64; 2]) -> Vec<(&'static str, [f64; 2])> {
             v.push(("on edge", [r * 0.6, -r * 0.8]));
             v.push(("on edge", [-r, 0.0]));
         }
+        Sole::Polygon(ref p) => {
+            let q = p.vertices();
+            v.push(("corner", q[0]));
+            v.push(("corner", q[2]));
+            // On edge 0's line, beyond its end.
+            v.push((
+                "on edge line outside",
+                [2.0 * q[1][0] - q[0][0], 2.0 * q[1][1] - q[0][1]],
+            ));
+        }
     }
     v
 }
@@ -689,7 +761,7 @@ fn compare(
     let (mu, fz, lever) = (contact.mu(), contact.fz(), sole.lever_arm());
     let mut failures = vec![];
     let mut all = cors(sole, contact.zmp());
-    if region.halfplanes.len() > 4 || (region.disk.is_some() && !region.halfplanes.is_empty()) {
+    if region.clipped {
         // Clipped: CoRs at the patch's corners, on the zero-pressure line and just off it.
         let (n, h) = *region.halfplanes.last().unwrap();
         for &v in &region.vertices {
@@ -1013,26 +1085,56 @@ fn clipped_pressure_99_9_percent_to_the_edge() {
     compare_near_edge("clipped, 99.9 % to the edge", &[0.999]);
 }
 
+/// A random convex polygon: `k` vertices at stratified angles on the ellipse of semi-axes
+/// `a`, `b` (points on an ellipse are in strictly convex position), the origin moved to `o`
+/// (fractions of the semi-axes, inside the ellipse's half-size copy).
+fn random_polygon(k: usize, a: f64, b: f64, jitter: &[f64], o: [f64; 2]) -> Sole {
+    let v: Vec<[f64; 2]> = (0..k)
+        .map(|i| {
+            let t = 2.0 * PI * (i as f64 + 0.7 * jitter[i]) / k as f64;
+            [a * (t.cos() - 0.5 * o[0]), b * (t.sin() - 0.5 * o[1])]
+        })
+        .collect();
+    Sole::polygon(&v).unwrap()
+}
+
+fn polygon_strategy() -> impl Strategy<Value = Sole> {
+    (
+        3usize..=16,
+        0.02f64..0.3,
+        0.02f64..0.3,
+        proptest::collection::vec(0.0f64..1.0, 16),
+        0.0f64..2.0 * PI,
+        0.0f64..0.9,
+    )
+        .prop_map(|(k, a, b, jitter, ang, r)| {
+            random_polygon(k, a, b, &jitter, [r * ang.cos(), r * ang.sin()])
+        })
+}
+
 /// Random soles, ZMPs (linear in the kern, clipped up to 95 %) and CoRs within 4 lever arms.
 fn random_case() -> impl Strategy<Value = (Sole, [f64; 2], PressureLaw, [f64; 2], Spin)> {
     (
-        any::<bool>(),
-        0.02f64..0.3,
-        0.02f64..0.3,
+        prop_oneof![
+            2 => (any::<bool>(), 0.02f64..0.3, 0.02f64..0.3).prop_map(|(circle, a, b)| {
+                if circle {
+                    Sole::circle(a).unwrap()
+                } else {
+                    Sole::rectangle(a, b).unwrap()
+                }
+            }),
+            1 => polygon_strategy(),
+        ],
         any::<bool>(),
         0.0f64..2.0 * PI,
         0.0f64..1.0,
         [-4.0f64..4.0, -4.0f64..4.0],
         any::<bool>(),
     )
-        .prop_map(|(circle, a, b, clipped, ang, frac, c, ccw)| {
-            let sole = if circle {
-                Sole::circle(a).unwrap()
-            } else {
-                Sole::rectangle(a, b).unwrap()
-            };
+        .prop_map(|(sole, clipped, ang, frac, c, ccw)| {
             let dir = [ang.cos(), ang.sin()];
-            let (zmp, law) = if clipped {
+            // A polygon's origin may lie outside its kern: then only the clipped law applies.
+            let (zmp, law) = if clipped || !sole.in_kern([0.0, 0.0]) {
                 (edge_point(sole, dir, 0.95 * frac), PressureLaw::Clipped)
             } else {
                 (kern_point(sole, dir, frac), PressureLaw::Linear)

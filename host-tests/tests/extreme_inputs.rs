@@ -65,6 +65,18 @@ fn sole_strategy() -> impl Strategy<Value = Sole> {
             l,
             w: if (1e-4..=1e4).contains(&a) { l * a } else { a },
         }),
+        // A shoe-like hexagon about its ankle point, at any scale that still builds.
+        mixed(1e-7, 1e4, false).prop_filter_map("a valid polygon", |s| {
+            let shoe = [
+                [-0.3, -0.175],
+                [0.4, -0.25],
+                [0.95, -0.15],
+                [0.95, 0.15],
+                [0.4, 0.25],
+                [-0.3, 0.175],
+            ];
+            Sole::polygon(&shoe.map(|[x, y]| [s * x, s * y])).ok()
+        }),
     ]
 }
 
@@ -73,6 +85,7 @@ fn zmp_strategy(sole: Sole) -> impl Strategy<Value = [f64; 2]> {
     let (sx, sy) = match sole {
         Sole::Rectangle { l, w } => (l, w),
         Sole::Circle { r } => (r, r),
+        Sole::Polygon(_) => (sole.lever_arm(), sole.lever_arm()),
     };
     prop_oneof![
         1 => [any_finite(), any_finite()],

@@ -8,7 +8,9 @@ use soleguard::model::wrench::{Mounting, Wrench};
 use soleguard::monitor::{
     Config, Debounce, Monitor, Sample, SlipThresholds, State, TipThresholds, classify_slip,
 };
-use soleguard::{Contact, ExactLimit, PressureLaw};
+use soleguard::{Contact, ExactLimit, PolygonMonitor, PressureLaw};
+
+mod common;
 
 struct Rng(u64);
 
@@ -41,10 +43,13 @@ fn mounting() -> Mounting<f64> {
 #[test]
 fn monitor_status_and_state_match_the_exact_model() {
     let mut rng = Rng(0xe4ac_7000_0000_0004);
-    for sole in [
+    let soles = [
         Sole::rectangle(0.104, 0.0708).unwrap(),
         Sole::circle(0.12).unwrap(),
-    ] {
+    ];
+    // Polygons: the tip margin is the distance to the nearest edge over the inradius.
+    let polygons = common::test_polygons().into_iter().map(|(_, s)| s);
+    for sole in soles.into_iter().chain(polygons) {
         let m64 = mounting();
         let m32 = Mounting {
             rotation: m64.rotation.map(|r| r.map(|x| x as f32)),
@@ -73,7 +78,7 @@ fn monitor_status_and_state_match_the_exact_model() {
             slipping_enter: 1.0,
             slipping_leave: 1.0,
         };
-        let mut monitor: Monitor<ExactLimit> = Monitor::new(config).unwrap();
+        let mut monitor: PolygonMonitor<ExactLimit> = Monitor::new(config).unwrap();
         // A calm first sample starts the history.
         let calm = m64.sensor_reading(&Wrench::new([0.0, 0.0, 150.0], [0.0; 3]));
         monitor.update(Sample {
@@ -86,6 +91,7 @@ fn monitor_status_and_state_match_the_exact_model() {
             let (a, b) = match sole {
                 Sole::Rectangle { l, w } => (l, w),
                 Sole::Circle { r } => (r, r),
+                Sole::Polygon(_) => (sole.lever_arm(), sole.lever_arm()),
             };
             let zmp = [
                 rng.range(-0.95 * a, 0.95 * a),
@@ -203,6 +209,7 @@ fn the_shipped_tables_on_the_monitor_path_against_the_exact_model() {
             let (a, b) = match sole {
                 Sole::Rectangle { l, w } => (l, w),
                 Sole::Circle { r } => (r, r),
+                Sole::Polygon(_) => unreachable!("no polygon tables"),
             };
             let zmp = [
                 rng.range(-0.94 * a, 0.94 * a),

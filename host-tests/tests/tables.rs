@@ -56,6 +56,7 @@ fn error(
             );
             ([rad * th.cos(), rad * th.sin()], r)
         }
+        Sole::Polygon(_) => return Err("no polygon tables".into()),
     };
     let c = Contact::new(sole, mu, fz, zmp, PressureLaw::Clipped).map_err(|e| format!("{e:?}"))?;
     let w = [

@@ -1,9 +1,11 @@
 //! A sole as text, as `soleguard-replay --sole` takes it and a mounting file's `[generator]`
-//! table stores it: `circle:R` (radius) or `rect:LxW` (half-length × half-width), metres.
+//! table stores it: `circle:R` (radius), `rect:LxW` (half-length × half-width) or
+//! `polygon:x1,y1;x2,y2;...` (convex, counter-clockwise vertices about the origin), metres.
 
 use soleguard::Sole;
 
-/// Parses sole text: `circle:R` or `rect:LxW` (half-length × half-width), metres. The error
+/// Parses sole text: `circle:R`, `rect:LxW` (half-length × half-width) or
+/// `polygon:x1,y1;x2,y2;...` (3 to 16 counter-clockwise vertices), metres. The error
 /// quotes the text as `--sole TEXT`, the command-line option it usually comes from.
 pub fn parse_sole(s: &str) -> Result<Sole, String> {
     let num = |t: &str| {
@@ -18,12 +20,24 @@ pub fn parse_sole(s: &str) -> Result<Sole, String> {
             .split_once('x')
             .ok_or_else(|| format!("`--sole {s}`: expected rect:LxW, e.g. rect:0.104x0.0708"))?;
         Sole::rectangle(num(l)?, num(w)?)
+    } else if let Some(vs) = s.strip_prefix("polygon:") {
+        let mut v = Vec::new();
+        for xy in vs.split(';').filter(|t| !t.trim().is_empty()) {
+            let (x, y) = xy.split_once(',').ok_or_else(|| {
+                format!(
+                    "`--sole {s}`: expected polygon:x1,y1;x2,y2;... (vertex `{xy}` has no comma)"
+                )
+            })?;
+            v.push([num(x)?, num(y)?]);
+        }
+        Sole::polygon(&v)
     } else {
         return Err(format!(
-            "`--sole {s}`: expected circle:R or rect:LxW (metres; L, W half-length and half-width)"
+            "`--sole {s}`: expected circle:R, rect:LxW or polygon:x1,y1;x2,y2;... (metres; L, W \
+             half-length and half-width; polygon vertices counter-clockwise about the origin)"
         ));
     };
-    sole.map_err(|e| format!("`--sole {s}`: {e:?}"))
+    sole.map_err(|e| format!("`--sole {s}`: {e}"))
 }
 
 /// The text [`parse_sole`] reads back as the same sole (shortest round-trip decimals).
@@ -31,6 +45,14 @@ pub fn format_sole(sole: &Sole) -> String {
     match *sole {
         Sole::Rectangle { l, w } => format!("rect:{l}x{w}"),
         Sole::Circle { r } => format!("circle:{r}"),
+        Sole::Polygon(ref p) => {
+            let v: Vec<String> = p
+                .vertices()
+                .iter()
+                .map(|[x, y]| format!("{x},{y}"))
+                .collect();
+            format!("polygon:{}", v.join(";"))
+        }
     }
 }
 
@@ -44,6 +66,13 @@ mod tests {
             Sole::circle(0.12).unwrap(),
             Sole::rectangle(0.104, 0.0708).unwrap(),
             Sole::rectangle(0.1 + 0.2, 1.0 / 3.0).unwrap(),
+            Sole::polygon(&[
+                [-0.05, -0.03],
+                [0.1 + 0.2, -0.04],
+                [0.2, 0.05],
+                [-0.05, 1.0 / 3.0],
+            ])
+            .unwrap(),
         ] {
             let text = format_sole(&sole);
             assert_eq!(parse_sole(&text).unwrap(), sole, "{text}");
@@ -64,7 +93,13 @@ mod tests {
         let e = parse_sole("rect:0.1").unwrap_err();
         assert!(e.contains("expected rect:LxW"), "{e}");
         let e = parse_sole("square:0.1").unwrap_err();
-        assert!(e.contains("expected circle:R or rect:LxW"), "{e}");
+        assert!(e.contains("expected circle:R, rect:LxW or polygon:"), "{e}");
+        let e = parse_sole("polygon:0.1,0;0,0.1;-0.1").unwrap_err();
+        assert!(e.contains("vertex `-0.1` has no comma"), "{e}");
+        let e = parse_sole("polygon:0.1,0;0,-0.1;-0.1,0").unwrap_err();
+        assert!(e.contains("clockwise"), "{e}");
+        let e = parse_sole("polygon:0.1,0;0,0.1").unwrap_err();
+        assert!(e.contains("3 to 16 vertices, got 2"), "{e}");
         // The model's own check (a negative radius) is named too.
         let e = parse_sole("circle:-0.1").unwrap_err();
         assert!(e.starts_with("`--sole circle:-0.1`: "), "{e}");

@@ -9,8 +9,8 @@
 use super::friction::cor_integrals;
 use super::limits::Ctx;
 use super::pressure::Pressure;
-use super::range::{self, Field};
-use super::sole::Sole;
+use super::range::Field;
+use super::sole::{Sole, SoleError};
 use core::fmt;
 
 /// Which normal-pressure law the contact uses.
@@ -51,7 +51,7 @@ pub enum ContactError {
     ForceAtLimit,
     /// A zero sliding direction was given for pure translation.
     ZeroVelocity,
-    /// A finite input lies outside the range the model supports (see [`range`]).
+    /// A finite input lies outside the range the model supports (see [`range`](super::range)).
     OutOfRange {
         /// The input.
         field: Field,
@@ -105,39 +105,11 @@ impl core::error::Error for ContactError {}
 /// a rounding error; the pressure at the far rim is then `≥ −KERN_SLACK ρ0`, i.e. zero to rounding.
 const KERN_SLACK: f64 = 8.0 * f64::EPSILON;
 
-/// `true` iff `p` lies in the kern of `sole` up to [`KERN_SLACK`] (relative).
-fn in_kern_within_rounding(sole: Sole, p: [f64; 2]) -> bool {
-    match sole {
-        Sole::Rectangle { l, w } => {
-            3.0 * (libm::fabs(p[0]) / l + libm::fabs(p[1]) / w) <= 1.0 + KERN_SLACK
-        }
-        // Squares double the relative slack of |p|.
-        Sole::Circle { r } => {
-            16.0 * (p[0] * p[0] + p[1] * p[1]) <= r * r * (1.0 + 2.0 * KERN_SLACK)
-        }
-    }
-}
-
 /// Range of the sole's sizes and the normal load (the contact's own inputs).
 fn check_range(sole: Sole, mu: f64, fz: f64) -> Result<(), ContactError> {
     let out = |field| Err(ContactError::OutOfRange { field });
-    match sole {
-        Sole::Rectangle { l, w } => {
-            if !Field::SoleL.contains(l) {
-                return out(Field::SoleL);
-            }
-            if !Field::SoleW.contains(w) {
-                return out(Field::SoleW);
-            }
-            if l > range::ASPECT_MAX * w || w > range::ASPECT_MAX * l {
-                return out(Field::SoleAspect);
-            }
-        }
-        Sole::Circle { r } => {
-            if !Field::SoleR.contains(r) {
-                return out(Field::SoleR);
-            }
-        }
+    if let Some(field) = sole.out_of_range() {
+        return out(field);
     }
     if !Field::Fz.contains(fz) {
         return out(Field::Fz);
@@ -202,8 +174,8 @@ impl Contact {
     /// Validates the inputs and fits the pressure law (Eqs. 6–12; clipped: Newton on the three
     /// moment equations). Errors, in this order: any non-finite input (sole sizes included) →
     /// `NonFinite`; `fz ≤ 0` → `NonPositiveFz`; `mu ≤ 0` → `NonPositiveMu`; a sole with a
-    /// non-positive size → `ZmpOutsideSole`; a size, the aspect ratio, `fz` or `mu` outside the
-    /// supported [`range`] → `OutOfRange`; ZMP on or outside the sole → `ZmpOutsideSole`;
+    /// non-positive size (or a polygon that [`Sole::validate`] refuses) → `ZmpOutsideSole`; a size, the aspect ratio, `fz` or `mu` outside the
+    /// supported [`range`](super::range) → `OutOfRange`; ZMP on or outside the sole → `ZmpOutsideSole`;
     /// `Linear` with the ZMP outside the kern (beyond rounding, 8 ε relative) → `ZmpOutsideKern`.
     pub fn new(
         sole: Sole,
@@ -212,11 +184,8 @@ impl Contact {
         zmp: [f64; 2],
         law: PressureLaw,
     ) -> Result<Self, ContactError> {
-        let sizes_finite = match sole {
-            Sole::Rectangle { l, w } => l.is_finite() && w.is_finite(),
-            Sole::Circle { r } => r.is_finite(),
-        };
-        if !(sizes_finite
+        let valid = sole.validate();
+        if !(valid != Err(SoleError::NonFinite)
             && mu.is_finite()
             && fz.is_finite()
             && zmp[0].is_finite()
@@ -230,11 +199,7 @@ impl Contact {
         if mu <= 0.0 {
             return Err(ContactError::NonPositiveMu);
         }
-        let positive = match sole {
-            Sole::Rectangle { l, w } => l > 0.0 && w > 0.0,
-            Sole::Circle { r } => r > 0.0,
-        };
-        if !positive {
+        if valid.is_err() {
             return Err(ContactError::ZmpOutsideSole);
         }
         check_range(sole, mu, fz)?;
@@ -243,7 +208,7 @@ impl Contact {
         }
         let pressure = match law {
             PressureLaw::Linear => {
-                if !in_kern_within_rounding(sole, zmp) {
+                if !sole.in_kern_within(zmp, KERN_SLACK) {
                     return Err(ContactError::ZmpOutsideKern);
                 }
                 Pressure::linear(sole, fz, zmp)
@@ -312,7 +277,7 @@ impl Contact {
     }
 
     /// Friction when the sole rotates about `cor` (m) with spin `spin` (Eqs. 19–22). Finite for
-    /// every CoR with `|xc|, |yc| ≤` [`range::COR_MAX`], including CoRs on the sole and far away.
+    /// every CoR with `|xc|, |yc| ≤` [`range::COR_MAX`](super::range::COR_MAX), including CoRs on the sole and far away.
     ///
     /// `Fx = s∫μρ(y−yc)/r`, `Fy = −s∫μρ(x−xc)/r`, `mz = −s∫μρ(x(x−xc)+y(y−yc))/r`,
     /// `m_cor = −s∫μρ r` (`r = |p − c|`); `mz = m_cor + xc Fy − yc Fx`. A non-finite CoR, or one
@@ -397,7 +362,7 @@ impl Contact {
     ///
     /// `u ≥ 0`, `u(0, 0) = 0`, `u(λ w) = λ u(w)`; `u ≥ |f|/(μ Fz)` with equality when `mz` is the
     /// translational moment `px fy − py fx`. Errors: non-finite input → `NonFinite`;
-    /// `|fx|` or `|fy|` above [`range::FORCE_MAX`] or `|mz|` above [`range::MOMENT_MAX`] →
+    /// `|fx|` or `|fy|` above [`range::FORCE_MAX`](super::range::FORCE_MAX) or `|mz|` above [`range::MOMENT_MAX`](super::range::MOMENT_MAX) →
     /// `OutOfRange`.
     pub fn utilization(&self, f: [f64; 2], mz: f64) -> Result<f64, ContactError> {
         if !(f[0].is_finite() && f[1].is_finite() && mz.is_finite()) {

@@ -68,7 +68,7 @@ pub(crate) fn near_field(pressure: &Pressure, cor: [f64; 2], want_k: bool) -> Co
     let alpha = pressure.affine(cor);
     let beta = [pressure.a, pressure.b];
     let mut out = match pressure.region {
-        Region::Polygon { v, n } => {
+        Region::Polygon { ref v, n } => {
             let mut acc = CorIntegrals::default();
             for i in 0..n {
                 let a = v[i];
@@ -121,7 +121,7 @@ fn disc_k_by_differences(pressure: &Pressure, r: f64, cor: [f64; 2]) -> [f64; 3]
 pub(crate) fn far_field(pressure: &Pressure, cor: [f64; 2], want_k: bool) -> CorIntegrals {
     let mut acc = CorIntegrals::default();
     match pressure.region {
-        Region::Polygon { v, n } => {
+        Region::Polygon { ref v, n } => {
             if n < 3 {
                 return acc;
             }

@@ -44,6 +44,7 @@ fn chord(sole: Sole, cor: [f64; 2], e: [f64; 2]) -> Option<(f64, f64)> {
             let (r0, r1) = ((-b - sq).max(0.0), -b + sq);
             (r1 > r0).then_some((r0, r1))
         }
+        Sole::Polygon(_) => unreachable!("rectangles and circles here; polygons: host-tests"),
     }
 }
 
@@ -199,6 +200,7 @@ fn cors(s: Sole) -> [[f64; 2]; 9] {
             [0.999 * r, 0.0],
             [0.0, -1.001 * r],
         ],
+        Sole::Polygon(_) => unreachable!("rectangles and circles here; polygons: host-tests"),
     }
 }
 
@@ -208,6 +210,7 @@ fn friction_at_cor_matches_brute_force_linear() {
         let z = match sole {
             Sole::Rectangle { l, w } => [0.1 * l, -0.15 * w],
             Sole::Circle { r } => [0.1 * r, 0.12 * r],
+            Sole::Polygon(_) => unreachable!("rectangles and circles here; polygons: host-tests"),
         };
         let c = Contact::new(sole, MU, FZ, z, PressureLaw::Linear).unwrap();
         for cor in cors(sole) {
@@ -222,6 +225,7 @@ fn friction_at_cor_matches_brute_force_clipped() {
         let z = match sole {
             Sole::Rectangle { l, w } => [0.55 * l, 0.4 * w],
             Sole::Circle { r } => [-0.5 * r, 0.4 * r],
+            Sole::Polygon(_) => unreachable!("rectangles and circles here; polygons: host-tests"),
         };
         let c = Contact::new(sole, MU, FZ, z, PressureLaw::Clipped).unwrap();
         for cor in cors(sole) {
@@ -471,6 +475,9 @@ fn accuracy_sweep() {
                     [[0.0, 0.0], [0.1 * r, 0.12 * r], [-0.24 * r, 0.0]]
                 }
                 (Sole::Circle { r }, _) => [[-0.5 * r, 0.4 * r], [0.9 * r, 0.0], [0.0, -0.98 * r]],
+                (Sole::Polygon(_), _) => {
+                    unreachable!("rectangles and circles here; polygons: host-tests")
+                }
             };
             let s = sole.lever_arm();
             for z in zs {
@@ -564,6 +571,7 @@ fn far_cor_matches_asymptotic_expansion() {
         let (sxx, syy) = match sole {
             Sole::Rectangle { l, w } => (FZ * l * l / 3.0, FZ * w * w / 3.0),
             Sole::Circle { r } => (FZ * r * r / 4.0, FZ * r * r / 4.0),
+            Sole::Polygon(_) => unreachable!("rectangles and circles here; polygons: host-tests"),
         };
         // About the ZMP.
         let (sxx, sxy, syy) = (
@@ -609,6 +617,7 @@ fn limits_and_utilization_near_the_edges_of_their_domain() {
         let z = match sole {
             Sole::Rectangle { l, w } => [0.99 * l, -0.5 * w],
             Sole::Circle { r } => [0.0, 0.99 * r],
+            Sole::Polygon(_) => unreachable!("rectangles and circles here; polygons: host-tests"),
         };
         let c = Contact::new(sole, MU, FZ, z, PressureLaw::Clipped).unwrap();
         let mf = MU * FZ;

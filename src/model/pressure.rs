@@ -3,15 +3,20 @@
 //! `∫yρ = Fz py` (docs/model.md, "Normal pressure").
 
 use super::gauss::gl16;
-use super::sole::Sole;
+use super::sole::{MAX_VERTICES, Sole};
+
+/// Vertex capacity of a polygonal contact region: a sole polygon clipped by one half-plane.
+pub(crate) const REGION_VERTICES: usize = MAX_VERTICES + 1;
 
 /// The part of the sole that touches the ground, where the pressure is the affine `a x + b y + c`.
+// The polygon's vertices are held inline (no allocation in the model): the size difference is the price.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Region {
     /// Convex polygon, counter-clockwise vertices (m); only the first `n` are used.
     Polygon {
         /// Vertices (m).
-        v: [[f64; 2]; 6],
+        v: [[f64; 2]; REGION_VERTICES],
         /// Number of vertices in use.
         n: usize,
     },
@@ -27,10 +32,18 @@ pub(crate) enum Region {
 }
 
 impl Region {
+    /// The polygon with these vertices (at most [`REGION_VERTICES`] are kept).
+    pub(crate) fn polygon(vertices: &[[f64; 2]]) -> Region {
+        let mut v = [[0.0; 2]; REGION_VERTICES];
+        let n = vertices.len().min(REGION_VERTICES);
+        v[..n].copy_from_slice(&vertices[..n]);
+        Region::Polygon { v, n }
+    }
+
     /// A disc `(centre, radius)` (m) covering the region.
     pub(crate) fn bounding_disc(&self) -> ([f64; 2], f64) {
         match *self {
-            Region::Polygon { v, n } => {
+            Region::Polygon { ref v, n } => {
                 let k = n.max(1) as f64;
                 let mut c = [0.0; 2];
                 for p in &v[..n] {
@@ -59,8 +72,8 @@ impl Region {
     /// (m², m³, m³, m⁴, m⁴, m⁴), computed without cancellation for small patches near `z`.
     pub(crate) fn moments(&self, z: [f64; 2]) -> [f64; 6] {
         match *self {
-            Region::Polygon { v, n } => {
-                let mut w = [[0.0; 2]; 6];
+            Region::Polygon { ref v, n } => {
+                let mut w = [[0.0; 2]; REGION_VERTICES];
                 for i in 0..n {
                     w[i] = [v[i][0] - z[0], v[i][1] - z[1]];
                 }
@@ -98,8 +111,8 @@ impl Pressure {
 
     /// The linear law (Eqs. 6–12) over the whole sole.
     pub(crate) fn linear(sole: Sole, fz: f64, zmp: [f64; 2]) -> Self {
-        let (a, b, c) = linear_coefficients(sole, fz, zmp);
-        let region = whole_sole(sole);
+        let (a, b, c) = sole.linear_coefficients(fz, zmp);
+        let region = sole.region();
         Pressure {
             a,
             b,
@@ -118,22 +131,20 @@ impl Pressure {
             return Some(Self::linear(sole, fz, zmp));
         }
         let (a, b, c) = match sole {
-            Sole::Rectangle { .. } => {
+            // By symmetry, a one-dimensional fit.
+            Sole::Circle { r } => fit_circle(r, fz, zmp)?,
+            _ => {
                 // Fit in units where the lever arm and Fz are 1.
                 let s = sole.lever_arm();
-                let unit = match sole {
-                    Sole::Rectangle { l, w } => Sole::Rectangle { l: l / s, w: w / s },
-                    Sole::Circle { r } => Sole::Circle { r: r / s },
-                };
+                let unit = sole.scaled(1.0 / s);
                 let z = [zmp[0] / s, zmp[1] / s];
                 let t = fit_clipped(unit, z)?;
                 // g = t0 (x − zx) + t1 (y − zy) + t2 in the unit frame.
                 let (a, b) = (t[0] * fz / (s * s * s), t[1] * fz / (s * s * s));
                 (a, b, t[2] * fz / (s * s) - a * zmp[0] - b * zmp[1])
             }
-            Sole::Circle { r } => fit_circle(r, fz, zmp)?,
         };
-        let region = clip(sole, a, b, c);
+        let region = sole.clip(a, b, c);
         Some(Pressure {
             a,
             b,
@@ -146,89 +157,46 @@ impl Pressure {
     }
 }
 
-/// Linear-law coefficients `(a, b, ρ0)` (Eqs. 6–12, docs/model.md).
-fn linear_coefficients(sole: Sole, fz: f64, zmp: [f64; 2]) -> (f64, f64, f64) {
-    match sole {
-        Sole::Rectangle { l, w } => (
-            3.0 * fz * zmp[0] / (4.0 * l * l * l * w),
-            3.0 * fz * zmp[1] / (4.0 * l * w * w * w),
-            fz / (4.0 * l * w),
-        ),
-        Sole::Circle { r } => {
-            let r4 = r * r * r * r;
-            let pi = core::f64::consts::PI;
-            (
-                4.0 * fz * zmp[0] / (pi * r4),
-                4.0 * fz * zmp[1] / (pi * r4),
-                fz / (pi * r * r),
-            )
+/// The part of the convex polygon `poly` (counter-clockwise) where `a x + b y + c ≥ 0`: the
+/// half-plane clip of each edge, at most one vertex more than `poly`.
+pub(crate) fn clip_polygon(poly: &[[f64; 2]], a: f64, b: f64, c: f64) -> Region {
+    let k = poly.len();
+    let mut v = [[0.0; 2]; REGION_VERTICES];
+    let mut n = 0;
+    for i in 0..k {
+        let p = poly[i];
+        let q = poly[(i + 1) % k];
+        let gp = a * p[0] + b * p[1] + c;
+        let gq = a * q[0] + b * q[1] + c;
+        if gp >= 0.0 && n < REGION_VERTICES {
+            v[n] = p;
+            n += 1;
+        }
+        if ((gp > 0.0 && gq < 0.0) || (gp < 0.0 && gq > 0.0)) && n < REGION_VERTICES {
+            let t = gp / (gp - gq);
+            v[n] = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+            n += 1;
         }
     }
+    Region::Polygon { v, n }
 }
 
-fn whole_sole(sole: Sole) -> Region {
-    match sole {
-        Sole::Rectangle { l, w } => rectangle_polygon(l, w),
-        Sole::Circle { r } => Region::Segment {
+/// The part of the disc of radius `r` where `a x + b y + c ≥ 0`.
+pub(crate) fn clip_disc(r: f64, a: f64, b: f64, c: f64) -> Region {
+    let m = libm::hypot(a, b);
+    if m == 0.0 {
+        let u0 = if c >= 0.0 { -2.0 * r } else { 2.0 * r };
+        return Region::Segment {
             r,
             e: [1.0, 0.0],
-            u0: -2.0 * r,
-        },
+            u0,
+        };
     }
-}
-
-fn rectangle_polygon(l: f64, w: f64) -> Region {
-    let mut v = [[0.0; 2]; 6];
-    v[0] = [-l, -w];
-    v[1] = [l, -w];
-    v[2] = [l, w];
-    v[3] = [-l, w];
-    Region::Polygon { v, n: 4 }
-}
-
-/// The part of the sole where `a x + b y + c ≥ 0`.
-fn clip(sole: Sole, a: f64, b: f64, c: f64) -> Region {
-    match sole {
-        Sole::Rectangle { l, w } => {
-            let Region::Polygon { v: rect, .. } = rectangle_polygon(l, w) else {
-                unreachable!()
-            };
-            let mut v = [[0.0; 2]; 6];
-            let mut n = 0;
-            for i in 0..4 {
-                let p = rect[i];
-                let q = rect[(i + 1) % 4];
-                let gp = a * p[0] + b * p[1] + c;
-                let gq = a * q[0] + b * q[1] + c;
-                if gp >= 0.0 && n < 6 {
-                    v[n] = p;
-                    n += 1;
-                }
-                if ((gp > 0.0 && gq < 0.0) || (gp < 0.0 && gq > 0.0)) && n < 6 {
-                    let t = gp / (gp - gq);
-                    v[n] = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
-                    n += 1;
-                }
-            }
-            Region::Polygon { v, n }
-        }
-        Sole::Circle { r } => {
-            let m = libm::hypot(a, b);
-            if m == 0.0 {
-                let u0 = if c >= 0.0 { -2.0 * r } else { 2.0 * r };
-                return Region::Segment {
-                    r,
-                    e: [1.0, 0.0],
-                    u0,
-                };
-            }
-            let u0 = -c / m;
-            Region::Segment {
-                r,
-                e: [a / m, b / m],
-                u0: if u0 <= -r { -2.0 * r } else { u0 },
-            }
-        }
+    let u0 = -c / m;
+    Region::Segment {
+        r,
+        e: [a / m, b / m],
+        u0: if u0 <= -r { -2.0 * r } else { u0 },
     }
 }
 
@@ -384,7 +352,7 @@ fn solve3(mut h: [[f64; 3]; 3], mut g: [f64; 3]) -> Option<[f64; 3]> {
 /// small patches near the edge stay well conditioned). Its minimiser satisfies the three moment equations.
 fn objective(sole: Sole, z: [f64; 2], t: [f64; 3]) -> (f64, [f64; 3], [[f64; 3]; 3]) {
     let c = t[2] - t[0] * z[0] - t[1] * z[1];
-    let m = clip(sole, t[0], t[1], c).moments(z);
+    let m = sole.clip(t[0], t[1], c).moments(z);
     let h = [[m[3], m[4], m[1]], [m[4], m[5], m[2]], [m[1], m[2], m[0]]];
     let ht = [
         h[0][0] * t[0] + h[0][1] * t[1] + h[0][2] * t[2],
@@ -400,7 +368,7 @@ fn objective(sole: Sole, z: [f64; 2], t: [f64; 3]) -> (f64, [f64; 3], [[f64; 3];
 
 /// Damped Newton on the convex `Φ`, from the linear law (whose `Φ < 0`, so the patch never empties).
 fn fit_clipped(sole: Sole, z: [f64; 2]) -> Option<[f64; 3]> {
-    let (a, b, c) = linear_coefficients(sole, 1.0, z);
+    let (a, b, c) = sole.linear_coefficients(1.0, z);
     let mut t = [a, b, c + a * z[0] + b * z[1]];
     let (mut phi, mut grad, mut h) = objective(sole, z, t);
     for _ in 0..200 {
@@ -453,10 +421,10 @@ mod tests {
 
     #[test]
     fn polygon_and_segment_moments_match_closed_forms() {
-        let Region::Polygon { v, n } = rectangle_polygon(0.3, 0.2) else {
-            panic!()
-        };
-        let m = Region::Polygon { v, n }.moments([0.0, 0.0]);
+        let m = Sole::rectangle(0.3, 0.2)
+            .unwrap()
+            .region()
+            .moments([0.0, 0.0]);
         assert!((m[0] - 0.24).abs() < 1e-15);
         assert!((m[3] - 0.24 * 0.09 / 3.0).abs() < 1e-15);
         assert!((m[5] - 0.24 * 0.04 / 3.0).abs() < 1e-15);
@@ -514,7 +482,7 @@ mod tests {
                     };
                     check_moments(&p, 100.0, z, 1e-11);
                     // Non-negative on the patch's vertices.
-                    if let Region::Polygon { v, n } = p.region {
+                    if let Region::Polygon { ref v, n } = p.region {
                         for q in &v[..n] {
                             assert!(p.affine(*q) >= -1e-9 * p.c.abs().max(1.0));
                         }

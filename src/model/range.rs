@@ -7,6 +7,8 @@
 //! |-------------------------------------|-------------------------------|
 //! | sole size `l`, `w`, `r`             | `1e-6 ..= 1e3` m              |
 //! | rectangle aspect `max(l/w, w/l)`    | `≤ 1e3`                       |
+//! | polygon inradius, largest vertex distance | `1e-6 ..= 1e3` m        |
+//! | polygon largest vertex distance / inradius | `≤ 1e3`                |
 //! | normal force `Fz`                   | `1e-6 ..= 1e9` N              |
 //! | friction coefficient `μ`            | `1e-3 ..= 10`                 |
 //! | load force `fx`, `fy` (utilization) | `|·| ≤ 1e12` N                |
@@ -50,6 +52,10 @@ pub enum Field {
     SoleR,
     /// Rectangle aspect ratio `max(l/w, w/l)`.
     SoleAspect,
+    /// Polygon inradius or largest vertex distance from the origin (m).
+    PolygonSize,
+    /// Polygon aspect: largest vertex distance over inradius.
+    PolygonAspect,
     /// Normal force `Fz` (N).
     Fz,
     /// Friction coefficient `μ`.
@@ -70,6 +76,8 @@ impl Field {
             Field::SoleW => "sole half-width w",
             Field::SoleR => "sole radius r",
             Field::SoleAspect => "sole aspect ratio max(l/w, w/l)",
+            Field::PolygonSize => "polygon sole size (inradius and largest vertex distance)",
+            Field::PolygonAspect => "polygon sole aspect (largest vertex distance / inradius)",
             Field::Fz => "Fz",
             Field::Mu => "mu",
             Field::Force => "force fx/fy",
@@ -81,8 +89,10 @@ impl Field {
     /// The supported magnitudes `(min, max)` and their unit.
     pub fn bounds(self) -> (f64, f64, &'static str) {
         match self {
-            Field::SoleL | Field::SoleW | Field::SoleR => (SIZE_MIN, SIZE_MAX, " m"),
-            Field::SoleAspect => (1.0, ASPECT_MAX, ""),
+            Field::SoleL | Field::SoleW | Field::SoleR | Field::PolygonSize => {
+                (SIZE_MIN, SIZE_MAX, " m")
+            }
+            Field::SoleAspect | Field::PolygonAspect => (1.0, ASPECT_MAX, ""),
             Field::Fz => (FZ_MIN, FZ_MAX, " N"),
             Field::Mu => (MU_MIN, MU_MAX, ""),
             Field::Force => (0.0, FORCE_MAX, " N"),
@@ -116,6 +126,8 @@ mod tests {
             Field::SoleW,
             Field::SoleR,
             Field::SoleAspect,
+            Field::PolygonSize,
+            Field::PolygonAspect,
             Field::Fz,
             Field::Mu,
             Field::Force,

@@ -143,8 +143,17 @@ pub const MAX_UTILIZATION_THRESHOLD: f32 = 100.0;
 pub enum ConfigError {
     /// The sole is not a valid sole.
     Sole(SoleError),
-    /// The sole is smaller than [`MIN_SOLE_SIZE`] or larger than [`MAX_SOLE_SIZE`].
+    /// The sole is smaller than [`MIN_SOLE_SIZE`] or larger than [`MAX_SOLE_SIZE`] (a
+    /// polygon: its inradius and its largest vertex distance, see [`Sole::extent`]).
     SoleSize,
+    /// The sole is a polygon with more vertices than the monitor's capacity `V` (the const
+    /// parameter of [`super::Monitor`]).
+    PolygonCapacity {
+        /// The polygon's vertices.
+        vertices: usize,
+        /// The monitor's capacity.
+        capacity: usize,
+    },
     /// The mounting is not valid.
     Mounting(MountingError),
     /// The mounting offsets exceed [`MAX_MOUNTING_OFFSET`] or the mass exceeds [`MAX_MASS_BELOW`].
@@ -189,11 +198,16 @@ impl From<LimitTableError> for ConfigError {
 impl core::fmt::Display for ConfigError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            Self::Sole(SoleError::NonFinite) => write!(f, "sole: a size is NaN or infinite"),
-            Self::Sole(SoleError::NonPositive) => write!(f, "sole: a size is zero or negative"),
+            Self::Sole(e) => write!(f, "sole: {e}"),
             Self::SoleSize => write!(
                 f,
-                "sole: every size must be {MIN_SOLE_SIZE} m to {MAX_SOLE_SIZE} m"
+                "sole: every size (half-length, half-width, radius; a polygon's inradius and \
+                 largest vertex distance) must be {MIN_SOLE_SIZE} m to {MAX_SOLE_SIZE} m"
+            ),
+            Self::PolygonCapacity { vertices, capacity } => write!(
+                f,
+                "sole: the polygon has {vertices} vertices but this Monitor's tip test holds at \
+                 most {capacity} (use Monitor<L, Q, V> with V >= {vertices}, e.g. PolygonMonitor)"
             ),
             Self::Mounting(MountingError::NonFinite) => {
                 write!(f, "mounting: a component is NaN or infinite")
@@ -344,21 +358,11 @@ impl<L> Config<L> {
 }
 
 fn validate_sole(sole: &Sole<f32>) -> Result<(), ConfigError> {
-    // Rebuild through the checked constructors: the enum can be written directly.
-    let sizes = match *sole {
-        Sole::Rectangle { l, w } => {
-            Sole::rectangle(l, w).map_err(ConfigError::Sole)?;
-            [l, w]
-        }
-        Sole::Circle { r } => {
-            Sole::circle(r).map_err(ConfigError::Sole)?;
-            [r, r]
-        }
-    };
-    if sizes
-        .iter()
-        .all(|&s| (MIN_SOLE_SIZE..=MAX_SOLE_SIZE).contains(&s))
-    {
+    // The enum can be written directly: check it as the constructors do.
+    sole.validate()?;
+    let (small, large) = sole.extent();
+    let range = MIN_SOLE_SIZE..=MAX_SOLE_SIZE;
+    if range.contains(&small) && range.contains(&large) {
         Ok(())
     } else {
         Err(ConfigError::SoleSize)

@@ -31,7 +31,7 @@ pub use status::{Fault, Sample, SlipKind, State, Status};
 pub use yaw::{YawCompensation, YawError, YawModel};
 
 use crate::fastmath;
-use crate::model::sole::Sole;
+use crate::model::sole::{MAX_VERTICES, Sole};
 use crate::model::wrench::Wrench;
 use crate::slip_limit::{SlipLimit, SlipQuery};
 use chatter::ChatterWatch;
@@ -49,13 +49,15 @@ pub const ROTATIONAL_SHARE: f32 = 0.5;
 /// A `μ_required` above this from the slip limit is reported as this (keeps `u` finite).
 const MAX_MU_REQUIRED: f32 = 1.0e30;
 
-/// The tip and slip monitor of one foot, with the slip limit `L` and an event queue of `Q` entries.
+/// The tip and slip monitor of one foot, with the slip limit `L`, an event queue of `Q` entries
+/// and room for a polygon sole of up to `V` vertices (12 bytes of RAM each; the default 0 takes
+/// rectangles and circles only, see [`PolygonMonitor`]).
 #[derive(Clone, Debug)]
-pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY> {
+pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY, const V: usize = 0> {
     limit: L,
     frame: SensorToSole,
-    geometry: SoleGeometry,
-    sole: Sole<f32>,
+    /// The sole, prepared for the tip test (it also gives [`Monitor::sole`] back).
+    geometry: SoleGeometry<V>,
     mu: f32,
     inv_mu: f32,
     /// `-fz_pull` (N).
@@ -83,14 +85,22 @@ pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY> {
     events: EventQueue<Q>,
 }
 
-impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
+/// A monitor that takes every sole, polygons of up to [`MAX_VERTICES`] vertices included
+/// (192 bytes more RAM than the default [`Monitor`]).
+pub type PolygonMonitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY> = Monitor<L, Q, MAX_VERTICES>;
+
+impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
     /// Validates `config` and builds the monitor, in state [`State::NoContact`] with no history.
+    /// A polygon sole of more than `V` vertices is [`ConfigError::PolygonCapacity`].
     pub fn new(config: Config<L>) -> Result<Self, ConfigError> {
         config.validate()?;
+        let geometry = SoleGeometry::new(&config.sole).ok_or(ConfigError::PolygonCapacity {
+            vertices: config.sole.vertices().map_or(0, <[_]>::len),
+            capacity: V,
+        })?;
         Ok(Self {
             frame: SensorToSole::new(&config.mounting),
-            geometry: SoleGeometry::new(&config.sole),
-            sole: config.sole,
+            geometry,
             mu: config.mu,
             inv_mu: 1.0 / config.mu,
             fz_pull_limit: -config.contact.fz_pull,
@@ -266,7 +276,7 @@ impl<L: SlipLimit, const Q: usize> Monitor<L, Q> {
 
     /// The sole (m).
     pub fn sole(&self) -> Sole<f32> {
-        self.sole
+        self.geometry.sole()
     }
 
     /// The friction coefficient `μ`.

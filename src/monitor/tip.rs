@@ -1,13 +1,16 @@
 //! The tip margin of Eq. 5 for the hot path: the sole's sizes and their inverses precomputed,
 //! no division and at most one (fast) square root. Same values as [`Sole::tip_margin`] and
 //! [`Sole::normalized_tip_margin`] (tested), which stay the reference.
+//!
+//! A polygon keeps its vertices and the inverse length of each edge, for up to `V` vertices
+//! (`V` is the monitor's const parameter: 12 bytes of RAM per vertex).
 
 use crate::fastmath::sqrt;
 use crate::model::sole::Sole;
 
-/// A sole prepared for the per-sample tip test.
+/// A sole prepared for the per-sample tip test; a polygon of at most `V` vertices.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SoleGeometry {
+pub enum SoleGeometry<const V: usize> {
     /// Rectangle of half-length `l`, half-width `w` (m) and their inverses (1/m).
     Rectangle {
         /// Half-length (m).
@@ -26,12 +29,25 @@ pub enum SoleGeometry {
         /// `1/r` (1/m).
         inv_r: f32,
     },
+    /// Convex polygon: the first `n` vertices (m), the inverse length of the edge ending at
+    /// each (1/m) and the inverse inradius (1/m).
+    Polygon {
+        /// Vertices (m), counter-clockwise.
+        v: [[f32; 2]; V],
+        /// `1/|v[i] − v[i−1]|` (1/m).
+        inv_len: [f32; V],
+        /// Number of vertices in use.
+        n: u8,
+        /// `1/inradius` (1/m).
+        inv_inradius: f32,
+    },
 }
 
-impl SoleGeometry {
-    /// Precomputes the inverses (sizes assumed validated, > 0).
-    pub fn new(sole: &Sole<f32>) -> Self {
-        match *sole {
+impl<const V: usize> SoleGeometry<V> {
+    /// Precomputes the inverses (sole assumed validated); `None` for a polygon of more than
+    /// `V` vertices.
+    pub fn new(sole: &Sole<f32>) -> Option<Self> {
+        Some(match *sole {
             Sole::Rectangle { l, w } => Self::Rectangle {
                 l,
                 w,
@@ -39,6 +55,39 @@ impl SoleGeometry {
                 inv_w: 1.0 / w,
             },
             Sole::Circle { r } => Self::Circle { r, inv_r: 1.0 / r },
+            Sole::Polygon(ref p) => {
+                let vertices = p.vertices();
+                if vertices.len() > V {
+                    return None;
+                }
+                let mut v = [[0.0; 2]; V];
+                let mut inv_len = [0.0; V];
+                let mut prev = *vertices.last()?;
+                for ((o, il), q) in v.iter_mut().zip(inv_len.iter_mut()).zip(vertices) {
+                    *o = *q;
+                    *il = 1.0 / libm::hypotf(q[0] - prev[0], q[1] - prev[1]);
+                    prev = *q;
+                }
+                Self::Polygon {
+                    v,
+                    inv_len,
+                    n: vertices.len() as u8,
+                    inv_inradius: 1.0 / p.inradius(),
+                }
+            }
+        })
+    }
+
+    /// The sole these were computed from.
+    pub fn sole(&self) -> Sole<f32> {
+        match *self {
+            Self::Rectangle { l, w, .. } => Sole::Rectangle { l, w },
+            Self::Circle { r, .. } => Sole::Circle { r },
+            Self::Polygon { ref v, n, .. } => {
+                // Built from a validated polygon, so this rebuilds the same one.
+                let n = (n as usize).min(V);
+                Sole::polygon(&v[..n]).unwrap_or(Sole::Circle { r: 0.0 })
+            }
         }
     }
 
@@ -54,6 +103,27 @@ impl SoleGeometry {
                 let d = sqrt(p[0] * p[0] + p[1] * p[1]);
                 (r - d, 1.0 - d * inv_r)
             }
+            Self::Polygon {
+                ref v,
+                ref inv_len,
+                n,
+                inv_inradius,
+            } => {
+                let n = n as usize;
+                // Iterators, not indices: no bounds check (and no panic path) per edge.
+                let Some(&last) = v.get(n.wrapping_sub(1)) else {
+                    return (0.0, 0.0);
+                };
+                let mut prev = last;
+                let mut m = f32::INFINITY;
+                for (q, il) in v.iter().zip(inv_len.iter()).take(n) {
+                    let e = [q[0] - prev[0], q[1] - prev[1]];
+                    let d = (e[0] * (p[1] - prev[1]) - e[1] * (p[0] - prev[0])) * il;
+                    m = min(m, d);
+                    prev = *q;
+                }
+                (m, m * inv_inradius)
+            }
         }
     }
 }
@@ -67,18 +137,30 @@ fn min(a: f32, b: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::sole::MAX_VERTICES;
 
     #[test]
     fn matches_the_reference_margins() {
         let soles = [
             Sole::rectangle(0.104f32, 0.0708).unwrap(),
             Sole::circle(0.12f32).unwrap(),
+            // A shoe-like hexagon, origin behind the centroid.
+            Sole::polygon(&[
+                [-0.06f32, -0.035],
+                [0.08, -0.05],
+                [0.19, -0.03],
+                [0.19, 0.03],
+                [0.08, 0.05],
+                [-0.06, 0.035],
+            ])
+            .unwrap(),
         ];
         for sole in soles {
-            let g = SoleGeometry::new(&sole);
+            let g = SoleGeometry::<MAX_VERTICES>::new(&sole).unwrap();
+            assert_eq!(g.sole(), sole);
             for i in -12..=12 {
                 for j in -12..=12 {
-                    let p = [i as f32 * 0.011, j as f32 * 0.007];
+                    let p = [i as f32 * 0.011 + 0.03, j as f32 * 0.007];
                     let (m, n) = g.tip_margin(p);
                     assert!((m - sole.tip_margin(p)).abs() < 1e-6, "{sole:?} {p:?}");
                     assert!(
@@ -89,5 +171,13 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn polygon_beyond_capacity_is_refused() {
+        let tri = Sole::polygon(&[[-0.1f32, -0.1], [0.1, -0.1], [0.0, 0.1]]).unwrap();
+        assert!(SoleGeometry::<2>::new(&tri).is_none());
+        assert!(SoleGeometry::<3>::new(&tri).is_some());
+        assert!(SoleGeometry::<0>::new(&Sole::circle(0.1).unwrap()).is_some());
     }
 }
