@@ -1086,16 +1086,25 @@ fn clipped_pressure_99_9_percent_to_the_edge() {
 }
 
 /// A random convex polygon: `k` vertices at stratified angles on the ellipse of semi-axes
-/// `a`, `b` (points on an ellipse are in strictly convex position), the origin moved to `o`
-/// (fractions of the semi-axes, inside the ellipse's half-size copy).
-fn random_polygon(k: usize, a: f64, b: f64, jitter: &[f64], o: [f64; 2]) -> Sole {
+/// `a`, `b` (points on an ellipse are in strictly convex position), the origin moved to the
+/// convex combination of the vertices with weights `weight` (all > 0: strictly inside).
+fn random_polygon(k: usize, a: f64, b: f64, jitter: &[f64], weight: &[f64]) -> Sole {
     let v: Vec<[f64; 2]> = (0..k)
         .map(|i| {
             let t = 2.0 * PI * (i as f64 + 0.7 * jitter[i]) / k as f64;
-            [a * (t.cos() - 0.5 * o[0]), b * (t.sin() - 0.5 * o[1])]
+            [a * t.cos(), b * t.sin()]
         })
         .collect();
-    Sole::polygon(&v).unwrap()
+    let total: f64 = weight[..k].iter().sum();
+    let o = v.iter().zip(weight).fold([0.0, 0.0], |o, (p, w)| {
+        [o[0] + w * p[0] / total, o[1] + w * p[1] / total]
+    });
+    Sole::polygon(
+        &v.iter()
+            .map(|p| [p[0] - o[0], p[1] - o[1]])
+            .collect::<Vec<_>>(),
+    )
+    .unwrap()
 }
 
 fn polygon_strategy() -> impl Strategy<Value = Sole> {
@@ -1104,12 +1113,9 @@ fn polygon_strategy() -> impl Strategy<Value = Sole> {
         0.02f64..0.3,
         0.02f64..0.3,
         proptest::collection::vec(0.0f64..1.0, 16),
-        0.0f64..2.0 * PI,
-        0.0f64..0.9,
+        proptest::collection::vec(0.05f64..1.0, 16),
     )
-        .prop_map(|(k, a, b, jitter, ang, r)| {
-            random_polygon(k, a, b, &jitter, [r * ang.cos(), r * ang.sin()])
-        })
+        .prop_map(|(k, a, b, jitter, weight)| random_polygon(k, a, b, &jitter, &weight))
 }
 
 /// Random soles, ZMPs (linear in the kern, clipped up to 95 %) and CoRs within 4 lever arms.

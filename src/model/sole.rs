@@ -144,6 +144,29 @@ fn norm<T: Real>(a: [T; 2]) -> T {
     (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 
+/// `(b − a)/|b − a|` without overflow for any finite `a`, `b` (halved differences, norm of the
+/// max-scaled vector); zero for `a = b`. Its cross products are sines: signs never overflow.
+fn direction<T: Real>(a: [T; 2], b: [T; 2]) -> [T; 2] {
+    let h = T::from_f64(0.5);
+    let d = [b[0] * h - a[0] * h, b[1] * h - a[1] * h];
+    let m = d[0].abs().max(d[1].abs());
+    if m <= T::ZERO || !m.is_finite() {
+        return [T::ZERO; 2];
+    }
+    let s = [d[0] / m, d[1] / m];
+    let n = norm(s);
+    [s[0] / n, s[1] / n]
+}
+
+/// A relative tolerance of a few hundred rounding errors of `T` (1e-12 for `f64`, 1e-5 for `f32`).
+fn rounding_tolerance<T: Real>() -> T {
+    if T::from_f64(1.0 + 1e-12) > T::ONE {
+        T::from_f64(1e-12)
+    } else {
+        T::from_f64(1e-5)
+    }
+}
+
 /// Vertex `k` of the ring `v`, the index taken modulo its length. Never panics (the monitor's
 /// construction runs this code on the firmware, where no panic path may survive).
 fn at<T: Real>(v: &[[T; 2]], k: usize) -> [T; 2] {
@@ -159,12 +182,12 @@ fn strictly_left_of_every_edge<T: Real>(v: &[[T; 2]], reversed: bool) -> Result<
     let index = |k: usize| if reversed { m - 1 - k % m } else { k % m };
     for i in 0..n {
         let (a, b) = (at(v, index(i)), at(v, index(i + 1)));
-        let e = sub(b, a);
+        let e = direction(a, b);
         for j in 0..n {
             if j == i || j == (i + 1) % m {
                 continue;
             }
-            if cross(e, sub(at(v, index(j)), a)) <= T::ZERO {
+            if cross(e, direction(a, at(v, index(j)))) <= T::ZERO {
                 return Err(index(j));
             }
         }
@@ -190,13 +213,14 @@ fn validate_polygon<T: Real>(v: &[[T; 2]]) -> Result<(), SoleError> {
     let mut right_turns = 0;
     let mut first_reflex = None;
     for i in 0..n {
-        let e1 = sub(at(v, i), at(v, i + n - 1));
-        let e2 = sub(at(v, i + 1), at(v, i));
-        let c = cross(e1, e2);
-        if c.abs() <= T::from_f64(MIN_TURN) * norm(e1) * norm(e2) {
+        let sine = cross(
+            direction(at(v, i + n - 1), at(v, i)),
+            direction(at(v, i), at(v, i + 1)),
+        );
+        if sine.abs() <= T::from_f64(MIN_TURN) {
             return Err(SoleError::Collinear { index: i });
         }
-        if c < T::ZERO {
+        if sine < T::ZERO {
             right_turns += 1;
             first_reflex.get_or_insert(i);
         }
@@ -213,7 +237,7 @@ fn validate_polygon<T: Real>(v: &[[T; 2]]) -> Result<(), SoleError> {
     strictly_left_of_every_edge(v, false).map_err(|index| SoleError::NonConvex { index })?;
     for i in 0..n {
         let a = at(v, i);
-        if cross(sub(at(v, i + 1), a), [-a[0], -a[1]]) <= T::ZERO {
+        if cross(direction(a, at(v, i + 1)), direction(a, [T::ZERO; 2])) <= T::ZERO {
             return Err(SoleError::OriginOutside);
         }
     }
@@ -350,7 +374,7 @@ impl<T: Real> Polygon<T> {
                         continue;
                     }
                     // Inside every edge, up to rounding relative to r.
-                    let tol = T::from_f64(1e-9) * r;
+                    let tol = rounding_tolerance::<T>() * r;
                     if (0..n).all(|s| self.edge_distance(s, p) >= r - tol) {
                         best = r;
                     }
