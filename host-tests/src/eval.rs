@@ -2,7 +2,9 @@
 //!
 //! A request names a loaded sole and one question about its friction (issue 2):
 //! ```text
-//! {"sole": {"rect": {"l": 0.104, "w": 0.0708}} | {"circle": {"r": 0.12}},
+//! {"sole": {"rect": {"l": 0.104, "w": 0.0708}} | {"circle": {"r": 0.12}}
+//!        | {"polygon": {"v": [[x1, y1], [x2, y2], ...]}},  (3–16 counter-clockwise vertices
+//!                                                      of a convex sole about its origin, m)
 //!  "mu": 0.6, "fz": 176.4, "zmp": [px, py],
 //!  "pressure": "linear" | "clipped",                  (optional, default "linear")
 //!  "model": "exact" | "table",                        (optional, default "exact";
@@ -57,13 +59,23 @@ pub struct Request {
 }
 
 /// The sole shape of a request.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(rename_all = "lowercase")]
 pub enum SoleSpec {
     /// Rectangle with half-length `l` and half-width `w` (m).
     Rect(RectSpec),
     /// Circle of radius `r` (m).
     Circle(CircleSpec),
+    /// Convex polygon (m).
+    Polygon(PolygonSpec),
+}
+
+/// Polygon vertices (m, sole frame), counter-clockwise, the origin strictly inside.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PolygonSpec {
+    /// Vertices `[x, y]` (m).
+    pub v: Vec<[f64; 2]>,
 }
 
 /// Rectangle half-sizes (m).
@@ -178,6 +190,7 @@ pub fn answer(req: &Request) -> Result<Value, String> {
     let sole = match req.sole {
         SoleSpec::Rect(RectSpec { l, w }) => Sole::rectangle(l, w),
         SoleSpec::Circle(CircleSpec { r }) => Sole::circle(r),
+        SoleSpec::Polygon(ref p) => Sole::polygon(&p.v),
     }
     .map_err(sole_error)?;
     let law = match req.pressure {
@@ -244,11 +257,20 @@ fn all_finite(v: &Value) -> bool {
 /// Names the first non-finite number of the request (JSON has no NaN or infinity, but a
 /// request built in code can carry them, and serde maps overflowing literals to infinity).
 fn check_finite(req: &Request) -> Result<(), String> {
-    let mut nums: Vec<(&str, f64)> = vec![];
+    let mut nums: Vec<(String, f64)> = vec![];
     match req.sole {
-        SoleSpec::Rect(RectSpec { l, w }) => nums.extend([("sole.rect.l", l), ("sole.rect.w", w)]),
-        SoleSpec::Circle(CircleSpec { r }) => nums.push(("sole.circle.r", r)),
+        SoleSpec::Rect(RectSpec { l, w }) => {
+            nums.extend([("sole.rect.l".into(), l), ("sole.rect.w".into(), w)])
+        }
+        SoleSpec::Circle(CircleSpec { r }) => nums.push(("sole.circle.r".into(), r)),
+        SoleSpec::Polygon(ref p) => {
+            for (i, v) in p.v.iter().enumerate() {
+                nums.push((format!("sole.polygon.v[{i}][0]"), v[0]));
+                nums.push((format!("sole.polygon.v[{i}][1]"), v[1]));
+            }
+        }
     }
+    let mut nums: Vec<(&str, f64)> = nums.iter().map(|(n, x)| (n.as_str(), *x)).collect();
     nums.extend([("mu", req.mu), ("fz", req.fz)]);
     nums.extend([("zmp[0]", req.zmp[0]), ("zmp[1]", req.zmp[1])]);
     match req.query {
@@ -311,7 +333,7 @@ fn request_error(req: &Request, e: ContactError) -> String {
     let ContactError::OutOfRange { field } = e else {
         return contact_error(e);
     };
-    let (name, x) = match (field, req.sole) {
+    let (name, x) = match (field, &req.sole) {
         (Field::SoleL, SoleSpec::Rect(s)) => ("sole.rect.l", s.l),
         (Field::SoleW, SoleSpec::Rect(s)) => ("sole.rect.w", s.w),
         (Field::SoleAspect, SoleSpec::Rect(s)) => {
@@ -320,6 +342,22 @@ fn request_error(req: &Request, e: ContactError) -> String {
         (Field::SoleR, SoleSpec::Circle(s)) => ("sole.circle.r", s.r),
         (Field::Fz, _) => ("fz", req.fz),
         (Field::Mu, _) => ("mu", req.mu),
+        (Field::PolygonSize | Field::PolygonAspect, SoleSpec::Polygon(p)) => {
+            let Ok(sole) = Sole::polygon(&p.v) else {
+                return contact_error(e);
+            };
+            let (small, large) = sole.extent();
+            if field == Field::PolygonAspect {
+                (
+                    "sole.polygon (largest vertex distance / inradius)",
+                    large / small,
+                )
+            } else if Field::PolygonSize.contains(small) {
+                ("sole.polygon (largest vertex distance)", large)
+            } else {
+                ("sole.polygon (inradius)", small)
+            }
+        }
         _ => return contact_error(e),
     };
     out_of_range(name, x, field)
@@ -329,7 +367,8 @@ fn sole_error(e: SoleError) -> String {
     match e {
         SoleError::NonFinite => "sole size is not finite".into(),
         SoleError::NonPositive => "sole size must be > 0 m".into(),
-        other => other.to_string(),
+        // The polygon's own refusals name the problem (count, vertex index, orientation, …).
+        other => format!("sole.polygon.v: {other}"),
     }
 }
 
@@ -444,6 +483,79 @@ mod tests {
                 f: [1.0, 2.0],
                 mz: 0.5
             })
+        );
+    }
+
+    /// The paper's rectangle as a polygon request.
+    const POLY: &str = r#""sole": {"polygon": {"v": [[-0.104, -0.0708], [0.104, -0.0708], [0.104, 0.0708], [-0.104, 0.0708]]}}, "mu": 0.6, "fz": 176.4, "zmp": [0.01, 0.0]"#;
+
+    #[test]
+    fn polygon_requests_answer_like_the_rectangle_and_bad_ones_are_errors() {
+        for q in [
+            r#""query": {"cor": {"c": [0.1, -0.2], "s": -1}}"#,
+            r#""query": {"translation": {"v": [1, 2]}}"#,
+            r#""query": {"limits": {"f": [30, -10]}}"#,
+            r#""query": {"utilization": {"f": [30, -10], "mz": 2.5}}"#,
+        ] {
+            let a = answer_line(&format!("{{{BASE}, {q}}}"));
+            let b = answer_line(&format!("{{{POLY}, {q}}}"));
+            let (a, b) = (a.as_object().unwrap(), b.as_object().unwrap());
+            assert_eq!(
+                a.keys().collect::<Vec<_>>(),
+                b.keys().collect::<Vec<_>>(),
+                "{q}"
+            );
+            for (k, x) in a {
+                let flat = |v: &Value| match v {
+                    Value::Array(xs) => xs.iter().filter_map(Value::as_f64).collect(),
+                    _ => vec![v.as_f64().unwrap()],
+                };
+                for (x, y) in flat(x).into_iter().zip(flat(&b[k])) {
+                    assert!(
+                        (x - y).abs() <= 1e-9 * (1.0 + x.abs()),
+                        "{q} {k}: {x} vs {y}"
+                    );
+                }
+            }
+        }
+        let q = r#""mu": 0.6, "fz": 176.4, "zmp": [0, 0], "query": {"limits": {"f": [0, 0]}}"#;
+        let sole = |v: &str| format!(r#"{{"sole": {{"polygon": {{"v": {v}}}}}, {q}}}"#);
+        assert!(err(&sole("[[0.1, 0], [0, -0.1], [-0.1, 0], [0, 0.1]]")).contains("clockwise"));
+        assert!(err(&sole("[[0.1, 0], [0, 0.1]]")).contains("3 to 16 vertices, got 2"));
+        assert!(
+            err(&sole("[[0.1, 0], [0.1, 0], [0, 0.1], [-0.1, 0]]")).contains("vertex 1 repeats")
+        );
+        assert!(err(&sole("[[0.2, 0.1], [0.3, 0.1], [0.2, 0.2]]")).contains("origin"));
+        let e = err(&sole("[[0.1, 0], [0, 1e400], [-0.1, 0]]"));
+        assert!(
+            e.contains("not finite") || e.contains("out of range"),
+            "{e}"
+        );
+        // Built in code, a non-finite vertex is named by its field.
+        let mut r: Request =
+            serde_json::from_str(&sole("[[0.1, 0], [0, 0.1], [-0.1, 0]]")).unwrap();
+        if let SoleSpec::Polygon(p) = &mut r.sole {
+            p.v[1][1] = f64::NAN;
+        }
+        assert!(
+            answer(&r)
+                .unwrap_err()
+                .contains("sole.polygon.v[1][1] is not finite")
+        );
+        assert!(err(&sole("[[0.1, 0, 3], [0, 0.1], [-0.1, 0]]")).starts_with("bad request"));
+        let huge = err(&sole("[[-2e3, -2e3], [2e3, -2e3], [0, 2e3]]"));
+        assert!(
+            huge.starts_with("sole.polygon (inradius) = 1.236"),
+            "{huge}"
+        );
+        let long = err(&sole("[[-0.1, -0.1], [1.2e3, 0], [-0.1, 0.1]]"));
+        assert!(
+            long.starts_with("sole.polygon (largest vertex distance) = 1.2"),
+            "{long}"
+        );
+        assert!(
+            long.contains("outside the model's supported range"),
+            "{long}"
         );
     }
 

@@ -418,7 +418,7 @@ fn run_monitor<L: SlipLimit>(
 ) -> Result<Vec<MonitorRecord>, String> {
     let o = &replay.options;
     let aligned = Mounting::aligned(0.0);
-    let mut monitor: Monitor<L> = Monitor::new(monitor_config(o, limit))
+    let mut monitor: soleguard::PolygonMonitor<L> = Monitor::new(monitor_config(o, limit))
         .map_err(|e| format!("monitor configuration: {e:?}"))?;
     let mut out = Vec::with_capacity(samples.len());
     for (s, r) in samples.iter().zip(&replay.records) {

@@ -87,15 +87,30 @@ fn monitor_status_and_state_match_the_exact_model() {
             saturated: false,
         });
         let (mut checked, mut slipping, mut previous) = (0, 0, State::NoContact);
-        for i in 0..3000u32 {
-            let (a, b) = match sole {
-                Sole::Rectangle { l, w } => (l, w),
-                Sole::Circle { r } => (r, r),
-                Sole::Polygon(_) => (sole.lever_arm(), sole.lever_arm()),
-            };
+        // ZMPs from 95 % of the bounding box (a polygon's, about its origin), kept on the sole.
+        let (lo, hi) = match sole {
+            Sole::Rectangle { l, w } => ([-l, -w], [l, w]),
+            Sole::Circle { r } => ([-r, -r], [r, r]),
+            Sole::Polygon(ref p) => {
+                p.vertices()
+                    .iter()
+                    .fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), v| {
+                        (
+                            [lo[0].min(v[0]), lo[1].min(v[1])],
+                            [hi[0].max(v[0]), hi[1].max(v[1])],
+                        )
+                    })
+            }
+        };
+        let tries = if sole.vertices().is_some() {
+            6000
+        } else {
+            3000
+        };
+        for i in 0..tries {
             let zmp = [
-                rng.range(-0.95 * a, 0.95 * a),
-                rng.range(-0.95 * b, 0.95 * b),
+                rng.range(0.95 * lo[0], 0.95 * hi[0]),
+                rng.range(0.95 * lo[1], 0.95 * hi[1]),
             ];
             if sole.normalized_tip_margin(zmp) < 0.02 {
                 continue;
