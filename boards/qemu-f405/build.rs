@@ -207,6 +207,8 @@ fn sole_src(s: Sole<f32>) -> String {
     match s {
         Sole::Circle { r } => format!("Sole::Circle {{ r: {r:?} }}"),
         Sole::Rectangle { l, w } => format!("Sole::Rectangle {{ l: {l:?}, w: {w:?} }}"),
+        // The board runs on the shipped tables, and no polygon table ships yet.
+        Sole::Polygon(_) => panic!("qemu-f405 traces: polygon soles need a polygon table"),
     }
 }
 
