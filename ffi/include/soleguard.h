@@ -30,14 +30,14 @@
 /**
  * Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
  */
-#define SOLEGUARD_MONITOR_SIZE 540
+#define SOLEGUARD_MONITOR_SIZE 708
 #endif
 
 #if defined(SOLEGUARD_POINTER_64)
 /**
  * Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
  */
-#define SOLEGUARD_MONITOR_SIZE 568
+#define SOLEGUARD_MONITOR_SIZE 736
 #endif
 
 #if defined(SOLEGUARD_POINTER_32)
@@ -53,6 +53,11 @@
  */
 #define SOLEGUARD_MONITOR_ALIGN 8
 #endif
+
+/**
+ * Most vertices of a polygon sole (`SoleguardConfig::sole_vertices`).
+ */
+#define SOLEGUARD_MAX_VERTICES 16
 
 /**
  * What a `soleguard_*` call did. `0` is success; negative values are errors (no output
@@ -177,6 +182,23 @@ enum SoleguardConfigError
    * A sensor full scale or the maximum gap is out of range.
    */
   SOLEGUARD_CONFIG_ERROR_SENSOR = 15,
+  /**
+   * `sole_vertex_count` is not 3 to `SOLEGUARD_MAX_VERTICES`.
+   */
+  SOLEGUARD_CONFIG_ERROR_POLYGON_VERTEX_COUNT = 16,
+  /**
+   * The polygon's vertices are clockwise.
+   */
+  SOLEGUARD_CONFIG_ERROR_POLYGON_CLOCKWISE = 17,
+  /**
+   * The polygon is not strictly convex: a repeated vertex, three collinear ones, a reflex
+   * vertex or crossing edges.
+   */
+  SOLEGUARD_CONFIG_ERROR_POLYGON_NOT_CONVEX = 18,
+  /**
+   * The sole frame's origin is not strictly inside the polygon.
+   */
+  SOLEGUARD_CONFIG_ERROR_POLYGON_ORIGIN_OUTSIDE = 19,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -330,6 +352,13 @@ enum SoleguardSoleShape
    * Rectangle `x ∈ [-l, l]`, `y ∈ [-w, w]`; `sole_size = {l, w}`, half-length and half-width (m).
    */
   SOLEGUARD_SOLE_SHAPE_RECTANGLE = 2,
+  /**
+   * Convex polygon: the first `sole_vertex_count` of `sole_vertices` (m, sole frame), 3 to
+   * `SOLEGUARD_MAX_VERTICES`, counter-clockwise seen from above, strictly convex, the sole
+   * frame's origin strictly inside; `sole_size` is unused. No friction-limit table ships for
+   * polygons yet: a valid polygon is refused with `NO_TABLE`.
+   */
+  SOLEGUARD_SOLE_SHAPE_POLYGON = 3,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -478,6 +507,14 @@ typedef struct SoleguardConfig {
    * Circle: `{R, unused}`; rectangle: `{l, w}` (m).
    */
   float sole_size[2];
+  /**
+   * Polygon: how many of `sole_vertices` are used.
+   */
+  uint32_t sole_vertex_count;
+  /**
+   * Polygon: the vertices `{x, y}` (m), counter-clockwise, about the sole frame's origin.
+   */
+  float sole_vertices[SOLEGUARD_MAX_VERTICES][2];
   /**
    * Friction coefficient `μ` between sole and floor.
    */

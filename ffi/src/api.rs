@@ -17,7 +17,8 @@ use crate::limit::{self, Limit};
 use crate::result::SoleguardResult;
 use crate::storage::{aligned, storage_for};
 use crate::types::{
-    SoleguardConfig, SoleguardConfigError, SoleguardEvent, SoleguardSample, SoleguardStatus,
+    SOLEGUARD_MAX_VERTICES, SoleguardConfig, SoleguardConfigError, SoleguardEvent, SoleguardSample,
+    SoleguardStatus,
 };
 
 /// Capacity of a monitor's event queue; when it is full the oldest event is dropped and counted.
@@ -25,13 +26,13 @@ pub const SOLEGUARD_EVENT_CAPACITY: usize = 8;
 
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
 #[cfg(target_pointer_width = "32")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 528;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 708;
 /// Alignment (bytes) the monitor's storage needs (32-bit targets).
 #[cfg(target_pointer_width = "32")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 4;
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
 #[cfg(target_pointer_width = "64")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 552;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 736;
 /// Alignment (bytes) the monitor's storage needs (64-bit targets).
 #[cfg(target_pointer_width = "64")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 8;
@@ -59,7 +60,7 @@ const RELEASED: u32 = 0x4445_4144;
 struct Instance {
     magic: u32,
     last: Status,
-    monitor: Monitor<Limit, SOLEGUARD_EVENT_CAPACITY>,
+    monitor: Monitor<Limit, SOLEGUARD_EVENT_CAPACITY, SOLEGUARD_MAX_VERTICES>,
 }
 
 // The documented constants are the real layout: a change of the monitor's state fails the build
@@ -588,6 +589,72 @@ mod tests {
         assert_eq!(
             (d.enter_us, d.leave_us, d.hold_us),
             (lib.enter_us, lib.leave_us, lib.hold_us)
+        );
+    }
+
+    #[test]
+    fn polygon_soles_are_read_and_refused_by_name() {
+        let check = |c: &SoleguardConfig| {
+            let mut why = SoleguardConfigError::None;
+            // SAFETY: pointers to live locals.
+            let r = unsafe { soleguard_config_check(c, &mut why) };
+            (r, why)
+        };
+        let invalid = SoleguardResult::InvalidConfig;
+        let shoe = [
+            [-0.06, -0.035],
+            [0.08, -0.05],
+            [0.19, -0.03],
+            [0.19, 0.03],
+            [0.08, 0.05],
+            [-0.06, 0.035],
+        ];
+        let polygon = |v: &[[f32; 2]], n: u32| {
+            let mut c = circle_config();
+            c.sole_shape = SoleguardSoleShape::Polygon as u32;
+            c.sole_vertex_count = n;
+            for (o, i) in c.sole_vertices.iter_mut().zip(v) {
+                *o = *i;
+            }
+            c
+        };
+        let c = polygon(&shoe, 6);
+        assert_eq!(c.sole().unwrap(), soleguard::Sole::polygon(&shoe).unwrap());
+        // Valid, but no polygon table ships yet.
+        assert_eq!(check(&c), (invalid, SoleguardConfigError::NoTable));
+        let mut cw = shoe;
+        cw.reverse();
+        assert_eq!(
+            check(&polygon(&cw, 6)),
+            (invalid, SoleguardConfigError::PolygonClockwise)
+        );
+        for n in [0, 2, 17, u32::MAX] {
+            let e = check(&polygon(&shoe, n));
+            assert_eq!(
+                e,
+                (invalid, SoleguardConfigError::PolygonVertexCount),
+                "{n}"
+            );
+        }
+        let dent = [
+            [-0.1, -0.1],
+            [0.1, -0.1],
+            [0.0, -0.05],
+            [0.1, 0.1],
+            [-0.1, 0.1],
+        ];
+        assert_eq!(
+            check(&polygon(&dent, 5)),
+            (invalid, SoleguardConfigError::PolygonNotConvex)
+        );
+        let off = shoe.map(|[x, y]| [x + 0.1, y]);
+        let e = check(&polygon(&off, 6));
+        assert_eq!(e, (invalid, SoleguardConfigError::PolygonOriginOutside));
+        let mut nan = shoe;
+        nan[2][1] = f32::NAN;
+        assert_eq!(
+            check(&polygon(&nan, 6)),
+            (invalid, SoleguardConfigError::SoleNonFinite)
         );
     }
 

@@ -23,7 +23,17 @@ pub enum SoleguardSoleShape {
     Circle = 1,
     /// Rectangle `x ∈ [-l, l]`, `y ∈ [-w, w]`; `sole_size = {l, w}`, half-length and half-width (m).
     Rectangle = 2,
+    /// Convex polygon: the first `sole_vertex_count` of `sole_vertices` (m, sole frame), 3 to
+    /// `SOLEGUARD_MAX_VERTICES`, counter-clockwise seen from above, strictly convex, the sole
+    /// frame's origin strictly inside; `sole_size` is unused. No friction-limit table ships for
+    /// polygons yet: a valid polygon is refused with `NO_TABLE`.
+    Polygon = 3,
 }
+
+/// Most vertices of a polygon sole (`SoleguardConfig::sole_vertices`).
+pub const SOLEGUARD_MAX_VERTICES: usize = 16;
+
+const _: () = assert!(SOLEGUARD_MAX_VERTICES == soleguard::model::sole::MAX_VERTICES);
 
 /// How the F/T sensor sits on the foot (paper Eqs. 1–2).
 #[repr(C)]
@@ -115,6 +125,10 @@ pub struct SoleguardConfig {
     pub sole_shape: u32,
     /// Circle: `{R, unused}`; rectangle: `{l, w}` (m).
     pub sole_size: [f32; 2],
+    /// Polygon: how many of `sole_vertices` are used.
+    pub sole_vertex_count: u32,
+    /// Polygon: the vertices `{x, y}` (m), counter-clockwise, about the sole frame's origin.
+    pub sole_vertices: [[f32; 2]; SOLEGUARD_MAX_VERTICES],
     /// Friction coefficient `μ` between sole and floor.
     pub mu: f32,
     /// How the F/T sensor sits on the foot.
@@ -167,21 +181,35 @@ pub enum SoleguardConfigError {
     Debounce = 14,
     /// A sensor full scale or the maximum gap is out of range.
     Sensor = 15,
+    /// `sole_vertex_count` is not 3 to `SOLEGUARD_MAX_VERTICES`.
+    PolygonVertexCount = 16,
+    /// The polygon's vertices are clockwise.
+    PolygonClockwise = 17,
+    /// The polygon is not strictly convex: a repeated vertex, three collinear ones, a reflex
+    /// vertex or crossing edges.
+    PolygonNotConvex = 18,
+    /// The sole frame's origin is not strictly inside the polygon.
+    PolygonOriginOutside = 19,
 }
 
 impl core::fmt::Display for SoleguardConfigError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.write_str(match self {
             Self::None => "the configuration is valid",
-            Self::SoleShape => "sole_shape: not CIRCLE or RECTANGLE",
-            Self::SoleNonFinite => "sole_size: a size is NaN or infinite",
+            Self::SoleShape => "sole_shape: not CIRCLE, RECTANGLE or POLYGON",
+            Self::SoleNonFinite => {
+                "sole_size / sole_vertices: a size or coordinate is NaN or infinite"
+            }
             Self::SoleNonPositive => {
                 "sole_size: a size is zero or negative (radius, or half-length and half-width)"
             }
-            Self::SoleSize => "sole_size: every size must be 1 mm to 10 m",
+            Self::SoleSize => {
+                "sole_size: every size must be 1 mm to 10 m (a polygon: its inradius and its \
+                 largest vertex distance)"
+            }
             Self::NoTable => {
                 "sole_size: no friction-limit table ships for this sole (rectangles: only the \
-                 paper's aspect ratio w/l; l along x, w along y)"
+                 paper's aspect ratio w/l; l along x, w along y; no polygon tables yet)"
             }
             Self::MountingNonFinite => "mounting: a component is NaN or infinite",
             Self::MountingNegativeMass => "mounting.mass_below: negative",
@@ -199,6 +227,17 @@ impl core::fmt::Display for SoleguardConfigError {
             Self::Slip => "slip: thresholds non-finite or out of order",
             Self::Debounce => "debounce: enter_us, leave_us and hold_us must each be 1 to 1000000",
             Self::Sensor => "sensor: a full scale or max_gap_us is out of range",
+            Self::PolygonVertexCount => "sole_vertex_count: must be 3 to 16",
+            Self::PolygonClockwise => {
+                "sole_vertices: clockwise; list them counter-clockwise seen from above"
+            }
+            Self::PolygonNotConvex => {
+                "sole_vertices: not strictly convex (a repeated vertex, three collinear ones, a \
+                 reflex vertex or crossing edges)"
+            }
+            Self::PolygonOriginOutside => {
+                "sole_vertices: the sole frame's origin is not strictly inside the polygon"
+            }
         })
     }
 }
@@ -208,11 +247,10 @@ impl core::error::Error for SoleguardConfigError {}
 impl From<ConfigError> for SoleguardConfigError {
     fn from(e: ConfigError) -> Self {
         match e {
-            ConfigError::Sole(SoleError::NonFinite) => Self::SoleNonFinite,
-            ConfigError::Sole(SoleError::NonPositive) => Self::SoleNonPositive,
             ConfigError::SoleSize => Self::SoleSize,
-            // The C configuration has no polygon yet: these cannot come from it.
-            ConfigError::Sole(_) | ConfigError::PolygonCapacity { .. } => Self::SoleShape,
+            ConfigError::Sole(e) => e.into(),
+            // The C monitor holds SOLEGUARD_MAX_VERTICES vertices: not reached.
+            ConfigError::PolygonCapacity { .. } => Self::PolygonVertexCount,
             ConfigError::Mounting(MountingError::NonFinite) => Self::MountingNonFinite,
             ConfigError::Mounting(MountingError::NegativeMass) => Self::MountingNegativeMass,
             ConfigError::Mounting(MountingError::NotARotation) => Self::MountingNotARotation,
@@ -224,6 +262,21 @@ impl From<ConfigError> for SoleguardConfigError {
             ConfigError::Debounce => Self::Debounce,
             ConfigError::Sensor => Self::Sensor,
             ConfigError::Table(_) => Self::NoTable,
+        }
+    }
+}
+
+impl From<SoleError> for SoleguardConfigError {
+    fn from(e: SoleError) -> Self {
+        match e {
+            SoleError::NonFinite => Self::SoleNonFinite,
+            SoleError::NonPositive => Self::SoleNonPositive,
+            SoleError::VertexCount { .. } => Self::PolygonVertexCount,
+            SoleError::Clockwise => Self::PolygonClockwise,
+            SoleError::RepeatedVertex { .. }
+            | SoleError::Collinear { .. }
+            | SoleError::NonConvex { .. } => Self::PolygonNotConvex,
+            SoleError::OriginOutside => Self::PolygonOriginOutside,
         }
     }
 }
@@ -240,6 +293,8 @@ impl SoleguardConfig {
         Self {
             sole_shape: SoleguardSoleShape::None as u32,
             sole_size: [0.0; 2],
+            sole_vertex_count: 0,
+            sole_vertices: [[0.0; 2]; SOLEGUARD_MAX_VERTICES],
             mu: f32::NAN,
             mounting: SoleguardMounting::from(Mounting::aligned(0.0)),
             contact: SoleguardContactThresholds {
@@ -277,6 +332,14 @@ impl SoleguardConfig {
         match self.sole_shape {
             x if x == SoleguardSoleShape::Circle as u32 => Ok(Sole::Circle { r: a }),
             x if x == SoleguardSoleShape::Rectangle as u32 => Ok(Sole::Rectangle { l: a, w: b }),
+            x if x == SoleguardSoleShape::Polygon as u32 => {
+                let n = self.sole_vertex_count as usize;
+                let v = self
+                    .sole_vertices
+                    .get(..n)
+                    .ok_or(SoleguardConfigError::PolygonVertexCount)?;
+                Sole::polygon(v).map_err(SoleguardConfigError::from)
+            }
             _ => Err(SoleguardConfigError::SoleShape),
         }
     }

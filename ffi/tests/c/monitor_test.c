@@ -132,6 +132,29 @@ static void error_paths(void) {
   bad.sole_size[0] = -0.1f;
   CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
   CHECK(why == SOLEGUARD_CONFIG_ERROR_SOLE_NON_POSITIVE);
+  /* A polygon sole: a valid one has no table yet; a clockwise one is named as such. */
+  {
+    static const float shoe[6][2] = {{-0.06f, -0.035f}, {0.08f, -0.05f}, {0.19f, -0.03f},
+                                     {0.19f, 0.03f},    {0.08f, 0.05f},  {-0.06f, 0.035f}};
+    bad = good;
+    bad.sole_shape = SOLEGUARD_SOLE_SHAPE_POLYGON;
+    bad.sole_vertex_count = 6;
+    for (int k = 0; k < 6; k++) {
+      bad.sole_vertices[k][0] = shoe[k][0];
+      bad.sole_vertices[k][1] = shoe[k][1];
+    }
+    CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
+    CHECK(why == SOLEGUARD_CONFIG_ERROR_NO_TABLE);
+    for (int k = 0; k < 6; k++) {
+      bad.sole_vertices[k][0] = shoe[5 - k][0];
+      bad.sole_vertices[k][1] = shoe[5 - k][1];
+    }
+    CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
+    CHECK(why == SOLEGUARD_CONFIG_ERROR_POLYGON_CLOCKWISE);
+    bad.sole_vertex_count = SOLEGUARD_MAX_VERTICES + 1;
+    CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
+    CHECK(why == SOLEGUARD_CONFIG_ERROR_POLYGON_VERTEX_COUNT);
+  }
   bad = good;
   bad.mounting.rotation[0][0] = -1.0f;
   CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
