@@ -53,10 +53,15 @@ fn setup_with(shape: impl Strategy<Value = u8>) -> impl Strategy<Value = Setup> 
         10.0f64..1000.0,
     )
         .prop_map(|(shape, a, b, clipped, ang, frac, mu, fz)| {
-            let sole = if shape == 0 {
-                Sole::circle(a).unwrap()
-            } else {
-                Sole::rectangle(a, b).unwrap()
+            let sole = match shape {
+                0 => Sole::circle(a).unwrap(),
+                // A test polygon (its origin off the centroid for two of them), scaled.
+                3 => {
+                    let polygons = common::test_polygons();
+                    let k = ((b * 1e4) as usize) % polygons.len();
+                    polygons[k].1.scaled(a / 0.1)
+                }
+                _ => Sole::rectangle(a, b).unwrap(),
             };
             let dir = [ang.cos(), ang.sin()];
             let (zmp, law) = if clipped {
@@ -74,9 +79,9 @@ fn setup_with(shape: impl Strategy<Value = u8>) -> impl Strategy<Value = Setup> 
         })
 }
 
-/// Circles a third of the time, rectangles otherwise.
+/// Circles, rectangles (twice as often) and polygons.
 fn setup() -> impl Strategy<Value = Setup> {
-    setup_with(0u8..3)
+    setup_with(0u8..4)
 }
 
 /// A CoR within `k` lever arms of `o`, as fractions of the lever arm.
@@ -156,7 +161,8 @@ proptest! {
     }
 
     #[test]
-    fn central_symmetry(s in setup(), c in cor_frac(3.0), sp in spin(),
+    // Circles and rectangles: the sole itself must be symmetric about o.
+    fn central_symmetry(s in setup_with(0u8..3), c in cor_frac(3.0), sp in spin(),
                         frac in 0.0f64..0.99, ang in 0.0f64..2.0 * PI) {
         // Rotating everything by π about o: forces negate, moments stay.
         let (a, b) = (s.contact(), s.with_zmp(scale2(s.zmp, -1.0)));
