@@ -346,6 +346,11 @@ pub fn attach_monitor_with(
         guard_fraction: 0.3,
         ..Budget::default()
     };
+    if sole.vertices().is_some() {
+        return Err(
+            "no friction-limit table exists for polygon soles yet: use --limit exact".into(),
+        );
+    }
     eprintln!("no shipped table for {sole:?}: building and certifying one (takes ~30 s)");
     let owned = crate::table_build::build_for(sole, &budget)
         .map_err(|e| format!("no certified table for {sole:?}: {e:?} (try --limit exact)"))?;

@@ -21,6 +21,11 @@ fn monitor_and_status_fit_the_budget() {
         size_of::<Sample>()
     );
     assert!(firmware <= 512, "Monitor is {firmware} B");
+    // A polygon sole needs room for its vertices in the tip test: 12 B each, outside the budget
+    // (no polygon table ships yet, so the firmware monitor takes no polygon).
+    let polygon = size_of::<soleguard::PolygonMonitor<LimitTable<'static>>>();
+    println!("size_of: PolygonMonitor<LimitTable> = {polygon} B (16 vertices)");
+    assert!(polygon <= firmware + 12 * soleguard::model::sole::MAX_VERTICES);
     assert!(
         size_of::<Status>() <= 64,
         "Status is {} B",

@@ -36,7 +36,7 @@ pub enum Sole<T = f64> {
 
 /// The vertices (m, sole frame) of a convex polygon sole: 3 to [`MAX_VERTICES`],
 /// counter-clockwise, strictly convex, the origin strictly inside (checked by [`Sole::polygon`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, PartialEq)]
 #[cfg_attr(soleguard_defmt, derive(defmt::Format))]
 pub struct Polygon<T = f64> {
     /// Vertices; those from `n` on are zero.
@@ -253,6 +253,14 @@ pub(crate) struct AreaMoments<T> {
     pub centroid: [T; 2],
     /// `[∫x'², ∫x'y', ∫y'²]` about the centroid (m⁴).
     pub second: [T; 3],
+}
+
+/// Shows the vertices in use only.
+impl<T: core::fmt::Debug> core::fmt::Debug for Polygon<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let v: &[[T; 2]] = self.v.get(..self.n as usize).unwrap_or(&[]);
+        f.debug_struct("Polygon").field("v", &v).finish()
+    }
 }
 
 impl<T: Real> Polygon<T> {

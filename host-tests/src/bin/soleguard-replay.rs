@@ -48,7 +48,8 @@ impl From<Limit> for LimitChoice {
 struct Args {
     /// CSV trace: t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm.
     trace: PathBuf,
-    /// Sole: circle:R or rect:LxW (half-length x half-width), metres.
+    /// Sole: circle:R, rect:LxW (half-length x half-width) or polygon:x1,y1;x2,y2;... (3 to 16
+    /// counter-clockwise vertices about the origin; needs --limit exact), metres.
     #[arg(long)]
     sole: String,
     /// Friction coefficient.
