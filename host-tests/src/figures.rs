@@ -6,6 +6,9 @@
 //! - Figs. 11–13: the coupled `(|F|, Moz)` curves (circle; rectangle with the CoR on the x axis,
 //!   then on the y axis), with the contact wrench cone (Caron et al. 2015) and the ellipsoid limit
 //!   surface (Howe & Cutkosky 1996) overlaid.
+//! - Polygon soles (issue 14, not in the paper): the limit surface's section `Mz_min(F)`,
+//!   `Mz_max(F)` for `F` along y, ZMP at `o`, of the rectangle beside a chamfered rectangle and a
+//!   shoe-like hexagon whose origin is the ankle's projection.
 
 use crate::plots::{PlotResult, Series, line_chart, palette};
 use soleguard::{Contact, PressureLaw, Sole, Spin};
@@ -122,6 +125,57 @@ pub fn coupled_curve(c: &Contact, dir: [f64; 2], lambdas: &[f64]) -> Vec<Coupled
             }
         })
         .collect()
+}
+
+/// The chamfered rectangle of the figure (m): the paper's half-sizes, 15 mm chamfers.
+pub fn chamfered_rectangle() -> Sole {
+    let c = 0.015;
+    Sole::polygon(&[
+        [-L + c, -W],
+        [L - c, -W],
+        [L, -W + c],
+        [L, W - c],
+        [L - c, W],
+        [-L + c, W],
+        [-L, W - c],
+        [-L, -W + c],
+    ])
+    .expect("a convex polygon")
+}
+
+/// The shoe-like hexagon of the figure (m): 0.25 m long, 0.10 m wide at the forefoot, 0.07 m at
+/// the heel, origin at the ankle's projection 6 cm in front of the heel.
+pub fn shoe_hexagon() -> Sole {
+    Sole::polygon(&[
+        [-0.06, -0.035],
+        [0.08, -0.05],
+        [0.19, -0.03],
+        [0.19, 0.03],
+        [0.08, 0.05],
+        [-0.06, 0.035],
+    ])
+    .expect("a convex polygon")
+}
+
+/// The limit surface's section for forces `t μ Fz dir` (`t` from 0 to 0.999, unit `dir`), ZMP
+/// at `o`, clipped pressure: `(|F|, Mz_max)` out and `(|F|, Mz_min)` back, a closed outline.
+pub fn limit_section(sole: Sole, dir: [f64; 2], n: usize) -> Vec<(f64, f64)> {
+    let Ok(c) = Contact::new(sole, MU, FZ, [0.0, 0.0], PressureLaw::Clipped) else {
+        return vec![];
+    };
+    let ts: Vec<f64> = (0..n)
+        .map(|k| 0.999 * (1.0 - (1.0 - k as f64 / (n - 1) as f64).powi(2)))
+        .collect();
+    let lims: Vec<(f64, f64, f64)> = ts
+        .iter()
+        .filter_map(|&t| {
+            let f = [t * MU * FZ * dir[0], t * MU * FZ * dir[1]];
+            c.limits(f).ok().map(|l| (t * MU * FZ, l.mz_min, l.mz_max))
+        })
+        .collect();
+    let mut out: Vec<(f64, f64)> = lims.iter().map(|&(f, _, hi)| (f, hi)).collect();
+    out.extend(lims.iter().rev().map(|&(f, lo, _)| (f, lo)));
+    out
 }
 
 fn scan(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -305,5 +359,37 @@ pub fn write_figures(dir: &Path) -> Result<Vec<PathBuf>, Box<dyn std::error::Err
             )
         })?;
     }
+
+    // Polygon soles beside the rectangle: the section for F along y (sideways), ZMP at o.
+    let sections = [
+        ("rectangle 0.104 × 0.0708 (paper)", palette::BLUE, rect_sole),
+        (
+            "chamfered rectangle, 15 mm chamfers",
+            palette::ORANGE,
+            chamfered_rectangle(),
+        ),
+        (
+            "shoe hexagon, origin at the ankle",
+            palette::GREEN,
+            shoe_hexagon(),
+        ),
+    ]
+    .map(|(name, colour, sole)| (name, colour, limit_section(sole, [0.0, 1.0], 120)));
+    out("polygon-rect-f-moz.png", &|p| {
+        let series: Vec<Series> = sections
+            .iter()
+            .map(|(name, colour, pts)| Series::new(*name, *colour, pts.clone()))
+            .collect();
+        line_chart(
+            p,
+            &format!(
+                "Limit-surface section, F along y, ZMP at the sole origin (μ = {MU}, Fz = {FZ} N)"
+            ),
+            "|F| (N)",
+            "Mz_min(F), Mz_max(F) (N·m about o)",
+            &series,
+            &[],
+        )
+    })?;
     Ok(files)
 }

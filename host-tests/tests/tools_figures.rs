@@ -104,10 +104,41 @@ fn axis_scans_of_figs_5_to_9() {
 }
 
 #[test]
+fn polygon_sections_end_at_rotation_and_translation() {
+    // The rectangle's section starts at the closed-form pure-rotation moment; every section
+    // closes towards |F| = μ Fz with the translational moment (0 for the ZMP at o); a sole
+    // inside another resists less moment at zero force.
+    let rect = limit_section(Sole::rectangle(L, W).unwrap(), [0.0, 1.0], 60);
+    let closed = mz_max_closed_form(&Sole::Rectangle { l: L, w: W }, MU, FZ);
+    assert!(rel(rect[0].1, closed) < 1e-9, "{} vs {closed}", rect[0].1);
+    for sole in [
+        Sole::rectangle(L, W).unwrap(),
+        chamfered_rectangle(),
+        shoe_hexagon(),
+    ] {
+        let s = limit_section(sole, [0.0, 1.0], 60);
+        assert_eq!(s.len(), 120, "{sole:?}");
+        let (top, bottom) = (s[59], s[60]);
+        assert!((top.0 - 0.999 * MU * FZ).abs() < 1e-9);
+        let m0 = s[0].1;
+        assert!(
+            top.1.abs() < 0.1 * m0 && bottom.1.abs() < 0.1 * m0,
+            "{sole:?}: {top:?}"
+        );
+        // Upper above lower along the whole section.
+        for k in 0..60 {
+            assert!(s[k].1 >= s[119 - k].1, "{sole:?} at {k}");
+        }
+    }
+    let chamfered = limit_section(chamfered_rectangle(), [0.0, 1.0], 60);
+    assert!(chamfered[0].1 < rect[0].1);
+}
+
+#[test]
 fn figures_are_written() {
     let dir = std::env::temp_dir().join(format!("soleguard-figures-{}", std::process::id()));
     let files = write_figures(&dir).unwrap();
-    assert_eq!(files.len(), 8);
+    assert_eq!(files.len(), 9);
     for f in &files {
         let bytes = std::fs::read(f).unwrap();
         assert_eq!(&bytes[1..4], b"PNG", "{}", f.display());
