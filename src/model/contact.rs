@@ -174,8 +174,9 @@ impl Contact {
     /// Validates the inputs and fits the pressure law (Eqs. 6–12; clipped: Newton on the three
     /// moment equations). Errors, in this order: any non-finite input (sole sizes included) →
     /// `NonFinite`; `fz ≤ 0` → `NonPositiveFz`; `mu ≤ 0` → `NonPositiveMu`; a sole with a
-    /// non-positive size (or a polygon that [`Sole::validate`] refuses) → `ZmpOutsideSole`; a size, the aspect ratio, `fz` or `mu` outside the
-    /// supported [`range`](super::range) → `OutOfRange`; ZMP on or outside the sole → `ZmpOutsideSole`;
+    /// non-positive size (or a polygon that [`Sole::validate`] refuses) → `ZmpOutsideSole`; a
+    /// size, the aspect ratio, `fz` or `mu` outside the supported [`range`](super::range) →
+    /// `OutOfRange`; ZMP on or outside the sole → `ZmpOutsideSole`;
     /// `Linear` with the ZMP outside the kern (beyond rounding, 8 ε relative) → `ZmpOutsideKern`.
     pub fn new(
         sole: Sole,
@@ -277,7 +278,8 @@ impl Contact {
     }
 
     /// Friction when the sole rotates about `cor` (m) with spin `spin` (Eqs. 19–22). Finite for
-    /// every CoR with `|xc|, |yc| ≤` [`range::COR_MAX`](super::range::COR_MAX), including CoRs on the sole and far away.
+    /// every CoR with `|xc|, |yc| ≤` [`range::COR_MAX`](super::range::COR_MAX), including CoRs
+    /// on the sole and far away.
     ///
     /// `Fx = s∫μρ(y−yc)/r`, `Fy = −s∫μρ(x−xc)/r`, `mz = −s∫μρ(x(x−xc)+y(y−yc))/r`,
     /// `m_cor = −s∫μρ r` (`r = |p − c|`); `mz = m_cor + xc Fy − yc Fx`. A non-finite CoR, or one
@@ -362,8 +364,8 @@ impl Contact {
     ///
     /// `u ≥ 0`, `u(0, 0) = 0`, `u(λ w) = λ u(w)`; `u ≥ |f|/(μ Fz)` with equality when `mz` is the
     /// translational moment `px fy − py fx`. Errors: non-finite input → `NonFinite`;
-    /// `|fx|` or `|fy|` above [`range::FORCE_MAX`](super::range::FORCE_MAX) or `|mz|` above [`range::MOMENT_MAX`](super::range::MOMENT_MAX) →
-    /// `OutOfRange`.
+    /// `|fx|` or `|fy|` above [`range::FORCE_MAX`](super::range::FORCE_MAX) or `|mz|` above
+    /// [`range::MOMENT_MAX`](super::range::MOMENT_MAX) → `OutOfRange`.
     pub fn utilization(&self, f: [f64; 2], mz: f64) -> Result<f64, ContactError> {
         if !(f[0].is_finite() && f[1].is_finite() && mz.is_finite()) {
             return Err(ContactError::NonFinite);

@@ -43,6 +43,8 @@ pub struct Polygon<T = f64> {
     v: [[T; 2]; MAX_VERTICES],
     /// Number of vertices in use.
     n: u8,
+    /// Radius of the largest inscribed disc (m), computed once from the vertices.
+    inradius: T,
 }
 
 /// Why a sole could not be built.
@@ -275,10 +277,18 @@ impl<T: Real> Polygon<T> {
         for (o, i) in v.iter_mut().zip(vertices) {
             *o = *i;
         }
-        Polygon {
+        let mut p = Polygon {
             v,
             n: vertices.len().min(MAX_VERTICES) as u8,
-        }
+            inradius: T::ZERO,
+        };
+        p.inradius = p.compute_inradius();
+        p
+    }
+
+    /// Radius (m) of the largest disc inside the polygon (0 for a degenerate one).
+    pub fn inradius(&self) -> T {
+        self.inradius
     }
 
     /// Edge `i` as `(start, end)`.
@@ -342,7 +352,8 @@ impl<T: Real> Polygon<T> {
     /// Radius (m) of the largest disc inside the polygon (the Chebyshev centre's distance to the
     /// edges): the best, over every triple of edges, of the point equidistant from their lines
     /// that lies inside (a linear programme in `(x, y, r)` whose optimum is at such a point).
-    pub fn inradius(&self) -> T {
+    /// At most 560 triples of 16 edges: run once, when the polygon is built.
+    fn compute_inradius(&self) -> T {
         let n = self.vertices().len();
         // Each edge line as (unit inward normal m, offset d): distance of p = m·p − d.
         let line = |i: usize| {
@@ -474,7 +485,8 @@ impl<T: Real> Sole<T> {
                 for (o, i) in v.iter_mut().zip(p.vertices()) {
                     *o = [c(i[0]), c(i[1])];
                 }
-                Sole::Polygon(Polygon { v, n: p.n })
+                let n = p.vertices().len();
+                Sole::Polygon(Polygon::from_slice_unchecked(v.get(..n).unwrap_or(&[])))
             }
         }
     }
@@ -488,7 +500,8 @@ impl<T: Real> Sole<T> {
                 for v in p.v.iter_mut() {
                     *v = [v[0] * s, v[1] * s];
                 }
-                Sole::Polygon(p)
+                let n = p.vertices().len();
+                Sole::Polygon(Polygon::from_slice_unchecked(p.v.get(..n).unwrap_or(&[])))
             }
         }
     }
