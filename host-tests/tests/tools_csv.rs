@@ -148,5 +148,8 @@ fn bad_arguments_are_explained() {
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("expected circle:R or rect:LxW"));
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("expected circle:R, rect:LxW or polygon:x1,y1;x2,y2;...")
+    );
 }
