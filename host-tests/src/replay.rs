@@ -473,6 +473,11 @@ pub fn attach_monitor_with(
         attach_monitor(replay, samples, t, "tables")?;
         return attach_exact_comparison(replay, samples);
     }
+    if sole.vertices().is_some() {
+        return Err(
+            "no friction-limit table exists for polygon soles yet: use --limit exact".into(),
+        );
+    }
     let budget = runtime_budget();
     let dir = crate::table_cache::cache_dir();
     let name = crate::table_cache::cache_file_name(sole, &budget);
@@ -568,7 +573,7 @@ fn run_monitor<L: SlipLimit>(
 ) -> Result<Vec<MonitorRecord>, String> {
     let o = &replay.options;
     let aligned = Mounting::aligned(0.0);
-    let mut monitor: Monitor<L> = Monitor::new(monitor_config(o, limit))
+    let mut monitor: soleguard::PolygonMonitor<L> = Monitor::new(monitor_config(o, limit))
         .map_err(|e| format!("monitor configuration: {e:?}"))?;
     let mut out = Vec::with_capacity(samples.len());
     for (s, r) in samples.iter().zip(&replay.records) {
@@ -1111,6 +1116,7 @@ impl Replay {
             let length = match o.sole {
                 Sole::Rectangle { l, .. } => 2.0 * l,
                 Sole::Circle { r } => 2.0 * r,
+                Sole::Polygon(_) => 2.0 * o.sole.extent().1,
             };
             let back: Vec<(&Stance, f64)> = self
                 .stances

@@ -73,7 +73,8 @@ impl Fnv {
 fn template_of(sole: Sole) -> &'static Table<'static> {
     match sole {
         Sole::Circle { .. } => &soleguard::tables::CIRCLE,
-        Sole::Rectangle { .. } => &soleguard::tables::RECT_PAPER,
+        // Polygons have no table family (the replay refuses them before asking the cache).
+        Sole::Rectangle { .. } | Sole::Polygon(_) => &soleguard::tables::RECT_PAPER,
     }
 }
 
@@ -102,8 +103,12 @@ pub fn generator_version(sole: Sole, budget: &Budget) -> u64 {
 pub fn cache_file_name(sole: Sole, budget: &Budget) -> String {
     let v = generator_version(sole, budget);
     match shape_of(sole) {
-        TableShape::Circle => format!("circle-{v:016x}.bin"),
-        TableShape::Rectangle { aspect } => format!("rect-{:08x}-{v:016x}.bin", aspect.to_bits()),
+        Some(TableShape::Circle) => format!("circle-{v:016x}.bin"),
+        Some(TableShape::Rectangle { aspect }) => {
+            format!("rect-{:08x}-{v:016x}.bin", aspect.to_bits())
+        }
+        // No table family (a polygon): the name is never used for a build.
+        None => format!("none-{v:016x}.bin"),
     }
 }
 
