@@ -1,5 +1,5 @@
 //! Friction-limit tables: the limit surface of a sole, precomputed with the exact model and
-//! read back per sample by multilinear interpolation in `f32` (paper Sect. 2.3–2.4).
+//! read back per sample by piecewise-linear interpolation in `f32` (paper Sect. 2.3–2.4).
 //!
 //! This module is `core` + `libm` only and is compiled both into the crate and into `build.rs`
 //! (by `#[path]`), so the build script certifies the very lookup the firmware runs, and host
@@ -46,8 +46,11 @@
 //! Moment about the ZMP and the fold (a few multiply-adds, sign flips; circle: one `rsqrt` and a
 //! 2×2 rotation), two bin-map cell lookups for the ZMP, `σ` (rectangle: `1/σ` bilinear, 4
 //! loads; circle: a cubic, 4 loads and one division), the norm (`rsqrt`), the cube face (3
-//! compares, 1 division), two bin-map cell lookups on the face, 16 (rectangle) or 8 (circle)
-//! `u16` loads and 15 or 7 lerps, one multiply. No `sqrtf`, no trig.
+//! compares, 1 division), two bin-map cell lookups on the face, then per ZMP corner 4 `u16`
+//! loads and a bilinear interpolation on the face: a rectangle's ZMP cell is split along its
+//! diagonal into two triangles and the 3 corners of the one holding the ZMP are blended
+//! (12 loads; the certified error is the same as with all 4 corners, `tables/trials.md`), a
+//! circle's 2 corners are blended linearly (8 loads). One multiply. No `sqrtf`, no trig.
 
 // `!(x >= y)` is used on purpose throughout: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -1,5 +1,5 @@
 //! A friction-limit table and its lookup: the utilization `u` of a tangential wrench by
-//! multilinear interpolation of the inverse radial function of the limit surface, in `f32`.
+//! piecewise-linear interpolation of the inverse radial function of the limit surface, in `f32`.
 //!
 //! The firmware and the build script's certification run this very code.
 
@@ -493,8 +493,8 @@ struct Cell {
     fractions: [f32; 4],
 }
 
-/// Multilinear interpolation of `values` in `cell` (16 nodes; 8 distinct on one ZMP axis), out
-/// in line.
+/// Interpolation of `values` in `cell`: bilinear on the direction face at each ZMP corner, then
+/// over the ZMP triangle (two ZMP axes: 3 corners, 12 nodes) or segment (one axis: 8 nodes).
 #[inline(always)]
 fn interpolate(values: &[u16], cell: &Cell) -> Option<f32> {
     let [s0, s1, sd] = cell.steps;
