@@ -312,11 +312,12 @@ pub fn baselines_agree(b: &BaselineCosts, contact_samples: u32) -> bool {
         && b.ellipsoid_outside_check_mu == RECT.ellipsoid_outside_check_mu
 }
 
-/// `"circle"` or `"rectangle"`.
+/// `"circle"`, `"rectangle"` or `"polygon"` (the build refuses polygon traces for now).
 pub fn shape_name(trace: &Trace) -> &'static str {
     match trace.sole {
         soleguard::Sole::Circle { .. } => "circle",
         soleguard::Sole::Rectangle { .. } => "rectangle",
+        soleguard::Sole::Polygon(_) => "polygon",
     }
 }
 
