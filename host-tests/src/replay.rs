@@ -200,9 +200,18 @@ impl ReplayOptions {
                     "--fz-min {:?}: out of the monitor's range for a contact threshold",
                     self.fz_min
                 ),
-                ConfigError::Sole(_) | ConfigError::SoleSize => {
-                    format!("--sole {:?}: out of the monitor's range ({e:?})", self.sole)
-                }
+                // The sole is valid in f64 (parsed): the monitor's f32 copy is not.
+                ConfigError::Sole(se) => format!(
+                    "--sole {}: not a valid sole in f32, the monitor's number type ({se}); \
+                     the monitor takes sizes of {} to {} m",
+                    soleguard_logs::sole::format_sole(&self.sole),
+                    soleguard::monitor::config::MIN_SOLE_SIZE,
+                    soleguard::monitor::config::MAX_SOLE_SIZE
+                ),
+                ConfigError::SoleSize => format!(
+                    "--sole {}: out of the monitor's range ({e})",
+                    soleguard_logs::sole::format_sole(&self.sole)
+                ),
                 ConfigError::Mounting(_) | ConfigError::MountingRange => {
                     format!("mounting: out of the monitor's range ({e:?})")
                 }

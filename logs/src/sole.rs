@@ -22,7 +22,19 @@ pub fn parse_sole(s: &str) -> Result<Sole, String> {
         Sole::rectangle(num(l)?, num(w)?)
     } else if let Some(vs) = s.strip_prefix("polygon:") {
         let mut v = Vec::new();
-        for xy in vs.split(';').filter(|t| !t.trim().is_empty()) {
+        // One trailing `;` is allowed; an empty vertex between others is a typo, not skipped.
+        let cells: Vec<&str> = vs.strip_suffix(';').unwrap_or(vs).split(';').collect();
+        let all_empty = cells.iter().all(|t| t.trim().is_empty());
+        for (i, xy) in cells.iter().enumerate() {
+            if xy.trim().is_empty() {
+                if all_empty {
+                    continue;
+                }
+                return Err(format!(
+                    "`--sole {s}`: vertex {} is empty (expected polygon:x1,y1;x2,y2;...)",
+                    i + 1
+                ));
+            }
             let (x, y) = xy.split_once(',').ok_or_else(|| {
                 format!(
                     "`--sole {s}`: expected polygon:x1,y1;x2,y2;... (vertex `{xy}` has no comma)"
@@ -100,6 +112,14 @@ mod tests {
         assert!(e.contains("clockwise"), "{e}");
         let e = parse_sole("polygon:0.1,0;0,0.1").unwrap_err();
         assert!(e.contains("3 to 16 vertices, got 2"), "{e}");
+        // An empty vertex between others is refused (it was skipped: a typo read as another
+        // polygon); one trailing `;` is fine.
+        let e = parse_sole("polygon:0.1,0;;0,0.1;-0.1,-0.1").unwrap_err();
+        assert!(e.contains("vertex 2 is empty"), "{e}");
+        let e = parse_sole("polygon:0.1,0;0,0.1;;-0.1,-0.1").unwrap_err();
+        assert!(e.contains("vertex 3 is empty"), "{e}");
+        let tri = parse_sole("polygon:0.1,0;0,0.1;-0.1,-0.1").unwrap();
+        assert_eq!(parse_sole("polygon:0.1,0;0,0.1;-0.1,-0.1;").unwrap(), tri);
         // The model's own check (a negative radius) is named too.
         let e = parse_sole("circle:-0.1").unwrap_err();
         assert!(e.starts_with("`--sole circle:-0.1`: "), "{e}");

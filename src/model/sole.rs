@@ -146,6 +146,29 @@ fn norm<T: Real>(a: [T; 2]) -> T {
     (a[0] * a[0] + a[1] * a[1]).sqrt()
 }
 
+/// `|a|` without overflow or underflow of the squares for any finite `a` (norm of the
+/// max-scaled vector).
+fn safe_norm<T: Real>(a: [T; 2]) -> T {
+    let m = a[0].abs().max(a[1].abs());
+    let n = norm(a);
+    // Plain when nothing overflowed or underflowed (|a| ≥ its largest component).
+    if m <= T::ZERO || !m.is_finite() || (n.is_finite() && n >= m) {
+        return n.max(m);
+    }
+    m * norm([a[0] / m, a[1] / m])
+}
+
+/// `true` iff `x` is NaN.
+fn is_nan<T: Real>(x: T) -> bool {
+    x.partial_cmp(&x).is_none()
+}
+
+/// Largest vertex coordinate magnitude: the scale the polygon's geometry is computed at.
+fn coordinate_scale<T: Real>(v: &[[T; 2]]) -> T {
+    v.iter()
+        .fold(T::ZERO, |m, p| m.max(p[0].abs()).max(p[1].abs()))
+}
+
 /// `(b − a)/|b − a|` without overflow for any finite `a`, `b` (halved differences, norm of the
 /// max-scaled vector); zero for `a = b`. Its cross products are sines: signs never overflow.
 fn direction<T: Real>(a: [T; 2], b: [T; 2]) -> [T; 2] {
@@ -282,8 +305,21 @@ impl<T: Real> Polygon<T> {
             n: vertices.len().min(MAX_VERTICES) as u8,
             inradius: T::ZERO,
         };
-        p.inradius = p.compute_inradius();
+        // At unit scale: no overflow of the squares (huge soles) nor underflow (tiny ones).
+        let s = coordinate_scale(p.vertices());
+        if s > T::ZERO && s.is_finite() {
+            p.inradius = p.unit_scaled(s).compute_inradius() * s;
+        }
         p
+    }
+
+    /// The vertices divided by `s`, inradius not computed.
+    fn unit_scaled(&self, s: T) -> Self {
+        let mut q = *self;
+        for v in q.v.iter_mut() {
+            *v = [v[0] / s, v[1] / s];
+        }
+        q
     }
 
     /// Radius (m) of the largest disc inside the polygon (0 for a degenerate one).
@@ -297,16 +333,34 @@ impl<T: Real> Polygon<T> {
         (at(v, i), at(v, i + 1))
     }
 
-    /// Signed distance (m) of `p` from edge `i`'s line, positive inside.
+    /// Signed distance (m) of `p` from edge `i`'s line, positive inside; no intermediate
+    /// overflow for any finite vertices and `p` (unit edge direction, halved differences).
     fn edge_distance(&self, i: usize, p: [T; 2]) -> T {
         let (a, b) = self.edge(i);
-        let e = sub(b, a);
-        cross(e, sub(p, a)) / norm(e)
+        let h = T::from_f64(0.5);
+        let d = [p[0] * h - a[0] * h, p[1] * h - a[1] * h];
+        cross(direction(a, b), d) * T::from_f64(2.0)
     }
 
     /// Area (m²), centroid (m) and central second moments (m⁴), by the triangle fan (Green's
     /// theorem) about a vertex mean, then about the centroid: no cancellation for any origin.
     pub(crate) fn area_moments(&self) -> AreaMoments<T> {
+        let s = coordinate_scale(self.vertices());
+        if !(s > T::ZERO && s.is_finite()) {
+            return self.area_moments_at_scale();
+        }
+        // At unit scale (no overflow or underflow of the fourth powers), then back.
+        let m = self.unit_scaled(s).area_moments_at_scale();
+        let s2 = s * s;
+        AreaMoments {
+            area: m.area * s2,
+            centroid: [m.centroid[0] * s, m.centroid[1] * s],
+            second: m.second.map(|x| x * s2 * s2),
+        }
+    }
+
+    /// [`Self::area_moments`] computed at the vertices' own scale.
+    fn area_moments_at_scale(&self) -> AreaMoments<T> {
         let v = self.vertices();
         let k = T::from_f64(v.len() as f64);
         let mut q = [T::ZERO; 2];
@@ -363,6 +417,7 @@ impl<T: Real> Polygon<T> {
             let m = [-e[1] / len, e[0] / len];
             (m, m[0] * a[0] + m[1] * a[1])
         };
+        let scale = coordinate_scale(self.vertices());
         let mut best = T::ZERO;
         for i in 0..n {
             for j in i + 1..n {
@@ -392,8 +447,10 @@ impl<T: Real> Polygon<T> {
                     if !r.is_finite() || r <= best {
                         continue;
                     }
-                    // Inside every edge, up to rounding relative to r.
-                    let tol = rounding_tolerance::<T>() * r;
+                    // Inside every edge, up to rounding at the polygon's scale (unit when
+                    // called from `from_slice_unchecked`; relative to r alone, a sliver whose
+                    // inradius is far below its size would find no centre).
+                    let tol = rounding_tolerance::<T>() * r.max(scale);
                     if (0..n).all(|s| self.edge_distance(s, p) >= r - tol) {
                         best = r;
                     }
@@ -406,7 +463,18 @@ impl<T: Real> Polygon<T> {
     /// The kern gauge of the ZMP `p`: `max_i −A (v_i − g)ᵀ I⁻¹ (p − g)`, `≤ 1` iff the linear
     /// law is non-negative at every vertex (`ρ(v_i)/ρ0 = 1 + A (v_i − g)ᵀ I⁻¹ (p − g)`).
     fn kern_gauge(&self, p: [T; 2]) -> T {
-        let m = self.area_moments();
+        let s = coordinate_scale(self.vertices());
+        if s > T::ZERO && s.is_finite() {
+            // The gauge is scale-free: at unit scale nothing overflows.
+            let q = self.unit_scaled(s);
+            return q.kern_gauge_at_scale([p[0] / s, p[1] / s]);
+        }
+        self.kern_gauge_at_scale(p)
+    }
+
+    /// [`Self::kern_gauge`] at the vertices' own scale; `+∞` (outside) when it is not a number.
+    fn kern_gauge_at_scale(&self, p: [T; 2]) -> T {
+        let m = self.area_moments_at_scale();
         let [ixx, ixy, iyy] = m.second;
         let det = ixx * iyy - ixy * ixy;
         let d = sub(p, m.centroid);
@@ -418,7 +486,11 @@ impl<T: Real> Polygon<T> {
         let mut g = -T::from_f64(f64::MAX);
         for v in self.vertices() {
             let e = sub(*v, m.centroid);
-            g = g.max(-(e[0] * k[0] + e[1] * k[1]));
+            let gi = -(e[0] * k[0] + e[1] * k[1]);
+            if is_nan(gi) {
+                return T::from_f64(f64::INFINITY);
+            }
+            g = g.max(gi);
         }
         g
     }
@@ -529,7 +601,10 @@ impl<T: Real> Sole<T> {
         match *self {
             Sole::Rectangle { l, w } => (l * l + w * w).sqrt(),
             Sole::Circle { r } => r,
-            Sole::Polygon(ref p) => p.vertices().iter().fold(T::ZERO, |m, v| m.max(norm(*v))),
+            Sole::Polygon(ref p) => p
+                .vertices()
+                .iter()
+                .fold(T::ZERO, |m, v| m.max(safe_norm(*v))),
         }
     }
 
@@ -546,9 +621,11 @@ impl<T: Real> Sole<T> {
         match *self {
             Sole::Rectangle { l, w } => (l - p[0].abs()).min(w - p[1].abs()),
             Sole::Circle { r } => r - (p[0] * p[0] + p[1] * p[1]).sqrt(),
-            Sole::Polygon(ref g) => (0..g.vertices().len())
-                .map(|i| g.edge_distance(i, p))
-                .fold(T::from_f64(f64::MAX), |m, d| m.min(d)),
+            // A NaN distance (a NaN `p`) makes the margin NaN: never "inside".
+            Sole::Polygon(ref g) => (0..g.vertices().len()).map(|i| g.edge_distance(i, p)).fold(
+                T::from_f64(f64::MAX),
+                |m, d| if is_nan(d) { d } else { m.min(d) },
+            ),
         }
     }
 
@@ -836,6 +913,62 @@ mod tests {
         let m = s.area_moments();
         assert!(m.centroid[0] > 0.05 && m.centroid[1].abs() < 1e-15);
         assert!(shoe.in_kern(m.centroid) && !shoe.in_kern([0.0, 0.0]));
+    }
+
+    /// Accepted polygons at extreme scales and slivers: the geometry is the scaled geometry
+    /// (square of half-side `a`: inradius `a`, area `4a²`, vertex distance `√2 a`), never a
+    /// zero inradius, a NaN area or a margin that calls every point inside.
+    #[test]
+    fn extreme_scales_and_slivers_keep_their_geometry() {
+        let sq = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
+        for a in [1e-200, 1e-30, 1.0, 1e30, 1e155, 1e200, 1e300] {
+            let v = sq.map(|p| [p[0] * a, p[1] * a]);
+            let s = Sole::polygon(&v).unwrap();
+            let Sole::Polygon(p) = s else { panic!() };
+            assert!(
+                (p.inradius() / a - 1.0).abs() < 1e-12,
+                "{a:e}: {:e}",
+                p.inradius()
+            );
+            let lever = s.lever_arm();
+            assert!((lever / a - 2f64.sqrt()).abs() < 1e-12, "{a:e}: {lever:e}");
+            if (1e-150..=1e150).contains(&a) {
+                assert!((s.area() / (4.0 * a * a) - 1.0).abs() < 1e-12, "{a:e}");
+            } else {
+                assert!(!is_nan(s.area()), "{a:e}: area {}", s.area());
+            }
+            // Inside, outside, far outside; the kern is |x| + |y| <= a/3.
+            assert!(
+                (s.tip_margin([0.5 * a, 0.0]) / a - 0.5).abs() < 1e-12,
+                "{a:e}"
+            );
+            assert!(
+                s.contains([0.0, 0.0]) && !s.contains([1.5 * a, 0.0]),
+                "{a:e}"
+            );
+            assert!(!s.contains([0.0, -2.0 * a]), "{a:e}");
+            assert!(
+                s.in_kern([0.3 * a, 0.0]) && !s.in_kern([0.2 * a, 0.2 * a]),
+                "{a:e}"
+            );
+            let n = s.normalized_tip_margin([0.25 * a, 0.0]);
+            assert!((n - 0.75).abs() < 1e-12, "{a:e}: {n}");
+        }
+        // A NaN point is never inside (the rectangle's answer).
+        let s = Sole::polygon(&sq).unwrap();
+        assert!(!s.contains([f64::NAN, 0.0]) && !s.in_kern([0.0, f64::NAN]));
+        // A 0.2 m × 2e-8 m sliver: inradius 1e-8 m (its half-width), not 0.
+        for h in [1e-7, 1e-8] {
+            let v = [[-0.1, -h], [0.1, -h], [0.1, h], [-0.1, h]];
+            let Sole::Polygon(p) = Sole::polygon(&v).unwrap() else {
+                panic!()
+            };
+            assert!(
+                (p.inradius() / h - 1.0).abs() < 1e-6,
+                "{h:e}: {:e}",
+                p.inradius()
+            );
+        }
     }
 
     #[test]
