@@ -746,3 +746,62 @@ fn extreme_row_gives_a_defined_result() {
         }
     }
 }
+
+#[test]
+fn a_sole_file_is_the_same_sole_as_its_text() {
+    // A chamfered 0.2 m x 0.1 m rectangle (15 mm chamfers), as vertex lines and as --sole text.
+    let v: [[f64; 2]; 8] = [
+        [0.1, -0.035],
+        [0.1, 0.035],
+        [0.085, 0.05],
+        [-0.085, 0.05],
+        [-0.1, 0.035],
+        [-0.1, -0.035],
+        [-0.085, -0.05],
+        [0.085, -0.05],
+    ];
+    let dir = std::env::temp_dir().join(format!("soleguard-sole-file-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("chamfered.txt");
+    let mut lines = String::from("# chamfered rectangle, metres, counter-clockwise\n");
+    for [x, y] in v {
+        lines.push_str(&format!("{x}, {y}\n"));
+    }
+    std::fs::write(&file, lines).unwrap();
+    let text = format!("polygon:{}", v.map(|[x, y]| format!("{x},{y}")).join(";"));
+    let f = real_files().into_iter().next().unwrap();
+    let common = [
+        f.to_str().unwrap(),
+        "--frame",
+        "ground",
+        "--axes",
+        "y,-x,z",
+        "--origin",
+        "auto",
+        "--mu",
+        "0.6",
+        "--limit",
+        "exact",
+    ];
+    let by_file = replay_json(&[&common[..], &["--sole-file", file.to_str().unwrap()]].concat());
+    let by_text = replay_json(&[&common[..], &["--sole", &text]].concat());
+    assert_eq!(by_file, by_text);
+    // Both at once, or a bad file, are refused with the reason.
+    let out = Command::new(env!("CARGO_BIN_EXE_soleguard-replay"))
+        .args(common)
+        .args(["--sole", &text, "--sole-file", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    std::fs::write(&file, "0.1, 0\n0, 0.1\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_soleguard-replay"))
+        .args(common)
+        .args(["--sole-file", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("chamfered.txt"),
+        "{err}"
+    );
+}

@@ -52,6 +52,52 @@ pub fn parse_sole(s: &str) -> Result<Sole, String> {
     sole.map_err(|e| format!("`--sole {s}`: {e}"))
 }
 
+/// Parses a sole file (`soleguard-replay --sole-file`; `name` names it in errors): blank lines
+/// and `#` comments are skipped; what is left is either one line of sole text ([`parse_sole`]),
+/// or one polygon vertex per line, `x, y` or `x y` (metres, counter-clockwise about the origin).
+pub fn parse_sole_file(text: &str, name: &str) -> Result<Sole, String> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let lines: Vec<(usize, &str)> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.split('#').next().unwrap_or("").trim()))
+        .filter(|(_, l)| !l.is_empty())
+        .collect();
+    let Some(&(first_no, first)) = lines.first() else {
+        return Err(format!(
+            "{name}: no sole in the file (empty or only comments)"
+        ));
+    };
+    if first.contains(':') {
+        if let Some((no, _)) = lines.get(1) {
+            return Err(format!(
+                "{name}:{no}: a sole text (`{first}`, line {first_no}) must be the file's only line"
+            ));
+        }
+        return parse_sole(first).map_err(|e| format!("{name}:{first_no}: {e}"));
+    }
+    let mut v = Vec::with_capacity(lines.len());
+    for (no, l) in lines {
+        let cells: Vec<&str> = l
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|c| !c.is_empty())
+            .collect();
+        let [x, y] = cells[..] else {
+            return Err(format!(
+                "{name}:{no}: expected one vertex `x, y` (metres) per line, found `{l}`"
+            ));
+        };
+        let num = |t: &str| {
+            t.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("{name}:{no}: `{t}` is not a finite number"))
+        };
+        v.push([num(x)?, num(y)?]);
+    }
+    Sole::polygon(&v).map_err(|e| format!("{name}: the polygon is refused: {e}"))
+}
+
 /// The text [`parse_sole`] reads back as the same sole (shortest round-trip decimals).
 pub fn format_sole(sole: &Sole) -> String {
     match *sole {
@@ -96,6 +142,30 @@ mod tests {
                 w: 0.0708
             }
         );
+    }
+
+    #[test]
+    fn sole_files_read_vertices_or_one_sole_text() {
+        // A unit-ish square as vertex lines, with comments, a BOM and both separators.
+        let square = "\u{feff}# chamfer-free test sole\n0.1, -0.05\n0.1 0.05  # toe\n\n-0.1,0.05\n-0.1 -0.05\n";
+        let s = parse_sole_file(square, "sq.txt").unwrap();
+        // The polygon's tip margin at its centre is the half-width, computed independently.
+        assert!((s.tip_margin([0.0, 0.0]) - 0.05).abs() < 1e-12, "{s:?}");
+        assert_eq!(
+            parse_sole_file("rect:0.1x0.05 # the paper's\n", "r.txt").unwrap(),
+            Sole::rectangle(0.1, 0.05).unwrap()
+        );
+        let e = parse_sole_file("# nothing\n\n", "e.txt").unwrap_err();
+        assert!(e.contains("e.txt") && e.contains("no sole"), "{e}");
+        let e = parse_sole_file("0.1,0\n0,0.1,3\n-0.1,-0.1\n", "b.txt").unwrap_err();
+        assert!(e.starts_with("b.txt:2:") && e.contains("one vertex"), "{e}");
+        let e = parse_sole_file("0.1,0\n0,nan\n-0.1,-0.1\n", "n.txt").unwrap_err();
+        assert!(e.starts_with("n.txt:2:") && e.contains("`nan`"), "{e}");
+        let e = parse_sole_file("circle:0.1\n0,0\n", "c.txt").unwrap_err();
+        assert!(e.starts_with("c.txt:2:") && e.contains("only line"), "{e}");
+        // Clockwise: the polygon's own refusal, under the file's name.
+        let e = parse_sole_file("0.1,0\n-0.1,-0.1\n0,0.1\n", "cw.txt").unwrap_err();
+        assert!(e.starts_with("cw.txt: the polygon is refused"), "{e}");
     }
 
     #[test]

@@ -53,8 +53,16 @@ struct Args {
     trace: PathBuf,
     /// Sole: circle:R, rect:LxW (half-length x half-width) or polygon:x1,y1;x2,y2;... (3 to 16
     /// counter-clockwise vertices about the origin; needs --limit exact), metres.
+    #[arg(
+        long,
+        required_unless_present = "sole_file",
+        conflicts_with = "sole_file"
+    )]
+    sole: Option<String>,
+    /// The sole from a file instead: one vertex `x, y` (m) per line, counter-clockwise about the
+    /// origin (`#` comments, blank lines skipped), or one line of --sole text.
     #[arg(long)]
-    sole: String,
+    sole_file: Option<PathBuf>,
     /// Friction coefficient.
     #[arg(long)]
     mu: f64,
@@ -281,7 +289,15 @@ fn write(path: &Path, text: &str) -> Result<(), String> {
 }
 
 fn run(a: Args) -> Result<(), String> {
-    let sole = parse_sole(&a.sole)?;
+    let sole = match (&a.sole, &a.sole_file) {
+        (Some(text), _) => parse_sole(text)?,
+        (None, Some(path)) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            soleguard_logs::sole::parse_sole_file(&text, &path.display().to_string())?
+        }
+        (None, None) => return Err("--sole or --sole-file is required".into()),
+    };
     // The options that do not depend on the file first (the mounting is checked below).
     ReplayOptions {
         sole,
