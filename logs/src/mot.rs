@@ -134,18 +134,7 @@ pub struct MotError {
 
 impl fmt::Display for MotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.line > 0 {
-            write!(f, "line {}", self.line)?;
-        }
-        if let Some(c) = &self.column {
-            if self.line > 0 {
-                write!(f, ", ")?;
-            }
-            write!(f, "column `{c}`")?;
-        }
-        if self.line > 0 || self.column.is_some() {
-            write!(f, ": ")?;
-        }
+        crate::trace::write_location(f, self.line, self.column.as_deref())?;
         match &self.kind {
             MotErrorKind::NoEndHeader => write!(
                 f,

@@ -170,20 +170,30 @@ fn delimiter_name(d: char) -> &'static str {
     }
 }
 
+/// The `line N, column `C`: ` prefix of a file error (`line` 0: none; either part may be absent).
+pub(crate) fn write_location(
+    f: &mut fmt::Formatter<'_>,
+    line: usize,
+    column: Option<&str>,
+) -> fmt::Result {
+    if line > 0 {
+        write!(f, "line {line}")?;
+    }
+    if let Some(c) = column {
+        if line > 0 {
+            write!(f, ", ")?;
+        }
+        write!(f, "column `{c}`")?;
+    }
+    if line > 0 || column.is_some() {
+        write!(f, ": ")?;
+    }
+    Ok(())
+}
+
 impl fmt::Display for TraceError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.line > 0 {
-            write!(f, "line {}", self.line)?;
-        }
-        if let Some(c) = &self.column {
-            if self.line > 0 {
-                write!(f, ", ")?;
-            }
-            write!(f, "column `{c}`")?;
-        }
-        if self.line > 0 || self.column.is_some() {
-            write!(f, ": ")?;
-        }
+        write_location(f, self.line, self.column.as_deref())?;
         let expected = HEADER.join(",");
         match &self.kind {
             TraceErrorKind::Empty => write!(

@@ -89,34 +89,10 @@ pub fn edge_point(sole: Sole, dir: [f64; 2], frac: f64) -> [f64; 2] {
 /// 15 mm chamfers), a shoe-like hexagon about the ankle's projection (0.25 m long, 0.10 m wide
 /// at the forefoot, 0.07 m at the heel), a triangle with an off-centre origin.
 pub fn test_polygons() -> Vec<(&'static str, Sole)> {
-    let (l, w, c) = (0.104, 0.0708, 0.015);
+    use soleguard_host_tests::figures::{chamfered_rectangle, shoe_hexagon};
     vec![
-        (
-            "chamfered rect",
-            Sole::polygon(&[
-                [-l + c, -w],
-                [l - c, -w],
-                [l, -w + c],
-                [l, w - c],
-                [l - c, w],
-                [-l + c, w],
-                [-l, w - c],
-                [-l, -w + c],
-            ])
-            .unwrap(),
-        ),
-        (
-            "shoe hexagon",
-            Sole::polygon(&[
-                [-0.06, -0.035],
-                [0.08, -0.05],
-                [0.19, -0.03],
-                [0.19, 0.03],
-                [0.08, 0.05],
-                [-0.06, 0.035],
-            ])
-            .unwrap(),
-        ),
+        ("chamfered rect", chamfered_rectangle()),
+        ("shoe hexagon", shoe_hexagon()),
         (
             "triangle",
             Sole::polygon(&[[-0.03, -0.04], [0.15, -0.02], [0.01, 0.09]]).unwrap(),
