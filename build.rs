@@ -28,8 +28,9 @@ use limit_table::builder::{
     Budget, Buffers, BuildError, Certificate, ChunkJob, RimCheck, Runner, Sizes, build,
     check_rim_bound as check_rim,
 };
+use limit_table::outline::{MAX_CHAIN, chain_points, mirror_folds};
 use limit_table::surface::ExactSurface;
-use limit_table::{Axis, Segment, Table, TableShape};
+use limit_table::{Axis, Edge, Outline, Segment, Table, TableShape};
 use serde::Deserialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -42,12 +43,15 @@ use std::time::Instant;
 struct Spec {
     /// One line for the generated static's doc comment.
     description: String,
-    /// `"circle"` or `"rectangle"`.
+    /// `"circle"`, `"rectangle"` or `"polygon"`.
     shape: String,
     /// Rectangle half-length (m); with `w` gives the aspect ratio `w / l` the table serves.
     l: Option<f64>,
     /// Rectangle half-width (m).
     w: Option<f64>,
+    /// Polygon vertices `[x, y]` (m, sole frame, counter-clockwise, origin strictly inside); the
+    /// table serves every polygon similar to it about the origin.
+    vertices: Option<Vec<[f64; 2]>>,
     grid: GridSpec,
     budget: BudgetSpec,
     /// Parts for the ZMP band between `grid` and the sole's rim, tried in order where the main
@@ -136,6 +140,9 @@ struct Job {
     spec_path: String,
     description: String,
     shape: TableShape,
+    /// A polygon's reference vertices (lengths in `L`) and boundary chain; empty otherwise.
+    vertices: Vec<[f32; 2]>,
+    chain: Vec<Edge>,
     /// The main table first, then the rim parts.
     parts: Vec<Part>,
 }
@@ -197,13 +204,20 @@ fn job(path: &Path, text: &str) -> Job {
         "table spec {}: the file name must make a Rust identifier",
         path.display()
     );
-    let shape = match (spec.shape.as_str(), spec.l, spec.w) {
-        ("circle", None, None) => TableShape::Circle,
-        ("rectangle", Some(l), Some(w)) if l > 0.0 && w > 0.0 => TableShape::Rectangle {
+    let (mut vertices, mut chain) = (Vec::new(), Vec::new());
+    let shape = match (spec.shape.as_str(), spec.l, spec.w, &spec.vertices) {
+        ("circle", None, None, None) => TableShape::Circle,
+        ("rectangle", Some(l), Some(w), None) if l > 0.0 && w > 0.0 => TableShape::Rectangle {
             aspect: (w / l) as f32,
         },
+        ("polygon", None, None, Some(v)) => {
+            let fold;
+            (vertices, chain, fold) = polygon_outline(path, v);
+            TableShape::Polygon { fold }
+        }
         _ => panic!(
-            "table spec {}: shape must be \"circle\" (no l, w) or \"rectangle\" with l, w > 0",
+            "table spec {}: shape must be \"circle\" (no l, w), \"rectangle\" with l, w > 0, \
+             or \"polygon\" with vertices",
             path.display()
         ),
     };
@@ -229,12 +243,77 @@ fn job(path: &Path, text: &str) -> Job {
         spec_path: path.display().to_string(),
         description: spec.description,
         shape,
+        vertices,
+        chain,
         parts,
     }
 }
 
-fn geometry<'a>(j: &Job, p: &'a Part) -> Table<'a> {
+/// A polygon spec's reference outline: the vertices scaled to largest distance 1 from the
+/// origin (rounded to `f32`, and the exact model's reference polygon is that rounded one), the
+/// mirror folds the vertex set allows, and the boundary chain of the folded region.
+fn polygon_outline(path: &Path, v: &[[f64; 2]]) -> (Vec<[f32; 2]>, Vec<Edge>, [bool; 2]) {
+    let sole = model::sole::Sole::polygon(v).unwrap_or_else(|e| {
+        panic!(
+            "table spec {}: the vertices are not a valid sole: {e}",
+            path.display()
+        )
+    });
+    let l = sole.lever_arm();
+    let vertices: Vec<[f32; 2]> = v
+        .iter()
+        .map(|p| [(p[0] / l) as f32, (p[1] / l) as f32])
+        .collect();
+    let reference: Vec<[f64; 2]> = vertices.iter().map(|p| p.map(f64::from)).collect();
+    if let Err(e) = model::sole::Sole::polygon(&reference) {
+        panic!(
+            "table spec {}: the vertices scaled to largest distance 1 are not a valid sole in f32: {e}",
+            path.display()
+        );
+    }
+    let fold = mirror_folds(&reference, 1e-9);
+    let mut points = [[0.0f64; 2]; MAX_CHAIN + 1];
+    let n = chain_points(&reference, fold, &mut points);
+    let chain: Vec<Edge> = points[..n]
+        .windows(2)
+        .map(|w| {
+            Edge::between(w[0], w[1]).unwrap_or_else(|| {
+                panic!(
+                    "table spec {}: a chain segment passes through the origin",
+                    path.display()
+                )
+            })
+        })
+        .collect();
+    (vertices, chain, fold)
+}
+
+/// The chain of a polygon job, as the spec's `zmp_y` must cover it (for messages).
+fn chain_text(j: &Job) -> String {
+    let l = j.chain.len();
+    let pts: Vec<String> = j
+        .chain
+        .iter()
+        .map(|e| format!("({:.4}, {:.4})", e.start[0], e.start[1]))
+        .chain(
+            j.chain
+                .last()
+                .map(|e| format!("({:.4}, {:.4})", e.end[0], e.end[1])),
+        )
+        .collect();
+    format!("{l} segment(s) through {} (lengths in L)", pts.join(" → "))
+}
+
+fn geometry<'a>(j: &'a Job, p: &'a Part) -> Table<'a> {
+    let outline = match j.shape {
+        TableShape::Polygon { .. } => Outline {
+            vertices: &j.vertices,
+            chain: &j.chain,
+        },
+        _ => Outline::NONE,
+    };
     Table {
+        outline,
         shape: j.shape,
         zmp: [Axis::new(&p.segs[0]), Axis::new(&p.segs[1])],
         direction: Axis::new(&p.segs[2]),
@@ -259,7 +338,14 @@ fn run(j: &Job, p: &Part) -> Built {
     let t0 = Instant::now();
     let g = geometry(j, p);
     if let Err(e) = g.validate_geometry() {
-        panic!("table spec {}, {}: bad grid ({e:?})", j.spec_path, p.name);
+        let chain = match j.shape {
+            TableShape::Polygon { .. } => format!("; the polygon's chain has {}", chain_text(j)),
+            _ => String::new(),
+        };
+        panic!(
+            "table spec {}, {}: bad grid ({e:?}){chain}",
+            j.spec_path, p.name
+        );
     }
     let b = &p.budget;
     assert!(
@@ -291,12 +377,27 @@ fn run(j: &Job, p: &Part) -> Built {
             "table spec {}: rotation_sub is for rectangles (a circle's σ is a cubic per ZMP cell)",
             j.spec_path
         ),
-        TableShape::Rectangle { .. } => assert!(
+        TableShape::Rectangle { .. } | TableShape::Polygon { .. } => assert!(
             rot >= 1 && !rot.is_multiple_of(budget.sub),
             "table spec {}: rotation_sub must be at least 1 and not a multiple of check_sub, or \
              every check point sits on a 1/σ node and its interpolation goes unchecked",
             j.spec_path
         ),
+    }
+    if let TableShape::Polygon { .. } = j.shape {
+        // The chain position: from 0 to the chain's end, a node at every chain vertex (where
+        // the map from ZMP to table coordinates has a kink).
+        let a = Axis::new(&p.segs[1]);
+        let m = j.chain.len();
+        let nodes: Vec<f32> = (0..a.nodes()).map(|i| a.node(i)).collect();
+        assert!(
+            a.start() == 0.0 && a.end() == m as f32 && (1..m).all(|k| nodes.contains(&(k as f32))),
+            "table spec {}, {}: zmp_y of a polygon is the chain position, from 0 to {m} with a \
+             node at every integer; the chain has {}",
+            j.spec_path,
+            p.name,
+            chain_text(j)
+        );
     }
     let sz = Sizes::of(&g, budget.sub);
     let bytes = sz.values * 2
@@ -309,7 +410,7 @@ fn run(j: &Job, p: &Part) -> Built {
         j.spec_path,
         b.max_bytes
     );
-    let model = ExactSurface::new(j.shape).expect("reference sole");
+    let model = ExactSurface::new(&g).expect("reference sole");
     let mut rotation = vec![0.0f32; sz.rotation];
     let mut values = vec![0u16; sz.values];
     let mut nodes = vec![0.0f32; sz.values];
@@ -380,7 +481,7 @@ fn axis_lit(segs: &[Segment]) -> String {
     s
 }
 
-fn grid_text(p: &Part) -> String {
+fn grid_text(j: &Job, p: &Part) -> String {
     let axis = |segs: &[Segment]| {
         segs.iter()
             .map(|s| format!("[{}, {}]/{}", s.start, s.end, s.cells))
@@ -389,6 +490,8 @@ fn grid_text(p: &Part) -> String {
     };
     let zmp = if p.segs[1].is_empty() {
         format!("r/R {}", axis(&p.segs[0]))
+    } else if let TableShape::Polygon { .. } = j.shape {
+        format!("gauge {}, chain {}", axis(&p.segs[0]), axis(&p.segs[1]))
     } else {
         format!("px/l {}, py/w {}", axis(&p.segs[0]), axis(&p.segs[1]))
     };
@@ -402,12 +505,20 @@ fn table_lit(j: &Job, p: &Part, b: &Built, rim: &str) -> String {
         TableShape::Rectangle { aspect } => {
             format!("TableShape::Rectangle {{ aspect: {} }}", f32_lit(aspect))
         }
+        TableShape::Polygon { fold } => format!("TableShape::Polygon {{ fold: {fold:?} }}"),
+    };
+    let outline = match j.shape {
+        TableShape::Polygon { .. } => format!(
+            "Outline {{ vertices: &{0}_VERTICES, chain: &{0}_CHAIN }}",
+            j.name
+        ),
+        _ => "Outline::NONE".to_string(),
     };
     let n = &p.name;
     format!(
         "Table {{\n    shape: {shape},\n    zmp: [{}, {}],\n    direction: {},\n    \
          rotation_sub: {},\n    rotation: &{n}_ROTATION,\n    value_scale: {},\n    \
-         values: &{n}_VALUES,\n    rim: {rim},\n}}",
+         values: &{n}_VALUES,\n    rim: {rim},\n    outline: {outline},\n}}",
         axis_lit(&p.segs[0]),
         axis_lit(&p.segs[1]),
         axis_lit(&p.segs[2]),
@@ -456,7 +567,7 @@ fn code(j: &Job, built: &[Built], rc: &RimCheck) -> String {
          `u_table − u_exact ∈ [{:.5}, {:.5}]` at `u = {}` (p99 {:.5}); rim parts in the \
          `REPORT.md` beside the spec.",
         j.description,
-        grid_text(main),
+        grid_text(j, main),
         bytes,
         j.parts.len() - 1,
         c.points,
@@ -491,6 +602,33 @@ fn code(j: &Job, built: &[Built], rc: &RimCheck) -> String {
     for (p, b) in j.parts.iter().zip(built) {
         s.push_str(&data_lit(p, b));
     }
+    if let TableShape::Polygon { .. } = j.shape {
+        s.push_str(&outline_lit(j));
+    }
+    s
+}
+
+/// The statics of a polygon job's outline: reference vertices and boundary chain.
+fn outline_lit(j: &Job) -> String {
+    let n = &j.name;
+    let pair = |p: [f32; 2]| format!("[{}, {}]", f32_lit(p[0]), f32_lit(p[1]));
+    let mut s = format!("static {n}_VERTICES: [[f32; 2]; {}] = [", j.vertices.len());
+    for v in &j.vertices {
+        write!(s, "\n    {},", pair(*v)).unwrap();
+    }
+    write!(s, "\n];\nstatic {n}_CHAIN: [Edge; {}] = [", j.chain.len()).unwrap();
+    for e in &j.chain {
+        write!(
+            s,
+            "\n    Edge {{ start: {}, end: {}, gauge: {}, along: {} }},",
+            pair(e.start),
+            pair(e.end),
+            pair(e.gauge),
+            pair(e.along)
+        )
+        .unwrap();
+    }
+    s.push_str("\n];\n");
     s
 }
 
@@ -518,7 +656,7 @@ fn report_lines(j: &Job, built: &[Built], rc: &RimCheck) -> Vec<String> {
                 .file_name()
                 .unwrap()
                 .to_string_lossy(),
-            grid_text(p),
+            grid_text(j, p),
             b.bytes,
             c.points,
             c.max_error,
@@ -618,7 +756,7 @@ fn check_rim_bound(j: &Job, built: &[Built]) -> RimCheck {
         rim: &parts[1..],
         ..parts[0]
     };
-    let model = ExactSurface::new(j.shape).expect("reference sole");
+    let model = ExactSurface::new(&table).expect("reference sole");
     let rc = check_rim(&table, &model, 12);
     assert!(
         rc.is_conservative(),

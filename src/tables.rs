@@ -5,7 +5,7 @@
 //! A board adds its own specs by pointing `SOLEGUARD_TABLES_DIR` at a folder of `*.toml` files
 //! (same format as `tables/circle.toml`); each becomes a static named after its file here.
 
-use crate::limit_table::{Axis, Segment, Table, TableShape};
+use crate::limit_table::{Axis, Edge, Outline, Segment, Table, TableShape};
 use crate::model::real::Real;
 use crate::model::sole::Sole;
 use crate::slip_limit::{SlipLimit, SlipQuery};
@@ -16,7 +16,7 @@ include!(concat!(env!("OUT_DIR"), "/tables.rs"));
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum LimitTableError {
-    /// The table is for circles and the sole is a rectangle, or the reverse.
+    /// The table is for another sole shape (circle, rectangle, polygon).
     ShapeMismatch,
     /// The rectangle's aspect ratio `w / l` differs from the table's (relative 1e-4).
     AspectMismatch {
@@ -27,15 +27,16 @@ pub enum LimitTableError {
     },
     /// The table's data is inconsistent (a run-time built table with wrong buffers).
     BadTable,
-    /// The sole is a polygon: no friction-limit table exists for polygons yet.
-    NoPolygonTable,
+    /// The polygon is not similar about the origin to the table's polygon (same vertices in
+    /// the same order, each within `1e-6` of the largest vertex distance after scaling).
+    OutlineMismatch,
 }
 
 impl core::fmt::Display for LimitTableError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             LimitTableError::ShapeMismatch => f.write_str(
-                "limit table: the table is for the other sole shape (circle vs rectangle)",
+                "limit table: the table is for another sole shape (circle, rectangle or polygon)",
             ),
             LimitTableError::AspectMismatch { table, sole } => write!(
                 f,
@@ -46,9 +47,10 @@ impl core::fmt::Display for LimitTableError {
             LimitTableError::BadTable => f.write_str(
                 "limit table: the table's data is inconsistent (wrong buffer lengths or scales)",
             ),
-            LimitTableError::NoPolygonTable => f.write_str(
-                "limit table: no friction-limit table exists for polygon soles yet; use the \
-                 exact model (ExactLimit) on a host",
+            LimitTableError::OutlineMismatch => f.write_str(
+                "limit table: the polygon is not the table's polygon scaled about the origin (same \
+                 vertices in the same order, origin at the same place); build a table for this \
+                 sole from a spec with shape = \"polygon\" in SOLEGUARD_TABLES_DIR",
             ),
         }
     }
@@ -56,12 +58,31 @@ impl core::fmt::Display for LimitTableError {
 
 impl core::error::Error for LimitTableError {}
 
+/// The lever arm `L` (m) by which `sole` is `table`'s reference polygon scaled, if it is
+/// (vertex for vertex within [`OUTLINE_TOLERANCE`] of `L`).
+fn polygon_scale(table: &Table, sole: &Sole<f32>) -> Option<f32> {
+    let v = sole.vertices()?;
+    let l = sole.lever_arm();
+    let inv = 1.0 / l;
+    let reference = table.outline.vertices;
+    let same = v.len() == reference.len()
+        && v.iter().zip(reference).all(|(a, b)| {
+            libm::fabsf(a[0] * inv - b[0]) <= OUTLINE_TOLERANCE
+                && libm::fabsf(a[1] * inv - b[1]) <= OUTLINE_TOLERANCE
+        });
+    (same && l.is_finite() && l > 0.0).then_some(l)
+}
+
+/// How far (in units of the largest vertex distance `L`) a polygon sole's scaled vertex may be
+/// from its table's: `f32` rounding of the scaling, well inside the lookup's own rim rounding.
+pub const OUTLINE_TOLERANCE: f32 = 1e-6;
+
 /// A friction-limit table bound to one sole: converts the load to the table's normalised units
 /// (two multiplies per component, one division by `Fz`) and looks it up.
 #[derive(Clone, Copy, Debug)]
 pub struct LimitTable<'a> {
     table: &'a Table<'a>,
-    /// `1/l, 1/w` (rectangle) or `1/R, 1/R` (circle), 1/m.
+    /// `1/l, 1/w` (rectangle), `1/R, 1/R` (circle) or `1/L, 1/L` (polygon), 1/m.
     zmp_scale: [f32; 2],
     /// `1/L`, 1/m.
     inv_length: f32,
@@ -107,7 +128,10 @@ impl<'a> LimitTable<'a> {
                 }
                 ([1.0 / l, 1.0 / w], 1.0 / l)
             }
-            (_, Sole::Polygon(_)) => return Err(LimitTableError::NoPolygonTable),
+            (TableShape::Polygon { .. }, sole @ Sole::Polygon(_)) => {
+                let l = polygon_scale(table, &sole).ok_or(LimitTableError::OutlineMismatch)?;
+                ([1.0 / l, 1.0 / l], 1.0 / l)
+            }
             _ => return Err(LimitTableError::ShapeMismatch),
         };
         Ok(LimitTable {
@@ -162,7 +186,7 @@ mod tests {
 
     #[test]
     fn non_finite_input_is_none_for_every_argument() {
-        for t in [&CIRCLE, &RECT_PAPER] {
+        for t in [&CIRCLE, &RECT_PAPER, &CHAMFERED_RECT, &SHOE_HEXAGON] {
             let ok = ([0.3f32, 0.2], [0.1f32, -0.2], 0.05f32);
             assert!(t.utilization(ok.0, ok.1, ok.2).is_some());
             for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
@@ -182,5 +206,65 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The shoe hexagon of `tables/shoe-hexagon.toml` (m).
+    const SHOE: [[f32; 2]; 6] = [
+        [-0.06, -0.035],
+        [0.08, -0.05],
+        [0.19, -0.03],
+        [0.19, 0.03],
+        [0.08, 0.05],
+        [-0.06, 0.035],
+    ];
+
+    #[test]
+    fn polygon_tables_bind_to_their_polygon_at_any_scale_only() {
+        extern crate std;
+        use std::string::ToString;
+        let shoe = Sole::polygon(&SHOE).unwrap();
+        let t = LimitTable::for_sole(&SHOE_HEXAGON, shoe).unwrap();
+        assert!(core::ptr::eq(
+            shipped_for(shoe).unwrap().table(),
+            &SHOE_HEXAGON
+        ));
+        assert!(LimitTable::for_sole(&SHOE_HEXAGON, shoe.scaled(1.3)).is_ok());
+        // The same outline about another origin, listed from another vertex, or another polygon.
+        let shifted = SHOE.map(|p| [p[0] - 0.01, p[1]]);
+        let mut rotated = SHOE;
+        rotated.rotate_left(1);
+        for other in [shifted, rotated] {
+            let e = LimitTable::for_sole(&SHOE_HEXAGON, Sole::polygon(&other).unwrap());
+            assert_eq!(e.unwrap_err(), LimitTableError::OutlineMismatch);
+        }
+        assert_eq!(
+            LimitTable::for_sole(&CHAMFERED_RECT, shoe).unwrap_err(),
+            LimitTableError::OutlineMismatch
+        );
+        for (table, sole) in [
+            (&RECT_PAPER, shoe),
+            (&SHOE_HEXAGON, Sole::rectangle(0.104, 0.0708).unwrap()),
+            (&CHAMFERED_RECT, Sole::circle(0.1).unwrap()),
+        ] {
+            let e = LimitTable::for_sole(table, sole).unwrap_err();
+            assert_eq!(e, LimitTableError::ShapeMismatch);
+        }
+        assert!(
+            LimitTableError::OutlineMismatch
+                .to_string()
+                .contains("polygon")
+        );
+        // Never below the pure-translation bound; outside the sole (behind the heel), no answer.
+        let u = t
+            .utilization([0.1, 0.01], [30.0, 40.0], 0.0, 500.0)
+            .unwrap();
+        assert!(u >= 50.0 / 500.0, "{u}");
+        assert_eq!(t.utilization([-0.07, 0.0], [30.0, 40.0], 0.0, 500.0), None);
+        // A pure yaw moment is much harder on the heel than at the ankle.
+        let mid = t.utilization([0.02, 0.0], [0.0, 0.0], 2.0, 500.0).unwrap();
+        let heel = t
+            .utilization([-0.057, 0.0], [0.0, 0.0], 2.0, 500.0)
+            .unwrap();
+        assert!(heel > 2.0 * mid, "{heel} vs {mid}");
     }
 }

@@ -620,8 +620,18 @@ mod tests {
         };
         let c = polygon(&shoe, 6);
         assert_eq!(c.sole().unwrap(), soleguard::Sole::polygon(&shoe).unwrap());
-        // Valid, but no polygon table ships yet.
-        assert_eq!(check(&c), (invalid, SoleguardConfigError::NoTable));
+        // The shipped hexagon table serves it, and its twice-as-large copy.
+        assert_eq!(check(&c), (SoleguardResult::Ok, SoleguardConfigError::None));
+        assert_eq!(
+            check(&polygon(&shoe.map(|p| [2.0 * p[0], 2.0 * p[1]]), 6)),
+            (SoleguardResult::Ok, SoleguardConfigError::None)
+        );
+        // Valid, but no table ships for the hexagon about another origin.
+        let moved = shoe.map(|p| [p[0] - 0.02, p[1]]);
+        assert_eq!(
+            check(&polygon(&moved, 6)),
+            (invalid, SoleguardConfigError::NoTable)
+        );
         let mut cw = shoe;
         cw.reverse();
         assert_eq!(

@@ -208,8 +208,10 @@ impl core::fmt::Display for SoleguardConfigError {
                  largest vertex distance)"
             }
             Self::NoTable => {
-                "sole_size: no friction-limit table ships for this sole (rectangles: only the \
-                 paper's aspect ratio w/l; l along x, w along y; no polygon tables yet)"
+                "sole_size / sole_vertices: no friction-limit table ships for this sole \
+                 (rectangles: only the paper's aspect ratio w/l, l along x, w along y; \
+                 polygons: only the shipped chamfered rectangle and shoe hexagon, scaled about \
+                 the origin, vertices in the same order)"
             }
             Self::MountingNonFinite => "mounting: a component is NaN or infinite",
             Self::MountingNegativeMass => "mounting.mass_below: negative",

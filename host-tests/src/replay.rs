@@ -484,7 +484,11 @@ pub fn attach_monitor_with(
     }
     if sole.vertices().is_some() {
         return Err(
-            "no friction-limit table exists for polygon soles yet: use --limit exact".into(),
+            "no friction-limit table ships for this polygon (the shipped ones: the chamfered \
+             rectangle and the shoe hexagon of tables/, scaled about the origin, vertices in the \
+             same order); build one from a spec with shape = \"polygon\" (tables/README.md) or \
+             use --limit exact"
+                .into(),
         );
     }
     let budget = runtime_budget();

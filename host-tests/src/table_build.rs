@@ -6,7 +6,7 @@ use soleguard::limit_table::builder::{
     check_rim_bound,
 };
 use soleguard::limit_table::surface::ExactSurface;
-use soleguard::limit_table::{Axis, Segment, Table, TableShape};
+use soleguard::limit_table::{Axis, Outline, Segment, Table, TableShape};
 use soleguard::{Sole, tables};
 use std::sync::Mutex;
 
@@ -98,9 +98,13 @@ fn build_part(
         rotation: &[],
         values: &[],
         rim: &[],
+        outline: Outline {
+            vertices: Box::leak(template.outline.vertices.to_vec().into_boxed_slice()),
+            chain: Box::leak(template.outline.chain.to_vec().into_boxed_slice()),
+        },
         ..*template
     };
-    let model = ExactSurface::new(shape).ok_or(BuildError::Buffer)?;
+    let model = ExactSurface::new(&geometry).ok_or(BuildError::Buffer)?;
     let sz = Sizes::of(&geometry, budget.sub);
     let mut rotation = vec![0.0; sz.rotation];
     let mut values = vec![0; sz.values];
@@ -151,7 +155,7 @@ pub fn build_like(
     }
     let rim: &'static [Table<'static>] = Box::leak(rim.into_boxed_slice());
     let table = Table { rim, ..main };
-    let model = ExactSurface::new(shape).ok_or(BuildError::Buffer)?;
+    let model = ExactSurface::new(&table).ok_or(BuildError::Buffer)?;
     let rim_check = check_rim_bound(&table, &model, 12);
     if !rim_check.is_conservative() {
         return Err(BuildError::Check(soleguard::limit_table::certify::Worst {

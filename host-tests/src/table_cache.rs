@@ -15,7 +15,7 @@
 use crate::table_build::{build_for, shape_of};
 use soleguard::Sole;
 use soleguard::limit_table::builder::Budget;
-use soleguard::limit_table::{Axis, Segment, Table, TableShape};
+use soleguard::limit_table::{Axis, Outline, Segment, Table, TableShape};
 use std::path::{Path, PathBuf};
 
 /// The library sources the generator's output depends on (paths relative to this file).
@@ -108,7 +108,7 @@ pub fn cache_file_name(sole: Sole, budget: &Budget) -> String {
             format!("rect-{:08x}-{v:016x}.bin", aspect.to_bits())
         }
         // No table family (a polygon): the name is never used for a build.
-        None => format!("none-{v:016x}.bin"),
+        Some(TableShape::Polygon { .. }) | None => format!("none-{v:016x}.bin"),
     }
 }
 
@@ -284,6 +284,11 @@ impl Writer {
                 self.u8(1);
                 self.f32(aspect);
             }
+            // Not built at run time (no outline in the format): never decoded.
+            TableShape::Polygon { .. } => {
+                self.u8(2);
+                self.f32(0.0);
+            }
         }
         self.u16(t.rotation_sub);
         self.f32(t.value_scale);
@@ -392,6 +397,7 @@ impl Reader<'_> {
             value_scale,
             values: Box::leak(values.into_boxed_slice()),
             rim: &[],
+            outline: Outline::NONE,
         })
     }
 }

@@ -124,12 +124,20 @@ impl Validation {
 }
 
 /// How far to the edge a ZMP is: rectangle the larger of `|px|/l`, `|py|/w`; circle `|p|/R`;
-/// polygon one minus the normalised tip margin.
+/// polygon its gauge (the fraction of the way from the origin to the edge along the ray through
+/// the ZMP, the coordinate its table reaches 95 % and 99.95 % of).
 fn edge_fraction(sole: Sole, z: [f64; 2]) -> f64 {
     match sole {
         Sole::Rectangle { l, w } => (z[0].abs() / l).max(z[1].abs() / w),
         Sole::Circle { r } => libm::hypot(z[0], z[1]) / r,
-        Sole::Polygon(_) => 1.0 - sole.normalized_tip_margin(z),
+        Sole::Polygon(ref p) => {
+            let v = p.vertices();
+            (0..v.len()).fold(f64::NEG_INFINITY, |g, i| {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                let area = a[0] * b[1] - a[1] * b[0];
+                g.max((z[0] * (b[1] - a[1]) - z[1] * (b[0] - a[0])) / area)
+            })
+        }
     }
 }
 

@@ -310,7 +310,7 @@ fn exact_limit_answers_or_refuses_extreme_queries() {
 fn tables_answer_or_refuse_extreme_queries() {
     let aspect = match tables::RECT_PAPER.shape {
         soleguard::limit_table::TableShape::Rectangle { aspect } => aspect,
-        soleguard::limit_table::TableShape::Circle => panic!("RECT_PAPER is a rectangle"),
+        _ => panic!("RECT_PAPER is a rectangle"),
     };
     let counts = run_counted(
         "tables",

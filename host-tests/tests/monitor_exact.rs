@@ -187,6 +187,19 @@ fn the_shipped_tables_on_the_monitor_path_against_the_exact_model() {
         Sole::rectangle(0.104, 0.0708).unwrap(),
         Sole::circle(0.12).unwrap(),
     ] {
+        tables_on_the_monitor_path::<0>(sole, &mut rng);
+    }
+    // The polygon tables on the polygon monitor.
+    use soleguard_host_tests::figures::{chamfered_rectangle, shoe_hexagon};
+    for sole in [chamfered_rectangle(), shoe_hexagon()] {
+        tables_on_the_monitor_path::<{ soleguard::model::sole::MAX_VERTICES }>(sole, &mut rng);
+    }
+}
+
+/// [`the_shipped_tables_on_the_monitor_path_against_the_exact_model`] for one sole, on a
+/// monitor with room for `V` polygon vertices.
+fn tables_on_the_monitor_path<const V: usize>(sole: Sole, rng: &mut Rng) {
+    {
         let m64 = mounting();
         let m32 = Mounting {
             rotation: m64.rotation.map(|r| r.map(|x| x as f32)),
@@ -210,7 +223,8 @@ fn the_shipped_tables_on_the_monitor_path_against_the_exact_model() {
             slipping_enter: 1.0,
             slipping_leave: 1.0,
         };
-        let mut monitor: Monitor<soleguard::LimitTable<'static>> = Monitor::new(config).unwrap();
+        let mut monitor: Monitor<soleguard::LimitTable<'static>, 8, V> =
+            Monitor::new(config).unwrap();
         // A calm first sample starts the history.
         let calm = m64.sensor_reading(&Wrench::new([0.0, 0.0, 150.0], [0.0; 3]));
         monitor.update(Sample {
@@ -221,15 +235,21 @@ fn the_shipped_tables_on_the_monitor_path_against_the_exact_model() {
         let (mut n, mut below, mut worst_below, mut worst_above) = (0usize, 0usize, 0f64, 0f64);
         let (mut missed, mut false_alarm, mut exact_slips) = (0usize, 0usize, 0usize);
         for i in 0..4000u32 {
-            let (a, b) = match sole {
-                Sole::Rectangle { l, w } => (l, w),
-                Sole::Circle { r } => (r, r),
-                Sole::Polygon(_) => unreachable!("no polygon tables"),
+            let ([x0, y0], [x1, y1]) = match sole {
+                Sole::Rectangle { l, w } => ([-l, -w], [l, w]),
+                Sole::Circle { r } => ([-r, -r], [r, r]),
+                Sole::Polygon(ref p) => {
+                    p.vertices()
+                        .iter()
+                        .fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), v| {
+                            (
+                                [lo[0].min(v[0]), lo[1].min(v[1])],
+                                [hi[0].max(v[0]), hi[1].max(v[1])],
+                            )
+                        })
+                }
             };
-            let zmp = [
-                rng.range(-0.94 * a, 0.94 * a),
-                rng.range(-0.94 * b, 0.94 * b),
-            ];
+            let zmp = [0.94 * rng.range(x0, x1), 0.94 * rng.range(y0, y1)];
             if sole.normalized_tip_margin(zmp) < 0.06 {
                 continue;
             }
@@ -276,6 +296,6 @@ fn the_shipped_tables_on_the_monitor_path_against_the_exact_model() {
         // Conservative up to f32 rounding of the sensor transform (the tables' guarantee is
         // u_table ≥ u_exact at their check points).
         assert!(worst_below > -2e-3, "table below exact by {worst_below:e}");
-        assert!(n > 3000);
+        assert!(n > 2000, "{sole:?}: {n}");
     }
 }

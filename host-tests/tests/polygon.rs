@@ -1,6 +1,6 @@
 //! Polygon soles (issue 14): a polygon equal to the rectangle gives the rectangle's answers and
 //! closed form, fine regular polygons approach the circle, bad vertex lists are refused with the
-//! named error (never a panic), and the monitor takes polygons (exact limit; no tables yet).
+//! named error (never a panic), and the monitor takes polygons (exact limit, shipped tables).
 //! The brute-force agreement of friction and pressure is in `exact_vs_bruteforce.rs`.
 //!
 //! Tolerances: forces relative to `μ Fz`, moments relative to `μ Fz L` (`L = sole.lever_arm()`).
@@ -287,7 +287,7 @@ fn refusals_name_the_problem() {
 }
 
 #[test]
-fn monitor_takes_polygons_with_the_exact_limit_and_tables_refuse_them() {
+fn monitor_takes_polygons_with_the_exact_limit_and_their_tables() {
     for (name, sole64) in test_polygons() {
         let sole: Sole<f32> = sole64.cast();
         let config = || Config::new(ExactLimit::new(sole64), sole, 0.6, Mounting::aligned(0.05));
@@ -300,12 +300,24 @@ fn monitor_takes_polygons_with_the_exact_limit_and_tables_refuse_them() {
         assert!(err.to_string().contains("PolygonMonitor"), "{err}");
         let monitor: PolygonMonitor<ExactLimit> = Monitor::new(config()).unwrap();
         assert_eq!(monitor.sole(), sole, "{name}");
-        // No table ships (or can be bound) for a polygon yet.
-        assert!(tables::shipped_for(sole).is_none());
+        // The chamfered rectangle and the hexagon have shipped tables; the triangle has none,
+        // and the rectangle and circle tables refuse every polygon by shape.
+        let shipped = tables::shipped_for(sole);
+        assert_eq!(shipped.is_some(), name != "triangle", "{name}");
+        if let Some(t) = shipped {
+            let c = Config::new(t, sole, 0.6, Mounting::aligned(0.05));
+            let m: PolygonMonitor<LimitTable<'static>> = Monitor::new(c).unwrap();
+            assert_eq!(m.sole(), sole);
+        }
         for t in [&tables::CIRCLE, &tables::RECT_PAPER] {
             let e = LimitTable::for_sole(t, sole).unwrap_err();
-            assert_eq!(e, LimitTableError::NoPolygonTable, "{name}");
-            assert!(e.to_string().contains("polygon"));
+            assert_eq!(e, LimitTableError::ShapeMismatch, "{name}");
+        }
+        for t in [&tables::CHAMFERED_RECT, &tables::SHOE_HEXAGON] {
+            if let Err(e) = LimitTable::for_sole(t, sole) {
+                assert_eq!(e, LimitTableError::OutlineMismatch, "{name}");
+                assert!(e.to_string().contains("polygon"));
+            }
         }
     }
 }

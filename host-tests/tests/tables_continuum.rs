@@ -6,6 +6,12 @@ use soleguard::{LimitTable, Sole, tables};
 use soleguard_host_tests::validate::{LoadKind, validate};
 
 fn check(sole: Sole, surface: u64, direction: u64, seed: u64) {
+    check_within(sole, surface, direction, seed, 0.05, 0.10);
+}
+
+/// [`check`] with the relative error bounds inside 95 % (`inner`) and from 95 % to 99.5 %
+/// (`band`) of the way to the edge.
+fn check_within(sole: Sole, surface: u64, direction: u64, seed: u64, inner: f64, band: f64) {
     let table = LimitTable::for_sole(tables::shipped_for(sole).unwrap().table(), sole).unwrap();
     let budget = (tables::shipped_for(sole).unwrap().table().shape, sole);
     for (kind, n) in [
@@ -17,11 +23,21 @@ fn check(sole: Sole, surface: u64, direction: u64, seed: u64) {
         assert!(v.rim_loads > n / 3, "{v:?}");
         assert_eq!(v.unanswered, 0, "{budget:?} {kind:?}: {v:?}");
         // The exact model refuses a ZMP within f64 rounding of the edge: rare, not a table miss.
-        assert!(v.model_unanswered <= n / 100_000, "{kind:?}: {v:?}");
+        // A polygon's clipped-pressure fit (a Newton solve, not a closed form) also gives up
+        // within about 1e-7 of the way to a slanted edge (20 nm on this hexagon), where the
+        // patch is too small against the sole's coordinates for its moments to be resolved in
+        // f64: measured 56 (chamfered rectangle) and 319 (hexagon) of 100 000 surface loads,
+        // every one of them that close to the edge (the sampler puts 0.7 % of its loads there).
+        let allowed = if sole.vertices().is_some() {
+            (n / 100).max(10)
+        } else {
+            n / 100_000
+        };
+        assert!(v.model_unanswered <= allowed, "{kind:?}: {v:?}");
         assert_eq!(v.below_exact, 0, "{budget:?} {kind:?}: worst {:?}", v.min);
         // Useful where it must be: within 10 % from 95 % to 99.5 % of the way to the edge.
-        assert!(v.max_band <= 0.10, "{kind:?}: {v:?}");
-        assert!(v.max_inner <= 0.05, "{kind:?}: {v:?}");
+        assert!(v.max_band <= band, "{kind:?}: {v:?}");
+        assert!(v.max_inner <= inner, "{kind:?}: {v:?}");
     }
 }
 
@@ -45,4 +61,15 @@ fn a_scaled_sole_gets_the_same_guarantee() {
         1_000,
         14,
     );
+}
+
+#[test]
+fn polygon_tables_are_never_below_exact_on_the_whole_sole() {
+    use soleguard_host_tests::figures::{chamfered_rectangle, shoe_hexagon};
+    // Their certified errors at u = 2 (tables/REPORT.md), as relative bounds: 0.104 and 0.312 for
+    // the chamfered rectangle, 0.114 and 0.466 for the hexagon, plus the room between check points.
+    check_within(chamfered_rectangle(), 100_000, 2_000, 15, 0.06, 0.17);
+    check_within(shoe_hexagon(), 100_000, 2_000, 16, 0.06, 0.25);
+    // Any size: the hexagon of a child's shoe.
+    check_within(shoe_hexagon().scaled(0.7), 20_000, 500, 17, 0.06, 0.25);
 }

@@ -182,9 +182,9 @@ pub fn build<S: LimitSurface, R: Runner>(
         && buf.samples.len() == sizes.checks
         && buf.errors.len() == sizes.checks
         && buf.ranges.len() == sizes.cells;
-    // A rectangle's 1/σ grid must not contain every check point (rotation_sub a multiple of
+    // A rectangle's (or polygon's) 1/σ grid must not contain every check point (rotation_sub a multiple of
     // sub), or its interpolation between 1/σ nodes would never be checked.
-    let rect = matches!(geometry.shape, super::table::TableShape::Rectangle { .. });
+    let rect = !matches!(geometry.shape, super::table::TableShape::Circle);
     let rot = geometry.rotation_sub as usize;
     let rot_ok = !rect || (rot >= 1 && !rot.is_multiple_of(budget.sub.max(1)));
     if !ok_len || budget.sub < 1 || sizes.checks == 0 || !rot_ok {
@@ -284,7 +284,8 @@ pub fn build<S: LimitSurface, R: Runner>(
     for (i, &e) in errors.iter().enumerate() {
         let (z, _) = grid.zmp(&table, i / dn.max(1));
         let a = budget.accurate_to as f64;
-        let slot = if z[0] <= a && z[1] <= a {
+        let rims = table.rim_axes();
+        let slot = if z[0] <= a && (!rims[1] || z[1] <= a) {
             &mut within
         } else {
             &mut beyond
@@ -357,7 +358,18 @@ pub fn check_rim_bound<S: LimitSurface>(table: &Table, model: &S, n: usize) -> R
                 k += 1;
             }
         };
-        if table.zmp[i].cells() == 0 {
+        if table.zmp[i].cells() == 0 || !table.rim_axes()[i] {
+            // An axis without a rim (a polygon's chain position): its nodes and midpoints.
+            let a = &table.zmp[i];
+            if a.cells() > 0 {
+                for c in 0..a.cells() {
+                    let (lo, hi) = a.cell_bounds(c);
+                    push(lo as f64, &mut v);
+                    push(0.5 * (lo as f64 + hi as f64), &mut v);
+                }
+                push(a.end() as f64, &mut v);
+                return (v, k);
+            }
             push(0.0, &mut v);
             return (v, k);
         }
@@ -381,9 +393,10 @@ pub fn check_rim_bound<S: LimitSurface>(table: &Table, model: &S, n: usize) -> R
     let (c1, n1) = coords(1);
     for &z0 in &c0[..n0] {
         for &z1 in &c1[..n1] {
-            let beyond = z0 > e[0] as f64 || (n1 > 1 && z1 > e[1] as f64);
+            let rim1 = n1 > 1 && table.rim_axes()[1];
+            let beyond = z0 > e[0] as f64 || (rim1 && z1 > e[1] as f64);
             // A rim part's grid may not reach an inner point: only points beyond every grid.
-            if !beyond || z0 >= 1.0 || z1 >= 1.0 {
+            if !beyond || z0 >= 1.0 || (rim1 && z1 >= 1.0) {
                 continue;
             }
             let zf = [z0 as f32, z1 as f32];
@@ -392,7 +405,7 @@ pub fn check_rim_bound<S: LimitSurface>(table: &Table, model: &S, n: usize) -> R
                 .and_then(|l| l.rotation_moment());
             let inv_lb = table.rim_sigma_inv(zf);
             out.points += 1;
-            out.closest = out.closest.min(1.0 - z0.max(if n1 > 1 { z1 } else { 0.0 }));
+            out.closest = out.closest.min(1.0 - z0.max(if rim1 { z1 } else { 0.0 }));
             match (sigma, inv_lb) {
                 (Some(s), Some(inv)) if s.is_finite() && s > 0.0 => {
                     let ratio = s * inv as f64;

@@ -10,7 +10,8 @@
 //! direction scaled by `1/u_exact` (a root-finding solve, costly, so only where the sweep leaves
 //! a gap). By homogeneity the error at load scale `u` is `u` times the error there. Each point is fed through the full lookup
 //! ([`Table::utilization`]), after a symmetry transform that sends it to another quadrant
-//! (rectangle) or another ZMP angle (circle), so the folds are certified too.
+//! (rectangle, a symmetric polygon) or another ZMP angle (circle), so the folds are certified
+//! too; a polygon's point enters as its ZMP, so the gauge and chain position are certified.
 
 use super::direction::from_face;
 use super::generate::{norm, wrench_of};
@@ -270,6 +271,13 @@ fn lookup_input(
                 if h & 2 == 0 { 1.0 } else { -1.0 },
             );
             ([sx * z[0], sy * z[1]], [sx * fx, sy * fy], sx * sy * mz)
+        }
+        super::table::TableShape::Polygon { fold } => {
+            // The reference-sole ZMP, mirrored by a fold the table has (the folds certified).
+            let p = table.zmp_position(z);
+            let sx = if fold[0] && h & 1 == 1 { -1.0 } else { 1.0 };
+            let sy = if fold[1] && h & 2 == 2 { -1.0 } else { 1.0 };
+            ([sx * p[0], sy * p[1]], [sx * fx, sy * fy], sx * sy * mz)
         }
         super::table::TableShape::Circle => {
             // Golden-angle sequence of ZMP directions: the rotation fold is exercised.

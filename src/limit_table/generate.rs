@@ -32,7 +32,7 @@ pub fn zmp_node(table: &Table, k: usize) -> [f64; 2] {
 
 /// Chunk `k` of the table's `rotation` data ([`Table::rotation`]) into `out`
 /// ([`rotation_chunk`] long): a rectangle's `1/σ` at node `k` of the refined ZMP grid
-/// ([`Table::rotation_node`]), or the cubic `σ(w)` of a circle's ZMP cell `k`, through `σ` at
+/// ([`Table::rotation_node`]; a polygon's likewise), or the cubic `σ(w)` of a circle's ZMP cell `k`, through `σ` at
 /// `w = 0, 1/3, 2/3, 1`.
 pub fn rotation_values<S: LimitSurface>(
     table: &Table,
@@ -65,7 +65,7 @@ pub fn rotation_values<S: LimitSurface>(
                 *o = c as f32;
             }
         }
-        TableShape::Rectangle { .. } => {
+        TableShape::Rectangle { .. } | TableShape::Polygon { .. } => {
             let [z0, z1] = table.rotation_node(k);
             if let Some(o) = out.first_mut() {
                 *o = (1.0 / sigma_at([z0 as f64, z1 as f64])?) as f32;
@@ -79,7 +79,7 @@ pub fn rotation_values<S: LimitSurface>(
 pub fn rotation_chunk(table: &Table) -> usize {
     match table.shape {
         TableShape::Circle => 4,
-        TableShape::Rectangle { .. } => 1,
+        TableShape::Rectangle { .. } | TableShape::Polygon { .. } => 1,
     }
 }
 

@@ -27,7 +27,9 @@ impl Segment {
 }
 
 /// Most segments an axis may have.
-pub const MAX_SEGMENTS: usize = 4;
+/// (8: a polygon's chain position needs a node at each chain vertex and short cells beside
+/// it; 4 were enough for the rectangle and the circle.)
+pub const MAX_SEGMENTS: usize = 8;
 
 /// Size of the bin → segment map; an axis uses at most `MAX_BINS - 1` bins, so that a bin index
 /// of a coordinate in range (up to rounding) is in the map after one mask, without a clamp.
@@ -389,15 +391,9 @@ mod tests {
         assert!(Axis::new(&rev).validate().is_err());
         let nan = [Segment::new(0.0, f32::NAN, 2)];
         assert!(Axis::new(&nan).validate().is_err());
-        let s = Segment::new(0.0, 1.0, 1);
-        let many = [
-            s,
-            Segment::new(1.0, 2.0, 1),
-            Segment::new(2.0, 3.0, 1),
-            Segment::new(3.0, 4.0, 1),
-            Segment::new(4.0, 5.0, 1),
-        ];
+        let many: [Segment; MAX_SEGMENTS + 1] =
+            core::array::from_fn(|i| Segment::new(i as f32, i as f32 + 1.0, 1));
         assert!(Axis::new(&many).validate().is_err());
-        assert!(Axis::new(&many[..4]).validate().is_ok());
+        assert!(Axis::new(&many[..MAX_SEGMENTS]).validate().is_ok());
     }
 }

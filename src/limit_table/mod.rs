@@ -67,10 +67,12 @@ mod errors;
 pub mod fastmath;
 pub(crate) mod generate;
 pub(crate) mod grid;
+pub mod outline;
 pub mod surface;
 pub(crate) mod table;
 
 pub use grid::{Axis, Segment};
+pub use outline::{Edge, Outline};
 pub use table::{Table, TableShape};
 // Named by the crate's API but not by `build.rs`, which includes this folder too.
 #[allow(unused_imports)]

@@ -1,11 +1,11 @@
 //! What the table generator asks of a limit-surface model, and the adapter to the exact model.
 //!
 //! Units are those of a reference sole with `μ = 1`, `Fz = 1` and `L = 1` (rectangle `l = 1`,
-//! `w = aspect`; circle `R = 1`): forces in `μ Fz`, moments in `μ Fz L`, lengths in `L`.
+//! `w = aspect`; circle `R = 1`; polygon: largest vertex distance 1): forces in `μ Fz`, moments in `μ Fz L`, lengths in `L`.
 
-use super::table::TableShape;
+use super::table::{Table, TableShape};
 use crate::model::contact::{Contact, PressureLaw, Spin};
-use crate::model::sole::Sole;
+use crate::model::sole::{MAX_VERTICES, Sole};
 
 /// A family of limit surfaces indexed by the ZMP.
 pub trait LimitSurface: Sync {
@@ -33,11 +33,23 @@ pub struct ExactSurface {
 }
 
 impl ExactSurface {
-    /// The reference sole of `shape` (`None` for a non-positive aspect ratio).
-    pub fn new(shape: TableShape) -> Option<Self> {
-        let sole = match shape {
+    /// The reference sole of `table` (rectangle `l = 1`, `w = aspect`; circle `R = 1`; polygon
+    /// its outline's vertices); `None` for a non-positive aspect ratio or an invalid outline.
+    pub fn new(table: &Table) -> Option<Self> {
+        let sole = match table.shape {
             TableShape::Circle => Sole::circle(1.0),
             TableShape::Rectangle { aspect } => Sole::rectangle(1.0, aspect as f64),
+            TableShape::Polygon { .. } => {
+                let mut v = [[0.0f64; 2]; MAX_VERTICES];
+                let n = table.outline.vertices.len();
+                if n > MAX_VERTICES {
+                    return None;
+                }
+                for (o, p) in v.iter_mut().zip(table.outline.vertices) {
+                    *o = [p[0] as f64, p[1] as f64];
+                }
+                Sole::polygon(&v[..n])
+            }
         };
         sole.ok().map(|sole| ExactSurface { sole })
     }

@@ -6,6 +6,7 @@
 use super::direction::to_face_parts;
 use super::fastmath::rsqrt;
 use super::grid::Axis;
+use super::outline::Outline;
 
 /// The sole family a table serves (its limit surface depends on nothing else).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,15 +18,22 @@ pub enum TableShape {
         /// `w / l`.
         aspect: f32,
     },
+    /// Convex polygons similar about the origin to the table's [`Table::outline`].
+    Polygon {
+        /// The mirror symmetries the lookup folds the ZMP by: `[x → −x, y → −y]`.
+        fold: [bool; 2],
+    },
 }
 
 /// A friction-limit table in flash (or in a host tool's buffers).
 ///
-/// Normalised units: forces in `μ Fz`, moments in `μ Fz L` with `L = l` (rectangle) or `R`
-/// (circle), the ZMP per axis (`px / l`, `py / w`; circle `px / R`, `py / R`).
+/// Normalised units: forces in `μ Fz`, moments in `μ Fz L` with `L = l` (rectangle), `R`
+/// (circle) or the largest vertex distance from the origin (polygon), the ZMP per axis
+/// (`px / l`, `py / w`; circle and polygon `px / L`, `py / L`).
 ///
 /// Tabulated: at ZMP node `z` (rectangle `(px/l, py/w)` folded into the first quadrant by the
-/// mirror symmetries; circle `|p|/R` with the load rotated so that the ZMP lies on `+x`),
+/// mirror symmetries; circle `|p|/R` with the load rotated so that the ZMP lies on `+x`;
+/// polygon the gauge and chain position of [`Outline::locate`] after its mirror folds),
 /// `values = 1 / r(q̂)` on the three cube faces of the direction of
 /// `q = (fx, fy, τ / σ(z))` (`σ` from [`Table::rotation`]), where `τ = Moz − (px Fy − py Fx)` is the moment about the
 /// ZMP and `r` the radial function of the limit surface; `u = |q| / r(q̂)`.
@@ -33,15 +41,16 @@ pub enum TableShape {
 pub struct Table<'a> {
     /// Sole family.
     pub shape: TableShape,
-    /// ZMP axes: rectangle `[px/l, py/w]` on `[0, ≤ 1)`; circle `[|p|/R, single node]`.
+    /// ZMP axes: rectangle `[px/l, py/w]` on `[0, ≤ 1)`; circle `[|p|/R, single node]`;
+    /// polygon `[gauge t on [0, ≤ 1), chain position s on [0, chain segments]]`.
     pub zmp: [Axis<'a>; 2],
     /// In-face coordinate axis of the direction cube, on `[-1, 1]` (both face coordinates).
     pub direction: Axis<'a>,
-    /// Rectangle: `1/σ` is tabulated on the ZMP grid refined `rotation_sub` times per cell and
-    /// axis (not used for a circle).
+    /// Rectangle and polygon: `1/σ` is tabulated on the ZMP grid refined `rotation_sub` times
+    /// per cell and axis (not used for a circle).
     pub rotation_sub: u16,
     /// The pure-rotation moment limit `σ(z)` (units of `μ Fz L`) that normalises `τ`.
-    /// Rectangle: `1/σ` per node of the refined ZMP grid (`zmp[0]` major), bilinear.
+    /// Rectangle and polygon: `1/σ` per node of the refined ZMP grid (`zmp[0]` major), bilinear.
     /// Circle: per ZMP cell the cubic `σ(w) = c0 + w (c1 + w (c2 + w c3))` in the cell fraction
     /// `w`, `[c0, c1, c2, c3]`, through `σ` at `w = 0, 1/3, 2/3, 1` (`σ` is smooth in `|p|`
     /// and cubic cells follow it 20× closer than 5 linear pieces: 2e-4 relative at the edge).
@@ -53,6 +62,8 @@ pub struct Table<'a> {
     /// Tables of the same shape for the ZMP band between this table's grid and the sole's rim,
     /// tried in order where this one does not reach ([`Table::utilization`]); empty for a part.
     pub rim: &'a [Table<'a>],
+    /// A polygon table's reference polygon and boundary chain ([`Outline::NONE`] otherwise).
+    pub outline: Outline<'a>,
 }
 
 /// The factor `κ` on the tabulated pure-rotation limit `σ` in the rim bound
@@ -127,7 +138,9 @@ impl Table<'_> {
     pub fn rotation_len(&self) -> usize {
         match self.shape {
             TableShape::Circle => 4 * self.zmp[0].cells(),
-            TableShape::Rectangle { .. } => self.rotation_dims()[0] * self.rotation_dims()[1],
+            TableShape::Rectangle { .. } | TableShape::Polygon { .. } => {
+                self.rotation_dims()[0] * self.rotation_dims()[1]
+            }
         }
     }
 
@@ -169,6 +182,13 @@ impl Table<'_> {
             TableShape::Rectangle { aspect } => {
                 aspect.is_finite() && aspect > 0.0 && self.zmp[1].cells() > 0
             }
+            // The chain position spans the whole chain; a closed chain (no fold) ends where
+            // it starts.
+            TableShape::Polygon { fold } => {
+                self.outline.is_valid(fold == [false, false])
+                    && self.zmp[1].start() == 0.0
+                    && self.zmp[1].end() == self.outline.chain.len() as f32
+            }
         };
         if !shape_ok
             || self.zmp[0].cells() == 0
@@ -192,7 +212,7 @@ impl Table<'_> {
                 let (s0, s1) = (c[0], c.iter().sum::<f32>());
                 c.iter().all(|x| x.is_finite()) && s0 > 0.0 && s1 > 0.0
             }),
-            TableShape::Rectangle { .. } => {
+            TableShape::Rectangle { .. } | TableShape::Polygon { .. } => {
                 self.rotation_sub != 0 && self.rotation.iter().all(|x| x.is_finite() && *x > 0.0)
             }
         };
@@ -206,8 +226,9 @@ impl Table<'_> {
         Ok(())
     }
 
-    /// Applies the symmetry folds: moment about the ZMP, then mirror (rectangle) or rotation
-    /// (circle) so that the ZMP lands in the tabulated range.
+    /// Applies the symmetry folds: moment about the ZMP, then mirror (rectangle, polygon) or
+    /// rotation (circle) so that the ZMP lands in the tabulated range; a polygon's ZMP then
+    /// becomes its gauge and chain position ([`Outline::locate`]).
     #[inline]
     pub fn fold(&self, zmp: [f32; 2], force: [f32; 2], mz: f32) -> Folded {
         let [t0, t1] = zmp;
@@ -229,6 +250,25 @@ impl Table<'_> {
                 }
                 Folded {
                     zmp: [z0, z1],
+                    force: [gx, gy],
+                    tau,
+                }
+            }
+            TableShape::Polygon { fold } => {
+                let mut tau = mz - (t0 * fy - t1 * fx);
+                let (mut x, mut y, mut gx, mut gy) = (t0, t1, fx, fy);
+                if fold[0] && x < 0.0 {
+                    x = -x;
+                    gx = -gx;
+                    tau = -tau;
+                }
+                if fold[1] && y < 0.0 {
+                    y = -y;
+                    gy = -gy;
+                    tau = -tau;
+                }
+                Folded {
+                    zmp: self.outline.locate([x, y]),
                     force: [gx, gy],
                     tau,
                 }
@@ -291,11 +331,22 @@ impl Table<'_> {
     }
 
     /// `true` iff folded ZMP table coordinates lie inside the sole up to the `f32` rounding of
-    /// the coordinates ([`RIM_ROUNDING`]): `|p|/R`, `px/l`, `py/w` below `1 + RIM_ROUNDING`;
-    /// false for NaN.
+    /// the coordinates ([`RIM_ROUNDING`]): `|p|/R`, `px/l`, `py/w`, a polygon's gauge below
+    /// `1 + RIM_ROUNDING` (and its chain position on the chain); false for NaN.
     pub fn strictly_inside(&self, z: [f32; 2]) -> bool {
-        let edge = 1.0 + RIM_ROUNDING;
-        z[0] >= 0.0 && z[0] < edge && z[1] >= 0.0 && z[1] < edge
+        let inside = |x: f32| (0.0..1.0 + RIM_ROUNDING).contains(&x);
+        let second = if self.rim_axes()[1] {
+            inside(z[1])
+        } else {
+            z[1] >= 0.0 && z[1] <= self.zmp[1].end()
+        };
+        inside(z[0]) && second
+    }
+
+    /// Which ZMP axes end at the sole's rim: both for a rectangle, the first (`|p|/R`, the
+    /// gauge) for a circle and a polygon, whose second axis is an angle-like coordinate.
+    pub fn rim_axes(&self) -> [bool; 2] {
+        [true, matches!(self.shape, TableShape::Rectangle { .. })]
     }
 
     /// The largest coordinate along each ZMP axis that this table or one of its rim parts reaches.
@@ -351,8 +402,9 @@ impl Table<'_> {
         let e = self.coverage_end();
         let mut decay = RIM_SIGMA_FACTOR;
         let mut clamped = z;
+        let rims = self.rim_axes();
         for i in 0..2 {
-            if z[i] > e[i] {
+            if rims[i] && z[i] > e[i] {
                 let gap = (1.0 - z[i] - RIM_ROUNDING).max(0.0);
                 decay *= gap / (1.0 - e[i]);
                 clamped[i] = e[i];
@@ -468,6 +520,7 @@ impl Table<'_> {
         match self.shape {
             TableShape::Rectangle { aspect } => [z[0], aspect as f64 * z[1]],
             TableShape::Circle => [z[0], 0.0],
+            TableShape::Polygon { .. } => self.outline.position(z),
         }
     }
 }
@@ -478,7 +531,7 @@ impl Table<'_> {
 pub fn tau_rounding(shape: TableShape, zmp: [f32; 2], force: [f32; 2], mz: f32) -> f32 {
     let a = match shape {
         TableShape::Rectangle { aspect } => aspect,
-        TableShape::Circle => 1.0,
+        TableShape::Circle | TableShape::Polygon { .. } => 1.0,
     };
     let terms =
         libm::fabsf(mz) + libm::fabsf(zmp[0] * force[1]) + libm::fabsf(a * zmp[1] * force[0]);

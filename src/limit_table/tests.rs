@@ -3,6 +3,7 @@
 
 use super::builder::{Budget, Buffers, BuildError, Sequential, Sizes, build};
 use super::grid::{Axis, Segment};
+use super::outline::Outline;
 use super::surface::{LimitSurface, LoadedSurface};
 use super::table::{Table, TableShape};
 extern crate std;
@@ -176,6 +177,7 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
         value_scale: 1.0,
         values: &[],
         rim: &[],
+        outline: Outline::NONE,
     };
     let model = RectStandIn {
         aspect: aspect as f64,
@@ -250,6 +252,7 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
         value_scale: 1.0,
         values: &[],
         rim: &[],
+        outline: Outline::NONE,
     };
     let (o, cert) = run(&geometry, &CircleStandIn, &Budget::default());
     let cert = cert.expect("stand-in table within budget");
@@ -303,6 +306,7 @@ fn impossible_budget_fails_with_the_worst_point() {
         value_scale: 1.0,
         values: &[],
         rim: &[],
+        outline: Outline::NONE,
     };
     let budget = Budget {
         max_error: 1e-4,
@@ -329,6 +333,7 @@ fn lookup_reproduces_node_values() {
         value_scale: 1.0,
         values: &[],
         rim: &[],
+        outline: Outline::NONE,
     };
     let (o, cert) = run(&geometry, &CircleStandIn, &Budget::default());
     let cert = cert.unwrap();
@@ -366,6 +371,7 @@ fn rectangle_rotation_grid_holding_every_check_point_is_refused() {
         value_scale: 1.0,
         values: &[],
         rim: &[],
+        outline: Outline::NONE,
     };
     let model = RectStandIn {
         aspect: aspect as f64,

@@ -395,13 +395,20 @@ fn fit_clipped(sole: Sole, z: [f64; 2]) -> Option<[f64; 3]> {
             step *= 0.5;
             if step < 1e-12 {
                 // No further progress possible in floating point: accept if already tight.
-                return (gn <= 1e-12).then_some(t);
+                return (gn <= STALLED_TOLERANCE).then_some(t);
             }
         }
     }
     let gn = libm::sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
-    (gn <= 1e-12).then_some(t)
+    (gn <= STALLED_TOLERANCE).then_some(t)
 }
+
+/// The moment mismatch (units of `Fz` and `Fz L`) a fit that can make no more progress in
+/// floating point is accepted with. Within about 1e-5 of a polygon's slanted edge the patch is
+/// so small against the sole's coordinates that rounding in its moments keeps the mismatch near
+/// 1e-11: at 1e-12 such ZMPs had no clipped law (measured on the chamfered rectangle: none
+/// from 1 − t = 1e-5 to the rim); 1e-9 is a ZMP error below a nanometre on a 0.2 m sole.
+const STALLED_TOLERANCE: f64 = 1e-9;
 
 #[cfg(test)]
 mod tests {
