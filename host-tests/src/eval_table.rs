@@ -28,7 +28,7 @@ fn with_table<R>(sole: Sole, f: impl FnOnce(&LimitTable) -> R) -> Result<R, Stri
         return Ok(f(&t));
     }
     let Some(TableShape::Rectangle { aspect }) = shape_of(sole) else {
-        return Err("no table for this sole".into());
+        return Err("no table for this sole: polygons have the shipped CHAMFERED_RECT and SHOE_HEXAGON tables (similar polygons about the origin) or a table built from a spec (tables/README.md); use \"model\": \"exact\"".into());
     };
     let owned = {
         let mut c = cache().lock().map_err(|_| "table cache poisoned")?;

@@ -66,10 +66,10 @@ fn a_scaled_sole_gets_the_same_guarantee() {
 #[test]
 fn polygon_tables_are_never_below_exact_on_the_whole_sole() {
     use soleguard_host_tests::figures::{chamfered_rectangle, shoe_hexagon};
-    // Their certified errors at u = 2 (tables/REPORT.md), as relative bounds: 0.104 and 0.312 for
-    // the chamfered rectangle, 0.114 and 0.466 for the hexagon, plus the room between check points.
-    check_within(chamfered_rectangle(), 100_000, 2_000, 15, 0.06, 0.17);
-    check_within(shoe_hexagon(), 100_000, 2_000, 16, 0.06, 0.25);
+    // Their certified errors at u = 2 (tables/REPORT.md), as relative bounds: 0.109 and 0.312 for
+    // the chamfered rectangle, 0.119 and 0.466 for the hexagon, plus the room between check points.
+    check_within(chamfered_rectangle(), 100_000, 2_000, 15, 0.065, 0.17);
+    check_within(shoe_hexagon(), 100_000, 2_000, 16, 0.065, 0.25);
     // Any size: the hexagon of a child's shoe.
-    check_within(shoe_hexagon().scaled(0.7), 20_000, 500, 17, 0.06, 0.25);
+    check_within(shoe_hexagon().scaled(0.7), 20_000, 500, 17, 0.065, 0.25);
 }

@@ -8,7 +8,7 @@
 //! # What is tabulated, and why this parametrisation
 //! The friction wrench set `W` of a sole scales with `μ Fz` (forces) and `μ Fz L` (moments),
 //! is convex and centrally symmetric, and depends only on the sole shape (rectangle: the aspect
-//! ratio `w/l`) and the normalised ZMP. The utilization is its gauge, `u = |q| / r(q̂)`, `r` the
+//! ratio `w/l`; polygon: its outline up to scale about the origin) and the normalised ZMP. The utilization is its gauge, `u = |q| / r(q̂)`, `r` the
 //! radial function of `W` along the unit direction `q̂`. Choices, each to keep the tabulated
 //! function smooth and close to constant, so few nodes give a small interpolation error:
 //! - **Moment about the ZMP**, `τ = Moz − (px Fy − py Fx)`: pure translations (the paper's
@@ -29,7 +29,12 @@
 //!   edges (where the map folds) are grid lines. Central symmetry (`W = −W`) leaves 3 faces.
 //! - **Symmetry folds of the ZMP**: rectangle — the mirrors `x → −x` (`Fx, τ → −Fx, −τ`) and
 //!   `y → −y` put the ZMP in the first quadrant (table axes `px/l`, `py/w`); circle — rotating the
-//!   load so that the ZMP lies on `+x` leaves one ZMP axis, `|p|/R`.
+//!   load so that the ZMP lies on `+x` leaves one ZMP axis, `|p|/R`; polygon — the mirrors its
+//!   vertex set has (found by the build), then the ZMP's **gauge** `t` (0 at the origin, 1 on
+//!   the edge: the fraction of the way to the edge along the ray through the ZMP) and its
+//!   **chain position** `s` (which segment of the folded boundary that ray hits, plus the
+//!   fraction along it), both from two dot products per chain segment, no trigonometry
+//!   ([`outline`]). Chain vertices are grid nodes: the map has a kink along their rays.
 //! - **ZMP axes as runs of uniform segments** ([`Axis`]): denser near the edge where the clipped
 //!   pressure patch shrinks and `W` changes fastest, yet a cell is found without a search (a
 //!   bin map prepared at compile time).
@@ -44,13 +49,14 @@
 //!
 //! # The lookup, operation by operation ([`Table::utilization`])
 //! Moment about the ZMP and the fold (a few multiply-adds, sign flips; circle: one `rsqrt` and a
-//! 2×2 rotation), two bin-map cell lookups for the ZMP, `σ` (rectangle: `1/σ` bilinear, 4
+//! 2×2 rotation; polygon: two multiply-adds and a compare per chain segment and one division),
+//! two bin-map cell lookups for the ZMP, `σ` (rectangle: `1/σ` bilinear, 4
 //! loads; circle: a cubic, 4 loads and one division), the norm (`rsqrt`), the cube face (3
 //! compares, 1 division), two bin-map cell lookups on the face, then per ZMP corner 4 `u16`
 //! loads and a bilinear interpolation on the face: a rectangle's ZMP cell is split along its
 //! diagonal into two triangles and the 3 corners of the one holding the ZMP are blended
-//! (12 loads; the certified error is the same as with all 4 corners, `tables/trials.md`), a
-//! circle's 2 corners are blended linearly (8 loads). One multiply. No `sqrtf`, no trig.
+//! (12 loads; the certified error is the same as with all 4 corners, `tables/trials.md`; a
+//! polygon's likewise), a circle's 2 corners are blended linearly (8 loads). One multiply. No `sqrtf`, no trig.
 
 // `!(x >= y)` is used on purpose throughout: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

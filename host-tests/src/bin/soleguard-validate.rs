@@ -3,9 +3,10 @@
 //! `soleguard_host_tests::validate`). Prints one Markdown row per table and load kind; exits 1
 //! if any load is below exact.
 //!
-//! Usage: `soleguard-validate [--surface N] [--direction N] [--seed S] [--threads T]`.
+//! Usage: `soleguard-validate [--surface N] [--direction N] [--seed S] [--threads T] [--only NAME]`.
 
 use soleguard::{LimitTable, Sole, tables};
+use soleguard_host_tests::figures::{chamfered_rectangle, shoe_hexagon};
 use soleguard_host_tests::validate::{LoadKind, SLACK, validate};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -15,9 +16,19 @@ fn main() -> ExitCode {
     let mut direction = 100_000u64;
     let mut seed = 1u64;
     let mut threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut only: Option<String> = None;
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < args.len() {
+        if args[i] == "--only" {
+            let Some(name) = args.get(i + 1) else {
+                eprintln!("soleguard-validate: `--only` needs a table name after it");
+                return ExitCode::from(2);
+            };
+            only = Some(name.clone());
+            i += 2;
+            continue;
+        }
         let value = args.get(i + 1).and_then(|v| v.parse::<u64>().ok());
         let Some(v) = value else {
             eprintln!(
@@ -33,17 +44,30 @@ fn main() -> ExitCode {
             "--threads" => threads = v.clamp(1, 256) as usize,
             other => {
                 eprintln!(
-                    "soleguard-validate: unknown option `{other}` (--surface, --direction, --seed, --threads)"
+                    "soleguard-validate: unknown option `{other}` (--surface, --direction, --seed, --threads, --only)"
                 );
                 return ExitCode::from(2);
             }
         }
         i += 2;
     }
-    let soles = [
+    let all = [
         ("CIRCLE", Sole::circle(0.12).unwrap()),
         ("RECT_PAPER", Sole::rectangle(0.104, 0.0708).unwrap()),
+        ("CHAMFERED_RECT", chamfered_rectangle()),
+        ("SHOE_HEXAGON", shoe_hexagon()),
     ];
+    let soles: Vec<_> = all
+        .into_iter()
+        .filter(|(name, _)| only.as_deref().is_none_or(|o| o == *name))
+        .collect();
+    if soles.is_empty() {
+        eprintln!(
+            "soleguard-validate: no shipped table named `{}` (CIRCLE, RECT_PAPER, CHAMFERED_RECT, SHOE_HEXAGON)",
+            only.unwrap_or_default()
+        );
+        return ExitCode::from(2);
+    }
     println!(
         "| table | loads | kind | rim-band loads | below exact (slack {SLACK:.0e}) | table unanswered | model unanswered | min rel. error | max rel. error ≤95 % | 95–99.5 % | 99.5–99.95 % | loads >99.95 % (rim bound) | seconds |"
     );
