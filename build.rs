@@ -28,7 +28,7 @@ use limit_table::builder::{
     Budget, Buffers, BuildError, Certificate, ChunkJob, RimCheck, Runner, Sizes, build,
     check_rim_bound as check_rim,
 };
-use limit_table::outline::{MAX_CHAIN, chain_points, mirror_folds};
+use limit_table::outline::reference;
 use limit_table::surface::ExactSurface;
 use limit_table::{Axis, Edge, Outline, Segment, Table, TableShape};
 use serde::Deserialize;
@@ -249,43 +249,13 @@ fn job(path: &Path, text: &str) -> Job {
     }
 }
 
-/// A polygon spec's reference outline: the vertices scaled to largest distance 1 from the
-/// origin (rounded to `f32`, and the exact model's reference polygon is that rounded one), the
-/// mirror folds the vertex set allows, and the boundary chain of the folded region.
+/// A polygon spec's reference outline (`limit_table::outline::reference`, which the host tools
+/// use too): the vertices scaled to largest distance 1 from the origin and rounded to `f32`,
+/// the boundary chain of the region its mirror folds leave, and the folds.
 fn polygon_outline(path: &Path, v: &[[f64; 2]]) -> (Vec<[f32; 2]>, Vec<Edge>, [bool; 2]) {
-    let sole = model::sole::Sole::polygon(v).unwrap_or_else(|e| {
-        panic!(
-            "table spec {}: the vertices are not a valid sole: {e}",
-            path.display()
-        )
-    });
-    let l = sole.lever_arm();
-    let vertices: Vec<[f32; 2]> = v
-        .iter()
-        .map(|p| [(p[0] / l) as f32, (p[1] / l) as f32])
-        .collect();
-    let reference: Vec<[f64; 2]> = vertices.iter().map(|p| p.map(f64::from)).collect();
-    if let Err(e) = model::sole::Sole::polygon(&reference) {
-        panic!(
-            "table spec {}: the vertices scaled to largest distance 1 are not a valid sole in f32: {e}",
-            path.display()
-        );
-    }
-    let fold = mirror_folds(&reference, 1e-9);
-    let mut points = [[0.0f64; 2]; MAX_CHAIN + 1];
-    let n = chain_points(&reference, fold, &mut points);
-    let chain: Vec<Edge> = points[..n]
-        .windows(2)
-        .map(|w| {
-            Edge::between(w[0], w[1]).unwrap_or_else(|| {
-                panic!(
-                    "table spec {}: a chain segment passes through the origin",
-                    path.display()
-                )
-            })
-        })
-        .collect();
-    (vertices, chain, fold)
+    let r = reference(v).unwrap_or_else(|e| panic!("table spec {}: {e}", path.display()));
+    let o = r.outline();
+    (o.vertices.to_vec(), o.chain.to_vec(), r.fold)
 }
 
 /// The chain of a polygon job, as the spec's `zmp_y` must cover it (for messages).

@@ -1,7 +1,9 @@
 //! `soleguard-eval` with `"model": "table"`: `limits` and `utilization` answered through the
 //! firmware's table lookup. Circles use the shipped `CIRCLE` table, rectangles of the paper's
-//! aspect ratio `RECT_PAPER`; any other rectangle gets a table built and certified at run time
-//! on the shipped rectangle's grid (cached per aspect ratio for the life of the process).
+//! aspect ratio `RECT_PAPER`, the shipped polygons `CHAMFERED_RECT` and `SHOE_HEXAGON`; any
+//! other rectangle or polygon gets a table built and certified at run time (on the shipped
+//! rectangle's grid, or the hexagon's gauge axes with uniform chain cells), cached per aspect
+//! ratio or outline for the life of the process.
 //!
 //! The table works in `f32`: a number of the request (or the load normalised by `fz`) that does
 //! not fit `f32` is refused, naming the field, rather than answered from an overflowed value.
@@ -10,15 +12,14 @@
 use crate::eval::Query;
 use crate::table_build::{OwnedTable, build_for, shape_of};
 use serde_json::{Value, json};
-use soleguard::limit_table::builder::Budget;
 use soleguard::limit_table::{Table, TableShape};
-use soleguard::{LimitTable, Sole, tables};
+use soleguard::{LimitTable, Sole};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// Run-time tables by aspect-ratio bits.
-fn cache() -> &'static Mutex<HashMap<u32, Arc<OwnedTable>>> {
-    static CACHE: OnceLock<Mutex<HashMap<u32, Arc<OwnedTable>>>> = OnceLock::new();
+/// Run-time tables by shape (a rectangle's aspect-ratio bits, a polygon's cache name).
+fn cache() -> &'static Mutex<HashMap<String, Arc<OwnedTable>>> {
+    static CACHE: OnceLock<Mutex<HashMap<String, Arc<OwnedTable>>>> = OnceLock::new();
     CACHE.get_or_init(|| Mutex::new(HashMap::new()))
 }
 
@@ -27,24 +28,24 @@ fn with_table<R>(sole: Sole, f: impl FnOnce(&LimitTable) -> R) -> Result<R, Stri
     if let Some(t) = soleguard::tables::shipped_for(sole) {
         return Ok(f(&t));
     }
-    let Some(TableShape::Rectangle { aspect }) = shape_of(sole) else {
-        return Err("no table for this sole: polygons have the shipped CHAMFERED_RECT and SHOE_HEXAGON tables (similar polygons about the origin) or a table built from a spec (tables/README.md); use \"model\": \"exact\"".into());
+    // Run-time tables by their shape: a rectangle's aspect ratio, or a polygon's outline.
+    let key = match shape_of(sole) {
+        Some(TableShape::Rectangle { aspect }) => format!("rect {:08x}", aspect.to_bits()),
+        Some(TableShape::Polygon { .. }) => {
+            crate::table_cache::cache_file_name(sole, &crate::replay::runtime_budget())
+        }
+        _ => return Err("no table for this sole (a polygon without a table outline)".into()),
     };
     let owned = {
         let mut c = cache().lock().map_err(|_| "table cache poisoned")?;
-        match c.get(&aspect.to_bits()) {
+        match c.get(&key) {
             Some(t) => t.clone(),
             None => {
-                let budget = Budget {
-                    max_error: 1.5 * tables::RECT_PAPER_MAX_ERROR as f64,
-                    guard_fraction: 0.3,
-                    ..Budget::default()
-                };
                 let t = Arc::new(
-                    build_for(sole, &budget)
-                        .map_err(|e| format!("no certified table for w/l = {aspect}: {e:?}"))?,
+                    build_for(sole, &crate::replay::runtime_budget())
+                        .map_err(|e| format!("no certified table for {sole:?}: {e:?}"))?,
                 );
-                c.insert(aspect.to_bits(), t.clone());
+                c.insert(key, t.clone());
                 t
             }
         }

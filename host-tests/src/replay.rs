@@ -482,15 +482,6 @@ pub fn attach_monitor_with(
         attach_monitor(replay, samples, t, "tables")?;
         return attach_exact_comparison(replay, samples);
     }
-    if sole.vertices().is_some() {
-        return Err(
-            "no friction-limit table ships for this polygon (the shipped ones: the chamfered \
-             rectangle and the shoe hexagon of tables/, scaled about the origin, vertices in the \
-             same order); build one from a spec with shape = \"polygon\" (tables/README.md) or \
-             use --limit exact"
-                .into(),
-        );
-    }
     let budget = runtime_budget();
     let dir = crate::table_cache::cache_dir();
     let name = crate::table_cache::cache_file_name(sole, &budget);

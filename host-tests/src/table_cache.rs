@@ -15,7 +15,7 @@
 use crate::table_build::{build_for, shape_of};
 use soleguard::Sole;
 use soleguard::limit_table::builder::Budget;
-use soleguard::limit_table::{Axis, Outline, Segment, Table, TableShape};
+use soleguard::limit_table::{Axis, Edge, Outline, Segment, Table, TableShape};
 use std::path::{Path, PathBuf};
 
 /// The library sources the generator's output depends on (paths relative to this file).
@@ -73,9 +73,33 @@ impl Fnv {
 fn template_of(sole: Sole) -> &'static Table<'static> {
     match sole {
         Sole::Circle { .. } => &soleguard::tables::CIRCLE,
-        // Polygons have no table family (the replay refuses them before asking the cache).
-        Sole::Rectangle { .. } | Sole::Polygon(_) => &soleguard::tables::RECT_PAPER,
+        Sole::Rectangle { .. } => &soleguard::tables::RECT_PAPER,
+        // The gauge and direction axes of a run-time polygon table (`table_build::build_for`).
+        Sole::Polygon(_) => &soleguard::tables::SHOE_HEXAGON,
     }
+}
+
+/// A polygon's table outline as bits (its scaled vertices and chain): similar polygons share a
+/// table, other ones never do; empty for the other shapes or a polygon without an outline.
+fn outline_bits(sole: Sole) -> Vec<u32> {
+    let Sole::Polygon(ref p) = sole else {
+        return Vec::new();
+    };
+    let Ok(r) = soleguard::limit_table::outline::reference(p.vertices()) else {
+        return Vec::new();
+    };
+    let o = r.outline();
+    let mut bits: Vec<u32> = o.vertices.iter().flatten().map(|x| x.to_bits()).collect();
+    for e in o.chain {
+        for x in [e.start, e.end, e.gauge, e.along].iter().flatten() {
+            bits.push(x.to_bits());
+        }
+    }
+    let closed = r.fold == [false, false];
+    for seg in crate::table_build::chain_axis(r.m, closed) {
+        bits.extend([seg.start.to_bits(), seg.end.to_bits(), u32::from(seg.cells)]);
+    }
+    bits
 }
 
 /// The generator version: a hash of the crate version, the generator's sources, the template's
@@ -95,6 +119,11 @@ pub fn generator_version(sole: Sole, budget: &Budget) -> u64 {
         h.piece(grid.as_bytes());
     }
     h.piece(format!("{budget:?}").as_bytes());
+    let outline: Vec<u8> = outline_bits(sole)
+        .iter()
+        .flat_map(|b| b.to_le_bytes())
+        .collect();
+    h.piece(&outline);
     h.0
 }
 
@@ -107,8 +136,10 @@ pub fn cache_file_name(sole: Sole, budget: &Budget) -> String {
         Some(TableShape::Rectangle { aspect }) => {
             format!("rect-{:08x}-{v:016x}.bin", aspect.to_bits())
         }
-        // No table family (a polygon): the name is never used for a build.
-        Some(TableShape::Polygon { .. }) | None => format!("none-{v:016x}.bin"),
+        // The outline is in the version hash: one file per polygon up to scale.
+        Some(TableShape::Polygon { .. }) => format!("polygon-{v:016x}.bin"),
+        // No table outline (an invalid polygon): the name is never used for a build.
+        None => format!("none-{v:016x}.bin"),
     }
 }
 
@@ -284,10 +315,20 @@ impl Writer {
                 self.u8(1);
                 self.f32(aspect);
             }
-            // Not built at run time (no outline in the format): never decoded.
-            TableShape::Polygon { .. } => {
+            TableShape::Polygon { fold } => {
                 self.u8(2);
-                self.f32(0.0);
+                self.f32(f32::from(u8::from(fold[0]) | (u8::from(fold[1]) << 1)));
+                self.len(t.outline.vertices.len());
+                for v in t.outline.vertices {
+                    self.f32(v[0]);
+                    self.f32(v[1]);
+                }
+                self.len(t.outline.chain.len());
+                for e in t.outline.chain {
+                    for x in [e.start, e.end, e.gauge, e.along].iter().flatten() {
+                        self.f32(*x);
+                    }
+                }
             }
         }
         self.u16(t.rotation_sub);
@@ -375,9 +416,33 @@ impl Reader<'_> {
         Some(Axis::new(Box::leak(v.into_boxed_slice())))
     }
     fn part(&mut self) -> Option<Table<'static>> {
-        let shape = match (self.u8()?, self.f32()?) {
-            (0, _) => TableShape::Circle,
-            (1, aspect) => TableShape::Rectangle { aspect },
+        let (shape, outline) = match (self.u8()?, self.f32()?) {
+            (0, _) => (TableShape::Circle, Outline::NONE),
+            (1, aspect) => (TableShape::Rectangle { aspect }, Outline::NONE),
+            (2, bits) if (0.0..=3.0).contains(&bits) && bits.fract() == 0.0 => {
+                let b = bits as u8;
+                let fold = [b & 1 == 1, b & 2 == 2];
+                let n = self.len()?;
+                let vertices = (0..n)
+                    .map(|_| Some([self.f32()?, self.f32()?]))
+                    .collect::<Option<Vec<_>>>()?;
+                let n = self.len()?;
+                let mut chain = Vec::with_capacity(n);
+                for _ in 0..n {
+                    let mut pair = || Some([self.f32()?, self.f32()?]);
+                    chain.push(Edge {
+                        start: pair()?,
+                        end: pair()?,
+                        gauge: pair()?,
+                        along: pair()?,
+                    });
+                }
+                let outline = Outline {
+                    vertices: Box::leak(vertices.into_boxed_slice()),
+                    chain: Box::leak(chain.into_boxed_slice()),
+                };
+                (TableShape::Polygon { fold }, outline)
+            }
             _ => return None,
         };
         let rotation_sub = self.u16()?;
@@ -397,7 +462,7 @@ impl Reader<'_> {
             value_scale,
             values: Box::leak(values.into_boxed_slice()),
             rim: &[],
-            outline: Outline::NONE,
+            outline,
         })
     }
 }
@@ -454,6 +519,35 @@ mod tests {
         assert!(decode(&bytes[..bytes.len() - 1], "k").is_none());
         let bytes = encode(&Entry::Failed("Generate".into()), "k");
         assert!(matches!(decode(&bytes, "k"), Some(Entry::Failed(e)) if e == "Generate"));
+    }
+
+    #[test]
+    fn a_polygon_table_round_trips_with_its_outline() {
+        for t in [
+            soleguard::tables::SHOE_HEXAGON,
+            soleguard::tables::CHAMFERED_RECT,
+        ] {
+            let bytes = encode(&Entry::Built(t, "c".into()), "k");
+            let Some(Entry::Built(back, _)) = decode(&bytes, "k") else {
+                panic!("no table back");
+            };
+            assert_eq!(format!("{back:?}"), format!("{t:?}"));
+            assert_eq!(back.outline, t.outline);
+            assert_eq!(back.rim[0].outline, t.outline);
+        }
+    }
+
+    #[test]
+    fn polygon_keys_differ_by_outline_not_scale() {
+        use crate::figures::{chamfered_rectangle, shoe_hexagon};
+        let b = Budget::default();
+        let hex = cache_file_name(shoe_hexagon(), &b);
+        assert!(hex.starts_with("polygon-"), "{hex}");
+        assert_eq!(hex, cache_file_name(shoe_hexagon().scaled(2.0), &b));
+        assert_ne!(hex, cache_file_name(chamfered_rectangle(), &b));
+        let v = shoe_hexagon().vertices().unwrap().to_vec();
+        let moved: Vec<[f64; 2]> = v.iter().map(|p| [p[0] - 0.01, p[1]]).collect();
+        assert_ne!(hex, cache_file_name(Sole::polygon(&moved).unwrap(), &b));
     }
 
     /// A cached failure comes back as the error, without a build.

@@ -22,7 +22,7 @@ fn monitor_and_status_fit_the_budget() {
     );
     assert!(firmware <= 512, "Monitor is {firmware} B");
     // A polygon sole needs room for its vertices in the tip test: 12 B each, outside the budget
-    // (no polygon table ships yet, so the firmware monitor takes no polygon).
+    // (the default monitor takes no polygon; `PolygonMonitor` does, with the polygon tables).
     let polygon = size_of::<soleguard::PolygonMonitor<LimitTable<'static>>>();
     println!("size_of: PolygonMonitor<LimitTable> = {polygon} B (16 vertices)");
     assert!(polygon <= firmware + 12 * soleguard::model::sole::MAX_VERTICES);

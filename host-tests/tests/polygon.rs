@@ -363,3 +363,48 @@ fn polygon_tip_margin_is_the_edge_distance_over_the_inradius() {
     assert!((s.tip_margin - 0.01).abs() < 1e-6, "{s:?}");
     assert!((s.tip_margin_normalized - 0.2).abs() < 1e-5, "{s:?}");
 }
+
+/// A polygon with no shipped table (an asymmetric pentagon, no fold: a closed chain of 5
+/// segments on uniform cells) gets one built and certified at run time, and it is never below
+/// the exact model on random loads over the whole sole, rim band included; the cache gives the
+/// same table back.
+#[test]
+fn a_run_time_polygon_table_is_certified_and_cached() {
+    use soleguard_host_tests::replay::runtime_budget;
+    use soleguard_host_tests::table_cache::table_for;
+    use soleguard_host_tests::validate::{LoadKind, validate};
+    let pentagon = Sole::polygon(&[
+        [-0.06, -0.04],
+        [0.12, -0.05],
+        [0.18, 0.0],
+        [0.12, 0.055],
+        [-0.06, 0.04],
+    ])
+    .unwrap();
+    assert!(tables::shipped_for(pentagon).is_none());
+    let dir = std::env::temp_dir().join(format!("soleguard-polygon-rt-{}", std::process::id()));
+    let budget = runtime_budget();
+    let (built, notes) = table_for(pentagon, &budget, &dir);
+    assert!(notes.is_empty(), "{notes:?}");
+    let built = built.unwrap();
+    assert!(!built.from_cache);
+    assert!(
+        built.certificate.contains("max_error"),
+        "{}",
+        built.certificate
+    );
+    println!("run-time pentagon table: {}", built.certificate);
+    let table: &'static soleguard::limit_table::Table<'static> = Box::leak(Box::new(built.table));
+    let limit = LimitTable::for_sole(table, pentagon).unwrap();
+    for (kind, n) in [(LoadKind::Surface, 40_000), (LoadKind::Direction, 800)] {
+        let v = validate(&limit, pentagon, kind, n, 2, 21);
+        assert_eq!(v.below_exact, 0, "{kind:?}: {v:?}");
+        assert_eq!(v.unanswered, 0, "{kind:?}: {v:?}");
+        assert!(v.model_unanswered <= n / 50, "{kind:?}: {v:?}");
+    }
+    let (again, _) = table_for(pentagon, &budget, &dir);
+    let again = again.unwrap();
+    assert!(again.from_cache);
+    assert_eq!(format!("{:?}", again.table), format!("{:?}", built.table));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -56,7 +56,8 @@ fn error(
             );
             ([rad * th.cos(), rad * th.sin()], r)
         }
-        Sole::Polygon(_) => return Err("no polygon tables".into()),
+        // Polygon tables: `tables_continuum.rs` and `polygon.rs`.
+        Sole::Polygon(_) => return Err("not drawn here".into()),
     };
     let c = Contact::new(sole, mu, fz, zmp, PressureLaw::Clipped).map_err(|e| format!("{e:?}"))?;
     let w = [

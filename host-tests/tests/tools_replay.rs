@@ -747,6 +747,36 @@ fn extreme_row_gives_a_defined_result() {
     }
 }
 
+/// The real stances on a shod foot's outline, the shipped shoe hexagon (heel 6 cm behind the
+/// ankle), through the firmware's polygon table: never below the exact model, rarely different.
+#[test]
+fn real_stances_on_the_shipped_hexagon_table() {
+    let hex = soleguard_host_tests::figures::shoe_hexagon();
+    let text = format!(
+        "polygon:{}",
+        hex.vertices()
+            .unwrap()
+            .iter()
+            .map(|[x, y]| format!("{x},{y}"))
+            .collect::<Vec<_>>()
+            .join(";")
+    );
+    for f in real_files() {
+        let path = f.to_str().unwrap();
+        let v = replay_json(&[
+            path, "--frame", "ground", "--axes", "y,-x,z", "--origin", "auto", "--sole", &text,
+            "--mu", "0.6", "--fz-min", "20", "--limit", "tables",
+        ]);
+        assert_eq!(count(&v, "table_under_exact_samples"), 0, "{path}: {v}");
+        let k = count(&v, "table_exact_disagreements");
+        // The table over-reports (up to 6 % inside 95 % of the way to the edge), so a slip episode
+        // may start a few samples earlier than the exact monitor's: measured 0, 0 and 28 of
+        // 1 265, 1 535 and 1 605 samples (a coupled slip on force plate 4).
+        assert!(k * 100 <= 3 * rows_of(&f), "{path}: {k} disagreements");
+        assert_eq!(count(&v, "exact_out_of_range_samples"), 0, "{path}: {v}");
+    }
+}
+
 #[test]
 fn a_sole_file_is_the_same_sole_as_its_text() {
     // A chamfered 0.2 m x 0.1 m rectangle (15 mm chamfers), as vertex lines and as --sole text.

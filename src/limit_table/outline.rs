@@ -13,7 +13,7 @@
 //! Chain segments meet at grid nodes (`s` integer), so the kink of the map at a vertex's ray is
 //! never inside a table cell.
 
-use crate::model::sole::MAX_VERTICES;
+use crate::model::sole::{MAX_VERTICES, Sole, SoleError};
 
 /// Most segments of a chain: the polygon's edges, plus one where a fold's ray splits an edge.
 pub const MAX_CHAIN: usize = MAX_VERTICES + 1;
@@ -142,6 +142,102 @@ impl Outline<'_> {
                 && near(dot(e.along, e.end), 1.0)
         })
     }
+}
+
+/// A polygon's outline as its table stores it, built from the sole's vertices ([`reference`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference {
+    /// The vertices scaled to largest distance 1 from the origin, rounded to `f32` (the first
+    /// `n`).
+    pub vertices: [[f32; 2]; MAX_VERTICES],
+    /// Number of vertices.
+    pub n: usize,
+    /// The boundary chain of the folded ZMP region (the first `m`).
+    pub chain: [Edge; MAX_CHAIN],
+    /// Number of chain segments.
+    pub m: usize,
+    /// The mirror folds: `[x → −x, y → −y]`.
+    pub fold: [bool; 2],
+    /// The lever arm `L` the vertices were divided by (m).
+    pub lever_arm: f64,
+}
+
+impl Reference {
+    /// The outline borrowing this reference's arrays.
+    pub fn outline(&self) -> Outline<'_> {
+        Outline {
+            vertices: &self.vertices[..self.n],
+            chain: &self.chain[..self.m],
+        }
+    }
+}
+
+/// Why a polygon has no table outline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OutlineError {
+    /// The vertices are not a valid sole.
+    Sole(SoleError),
+    /// Scaled to largest distance 1 and rounded to `f32`, they are not a valid sole any more.
+    F32(SoleError),
+    /// A chain segment's line passes through the origin (not observed for a valid sole).
+    Chain,
+}
+
+impl core::fmt::Display for OutlineError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            OutlineError::Sole(e) => write!(f, "the vertices are not a valid sole: {e}"),
+            OutlineError::F32(e) => write!(
+                f,
+                "the vertices scaled to largest distance 1 are not a valid sole in f32: {e}"
+            ),
+            OutlineError::Chain => f.write_str("a chain segment passes through the origin"),
+        }
+    }
+}
+
+impl core::error::Error for OutlineError {}
+
+/// The table outline of the polygon `v` (m, sole frame): the vertices scaled to largest
+/// distance 1 and rounded to `f32` (the exact model's reference polygon is that rounded one, so
+/// model and lookup see the same sole), the mirror folds the vertex set has (within `1e-9` of
+/// `L`), and the chain of the folded region. `build.rs` and the host tools both build tables
+/// from it.
+pub fn reference(v: &[[f64; 2]]) -> Result<Reference, OutlineError> {
+    let sole = Sole::polygon(v).map_err(OutlineError::Sole)?;
+    let l = sole.lever_arm();
+    let n = v.len();
+    let mut vertices = [[0.0f32; 2]; MAX_VERTICES];
+    let mut unit = [[0.0f64; 2]; MAX_VERTICES];
+    for ((o, u), p) in vertices.iter_mut().zip(unit.iter_mut()).zip(v) {
+        *o = [(p[0] / l) as f32, (p[1] / l) as f32];
+        *u = [o[0] as f64, o[1] as f64];
+    }
+    let unit = &unit[..n];
+    Sole::polygon(unit).map_err(OutlineError::F32)?;
+    let fold = mirror_folds(unit, 1e-9);
+    let mut points = [[0.0f64; 2]; MAX_CHAIN + 1];
+    let count = chain_points(unit, fold, &mut points);
+    let mut chain = [Edge {
+        start: [0.0; 2],
+        end: [0.0; 2],
+        gauge: [0.0; 2],
+        along: [0.0; 2],
+    }; MAX_CHAIN];
+    let mut m = 0;
+    for w in points[..count].windows(2) {
+        let slot = chain.get_mut(m).ok_or(OutlineError::Chain)?;
+        *slot = Edge::between(w[0], w[1]).ok_or(OutlineError::Chain)?;
+        m += 1;
+    }
+    Ok(Reference {
+        vertices,
+        n,
+        chain,
+        m,
+        fold,
+        lever_arm: l,
+    })
 }
 
 /// Which mirror symmetries of the polygon `vertices` (sole frame) the table folds:
