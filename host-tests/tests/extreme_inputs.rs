@@ -371,6 +371,21 @@ fn eval_line() -> impl Strategy<Value = String> {
             prop_oneof![Just("exact"), Just("table")]
         )
             .prop_map(move |(l, m)| (json!({"rect": {"l": l, "w": l * paper}}), l, m)),
+        // The shipped shoe hexagon at any scale (its table serves every similar polygon).
+        (
+            mixed(1e-2, 1e2, false),
+            prop_oneof![Just("exact"), Just("table")]
+        )
+            .prop_map(|(k, m)| {
+                let shoe = soleguard_host_tests::figures::shoe_hexagon();
+                let v: Vec<[f64; 2]> = shoe
+                    .vertices()
+                    .unwrap()
+                    .iter()
+                    .map(|[x, y]| [x * k, y * k])
+                    .collect();
+                (json!({"polygon": {"v": v}}), 0.1 * k, m)
+            }),
     ];
     let query = prop_oneof![
         (
