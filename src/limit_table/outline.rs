@@ -97,12 +97,11 @@ impl Outline<'_> {
     /// The ZMP (lengths in `L`) at table coordinates `z = [t, s]`, in `f64`.
     pub fn position(&self, z: [f64; 2]) -> [f64; 2] {
         let m = self.chain.len();
-        if m == 0 {
-            return [f64::NAN; 2];
-        }
-        let k = (libm::floor(z[1]).max(0.0) as usize).min(m - 1);
+        let k = (libm::floor(z[1]).max(0.0) as usize).min(m.saturating_sub(1));
         let f = z[1] - k as f64;
-        let e = &self.chain[k];
+        let Some(e) = self.chain.get(k) else {
+            return [f64::NAN; 2];
+        };
         let (a, b) = (e.start.map(f64::from), e.end.map(f64::from));
         [
             z[0] * (a[0] + f * (b[0] - a[0])),
@@ -132,7 +131,7 @@ impl Outline<'_> {
         self.chain.iter().enumerate().all(|(j, e)| {
             let linked = match self.chain.get(j + 1) {
                 Some(next) => next.start == e.end,
-                None => !closed || self.chain[0].start == e.end,
+                None => !closed || self.chain.first().is_some_and(|c| c.start == e.end),
             };
             [e.start, e.end, e.gauge, e.along].iter().all(finite)
                 && linked

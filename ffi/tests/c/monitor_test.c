@@ -132,7 +132,8 @@ static void error_paths(void) {
   bad.sole_size[0] = -0.1f;
   CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
   CHECK(why == SOLEGUARD_CONFIG_ERROR_SOLE_NON_POSITIVE);
-  /* A polygon sole: a valid one has no table yet; a clockwise one is named as such. */
+  /* A polygon sole: the shipped shoe hexagon's table serves the shoe; the same outline about
+     another origin has none; a clockwise one is named as such. */
   {
     static const float shoe[6][2] = {{-0.06f, -0.035f}, {0.08f, -0.05f}, {0.19f, -0.03f},
                                      {0.19f, 0.03f},    {0.08f, 0.05f},  {-0.06f, 0.035f}};
@@ -142,6 +143,11 @@ static void error_paths(void) {
     for (int k = 0; k < 6; k++) {
       bad.sole_vertices[k][0] = shoe[k][0];
       bad.sole_vertices[k][1] = shoe[k][1];
+    }
+    CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_OK);
+    CHECK(why == SOLEGUARD_CONFIG_ERROR_NONE);
+    for (int k = 0; k < 6; k++) {
+      bad.sole_vertices[k][0] = shoe[k][0] - 0.02f;
     }
     CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
     CHECK(why == SOLEGUARD_CONFIG_ERROR_NO_TABLE);
