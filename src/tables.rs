@@ -150,7 +150,11 @@ impl<'a> LimitTable<'a> {
     /// normal force `fz` (N) at ZMP `zmp` (m): never below the exact model's for a ZMP strictly
     /// inside the sole (see [`Table::utilization`]); `None` for `fz ≤ 0` or `fz = ∞`, other
     /// non-finite input, a ZMP on or outside the sole's edge, or a result beyond `f32`.
-    #[inline]
+    ///
+    /// Always inlined, as is [`SlipLimit::mu_required`]: a firmware that runs monitors of two
+    /// vertex capacities (`Monitor` and `PolygonMonitor`) calls it from two update functions,
+    /// and an out-of-line copy would cost every sample a call (≈ 30 instructions on a Cortex-M4).
+    #[inline(always)]
     pub fn utilization(&self, zmp: [f32; 2], force: [f32; 2], mz: f32, fz: f32) -> Option<f32> {
         // Positive and finite: the bit patterns 1 ..= f32::MAX (NaN, ±∞, ±0 and negatives are
         // outside; `fz = ∞` would scale every load to 0). One integer compare.
@@ -167,7 +171,7 @@ impl<'a> LimitTable<'a> {
 }
 
 impl SlipLimit for LimitTable<'_> {
-    #[inline]
+    #[inline(always)]
     fn mu_required(&self, q: &SlipQuery) -> Option<f32> {
         self.utilization(q.zmp, q.force, q.mz, q.fz)
     }

@@ -9,7 +9,9 @@
 //!
 //! Expected events: the same dequantised `f32` samples, the same `Monitor` and configuration as
 //! the firmware, but with the exact `f64` model (`ExactLimit`) answering the slip question
-//! instead of the tables. Computed here on the host, at build time, never written by hand.
+//! instead of the tables. Computed here on the host, at build time, never written by hand. A
+//! polygon sole runs, as on the firmware, on a monitor with room for its vertices
+//! (`PolygonMonitor`); rectangles and circles on the default `Monitor`.
 
 use std::{
     env,
@@ -18,8 +20,11 @@ use std::{
     path::{Path, PathBuf},
 };
 
+use soleguard::model::sole::MAX_VERTICES;
+use soleguard::monitor::DEFAULT_EVENT_CAPACITY;
 use soleguard::{
-    Config, ExactLimit, Fault, Monitor, Mounting, Sample, SlipKind, Sole, State, Wrench,
+    Config, Event, ExactLimit, Fault, Monitor, Mounting, Sample, SlipKind, Sole, State, Status,
+    Wrench,
 };
 use soleguard_logs::mounting::{mounting_f32, mounting_path, parse_generator, parse_mounting};
 use soleguard_logs::trace::{TraceSample, read_trace};
@@ -124,6 +129,26 @@ fn sample(t_us: u32, raw: &[i16; 6], scale: &[f32; 6]) -> Sample {
     }
 }
 
+/// Runs `samples` through a monitor with room for `V` vertices built from `config`; calls
+/// `on_status` with each status and returns the events, in order.
+fn exact_events<const V: usize>(
+    name: &str,
+    config: Config<ExactLimit>,
+    samples: impl Iterator<Item = Sample>,
+    mut on_status: impl FnMut(&Status),
+) -> Vec<Event> {
+    let mut monitor: Monitor<ExactLimit, DEFAULT_EVENT_CAPACITY, V> =
+        Monitor::new(config).unwrap_or_else(|e| panic!("{name}: config rejected: {e:?}"));
+    let mut expected = Vec::new();
+    for s in samples {
+        let status = monitor.update(s);
+        expected.extend(monitor.drain_events());
+        on_status(&status);
+    }
+    assert_eq!(monitor.dropped_events(), 0, "{name}: event queue overflow");
+    expected
+}
+
 fn prepare(name: &str, rows: &[TraceSample], setup: Setup) -> Prepared {
     let Setup {
         mounting,
@@ -140,35 +165,40 @@ fn prepare(name: &str, rows: &[TraceSample], setup: Setup) -> Prepared {
         mu32,
         mounting32,
     );
-    let mut monitor: Monitor<ExactLimit> =
-        Monitor::new(config).unwrap_or_else(|e| panic!("{name}: config rejected: {e:?}"));
-    let mut expected = Vec::new();
     let sole64 = sole32.cast::<f64>();
+    let is_rectangle = matches!(sole32, Sole::Rectangle { .. });
     let (mut contact_samples, mut outside) = (0, [(0, 0); 2]);
-    for (t, r) in t_us.iter().zip(&raw) {
-        let status = monitor.update(sample(*t, r, &scale));
-        expected.extend(monitor.drain_events());
-        if status.state.in_contact() {
-            contact_samples += 1;
-            let f = status.wrench.force.map(f64::from);
-            let m = status.wrench.moment.map(f64::from);
-            let zmp = [-m[1] / f[2], m[0] / f[2]];
-            for (mu, (cwc_out, ellipsoid_out)) in [mu32, mu32 * CHECK_MU_FRACTION]
-                .into_iter()
-                .zip(&mut outside)
-            {
-                let mu = f64::from(mu);
-                let cwc = baselines::contact_wrench_cone(&sole64, mu, f, m);
-                *cwc_out += u32::from(cwc == Some(false));
-                let u =
-                    baselines::ellipsoid_utilization(&sole64, mu, f[2], zmp, [f[0], f[1]], m[2]);
-                // NaN counts as outside, as `u ≤ 1` fails for it.
-                *ellipsoid_out += u32::from(u.partial_cmp(&1.0).is_none_or(|o| o.is_gt()));
-            }
+    let on_status = |status: &Status| {
+        if !status.state.in_contact() {
+            return;
         }
-    }
-    let outside = matches!(sole32, Sole::Rectangle { .. }).then_some(outside);
-    assert_eq!(monitor.dropped_events(), 0, "{name}: event queue overflow");
+        contact_samples += 1;
+        // The baselines are rectangle-only (the contact wrench cone's closed form).
+        if !is_rectangle {
+            return;
+        }
+        let f = status.wrench.force.map(f64::from);
+        let m = status.wrench.moment.map(f64::from);
+        let zmp = [-m[1] / f[2], m[0] / f[2]];
+        for (mu, (cwc_out, ellipsoid_out)) in [mu32, mu32 * CHECK_MU_FRACTION]
+            .into_iter()
+            .zip(&mut outside)
+        {
+            let mu = f64::from(mu);
+            let cwc = baselines::contact_wrench_cone(&sole64, mu, f, m);
+            *cwc_out += u32::from(cwc == Some(false));
+            let u = baselines::ellipsoid_utilization(&sole64, mu, f[2], zmp, [f[0], f[1]], m[2]);
+            // NaN counts as outside, as `u ≤ 1` fails for it.
+            *ellipsoid_out += u32::from(u.partial_cmp(&1.0).is_none_or(|o| o.is_gt()));
+        }
+    };
+    let samples = t_us.iter().zip(&raw).map(|(t, r)| sample(*t, r, &scale));
+    let expected = if sole32.vertices().is_some() {
+        exact_events::<MAX_VERTICES>(name, config, samples, on_status)
+    } else {
+        exact_events::<0>(name, config, samples, on_status)
+    };
+    let outside = is_rectangle.then_some(outside);
     Prepared {
         name: name.into(),
         sole: sole32,
@@ -241,12 +271,18 @@ fn state_src(s: State) -> String {
     }
 }
 
+/// Rust source for a trace's sole (`src/trace.rs`'s `TraceSole`): a polygon as its `f32`
+/// vertices and the inradius the host computed from them, which the firmware checks its own
+/// `Sole::polygon` against.
 fn sole_src(s: Sole<f32>) -> String {
     match s {
-        Sole::Circle { r } => format!("Sole::Circle {{ r: {r:?} }}"),
-        Sole::Rectangle { l, w } => format!("Sole::Rectangle {{ l: {l:?}, w: {w:?} }}"),
-        // The board runs on the shipped tables, and no polygon table ships yet.
-        Sole::Polygon(_) => panic!("qemu-f405 traces: polygon soles need a polygon table"),
+        Sole::Circle { r } => format!("TraceSole::Circle {{ r: {r:?} }}"),
+        Sole::Rectangle { l, w } => format!("TraceSole::Rectangle {{ l: {l:?}, w: {w:?} }}"),
+        Sole::Polygon(p) => format!(
+            "TraceSole::Polygon {{ vertices: &{:?}, inradius: {:?} }}",
+            p.vertices(),
+            p.inradius()
+        ),
     }
 }
 

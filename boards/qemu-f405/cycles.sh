@@ -3,10 +3,10 @@
 # arm-none-eabi-objdump + arm-none-eabi-addr2line from binutils-arm-none-eabi, `scripts/setup.sh arm`).
 #
 # The measured run (`cargo run --release`, run.sh) logs the worst contact sample per sole shape
-# ("worst circle: TRACE sample N ...", "worst rectangle: ..."). For each, this script boots the
-# same ELF again in probe mode (semihosting command line `probe TRACE N`, src/probe.rs): the
-# firmware replays TRACE up to sample N and runs that sample's update + event drain once between
-# two calls of `probe_marker`. QEMU logs every executed translation block (`-d in_asm,exec,nochain`);
+# ("worst circle: TRACE sample N ...", "worst rectangle: ...", "worst polygon: ..."). For each,
+# this script boots the same ELF again in probe mode (semihosting command line `probe TRACE N`,
+# src/probe.rs): the firmware replays TRACE up to sample N and runs that sample's update + event
+# drain once between two calls of `probe_marker`. QEMU logs every executed translation block (`-d in_asm,exec,nochain`);
 # the blocks between the markers, mapped to the ELF's disassembly, give the instructions that
 # sample executes, one by one: their count (compared with the SysTick figure), the `vdiv.f32` and
 # `vsqrt.f32` among them, loads, stores, taken branches, and the functions (inlined ones included)
@@ -128,12 +128,14 @@ print(f"cycles: {shape} worst {trace} sample {index}: {n} instructions executed 
 print(f"cycles: {shape} estimate = {n} + 13*{div} (vdiv/vsqrt 14 cycles, all else 1) = {est} cycles "
       f"= {est / 168:.2f} us at 168 MHz; with 2-cycle loads, N+1 LDM/STM and 3-cycle taken branches: "
       f"{upper} cycles = {upper / 168:.2f} us")
-# Static mix of the out-of-line per-sample function (everything it inlines), for comparison.
-ut = [a for a, n in funcs if n.endswith("::update_table")]
+# Static mix of the out-of-line per-sample function (everything it inlines), for comparison:
+# `update_polygon_table` for a polygon sole (the monitor with room for its vertices).
+fn_name = "::update_polygon_table" if shape == "polygon" else "::update_table"
+ut = [a for a, n in funcs if n.endswith(fn_name)]
 if ut:
     end = next(a for a, _ in funcs if a > ut[0])
     body = [insns[a][0].split(".")[0] for a in insns if ut[0] <= a < end]
-    print(f"cycles: {shape} static: update_table is {len(body)} instructions in flash, "
+    print(f"cycles: {shape} static: {fn_name[2:]} is {len(body)} instructions in flash, "
           f"{body.count('vdiv')} vdiv.f32 and {body.count('vsqrt')} vsqrt.f32 in it; "
           f"this sample executed {len(set(a for a in executed if ut[0] <= a < end))} of them")
 # The functions the path went through (inline frames included), instructions per function.
@@ -162,5 +164,5 @@ def short(f):
 print(f"cycles: {shape} path (instructions per function, inlined callees included): "
       + ", ".join(f"{short(f)} {per[f]}" for f in interesting[:16]))
 PY
-done < <(sed -n 's/.*worst \(circle\|rectangle\): \([^ ]*\) sample \([0-9]*\) t=[0-9]*us: \([0-9]*\) instructions.*/\1 \2 \3 \4/p' "$log")
-[ "$found" -eq 1 ] || { echo "cycles.sh: no 'worst circle:' / 'worst rectangle:' line in $log" >&2; exit 1; }
+done < <(sed -n 's/.*worst \(circle\|rectangle\|polygon\): \([^ ]*\) sample \([0-9]*\) t=[0-9]*us: \([0-9]*\) instructions.*/\1 \2 \3 \4/p' "$log")
+[ "$found" -eq 1 ] || { echo "cycles.sh: no 'worst circle:' / 'worst rectangle:' / 'worst polygon:' line in $log" >&2; exit 1; }

@@ -1,4 +1,10 @@
-//! Synthetic ankle F/T traces for the paper's experiments (Sect. 4.2–4.3) and a rectangular-foot walk.
+//! Synthetic ankle F/T traces for the paper's experiments (Sect. 4.2–4.3), a rectangular-foot
+//! walk and a shoe-sole walk with a spin turn.
+//!
+//! The walks ([`walk_ground_wrench`]): four stances, the ZMP rolling from the heel to the toe
+//! in each ([`Rollover`]), a double-hump normal force, braking then propulsion and a small free
+//! moment; on the shoe sole (a convex hexagon, origin at the ankle) one stance adds a spin on
+//! the ball of the foot ([`Spin`]) whose yaw moment exceeds the friction limit of `μ = 0.3`.
 //!
 //! The turning-around gait: an 18 kg robot stands on one circular foot (R = 0.12 m) and turns its
 //! body 180° clockwise about it with a raised-cosine acceleration, a cruise and a mirrored
@@ -66,15 +72,20 @@ pub enum Scenario {
     TurnFastMu025Comp,
     /// Rectangular foot walking straight, ZMP heel to toe in every stance, μ = 0.60.
     WalkRect,
+    /// Shoe-hexagon sole ([`crate::figures::shoe_hexagon`], origin at the ankle) walking on a
+    /// slippery floor, μ = 0.30, ZMP heel to toe in every stance; in the third stance the robot
+    /// spins on its forefoot: a yaw moment beyond the friction limit, a rotational slip.
+    WalkShoeSpinMu030,
 }
 
 impl Scenario {
     /// All bundled scenarios.
-    pub const ALL: [Scenario; 4] = [
+    pub const ALL: [Scenario; 5] = [
         Scenario::TurnSlowMu060,
         Scenario::TurnFastMu025,
         Scenario::TurnFastMu025Comp,
         Scenario::WalkRect,
+        Scenario::WalkShoeSpinMu030,
     ];
 
     /// File stem in `traces/`.
@@ -84,6 +95,7 @@ impl Scenario {
             Scenario::TurnFastMu025 => "turn-fast-mu025",
             Scenario::TurnFastMu025Comp => "turn-fast-mu025-comp",
             Scenario::WalkRect => "walk-rect",
+            Scenario::WalkShoeSpinMu030 => "walk-shoe-spin-mu030",
         }
     }
 
@@ -99,6 +111,7 @@ impl Scenario {
                 l: 0.104,
                 w: 0.0708,
             },
+            Scenario::WalkShoeSpinMu030 => crate::figures::shoe_hexagon(),
             _ => Sole::Circle { r: 0.12 },
         }
     }
@@ -107,18 +120,29 @@ impl Scenario {
     pub fn mu(self) -> f64 {
         match self {
             Scenario::TurnFastMu025 | Scenario::TurnFastMu025Comp => 0.25,
+            Scenario::WalkShoeSpinMu030 => 0.30,
             _ => 0.60,
         }
     }
 
     /// `true` iff the exact model should find slip somewhere in the trace.
     pub fn slip_expected(self) -> bool {
-        self == Scenario::TurnFastMu025
+        matches!(self, Scenario::TurnFastMu025 | Scenario::WalkShoeSpinMu030)
     }
 
     /// The sole as a `--sole` argument.
     pub fn sole_arg(self) -> String {
         soleguard_logs::sole::format_sole(&self.sole())
+    }
+
+    /// [`Scenario::sole_arg`] as a shell word: quoted when it holds a polygon's `;`.
+    pub fn sole_arg_shell(self) -> String {
+        let arg = self.sole_arg();
+        if arg.contains(';') {
+            format!("'{arg}'")
+        } else {
+            arg
+        }
     }
 }
 
@@ -223,7 +247,7 @@ impl TurnParams {
                 compensation: Some((0.03, 110.0)),
                 ..fast
             }),
-            Scenario::WalkRect => None,
+            Scenario::WalkRect | Scenario::WalkShoeSpinMu030 => None,
         }
     }
 }
@@ -356,9 +380,143 @@ pub fn turn_ground_wrench(p: &TurnParams, t: f64, phases: [f64; 2]) -> Wrench {
     Wrench::new([force[0], force[1], fz], [cop[1] * fz, -cop[0] * fz, mz_o])
 }
 
-/// Ground-reaction wrench on a rectangular foot walking straight at time `t` (sole frame, about o).
-pub fn walk_ground_wrench(t: f64) -> Wrench {
-    let (first_swing, stance, swing) = (0.2, 0.7, 0.5);
+/// A yaw-moment episode in one stance of a walk: the robot spins on the stance foot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spin {
+    /// The stance it happens in (0-based).
+    pub stance: u32,
+    /// Start and end of the episode as fractions of the stance.
+    pub window: [f64; 2],
+    /// Peak yaw moment about the ZMP added to the free moment (N·m); the episode is
+    /// `peak · sin²(π (u − start) / (end − start))` over the window.
+    pub peak: f64,
+}
+
+/// How the ZMP moves along the sole's x axis in a stance (`u` from 0 at heel strike to 1 at
+/// toe-off).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rollover {
+    /// `x = heel + travel · (u/2 + (3u² − 2u³)/2)`: steadily from the heel to the toe.
+    Steady {
+        /// ZMP x at heel strike (m).
+        heel: f64,
+        /// ZMP travel to toe-off (m).
+        travel: f64,
+    },
+    /// Quickly off the heel, a dwell under the ball of the foot, then a roll onto the toe as the
+    /// load comes off: `heel + (ball − heel)(1 − (1 − u/u_b)²)` up to `u_b`, then
+    /// `ball + (toe − ball) s²` with `s = (u − u_b)/(1 − u_b)` (continuous slope, zero at `u_b`).
+    /// It keeps the ankle moment `x Fz` within an ankle sensor's range on a sole that reaches far
+    /// in front of the ankle.
+    Forefoot {
+        /// ZMP x at heel strike (m).
+        heel: f64,
+        /// ZMP x under the ball of the foot, reached at `ball_u` (m).
+        ball: f64,
+        /// Stance fraction at which the ZMP reaches the ball.
+        ball_u: f64,
+        /// ZMP x at toe-off (m).
+        toe: f64,
+    },
+}
+
+impl Rollover {
+    /// ZMP x (m) at stance fraction `u`.
+    pub fn x(&self, u: f64) -> f64 {
+        match *self {
+            Rollover::Steady { heel, travel } => {
+                heel + travel * (0.5 * u + 0.5 * (3.0 * u * u - 2.0 * u * u * u))
+            }
+            Rollover::Forefoot {
+                heel,
+                ball,
+                ball_u,
+                toe,
+            } => {
+                if u < ball_u {
+                    let s = 1.0 - u / ball_u;
+                    heel + (ball - heel) * (1.0 - s * s)
+                } else {
+                    let s = (u - ball_u) / (1.0 - ball_u);
+                    ball + (toe - ball) * s * s
+                }
+            }
+        }
+    }
+}
+
+/// Time before a walk's first stance (s).
+pub const WALK_FIRST_SWING: f64 = 0.2;
+/// Duration of a walk's stance (s).
+pub const WALK_STANCE: f64 = 0.7;
+/// Duration of a walk's swing between two stances (s).
+pub const WALK_SWING: f64 = 0.5;
+/// Stances in a walk.
+pub const WALK_STANCES: u32 = 4;
+
+/// Start and end (s) of stance `k` of a walk.
+pub fn walk_stance_times(k: u32) -> [f64; 2] {
+    let start = WALK_FIRST_SWING + f64::from(k) * (WALK_STANCE + WALK_SWING);
+    [start, start + WALK_STANCE]
+}
+
+/// Parameters of a straight walk: [`WALK_STANCES`] stances of [`WALK_STANCE`] after a
+/// [`WALK_FIRST_SWING`], [`WALK_SWING`] between them, 5 s in all; a double-hump normal force,
+/// braking then propulsion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkParams {
+    /// The ZMP's way from the heel to the toe.
+    pub rollover: Rollover,
+    /// Peak lateral ZMP sway (m, towards +y mid-stance).
+    pub sway: f64,
+    /// The spin episode, if any.
+    pub spin: Option<Spin>,
+}
+
+impl WalkParams {
+    /// The parameters of a bundled walking scenario.
+    pub fn for_scenario(s: Scenario) -> Option<Self> {
+        match s {
+            // Rectangle l = 0.104: ZMP from 19 mm inside the heel edge to 14 mm inside the toe edge.
+            Scenario::WalkRect => Some(WalkParams {
+                rollover: Rollover::Steady {
+                    heel: -0.085,
+                    travel: 0.175,
+                },
+                sway: 0.012,
+                spin: None,
+            }),
+            // Shoe hexagon, heel edge at x = -0.06, toe edge at x = 0.19 (origin at the ankle):
+            // ZMP from 12 mm inside the heel to 14 mm inside the toe, the ankle moment below
+            // 17 N·m (the default sensor range is 20); the third stance spins on the ball of the
+            // foot (ZMP x ≈ 0.08 to 0.10 m).
+            Scenario::WalkShoeSpinMu030 => Some(WalkParams {
+                rollover: Rollover::Forefoot {
+                    heel: -0.054,
+                    ball: 0.10,
+                    ball_u: 0.75,
+                    toe: 0.183,
+                },
+                sway: 0.008,
+                spin: Some(Spin {
+                    stance: 2,
+                    window: SPIN_WINDOW,
+                    peak: SPIN_PEAK,
+                }),
+            }),
+            _ => None,
+        }
+    }
+}
+
+/// Peak spin moment of [`Scenario::WalkShoeSpinMu030`] (N·m).
+pub const SPIN_PEAK: f64 = 4.0;
+/// The stance fractions of [`Scenario::WalkShoeSpinMu030`]'s spin.
+pub const SPIN_WINDOW: [f64; 2] = [0.45, 0.8];
+
+/// Ground-reaction wrench on a foot walking straight at time `t` (sole frame, about o).
+pub fn walk_ground_wrench(p: &WalkParams, t: f64) -> Wrench {
+    let (first_swing, stance, swing) = (WALK_FIRST_SWING, WALK_STANCE, WALK_SWING);
     let cycle = stance + swing;
     let tt = t - first_swing;
     if tt < 0.0 {
@@ -366,19 +524,26 @@ pub fn walk_ground_wrench(t: f64) -> Wrench {
     }
     let k = libm::floor(tt / cycle);
     let tau = tt - k * cycle;
-    if tau >= stance || k >= 4.0 {
+    if tau >= stance || k >= f64::from(WALK_STANCES) {
         return Wrench::default();
     }
     let u = tau / stance;
     let weight = ROBOT_MASS * G;
-    // Double-hump normal force; ZMP from heel (-0.085 m) to toe (+0.090 m), small lateral sway.
+    // Double-hump normal force; ZMP from the heel to the toe, small lateral sway.
     let fz = weight * (1.1 * libm::sin(PI * u) + 0.25 * libm::sin(3.0 * PI * u)).max(0.0);
-    let px = -0.085 + 0.175 * (0.5 * u + 0.5 * (3.0 * u * u - 2.0 * u * u * u));
-    let py = 0.012 * libm::sin(PI * u);
+    let px = p.rollover.x(u);
+    let py = p.sway * libm::sin(PI * u);
     // Braking then propulsion, a little lateral force, a small free moment.
     let fx = -0.15 * fz * libm::cos(PI * u);
     let fy = -0.03 * fz * libm::sin(PI * u);
-    let free = 0.3 * (fz / weight) * libm::sin(2.0 * PI * u);
+    let mut free = 0.3 * (fz / weight) * libm::sin(2.0 * PI * u);
+    if let Some(s) = p.spin {
+        let [a, b] = s.window;
+        if k == f64::from(s.stance) && u > a && u < b {
+            let w = libm::sin(PI * (u - a) / (b - a));
+            free += s.peak * w * w;
+        }
+    }
     let mz_o = free + px * fy - py * fx;
     Wrench::new([fx, fy, fz], [py * fz, -px * fz, mz_o])
 }
@@ -407,9 +572,13 @@ pub fn generate(scenario: Scenario, seed: u64) -> GeneratedTrace {
     let mut ground = Vec::with_capacity(n);
     for i in 0..n {
         let t = i as f64 / rate;
-        let g = match TurnParams::for_scenario(scenario) {
-            Some(p) => turn_ground_wrench(&p, t, phases),
-            None => walk_ground_wrench(t),
+        let g = match (
+            TurnParams::for_scenario(scenario),
+            WalkParams::for_scenario(scenario),
+        ) {
+            (Some(p), _) => turn_ground_wrench(&p, t, phases),
+            (None, Some(p)) => walk_ground_wrench(&p, t),
+            (None, None) => Wrench::default(),
         };
         let mut s = mounting.sensor_reading(&g);
         for (x, b) in s.force.iter_mut().zip(&bias[..3]) {
@@ -447,7 +616,7 @@ impl GeneratedTrace {
             s.name(),
             self.seed,
             s.name(),
-            s.sole_arg(),
+            s.sole_arg_shell(),
             s.mu(),
             s.name()
         );

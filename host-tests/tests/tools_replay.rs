@@ -198,20 +198,30 @@ fn bundled_traces_have_the_expected_outcome_under_the_exact_model() {
         );
         if s.slip_expected() {
             // Sect. 4.3: the fast turn on μ = 0.25 exceeds the friction limit, in both the
-            // acceleration and the deceleration phase.
+            // acceleration and the deceleration phase; the shoe walk on μ = 0.3 in its spin on
+            // the ball of the foot (stance 3, 45 % to 80 % of the stance: 2.915 s to 3.16 s).
             assert!(
                 r.max_utilization > 1.2,
                 "{}: u = {}",
                 s.name(),
                 r.max_utilization
             );
+            let (window, slipping) = match s {
+                Scenario::WalkShoeSpinMu030 => (2.915..3.16, 50),
+                _ => (1.3..1.8, 100),
+            };
             let first = r.first_slip_s.unwrap();
             assert!(
-                (1.3..1.8).contains(&first),
+                window.contains(&first),
                 "{}: first slip at {first}",
                 s.name()
             );
-            assert!(r.slipping_samples > 100);
+            assert!(
+                r.slipping_samples > slipping,
+                "{}: {}",
+                s.name(),
+                r.slipping_samples
+            );
         } else {
             // Comfortably inside: the slow turn (μ = 0.6), the compensated fast turn (Eq. 41)
             // and the walk.

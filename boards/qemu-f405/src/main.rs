@@ -21,8 +21,10 @@ use core::hint::black_box;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
 use defmt_semihosting as _;
+use soleguard::monitor::DEFAULT_EVENT_CAPACITY;
 use soleguard::{
-    Config, Event, ExactLimit, LimitTable, Monitor, Sample, SlipLimit, SlipQuery, State, Status,
+    Config, Event, ExactLimit, LimitTable, Monitor, PolygonMonitor, Sample, SlipLimit, SlipQuery,
+    State, Status,
 };
 
 use check::Checker;
@@ -30,10 +32,63 @@ use cycles::{Calibration, Ticks};
 use persample::{Stats, TraceCosts};
 use trace::{RECT_BASELINE, TRACES, Trace};
 
-/// The firmware's monitor: tables answer the slip question.
+/// The firmware's monitor: tables answer the slip question (rectangle and circle soles).
 type TableMonitor = Monitor<LimitTable<'static>>;
+/// The firmware's monitor for a polygon sole: the same, with room for the vertices.
+type PolygonTableMonitor = PolygonMonitor<LimitTable<'static>>;
+/// A table monitor with room for `V` polygon vertices ([`TableMonitor`]: 0).
+type TableMonitorOf<const V: usize> = Monitor<LimitTable<'static>, DEFAULT_EVENT_CAPACITY, V>;
 /// The reference: the exact `f64` model (soft-float on the M4F) answers it.
 type ExactMonitor = Monitor<ExactLimit>;
+/// The reference for a polygon sole.
+type PolygonExactMonitor = PolygonMonitor<ExactLimit>;
+/// An exact monitor with room for `V` polygon vertices.
+type ExactMonitorOf<const V: usize> = Monitor<ExactLimit, DEFAULT_EVENT_CAPACITY, V>;
+
+/// A firmware table monitor's out-of-line update: [`update_table`] for rectangles and circles,
+/// [`update_polygon_table`] for polygons (two functions, so each has its own symbol for
+/// `cycles.sh`, `profile.sh` and `sizes.sh`).
+pub trait TableUpdate {
+    /// One update through the out-of-line function.
+    fn update_out_of_line(&mut self, sample: Sample) -> Status;
+}
+
+impl TableUpdate for TableMonitor {
+    #[inline(always)]
+    fn update_out_of_line(&mut self, sample: Sample) -> Status {
+        update_table(self, sample)
+    }
+}
+
+impl TableUpdate for PolygonTableMonitor {
+    #[inline(always)]
+    fn update_out_of_line(&mut self, sample: Sample) -> Status {
+        update_polygon_table(self, sample)
+    }
+}
+
+/// The statics the firmware's table monitors live in: one per vertex capacity.
+pub struct TableSlots {
+    /// For rectangle and circle soles.
+    pub table: &'static mut Option<TableMonitor>,
+    /// For polygon soles.
+    pub polygon: &'static mut Option<PolygonTableMonitor>,
+}
+
+/// Evaluates `$body` with `$slot` bound to `$rect` or, for a polygon sole of `$trace`, to
+/// `$poly`: the body is compiled once per monitor type (generic code over the vertex capacity).
+macro_rules! by_sole {
+    ($trace:expr, $rect:expr, $poly:expr, |$slot:pat_param| $body:expr) => {
+        if $trace.is_polygon() {
+            let $slot = $poly;
+            $body
+        } else {
+            let $slot = $rect;
+            $body
+        }
+    };
+}
+pub(crate) use by_sole;
 
 /// Samples per trace (evenly spread) on which the exact model is timed: it costs ~2·10⁷
 /// instructions per sample, so 8 per trace keep the QEMU run to a few seconds.
@@ -53,30 +108,35 @@ impl SlipLimit for ConstantLimit {
 
 /// One constant-limit update, out of line like [`update_table`].
 #[inline(never)]
-fn update_constant(monitor: &mut Monitor<ConstantLimit>, sample: Sample) -> Status {
+fn update_constant<const V: usize>(
+    monitor: &mut Monitor<ConstantLimit, DEFAULT_EVENT_CAPACITY, V>,
+    sample: Sample,
+) -> Status {
     monitor.update(sample)
 }
 
 /// Puts the firmware's monitor for `trace` (the shipped table for its sole) into `slot`.
 /// Not inlined: the construction temporaries stay out of `main`'s frame.
 #[inline(never)]
-fn install_table<'a>(
-    slot: &'a mut Option<TableMonitor>,
+fn install_table<'a, const V: usize>(
+    slot: &'a mut Option<TableMonitorOf<V>>,
     trace: &Trace,
-) -> Option<&'a mut TableMonitor> {
-    let table = soleguard::tables::shipped_for(trace.sole)?;
-    *slot = Monitor::new(Config::new(table, trace.sole, trace.mu, trace.mounting)).ok();
+) -> Option<&'a mut TableMonitorOf<V>> {
+    let sole = trace.sole()?;
+    let table = soleguard::tables::shipped_for(sole)?;
+    *slot = Monitor::new(Config::new(table, sole, trace.mu, trace.mounting)).ok();
     slot.as_mut()
 }
 
 /// Puts the exact-model monitor for `trace`, configured like [`install_table`], into `slot`.
 #[inline(never)]
-fn install_exact<'a>(
-    slot: &'a mut Option<ExactMonitor>,
+fn install_exact<'a, const V: usize>(
+    slot: &'a mut Option<ExactMonitorOf<V>>,
     trace: &Trace,
-) -> Option<&'a mut ExactMonitor> {
-    let limit = ExactLimit::new(trace.sole.cast::<f64>());
-    *slot = Monitor::new(Config::new(limit, trace.sole, trace.mu, trace.mounting)).ok();
+) -> Option<&'a mut ExactMonitorOf<V>> {
+    let sole = trace.sole()?;
+    let limit = ExactLimit::new(sole.cast::<f64>());
+    *slot = Monitor::new(Config::new(limit, sole, trace.mu, trace.mounting)).ok();
     slot.as_mut()
 }
 
@@ -107,12 +167,15 @@ fn log_event(trace: &Trace, e: &Event) {
 /// Replays `trace` through `monitor` as the sensor interrupt would, one `update` per sample,
 /// draining and logging the events after each; checks them against the expected events.
 #[inline(never)]
-fn replay(trace: &Trace, monitor: &mut TableMonitor, tally: &mut Tally) {
+fn replay<const V: usize>(trace: &Trace, monitor: &mut TableMonitorOf<V>, tally: &mut Tally)
+where
+    TableMonitorOf<V>: TableUpdate,
+{
     let mut checker = Checker::new(trace.expected);
     let mut slips = 0;
     for i in 0..trace.len() {
         let Some(sample) = trace.sample(i) else { break };
-        let _: Status = update_table(monitor, sample);
+        let _: Status = monitor.update_out_of_line(sample);
         while let Some(e) = monitor.pop_event() {
             log_event(trace, &e);
             checker.check(&e);
@@ -167,9 +230,15 @@ fn update_table(monitor: &mut TableMonitor, sample: Sample) -> Status {
     monitor.update(sample)
 }
 
+/// [`update_table`] for a polygon sole (the monitor with room for the vertices).
+#[inline(never)]
+fn update_polygon_table(monitor: &mut PolygonTableMonitor, sample: Sample) -> Status {
+    monitor.update(sample)
+}
+
 /// One exact-monitor update, out of line.
 #[inline(never)]
-fn update_exact(monitor: &mut ExactMonitor, sample: Sample) -> Status {
+fn update_exact<const V: usize>(monitor: &mut ExactMonitorOf<V>, sample: Sample) -> Status {
     monitor.update(sample)
 }
 
@@ -203,24 +272,37 @@ fn time_updates(
 fn time_constant_limit(ticks: &Ticks) -> Option<(u64, u64)> {
     let (mut full, mut base) = (0, 0);
     for trace in &TRACES {
-        let config = Config::new(ConstantLimit, trace.sole, trace.mu, trace.mounting);
-        let mut m = Monitor::<ConstantLimit>::new(config).ok()?;
-        let (f, b) = time_updates(ticks, trace, 0..trace.len(), |s| {
-            black_box(update_constant(&mut m, s));
-            while m.pop_event().is_some() {}
-        });
+        let (f, b) = if trace.is_polygon() {
+            time_constant_trace::<{ soleguard::model::sole::MAX_VERTICES }>(ticks, trace)?
+        } else {
+            time_constant_trace::<0>(ticks, trace)?
+        };
         full += f;
         base += b;
     }
     Some((full, base))
 }
 
+/// [`time_constant_limit`] on one trace, with room for `V` vertices.
+fn time_constant_trace<const V: usize>(ticks: &Ticks, trace: &Trace) -> Option<(u64, u64)> {
+    let config = Config::new(ConstantLimit, trace.sole()?, trace.mu, trace.mounting);
+    let mut m = Monitor::<ConstantLimit, DEFAULT_EVENT_CAPACITY, V>::new(config).ok()?;
+    Some(time_updates(ticks, trace, 0..trace.len(), |s| {
+        black_box(update_constant(&mut m, s));
+        while m.pop_event().is_some() {}
+    }))
+}
+
 /// What [`per_sample`] found, for the summary.
 struct ContactFigures {
-    /// Largest instructions of one contact sample, all traces.
+    /// Largest instructions of one contact sample, all traces (polygon ones included).
     max: u64,
-    /// Mean instructions per contact sample, all traces.
+    /// Mean instructions per contact sample, all traces (polygon ones included).
     mean: u64,
+    /// Largest instructions of one contact sample of a polygon trace (0 without one).
+    polygon_max: u64,
+    /// Mean instructions per contact sample of the polygon traces (0 without one).
+    polygon_mean: u64,
     /// Largest instructions of the contact wrench cone (face form) + transform on the rectangle
     /// trace's contact samples (0 without a rectangle trace).
     cwc_max: u64,
@@ -234,27 +316,39 @@ struct ContactFigures {
 fn per_sample(
     ticks: &Ticks,
     cal: &Calibration,
-    table_slot: &mut Option<TableMonitor>,
+    slots: &mut TableSlots,
     tally: &mut Tally,
 ) -> Option<ContactFigures> {
-    // The state before each sample (a static, as the monitor's).
+    // The state before each sample (statics, as the monitor's).
     let saved_slot = cortex_m::singleton!(: Option<TableMonitor> = None)?;
-    // Per contact sample, by sole shape: circle, rectangle; and all shapes.
-    let (mut per_shape, mut contact) = ([Stats::default(); 2], Stats::default());
+    let saved_polygon_slot = cortex_m::singleton!(: Option<PolygonTableMonitor> = None)?;
+    // Per contact sample, by sole shape (`persample::SHAPES`); and all shapes.
+    let (mut per_shape, mut contact) = (
+        [Stats::default(); persample::SHAPES.len()],
+        Stats::default(),
+    );
     let mut rect_costs = None;
     for (index, trace) in TRACES.iter().enumerate() {
-        let m = install_table(table_slot, trace)?;
-        let saved = install_table(saved_slot, trace)?;
-        let costs = persample::time_trace(ticks, cal, index, trace, m, saved);
+        let costs = by_sole!(
+            trace,
+            (&mut *slots.table, &mut *saved_slot),
+            (&mut *slots.polygon, &mut *saved_polygon_slot),
+            |(slot, saved_slot)| {
+                let m = install_table(slot, trace)?;
+                let saved = install_table(saved_slot, trace)?;
+                persample::time_trace(ticks, cal, index, trace, m, saved)
+            }
+        );
         tally.failures += log_trace_costs(trace, &costs);
-        let shape = usize::from(matches!(trace.sole, soleguard::Sole::Rectangle { .. }));
-        per_shape[shape].merge(&costs.contact);
+        if let Some(shape) = per_shape.get_mut(persample::shape_index(trace)) {
+            shape.merge(&costs.contact);
+        }
         contact.merge(&costs.contact);
         if let Some(b) = costs.baselines {
             rect_costs = Some((b, costs.contact.n));
         }
     }
-    for (stats, name) in per_shape.iter().zip(["circle", "rectangle"]) {
+    for (stats, name) in per_shape.iter().zip(persample::SHAPES) {
         if stats.n > 0 {
             defmt::info!(
                 "per contact sample, {=str} sole: {=u32} contact samples, max {=u64} instructions, mean {=u64}",
@@ -302,9 +396,12 @@ fn per_sample(
         );
         cwc_max = b.cwc.max;
     }
+    let polygon = &per_shape[persample::POLYGON];
     Some(ContactFigures {
         max: contact.max,
         mean: contact.mean(),
+        polygon_max: polygon.max,
+        polygon_mean: if polygon.n > 0 { polygon.mean() } else { 0 },
         cwc_max,
     })
 }
@@ -349,8 +446,8 @@ fn subset(n: usize) -> impl Iterator<Item = usize> + Clone {
 }
 
 /// The measured run: replay and check every trace, time it, log the figures and the summary.
-/// `table_slot` is the static the firmware's monitor lives in.
-fn run(ticks: &Ticks, table_slot: &'static mut Option<TableMonitor>) -> bool {
+/// `slots` are the statics the firmware's monitors live in.
+fn run(ticks: &Ticks, slots: &mut TableSlots) -> bool {
     let cal = Calibration::measure(ticks);
     defmt::info!(
         "SysTick calibration: {=u64} instructions in {=u64} ticks = {=u64} milli-instructions/tick (168 MHz SysTick, 1 GHz -icount), overhead {=u64} ticks",
@@ -360,8 +457,9 @@ fn run(ticks: &Ticks, table_slot: &'static mut Option<TableMonitor>) -> bool {
         cal.overhead_ticks
     );
     defmt::info!(
-        "sizes: Monitor<LimitTable> {=usize} B, Monitor<ExactLimit> {=usize} B, Status {=usize} B, Event {=usize} B",
+        "sizes: Monitor<LimitTable> {=usize} B, PolygonMonitor<LimitTable> {=usize} B, Monitor<ExactLimit> {=usize} B, Status {=usize} B, Event {=usize} B",
         size_of::<TableMonitor>(),
+        size_of::<PolygonTableMonitor>(),
         size_of::<ExactMonitor>(),
         size_of::<Status>(),
         size_of::<Event>()
@@ -369,22 +467,28 @@ fn run(ticks: &Ticks, table_slot: &'static mut Option<TableMonitor>) -> bool {
     let Some(exact_slot) = cortex_m::singleton!(: Option<ExactMonitor> = None) else {
         return false;
     };
+    let Some(exact_polygon_slot) = cortex_m::singleton!(: Option<PolygonExactMonitor> = None)
+    else {
+        return false;
+    };
 
     let mut tally = Tally::default();
     let (mut table_ticks, mut table_base) = (0, 0);
     for trace in &TRACES {
-        let Some(m) = install_table(table_slot, trace) else {
-            defmt::error!(
-                "{=str}: no table or invalid config for this sole",
-                trace.name
-            );
-            return false;
-        };
-        replay(trace, m, &mut tally);
-        m.reset();
-        let (full, base) = time_updates(ticks, trace, 0..trace.len(), |s| {
-            black_box(update_table(m, s));
-            while m.pop_event().is_some() {}
+        let (full, base) = by_sole!(trace, &mut *slots.table, &mut *slots.polygon, |slot| {
+            let Some(m) = install_table(slot, trace) else {
+                defmt::error!(
+                    "{=str}: no table or invalid config for this sole",
+                    trace.name
+                );
+                return false;
+            };
+            replay(trace, m, &mut tally);
+            m.reset();
+            time_updates(ticks, trace, 0..trace.len(), |s| {
+                black_box(m.update_out_of_line(s));
+                while m.pop_event().is_some() {}
+            })
         });
         table_ticks += full;
         table_base += base;
@@ -396,7 +500,7 @@ fn run(ticks: &Ticks, table_slot: &'static mut Option<TableMonitor>) -> bool {
     let stack_bytes = footprint::peak_stack_bytes();
 
     // Each sample alone (issue 13): per contact sample max and mean, and the baselines.
-    let Some(contact) = per_sample(ticks, &cal, table_slot, &mut tally) else {
+    let Some(contact) = per_sample(ticks, &cal, slots, &mut tally) else {
         return false;
     };
 
@@ -415,22 +519,30 @@ fn run(ticks: &Ticks, table_slot: &'static mut Option<TableMonitor>) -> bool {
 
     let (mut exact, mut table_sub, mut n_sub) = ((0, 0), (0, 0), 0);
     for trace in &TRACES {
-        let (Some(tm), Some(em)) = (
-            install_table(table_slot, trace),
-            install_exact(exact_slot, trace),
-        ) else {
-            return false;
-        };
-        let (f, b) = time_updates(ticks, trace, subset(trace.len()), |s| {
-            black_box(update_table(tm, s));
-            while tm.pop_event().is_some() {}
-        });
-        table_sub = (table_sub.0 + f, table_sub.1 + b);
-        let (f, b) = time_updates(ticks, trace, subset(trace.len()), |s| {
-            black_box(update_exact(em, s));
-            while em.pop_event().is_some() {}
-        });
-        exact = (exact.0 + f, exact.1 + b);
+        let (table, exact_trace) = by_sole!(
+            trace,
+            (&mut *slots.table, &mut *exact_slot),
+            (&mut *slots.polygon, &mut *exact_polygon_slot),
+            |(table_slot, exact_slot)| {
+                let (Some(tm), Some(em)) = (
+                    install_table(table_slot, trace),
+                    install_exact(exact_slot, trace),
+                ) else {
+                    return false;
+                };
+                let table = time_updates(ticks, trace, subset(trace.len()), |s| {
+                    black_box(tm.update_out_of_line(s));
+                    while tm.pop_event().is_some() {}
+                });
+                let exact = time_updates(ticks, trace, subset(trace.len()), |s| {
+                    black_box(update_exact(em, s));
+                    while em.pop_event().is_some() {}
+                });
+                (table, exact)
+            }
+        );
+        table_sub = (table_sub.0 + table.0, table_sub.1 + table.1);
+        exact = (exact.0 + exact_trace.0, exact.1 + exact_trace.1);
         n_sub += subset(trace.len()).count();
     }
     let y = cal.difference(exact.0, exact.1) / n_sub.max(1) as u64;
@@ -445,7 +557,7 @@ fn run(ticks: &Ticks, table_slot: &'static mut Option<TableMonitor>) -> bool {
         footprint::stack_reserved_bytes()
     );
     defmt::info!(
-        "summary: samples={=usize} slips={=u32} tips={=u32} faults={=u32} instructions_per_sample={=u64} exact_instructions_per_sample={=u64} flash_bytes={=usize} ram_bytes={=usize} stack_bytes={=usize} contact_instructions_max={=u64} contact_instructions_mean={=u64} cwc_instructions_per_sample={=u64}",
+        "summary: samples={=usize} slips={=u32} tips={=u32} faults={=u32} instructions_per_sample={=u64} exact_instructions_per_sample={=u64} flash_bytes={=usize} ram_bytes={=usize} stack_bytes={=usize} contact_instructions_max={=u64} contact_instructions_mean={=u64} cwc_instructions_per_sample={=u64} polygon_contact_instructions_max={=u64} polygon_contact_instructions_mean={=u64}",
         tally.samples,
         tally.slips,
         tally.tips,
@@ -457,7 +569,9 @@ fn run(ticks: &Ticks, table_slot: &'static mut Option<TableMonitor>) -> bool {
         stack_bytes,
         contact.max,
         contact.mean,
-        contact.cwc_max
+        contact.cwc_max,
+        contact.polygon_max,
+        contact.polygon_mean
     );
     if tally.failures > 0 {
         defmt::error!(
@@ -475,13 +589,17 @@ fn main() -> ! {
     };
     let ticks = Ticks::start(core.SYST);
     // The monitors live in statics, as a sensor interrupt's monitor would.
-    let Some(table_slot) = cortex_m::singleton!(: Option<TableMonitor> = None) else {
+    let (Some(table), Some(polygon)) = (
+        cortex_m::singleton!(: Option<TableMonitor> = None),
+        cortex_m::singleton!(: Option<PolygonTableMonitor> = None),
+    ) else {
         exit(false)
     };
+    let mut slots = TableSlots { table, polygon };
     // `cycles.sh` asks for a probe on the semihosting command line; otherwise the measured run.
-    let ok = match probe::run_if_requested(table_slot) {
+    let ok = match probe::run_if_requested(&mut slots) {
         Some(passed) => passed,
-        None => run(&ticks, table_slot),
+        None => run(&ticks, &mut slots),
     };
     exit(ok)
 }

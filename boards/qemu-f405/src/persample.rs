@@ -24,8 +24,13 @@ use soleguard::{Sample, State, Status, Wrench};
 
 use crate::baselines::{self, CWC_ROWS, Transform};
 use crate::cycles::{Calibration, Ticks};
-use crate::trace::{RECT_BASELINE, RectBaseline, Trace};
-use crate::{TableMonitor, update_table};
+use crate::trace::{RECT_BASELINE, RectBaseline, Trace, TraceSole};
+use crate::{TableMonitorOf, TableUpdate};
+
+/// The sole shapes the per-shape figures are kept for, in this order.
+pub const SHAPES: [&str; 3] = ["circle", "rectangle", "polygon"];
+/// Index of the polygon in [`SHAPES`].
+pub const POLYGON: usize = 2;
 
 /// Repetitions of each sample in its timed region.
 pub const REPEAT: u32 = 16;
@@ -144,22 +149,25 @@ pub struct TraceCosts {
 
 /// Copies the monitor state (out of line: the same code in the timed and the baseline region).
 #[inline(never)]
-fn restore(dst: &mut TableMonitor, src: &TableMonitor) {
+fn restore<const V: usize>(dst: &mut TableMonitorOf<V>, src: &TableMonitorOf<V>) {
     dst.clone_from(src);
 }
 
 /// Ticks of [`REPEAT`] × (restore, update, drain) and of [`REPEAT`] × restore.
 #[inline(never)]
-fn time_update(
+fn time_update<const V: usize>(
     ticks: &Ticks,
-    m: &mut TableMonitor,
-    saved: &TableMonitor,
+    m: &mut TableMonitorOf<V>,
+    saved: &TableMonitorOf<V>,
     s: &Sample,
-) -> (u64, u64) {
+) -> (u64, u64)
+where
+    TableMonitorOf<V>: TableUpdate,
+{
     let (_, full) = ticks.time(|| {
         for _ in 0..black_box(REPEAT) {
             restore(m, saved);
-            black_box(&update_table(m, *black_box(s)));
+            black_box(&m.update_out_of_line(*black_box(s)));
             while m.pop_event().is_some() {}
         }
     });
@@ -224,14 +232,17 @@ fn time_check<R>(
 /// `m`; `saved` is scratch space for the state before each sample. Leaves `m` after the last
 /// sample.
 #[inline(never)]
-pub fn time_trace(
+pub fn time_trace<const V: usize>(
     ticks: &Ticks,
     cal: &Calibration,
     index: usize,
     trace: &'static Trace,
-    m: &mut TableMonitor,
-    saved: &mut TableMonitor,
-) -> TraceCosts {
+    m: &mut TableMonitorOf<V>,
+    saved: &mut TableMonitorOf<V>,
+) -> TraceCosts
+where
+    TableMonitorOf<V>: TableUpdate,
+{
     let mut out = TraceCosts::default();
     let rect = (index == RECT.trace).then(|| Transform::new(&trace.mounting));
     let mut base = BaselineCosts::default();
@@ -244,7 +255,7 @@ pub fn time_trace(
         let cost = cal.per_repeat(full, empty, REPEAT);
         restore(m, saved);
         let before = m.state();
-        let status = update_table(m, s);
+        let status = m.update_out_of_line(s);
         while m.pop_event().is_some() {}
         restore(saved, m);
         let at = || Worst {
@@ -312,13 +323,18 @@ pub fn baselines_agree(b: &BaselineCosts, contact_samples: u32) -> bool {
         && b.ellipsoid_outside_check_mu == RECT.ellipsoid_outside_check_mu
 }
 
-/// `"circle"`, `"rectangle"` or `"polygon"` (the build refuses polygon traces for now).
-pub fn shape_name(trace: &Trace) -> &'static str {
+/// Index of `trace`'s sole shape in [`SHAPES`].
+pub fn shape_index(trace: &Trace) -> usize {
     match trace.sole {
-        soleguard::Sole::Circle { .. } => "circle",
-        soleguard::Sole::Rectangle { .. } => "rectangle",
-        soleguard::Sole::Polygon(_) => "polygon",
+        TraceSole::Circle { .. } => 0,
+        TraceSole::Rectangle { .. } => 1,
+        TraceSole::Polygon { .. } => POLYGON,
     }
+}
+
+/// `"circle"`, `"rectangle"` or `"polygon"`: `trace`'s entry of [`SHAPES`].
+pub fn shape_name(trace: &Trace) -> &'static str {
+    SHAPES.get(shape_index(trace)).copied().unwrap_or("?")
 }
 
 /// Logs the worst sample of `stats` under `label`.

@@ -1,16 +1,17 @@
 //! Probe mode for `cycles.sh`: with the semihosting command line `… probe TRACE INDEX` (QEMU
 //! `-semihosting-config …,arg=soleguard,arg=probe,arg=TRACE,arg=INDEX`) the firmware replays
-//! `TRACE` up to sample `INDEX` through `update_table` and then runs that sample's update once
-//! between two calls of [`probe_marker`], and exits. `cycles.sh` logs the executed instructions
-//! (QEMU `-d in_asm,exec,nochain`) and takes the last `update_table` call between the markers:
-//! the instruction mix the sample actually executes, in the same ELF as the measured run.
+//! `TRACE` up to sample `INDEX` through `update_table` (`update_polygon_table` for a polygon
+//! sole) and then runs that sample's update once between two calls of [`probe_marker`], and
+//! exits. `cycles.sh` logs the executed instructions (QEMU `-d in_asm,exec,nochain`) and takes
+//! the last update call between the markers: the instruction mix the sample actually executes,
+//! in the same ELF as the measured run.
 
 use core::hint::black_box;
 
 use cortex_m_semihosting::{nr, syscall1};
 
-use crate::trace::TRACES;
-use crate::{TableMonitor, install_table, update_table};
+use crate::trace::{TRACES, Trace};
+use crate::{TableMonitorOf, TableSlots, TableUpdate, by_sole, install_table};
 
 /// Bytes of the command line read.
 const CMDLINE_MAX: usize = 128;
@@ -47,7 +48,7 @@ fn parse(line: &str) -> Option<(&str, usize)> {
 /// Runs the probe when the command line asks for one: `Some(passed)`, else `None`. Not
 /// inlined: its locals (the command line buffer) stay out of `main`'s frame.
 #[inline(never)]
-pub fn run_if_requested(slot: &mut Option<TableMonitor>) -> Option<bool> {
+pub fn run_if_requested(slots: &mut TableSlots) -> Option<bool> {
     let mut buf = [0u8; CMDLINE_MAX];
     let (name, index) = parse(cmdline(&mut buf)?)?;
     let Some(trace) = TRACES.iter().find(|t| t.name == name) else {
@@ -58,19 +59,16 @@ pub fn run_if_requested(slot: &mut Option<TableMonitor>) -> Option<bool> {
         defmt::error!("probe: {=str} has no sample {=usize}", name, index);
         return Some(false);
     };
-    let Some(m) = install_table(slot, trace) else {
+    let status = by_sole!(trace, &mut *slots.table, &mut *slots.polygon, |slot| {
+        probe(slot, trace, index, sample)
+    });
+    let Some(status) = status else {
+        defmt::error!(
+            "probe: {=str}: no table or invalid config for this sole",
+            name
+        );
         return Some(false);
     };
-    for i in 0..index {
-        let Some(s) = trace.sample(i) else { break };
-        black_box(update_table(m, s));
-        while m.pop_event().is_some() {}
-    }
-    probe_marker(0);
-    // The sample copied into the call, as the timed loop of `persample` passes it.
-    let status = update_table(m, *black_box(&sample));
-    while m.pop_event().is_some() {}
-    probe_marker(1);
     defmt::info!(
         "probe: {=str} sample {=usize} t={=u32}us {}",
         name,
@@ -79,4 +77,29 @@ pub fn run_if_requested(slot: &mut Option<TableMonitor>) -> Option<bool> {
         status.state
     );
     Some(true)
+}
+
+/// Replays `trace` up to sample `index` on the monitor installed in `slot`, then runs `sample`
+/// (sample `index`) once between the markers; `None` if the monitor could not be built.
+fn probe<const V: usize>(
+    slot: &mut Option<TableMonitorOf<V>>,
+    trace: &Trace,
+    index: usize,
+    sample: soleguard::Sample,
+) -> Option<soleguard::Status>
+where
+    TableMonitorOf<V>: TableUpdate,
+{
+    let m = install_table(slot, trace)?;
+    for i in 0..index {
+        let Some(s) = trace.sample(i) else { break };
+        black_box(m.update_out_of_line(s));
+        while m.pop_event().is_some() {}
+    }
+    probe_marker(0);
+    // The sample copied into the call, as the timed loop of `persample` passes it.
+    let status = m.update_out_of_line(*black_box(&sample));
+    while m.pop_event().is_some() {}
+    probe_marker(1);
+    Some(status)
 }

@@ -7,6 +7,32 @@
 
 use soleguard::{Mounting, Sample, Sole, State, Wrench};
 
+/// A trace's sole as `build.rs` writes it. A polygon cannot be a `Sole` constant (its vertices
+/// are checked and prepared by `Sole::polygon` at run time), so it is kept as its vertices and
+/// the inradius the host computed from them; [`Trace::sole`] builds the `Sole`.
+#[derive(Clone, Copy)]
+pub enum TraceSole {
+    /// Disc of radius `r` (m).
+    Circle {
+        /// Radius (m).
+        r: f32,
+    },
+    /// Rectangle of half-length `l` and half-width `w` (m).
+    Rectangle {
+        /// Half-length along x (m).
+        l: f32,
+        /// Half-width along y (m).
+        w: f32,
+    },
+    /// Convex polygon, counter-clockwise vertices about the sole origin (m).
+    Polygon {
+        /// The vertices (m).
+        vertices: &'static [[f32; 2]],
+        /// Its inradius as the host's `Sole::polygon` computed it (m).
+        inradius: f32,
+    },
+}
+
 /// A state transition the exact model produced on the host for this trace.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Expected {
@@ -24,8 +50,8 @@ pub struct Expected {
 pub struct Trace {
     /// File name of the source trace (without `.csv`).
     pub name: &'static str,
-    /// The sole the trace was generated for (m).
-    pub sole: Sole<f32>,
+    /// The sole the trace was generated for (m); [`Trace::sole`] gives it as a `Sole`.
+    pub sole: TraceSole,
     /// Friction coefficient of the trace.
     pub mu: f32,
     /// The sensor mounting the trace assumes.
@@ -46,6 +72,28 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// The sole the trace was generated for; `None` for a polygon the library refuses or whose
+    /// inradius differs from the one `build.rs` computed on the host (the expected events
+    /// assume the host's).
+    pub fn sole(&self) -> Option<Sole<f32>> {
+        match self.sole {
+            TraceSole::Circle { r } => Some(Sole::Circle { r }),
+            TraceSole::Rectangle { l, w } => Some(Sole::Rectangle { l, w }),
+            TraceSole::Polygon { vertices, inradius } => {
+                let sole = Sole::polygon(vertices).ok()?;
+                match sole {
+                    Sole::Polygon(p) if p.inradius().to_bits() == inradius.to_bits() => Some(sole),
+                    _ => None,
+                }
+            }
+        }
+    }
+
+    /// `true` for a polygon sole (its monitor needs room for the vertices).
+    pub fn is_polygon(&self) -> bool {
+        matches!(self.sole, TraceSole::Polygon { .. })
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t_us.len().min(self.raw.len())

@@ -4,6 +4,7 @@
 # the exact model finds slip in it (`slip_expected`, written by the trace generator).
 # Usage: traces2c.sh OUT.h [TRACE.csv...]; MAX_SAMPLES (env) caps the total number of samples
 # (28 bytes each): traces beyond it are left out, with a note, so the image fits the MCU's flash.
+# Traces on a polygon sole are left out too, with a note.
 set -euo pipefail
 out="$1"
 shift
@@ -11,6 +12,11 @@ max="${MAX_SAMPLES:-1000000000}"
 kept=()
 total=0
 for csv in "$@"; do
+  # The trace table below carries a circle's or a rectangle's `sole_size`, no vertices.
+  if grep -q '^sole *= *"polygon:' "${csv%.csv}.mounting.toml" 2>/dev/null; then
+    echo "traces2c: leaving out $csv (polygon sole; this table has circle and rectangle sizes only)" >&2
+    continue
+  fi
   n=$(grep -cv '^#\|^t_s' "$csv" || true)
   if [ $((total + n)) -le "$max" ]; then
     kept+=("$csv")

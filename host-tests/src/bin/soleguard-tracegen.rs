@@ -12,13 +12,15 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(
     version,
-    about = "Synthesise ankle F/T traces of the paper's turning gait and a rectangular-foot walk"
+    about = "Synthesise ankle F/T traces of the paper's turning gait, a rectangular-foot walk and a \
+             shoe-sole walk with a spin"
 )]
 struct Args {
     /// Write every bundled scenario into this folder (as NAME.csv + NAME.mounting.toml).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "out"])]
     all: Option<PathBuf>,
-    /// Scenario: turn-slow-mu060, turn-fast-mu025, turn-fast-mu025-comp, walk-rect.
+    /// Scenario: turn-slow-mu060, turn-fast-mu025, turn-fast-mu025-comp, walk-rect,
+    /// walk-shoe-spin-mu030.
     #[arg(long, required_unless_present = "all")]
     scenario: Option<String>,
     /// Output CSV path (the mounting goes next to it).
