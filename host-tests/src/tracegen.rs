@@ -487,9 +487,10 @@ impl WalkParams {
                 spin: None,
             }),
             // Shoe hexagon, heel edge at x = -0.06, toe edge at x = 0.19 (origin at the ankle):
-            // ZMP from 12 mm inside the heel to 14 mm inside the toe, the ankle moment below
-            // 17 N·m (the default sensor range is 20); the third stance spins on the ball of the
-            // foot (ZMP x ≈ 0.08 to 0.10 m).
+            // ZMP from 6 mm inside the heel at heel strike (16 mm once loaded above 20 N) to
+            // 7 mm inside the toe at toe-off (13 mm at 10 N), the sensor's moments below 17.5 N·m
+            // (the default full scale is 20); the third stance spins on the ball of the foot
+            // (ZMP x ≈ 0.08 to 0.10 m).
             Scenario::WalkShoeSpinMu030 => Some(WalkParams {
                 rollover: Rollover::Forefoot {
                     heel: -0.054,

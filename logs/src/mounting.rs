@@ -113,7 +113,8 @@ pub struct Generator {
     pub scenario: String,
     /// The noise seed.
     pub seed: u64,
-    /// The sole the trace was made for (`sole = "circle:R"` or `"rect:LxW"`).
+    /// The sole the trace was made for (`sole = "circle:R"`, `"rect:LxW"` or
+    /// `"polygon:x1,y1;x2,y2;..."`).
     pub sole: Sole,
     /// The friction coefficient it was made for.
     pub mu: f64,
