@@ -216,8 +216,8 @@ fn job(path: &Path, text: &str) -> Job {
             TableShape::Polygon { fold }
         }
         _ => panic!(
-            "table spec {}: shape must be \"circle\" (no l, w), \"rectangle\" with l, w > 0, \
-             or \"polygon\" with vertices",
+            "table spec {}: shape must be \"circle\" (no l, w, vertices), \"rectangle\" with \
+             l, w > 0 (no vertices), or \"polygon\" with vertices (no l, w)",
             path.display()
         ),
     };
@@ -307,13 +307,42 @@ struct Built {
 fn run(j: &Job, p: &Part) -> Built {
     let t0 = Instant::now();
     let g = geometry(j, p);
+    // Checked before the geometry, whose error would not say which setting is wrong.
+    for (i, axis) in ["zmp_x", "zmp_y"].iter().enumerate() {
+        let what = match j.shape {
+            TableShape::Polygon { .. } => "the gauge t",
+            _ => "the ZMP's fraction of the way to the edge",
+        };
+        assert!(
+            !g.rim_axes()[i] || p.segs[i].last().is_none_or(|s| s.end < 1.0),
+            "table spec {}, {}: {axis} is {what}, 1 on the sole's edge: it must end below 1 \
+             (a rim part's grid reaches towards the edge, the rim bound covers the rest)",
+            j.spec_path,
+            p.name
+        );
+    }
+    if let TableShape::Polygon { .. } = j.shape {
+        // The chain position: from 0 to the chain's end, a node at every chain vertex (where
+        // the map from ZMP to table coordinates has a kink).
+        let a = Axis::new(&p.segs[1]);
+        let m = j.chain.len();
+        let nodes: Vec<f32> = (0..a.nodes()).map(|i| a.node(i)).collect();
+        assert!(
+            a.start() == 0.0 && a.end() == m as f32 && (1..m).all(|k| nodes.contains(&(k as f32))),
+            "table spec {}, {}: zmp_y of a polygon is the chain position, from 0 to {m} with a \
+             node at every integer; the chain has {}",
+            j.spec_path,
+            p.name,
+            chain_text(j)
+        );
+    }
     if let Err(e) = g.validate_geometry() {
         let chain = match j.shape {
             TableShape::Polygon { .. } => format!("; the polygon's chain has {}", chain_text(j)),
             _ => String::new(),
         };
         panic!(
-            "table spec {}, {}: bad grid ({e:?}){chain}",
+            "table spec {}, {}: bad grid ({e}){chain}",
             j.spec_path, p.name
         );
     }
@@ -353,21 +382,6 @@ fn run(j: &Job, p: &Part) -> Built {
              every check point sits on a 1/σ node and its interpolation goes unchecked",
             j.spec_path
         ),
-    }
-    if let TableShape::Polygon { .. } = j.shape {
-        // The chain position: from 0 to the chain's end, a node at every chain vertex (where
-        // the map from ZMP to table coordinates has a kink).
-        let a = Axis::new(&p.segs[1]);
-        let m = j.chain.len();
-        let nodes: Vec<f32> = (0..a.nodes()).map(|i| a.node(i)).collect();
-        assert!(
-            a.start() == 0.0 && a.end() == m as f32 && (1..m).all(|k| nodes.contains(&(k as f32))),
-            "table spec {}, {}: zmp_y of a polygon is the chain position, from 0 to {m} with a \
-             node at every integer; the chain has {}",
-            j.spec_path,
-            p.name,
-            chain_text(j)
-        );
     }
     let sz = Sizes::of(&g, budget.sub);
     let bytes = sz.values * 2
@@ -416,7 +430,14 @@ fn run(j: &Job, p: &Part) -> Built {
             c.worst.direction,
             c
         ),
-        Err(e) => panic!("table spec {}, {}: {e:?}", j.spec_path, p.name),
+        Err(BuildError::Overflow) => panic!(
+            "table spec {}, {}: {} (the grid is too coarse for its guard band: add cells where \
+             the limit surface changes fastest, or lower guard_fraction / guard_relative)",
+            j.spec_path,
+            p.name,
+            BuildError::Overflow
+        ),
+        Err(e) => panic!("table spec {}, {}: {e}", j.spec_path, p.name),
     };
     Built {
         rotation,

@@ -28,7 +28,8 @@ pub enum LimitTableError {
     /// The table's data is inconsistent (a run-time built table with wrong buffers).
     BadTable,
     /// The polygon is not similar about the origin to the table's polygon (same vertices in
-    /// the same order, each within `1e-6` of the largest vertex distance after scaling).
+    /// the same cyclic order, from any vertex, each within `1e-6` of the largest vertex
+    /// distance after scaling).
     OutlineMismatch,
 }
 
@@ -49,8 +50,8 @@ impl core::fmt::Display for LimitTableError {
             ),
             LimitTableError::OutlineMismatch => f.write_str(
                 "limit table: the polygon is not the table's polygon scaled about the origin (same \
-                 vertices in the same order, origin at the same place); build a table for this \
-                 sole from a spec with shape = \"polygon\" in SOLEGUARD_TABLES_DIR",
+                 vertices counter-clockwise from any one, origin at the same place); build a \
+                 table for this sole from a spec with shape = \"polygon\" in SOLEGUARD_TABLES_DIR",
             ),
         }
     }
@@ -59,16 +60,24 @@ impl core::fmt::Display for LimitTableError {
 impl core::error::Error for LimitTableError {}
 
 /// The lever arm `L` (m) by which `sole` is `table`'s reference polygon scaled, if it is
-/// (vertex for vertex within [`OUTLINE_TOLERANCE`] of `L`).
+/// (vertex for vertex within [`OUTLINE_TOLERANCE`] of `L`, the list starting at any vertex:
+/// the lookup reads only `L`).
 fn polygon_scale(table: &Table, sole: &Sole<f32>) -> Option<f32> {
     let v = sole.vertices()?;
     let l = sole.lever_arm();
     let inv = 1.0 / l;
     let reference = table.outline.vertices;
-    let same = v.len() == reference.len()
-        && v.iter().zip(reference).all(|(a, b)| {
-            libm::fabsf(a[0] * inv - b[0]) <= OUTLINE_TOLERANCE
-                && libm::fabsf(a[1] * inv - b[1]) <= OUTLINE_TOLERANCE
+    let n = v.len();
+    let near = |a: &[f32; 2], b: &[f32; 2]| {
+        libm::fabsf(a[0] * inv - b[0]) <= OUTLINE_TOLERANCE
+            && libm::fabsf(a[1] * inv - b[1]) <= OUTLINE_TOLERANCE
+    };
+    let same = n == reference.len()
+        && (0..n).any(|k| {
+            (0..n).all(|i| match (v.get((i + k) % n), reference.get(i)) {
+                (Some(a), Some(b)) => near(a, b),
+                _ => false,
+            })
         });
     (same && l.is_finite() && l > 0.0).then_some(l)
 }
@@ -233,14 +242,14 @@ mod tests {
             &SHOE_HEXAGON
         ));
         assert!(LimitTable::for_sole(&SHOE_HEXAGON, shoe.scaled(1.3)).is_ok());
-        // The same outline about another origin, listed from another vertex, or another polygon.
-        let shifted = SHOE.map(|p| [p[0] - 0.01, p[1]]);
+        // Listed from another vertex: the same polygon. The same outline about another origin,
+        // or another polygon, is not.
         let mut rotated = SHOE;
         rotated.rotate_left(1);
-        for other in [shifted, rotated] {
-            let e = LimitTable::for_sole(&SHOE_HEXAGON, Sole::polygon(&other).unwrap());
-            assert_eq!(e.unwrap_err(), LimitTableError::OutlineMismatch);
-        }
+        assert!(LimitTable::for_sole(&SHOE_HEXAGON, Sole::polygon(&rotated).unwrap()).is_ok());
+        let shifted = SHOE.map(|p| [p[0] - 0.01, p[1]]);
+        let e = LimitTable::for_sole(&SHOE_HEXAGON, Sole::polygon(&shifted).unwrap());
+        assert_eq!(e.unwrap_err(), LimitTableError::OutlineMismatch);
         assert_eq!(
             LimitTable::for_sole(&CHAMFERED_RECT, shoe).unwrap_err(),
             LimitTableError::OutlineMismatch

@@ -211,7 +211,7 @@ impl core::fmt::Display for SoleguardConfigError {
                 "sole_size / sole_vertices: no friction-limit table ships for this sole \
                  (rectangles: only the paper's aspect ratio w/l, l along x, w along y; \
                  polygons: only the shipped chamfered rectangle and shoe hexagon, scaled about \
-                 the origin, vertices in the same order)"
+                 the origin, vertices counter-clockwise from any one)"
             }
             Self::MountingNonFinite => "mounting: a component is NaN or infinite",
             Self::MountingNegativeMass => "mounting.mass_below: negative",

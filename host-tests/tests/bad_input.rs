@@ -79,3 +79,109 @@ fn replay_says_when_the_sole_does_not_fit_the_monitors_f32() {
     );
     assert!(e.contains("0.001 m to 10 m"), "{e}");
 }
+
+/// The shoe hexagon of `tables/shoe-hexagon.toml` (m).
+const SHOE: [[f32; 2]; 6] = [
+    [-0.06, -0.035],
+    [0.08, -0.05],
+    [0.19, -0.03],
+    [0.19, 0.03],
+    [0.08, 0.05],
+    [-0.06, 0.035],
+];
+
+/// A hand-built polygon table whose mirror folds do not match its boundary chain, or whose
+/// chain is not on its polygon's boundary, is refused: it once passed `validate()` and then
+/// folded the hexagon's heel onto its toe (a heel ZMP answered as if it were deep inside, well
+/// below the exact utilization).
+#[test]
+fn a_polygon_table_whose_fold_or_chain_does_not_fit_its_polygon_is_refused() {
+    use soleguard::limit_table::TableShape;
+    use soleguard::{LimitTable, LimitTableError, tables};
+    let shoe = Sole::polygon(&SHOE).unwrap();
+    assert!(LimitTable::for_sole(&tables::SHOE_HEXAGON, shoe).is_ok());
+    // The hexagon's chain covers y ≥ 0 (fold y → −y); the chamfered rectangle's the quadrant.
+    for (base, fold) in [
+        (tables::SHOE_HEXAGON, [true, true]),
+        (tables::SHOE_HEXAGON, [true, false]),
+        (tables::CHAMFERED_RECT, [false, true]),
+        (tables::CHAMFERED_RECT, [true, false]),
+    ] {
+        let mut t = base;
+        t.shape = TableShape::Polygon { fold };
+        assert!(t.validate().is_err(), "fold {fold:?} accepted");
+        if base == tables::SHOE_HEXAGON {
+            assert_eq!(
+                LimitTable::for_sole(&t, shoe).unwrap_err(),
+                LimitTableError::BadTable
+            );
+        }
+    }
+    // The chamfered rectangle's chain (3 segments, as the hexagon's axes are not: use its own
+    // axes) with the hexagon's vertices: the chain is not on the polygon's boundary.
+    let mut t = tables::CHAMFERED_RECT;
+    t.outline.vertices = tables::SHOE_HEXAGON.outline.vertices;
+    assert!(t.validate().is_err());
+}
+
+/// A load that is not finite, or that overflows `f32` once normalised by `Fz` (e.g. a
+/// subnormal `Fz`), gets no answer at a ZMP on the polygon's edge either: the rim bound once
+/// turned its infinite demand into `Some(f32::MAX)` there (elsewhere it was already `None`).
+#[test]
+fn the_rim_bound_answers_nothing_for_non_finite_or_overflowing_loads() {
+    use soleguard::{LimitTable, tables};
+    let shoe = Sole::polygon(&SHOE).unwrap();
+    let t = LimitTable::for_sole(&tables::SHOE_HEXAGON, shoe).unwrap();
+    // On the heel edge, at the toe vertex, and a hair inside the side edge.
+    for zmp in [[-0.06f32, 0.0], [0.19, 0.03], [0.08, 0.0499999]] {
+        let finite = t.utilization(zmp, [30.0, 20.0], 1.0, 400.0);
+        assert!(
+            finite.is_some_and(|u| u >= 36.0 / 400.0),
+            "{zmp:?}: {finite:?}"
+        );
+        for (force, mz, fz) in [
+            ([f32::INFINITY, 0.0], 1.0, 400.0),
+            ([0.0, f32::NEG_INFINITY], 0.0, 400.0),
+            ([30.0, 20.0], f32::INFINITY, 400.0),
+            ([f32::NAN, 0.0], 1.0, 400.0),
+            ([30.0, 20.0], 1.0, 1e-40),
+            ([3e38, 0.0], 0.0, 0.5),
+        ] {
+            assert_eq!(
+                t.utilization(zmp, force, mz, fz),
+                None,
+                "{zmp:?} {force:?} {mz} {fz}"
+            );
+        }
+    }
+}
+
+/// A polygon listed from another vertex is the same polygon: it binds to its table (it was
+/// refused with `OutlineMismatch`) and gets the same answers.
+#[test]
+fn a_polygon_listed_from_another_vertex_binds_to_its_table() {
+    use soleguard::{LimitTable, LimitTableError, tables};
+    let shoe = LimitTable::for_sole(&tables::SHOE_HEXAGON, Sole::polygon(&SHOE).unwrap()).unwrap();
+    for k in 1..SHOE.len() {
+        let mut v = SHOE.map(|p| p.map(|x| x * 1.1));
+        v.rotate_left(k);
+        let t = LimitTable::for_sole(&tables::SHOE_HEXAGON, Sole::polygon(&v).unwrap()).unwrap();
+        for (zmp, f, mz) in [
+            ([0.1f32, 0.01], [30.0f32, 40.0], 0.5f32),
+            ([-0.05, -0.02], [0.0, 0.0], -2.0),
+        ] {
+            let (a, b) = (
+                shoe.utilization(zmp, f, mz, 500.0).unwrap(),
+                t.utilization(zmp.map(|x| x * 1.1), f, mz * 1.1, 500.0)
+                    .unwrap(),
+            );
+            assert!((a - b).abs() <= 1e-5 * a, "{k}: {a} vs {b}");
+        }
+    }
+    // Another origin is still another polygon.
+    let shifted = SHOE.map(|p| [p[0] - 0.01, p[1]]);
+    assert_eq!(
+        LimitTable::for_sole(&tables::SHOE_HEXAGON, Sole::polygon(&shifted).unwrap()).unwrap_err(),
+        LimitTableError::OutlineMismatch
+    );
+}

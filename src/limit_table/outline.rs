@@ -239,6 +239,44 @@ pub fn reference(v: &[[f64; 2]]) -> Result<Reference, OutlineError> {
     })
 }
 
+impl Outline<'_> {
+    /// `true` iff the chain is the boundary of the ZMP region the folds `fold` (`[x → −x,
+    /// y → −y]`) leave, on the reference polygon: it starts and ends on the region's bounding
+    /// rays ([`chain_points`]; exactly, as the build writes them), each segment turns
+    /// counter-clockwise about the origin, the vertices are a valid sole and every chain point
+    /// lies on its boundary (within `1e-5`). [`Outline::is_valid`] checks the chain's own shape.
+    pub fn fits(&self, fold: [bool; 2]) -> bool {
+        let (Some(first), Some(last)) = (self.chain.first(), self.chain.last()) else {
+            return false;
+        };
+        let (a, b) = (first.start, last.end);
+        let rays = match fold {
+            [false, false] => true,
+            [false, true] => a[1] == 0.0 && a[0] > 0.0 && b[1] == 0.0 && b[0] < 0.0,
+            [true, false] => a[0] == 0.0 && a[1] < 0.0 && b[0] == 0.0 && b[1] > 0.0,
+            [true, true] => a[1] == 0.0 && a[0] > 0.0 && b[0] == 0.0 && b[1] > 0.0,
+        };
+        // In `f64`, as the build checks the reference polygon.
+        let mut v = [[0.0f64; 2]; MAX_VERTICES];
+        for (o, p) in v.iter_mut().zip(self.vertices) {
+            *o = p.map(f64::from);
+        }
+        let n = self.vertices.len();
+        if n > MAX_VERTICES {
+            return false;
+        }
+        let Ok(sole) = crate::model::sole::Sole::polygon(&v[..n]) else {
+            return false;
+        };
+        let on_boundary = |p: [f32; 2]| libm::fabs(sole.tip_margin(p.map(f64::from))) <= 1e-5;
+        rays && self.chain.iter().all(|e| {
+            e.start[0] * e.end[1] - e.start[1] * e.end[0] > 0.0
+                && on_boundary(e.start)
+                && on_boundary(e.end)
+        })
+    }
+}
+
 /// Which mirror symmetries of the polygon `vertices` (sole frame) the table folds:
 /// `[x → −x, y → −y]`, each `true` iff the vertex set maps onto itself within `tol` (m).
 pub fn mirror_folds(vertices: &[[f64; 2]], tol: f64) -> [bool; 2] {

@@ -184,8 +184,11 @@ impl Table<'_> {
             }
             // The chain position spans the whole chain; a closed chain (no fold) ends where
             // it starts.
+            // The chain must be the folded region's boundary on the table's polygon, or the
+            // folds and the gauge would answer for another sole.
             TableShape::Polygon { fold } => {
                 self.outline.is_valid(fold == [false, false])
+                    && self.outline.fits(fold)
                     && self.zmp[1].start() == 0.0
                     && self.zmp[1].end() == self.outline.chain.len() as f32
             }
@@ -372,7 +375,8 @@ impl Table<'_> {
     /// ([`Table::rim_sigma_inv`]): `σ` falls towards the rim no
     /// faster than linearly (a circle's like `√(1 − z)`, a rectangle's to a line contact's
     /// positive value along an edge, linearly into a corner), which the build checks on a fine
-    /// grid from `e` to within `5e-7` of the rim. `None` where no table gives `σ` at the clamped ZMP.
+    /// grid from `e` to within `5e-7` of the rim. `None` where no table gives `σ` at the clamped ZMP,
+    /// and for a non-finite load.
     ///
     /// `tau_error` bounds the rounding error of `l.tau` (a small difference of two moments where
     /// the load is nearly a translation, [`tau_rounding`]); it is added to `|τ|`, as the rim's
@@ -383,12 +387,16 @@ impl Table<'_> {
         }
         let force = libm::sqrtf(l.force[0] * l.force[0] + l.force[1] * l.force[1]);
         let tau = libm::fabsf(l.tau) + tau_error;
+        // A non-finite (or `f32`-overflowed normalised) load has no answer, as inside the grid.
+        if !(force.is_finite() && tau.is_finite()) {
+            return None;
+        }
         if tau == 0.0 {
             return Some(force);
         }
         let inv_sigma = self.rim_sigma_inv(l.zmp)?;
         let u = force * (1.0 + 4.0 * f32::EPSILON) + tau * inv_sigma;
-        // NaN in, nothing out; `∞ · |τ|` within rounding of the rim: the largest finite demand.
+        // `∞ · |τ|` within rounding of the rim: the largest finite demand.
         if u.is_nan() {
             None
         } else {

@@ -52,7 +52,8 @@ struct Args {
     /// (.mot/.sto, recognised by its `endheader`; see --force).
     trace: PathBuf,
     /// Sole: circle:R, rect:LxW (half-length x half-width) or polygon:x1,y1;x2,y2;... (3 to 16
-    /// counter-clockwise vertices about the origin; needs --limit exact), metres.
+    /// counter-clockwise vertices about the origin; --limit tables only for the shipped
+    /// chamfered rectangle and shoe hexagon, scaled about the origin), metres.
     #[arg(
         long,
         required_unless_present = "sole_file",
