@@ -55,6 +55,8 @@ fn with_table<R>(sole: Sole, f: impl FnOnce(&LimitTable) -> R) -> Result<R, Stri
     Ok(f(&lt))
 }
 
+const RIM: &str = "the table resists no yaw moment here: the ZMP is within f32 rounding of the sole's edge (the table's conservative rim bound); use \"model\": \"exact\"";
+
 const RANGE: &str = "the table gives no answer here: the ZMP is on or outside the sole's edge, or the load overflows f32";
 
 /// Doublings of the moment step in the `limits` search: from `0.01 μ Fz L` the bracket reaches
@@ -115,7 +117,13 @@ pub fn answer(sole: Sole, mu: f64, fz: f64, zmp: [f64; 2], query: &Query) -> Res
                     .map(|x| x as f64 / mu)
             };
             let mid = zmp[0] * q.f[1] - zmp[1] * q.f[0];
-            if u(mid).ok_or(RANGE)? > 1.0 {
+            let u_mid = u(mid).ok_or(RANGE)?;
+            // Within f32 rounding of the edge the rim bound counts any moment about the ZMP
+            // (even the rounding of this one) as the largest finite demand, whatever the force.
+            if u_mid * mu >= f32::MAX as f64 {
+                return Err(RIM.into());
+            }
+            if u_mid > 1.0 {
                 return Err("the table says this force alone slips (|f| near mu fz)".into());
             }
             let size = sole.lever_arm();

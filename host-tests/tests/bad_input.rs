@@ -185,3 +185,27 @@ fn a_polygon_listed_from_another_vertex_binds_to_its_table() {
         LimitTableError::OutlineMismatch
     );
 }
+
+/// `limits` from the table a hair inside a polygon's edge (0.1 µm from the hexagon's heel) says
+/// that the table resists no moment there; it said the force alone slips (|f| near μ fz), for a
+/// force a fifth of μ fz.
+#[test]
+fn eval_table_limits_at_the_edge_blame_the_edge_not_the_force() {
+    let v = "[[-0.06, -0.035], [0.08, -0.05], [0.19, -0.03], [0.19, 0.03], [0.08, 0.05], [-0.06, 0.035]]";
+    let line = |x: f64| {
+        format!(
+            r#"{{"sole": {{"polygon": {{"v": {v}}}}}, "model": "table", "pressure": "clipped", "mu": 0.6, "fz": 100, "zmp": [{x}, 0.0], "query": {{"limits": {{"f": [10, 5]}}}}}}"#
+        )
+    };
+    let e = match answer_line(&line(-0.0599999)) {
+        Value::Object(o) => o["error"]
+            .as_str()
+            .unwrap_or_else(|| panic!("{o:?}"))
+            .to_string(),
+        other => panic!("{other}"),
+    };
+    assert!(e.contains("no yaw moment") && e.contains("edge"), "{e}");
+    // Farther in, the table answers.
+    let ok = answer_line(&line(-0.059));
+    assert!(ok["mz_max"].as_f64().is_some_and(|m| m > 0.0), "{ok}");
+}
