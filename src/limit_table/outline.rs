@@ -243,8 +243,9 @@ impl Outline<'_> {
     /// `true` iff the chain is the boundary of the ZMP region the folds `fold` (`[x → −x,
     /// y → −y]`) leave, on the reference polygon: it starts and ends on the region's bounding
     /// rays ([`chain_points`]; exactly, as the build writes them), each segment turns
-    /// counter-clockwise about the origin, the vertices are a valid sole and every chain point
-    /// lies on its boundary (within `1e-5`). [`Outline::is_valid`] checks the chain's own shape.
+    /// counter-clockwise about the origin, the vertices are counter-clockwise and strictly
+    /// convex about the origin and every chain point lies on their boundary (gauge within `1e-5`
+    /// of 1). [`Outline::is_valid`] checks the chain's own shape.
     pub fn fits(&self, fold: [bool; 2]) -> bool {
         let (Some(first), Some(last)) = (self.chain.first(), self.chain.last()) else {
             return false;
@@ -256,24 +257,35 @@ impl Outline<'_> {
             [true, false] => a[0] == 0.0 && a[1] < 0.0 && b[0] == 0.0 && b[1] > 0.0,
             [true, true] => a[1] == 0.0 && a[0] > 0.0 && b[0] == 0.0 && b[1] > 0.0,
         };
-        // In `f64`, as the build checks the reference polygon.
-        let mut v = [[0.0f64; 2]; MAX_VERTICES];
-        for (o, p) in v.iter_mut().zip(self.vertices) {
-            *o = p.map(f64::from);
-        }
-        let n = self.vertices.len();
-        if n > MAX_VERTICES {
-            return false;
-        }
-        let Ok(sole) = crate::model::sole::Sole::polygon(&v[..n]) else {
-            return false;
+        // In `f64` (the build checks the reference polygon in `f64`), iterators only: no
+        // panic path on the firmware, which validates a table when it binds it.
+        let v = self.vertices;
+        let f = |p: &[f32; 2]| p.map(f64::from);
+        let edges = || v.iter().map(f).zip(v.iter().cycle().skip(1).map(f));
+        // Counter-clockwise and strictly convex about an origin strictly inside.
+        let convex = v.len() <= MAX_VERTICES
+            && edges()
+                .zip(v.iter().cycle().skip(2).map(f))
+                .all(|((a, b), c)| {
+                    let turn = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+                    a[0] * b[1] - a[1] * b[0] > 0.0 && turn > 0.0
+                });
+        // The polygon's gauge: 1 on its boundary.
+        let on_boundary = |p: [f32; 2]| {
+            let p = p.map(f64::from);
+            let g = edges().fold(f64::NEG_INFINITY, |g, (a, b)| {
+                let area = a[0] * b[1] - a[1] * b[0];
+                g.max((p[0] * (b[1] - a[1]) - p[1] * (b[0] - a[0])) / area)
+            });
+            libm::fabs(g - 1.0) <= 1e-5
         };
-        let on_boundary = |p: [f32; 2]| libm::fabs(sole.tip_margin(p.map(f64::from))) <= 1e-5;
-        rays && self.chain.iter().all(|e| {
-            e.start[0] * e.end[1] - e.start[1] * e.end[0] > 0.0
-                && on_boundary(e.start)
-                && on_boundary(e.end)
-        })
+        convex
+            && rays
+            && self.chain.iter().all(|e| {
+                e.start[0] * e.end[1] - e.start[1] * e.end[0] > 0.0
+                    && on_boundary(e.start)
+                    && on_boundary(e.end)
+            })
     }
 }
 
