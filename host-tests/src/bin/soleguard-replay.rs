@@ -52,8 +52,7 @@ struct Args {
     /// (.mot/.sto, recognised by its `endheader`; see --force).
     trace: PathBuf,
     /// Sole: circle:R, rect:LxW (half-length x half-width) or polygon:x1,y1;x2,y2;... (3 to 16
-    /// counter-clockwise vertices about the origin; --limit tables only for the shipped
-    /// chamfered rectangle and shoe hexagon, scaled about the origin), metres.
+    /// counter-clockwise vertices about the origin, listed from any one), metres.
     #[arg(
         long,
         required_unless_present = "sole_file",
@@ -108,7 +107,8 @@ struct Args {
     #[arg(long)]
     negate: bool,
     /// Slip limit for the monitor: `tables` (the firmware's; built at run time for a rectangle
-    /// of another aspect ratio, cached on disk) or `exact`.
+    /// of another aspect ratio or a polygon other than the shipped ones scaled about the
+    /// origin, cached on disk) or `exact`.
     #[arg(long, value_enum, default_value = "tables")]
     limit: Limit,
     /// Contact threshold (N): the monitor enters contact above it and leaves below half of it;
