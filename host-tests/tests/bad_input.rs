@@ -80,15 +80,10 @@ fn replay_says_when_the_sole_does_not_fit_the_monitors_f32() {
     assert!(e.contains("0.001 m to 10 m"), "{e}");
 }
 
-/// The shoe hexagon of `tables/shoe-hexagon.toml` (m).
-const SHOE: [[f32; 2]; 6] = [
-    [-0.06, -0.035],
-    [0.08, -0.05],
-    [0.19, -0.03],
-    [0.19, 0.03],
-    [0.08, 0.05],
-    [-0.06, 0.035],
-];
+/// The shoe hexagon of `tables/shoe-hexagon.toml` (m), in `f32` as firmware holds it.
+fn shoe() -> Sole<f32> {
+    soleguard_host_tests::figures::shoe_hexagon().cast()
+}
 
 /// A hand-built polygon table whose mirror folds do not match its boundary chain, or whose
 /// chain is not on its polygon's boundary, is refused: it once passed `validate()` and then
@@ -98,7 +93,7 @@ const SHOE: [[f32; 2]; 6] = [
 fn a_polygon_table_whose_fold_or_chain_does_not_fit_its_polygon_is_refused() {
     use soleguard::limit_table::TableShape;
     use soleguard::{LimitTable, LimitTableError, tables};
-    let shoe = Sole::polygon(&SHOE).unwrap();
+    let shoe = shoe();
     assert!(LimitTable::for_sole(&tables::SHOE_HEXAGON, shoe).is_ok());
     // The hexagon's chain covers y ≥ 0 (fold y → −y); the chamfered rectangle's the quadrant.
     for (base, fold) in [
@@ -130,7 +125,7 @@ fn a_polygon_table_whose_fold_or_chain_does_not_fit_its_polygon_is_refused() {
 #[test]
 fn the_rim_bound_answers_nothing_for_non_finite_or_overflowing_loads() {
     use soleguard::{LimitTable, tables};
-    let shoe = Sole::polygon(&SHOE).unwrap();
+    let shoe = shoe();
     let t = LimitTable::for_sole(&tables::SHOE_HEXAGON, shoe).unwrap();
     // On the heel edge, at the toe vertex, and a hair inside the side edge.
     for zmp in [[-0.06f32, 0.0], [0.19, 0.03], [0.08, 0.0499999]] {
@@ -161,9 +156,10 @@ fn the_rim_bound_answers_nothing_for_non_finite_or_overflowing_loads() {
 #[test]
 fn a_polygon_listed_from_another_vertex_binds_to_its_table() {
     use soleguard::{LimitTable, LimitTableError, tables};
-    let shoe = LimitTable::for_sole(&tables::SHOE_HEXAGON, Sole::polygon(&SHOE).unwrap()).unwrap();
-    for k in 1..SHOE.len() {
-        let mut v = SHOE.map(|p| p.map(|x| x * 1.1));
+    let vertices = shoe().vertices().unwrap().to_vec();
+    let shoe = LimitTable::for_sole(&tables::SHOE_HEXAGON, shoe()).unwrap();
+    for k in 1..vertices.len() {
+        let mut v: Vec<[f32; 2]> = vertices.iter().map(|p| p.map(|x| x * 1.1)).collect();
         v.rotate_left(k);
         let t = LimitTable::for_sole(&tables::SHOE_HEXAGON, Sole::polygon(&v).unwrap()).unwrap();
         for (zmp, f, mz) in [
@@ -179,7 +175,7 @@ fn a_polygon_listed_from_another_vertex_binds_to_its_table() {
         }
     }
     // Another origin is still another polygon.
-    let shifted = SHOE.map(|p| [p[0] - 0.01, p[1]]);
+    let shifted: Vec<[f32; 2]> = vertices.iter().map(|p| [p[0] - 0.01, p[1]]).collect();
     assert_eq!(
         LimitTable::for_sole(&tables::SHOE_HEXAGON, Sole::polygon(&shifted).unwrap()).unwrap_err(),
         LimitTableError::OutlineMismatch

@@ -88,20 +88,7 @@ fn monitor_status_and_state_match_the_exact_model() {
         });
         let (mut checked, mut slipping, mut previous) = (0, 0, State::NoContact);
         // ZMPs from 95 % of the bounding box (a polygon's, about its origin), kept on the sole.
-        let (lo, hi) = match sole {
-            Sole::Rectangle { l, w } => ([-l, -w], [l, w]),
-            Sole::Circle { r } => ([-r, -r], [r, r]),
-            Sole::Polygon(ref p) => {
-                p.vertices()
-                    .iter()
-                    .fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), v| {
-                        (
-                            [lo[0].min(v[0]), lo[1].min(v[1])],
-                            [hi[0].max(v[0]), hi[1].max(v[1])],
-                        )
-                    })
-            }
-        };
+        let (lo, hi) = bounds(sole);
         let tries = if sole.vertices().is_some() {
             6000
         } else {
@@ -235,20 +222,7 @@ fn tables_on_the_monitor_path<const V: usize>(sole: Sole, rng: &mut Rng) {
         let (mut n, mut below, mut worst_below, mut worst_above) = (0usize, 0usize, 0f64, 0f64);
         let (mut missed, mut false_alarm, mut exact_slips) = (0usize, 0usize, 0usize);
         for i in 0..4000u32 {
-            let ([x0, y0], [x1, y1]) = match sole {
-                Sole::Rectangle { l, w } => ([-l, -w], [l, w]),
-                Sole::Circle { r } => ([-r, -r], [r, r]),
-                Sole::Polygon(ref p) => {
-                    p.vertices()
-                        .iter()
-                        .fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), v| {
-                            (
-                                [lo[0].min(v[0]), lo[1].min(v[1])],
-                                [hi[0].max(v[0]), hi[1].max(v[1])],
-                            )
-                        })
-                }
-            };
+            let ([x0, y0], [x1, y1]) = bounds(sole);
             let zmp = [0.94 * rng.range(x0, x1), 0.94 * rng.range(y0, y1)];
             if sole.normalized_tip_margin(zmp) < 0.06 {
                 continue;
@@ -297,5 +271,23 @@ fn tables_on_the_monitor_path<const V: usize>(sole: Sole, rng: &mut Rng) {
         // u_table ≥ u_exact at their check points).
         assert!(worst_below > -2e-3, "table below exact by {worst_below:e}");
         assert!(n > 2000, "{sole:?}: {n}");
+    }
+}
+
+/// The sole's bounding box about its origin (m): lower and upper corner.
+fn bounds(sole: Sole) -> ([f64; 2], [f64; 2]) {
+    match sole {
+        Sole::Rectangle { l, w } => ([-l, -w], [l, w]),
+        Sole::Circle { r } => ([-r, -r], [r, r]),
+        Sole::Polygon(ref p) => {
+            p.vertices()
+                .iter()
+                .fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), v| {
+                    (
+                        [lo[0].min(v[0]), lo[1].min(v[1])],
+                        [hi[0].max(v[0]), hi[1].max(v[1])],
+                    )
+                })
+        }
     }
 }
