@@ -7,7 +7,7 @@
 
 use crate::limit_table::{Axis, Edge, Outline, Segment, Table, TableShape};
 use crate::model::real::Real;
-use crate::model::sole::Sole;
+use crate::model::sole::{Sole, polygon_lever_arm};
 use crate::slip_limit::{SlipLimit, SlipQuery};
 
 include!(concat!(env!("OUT_DIR"), "/tables.rs"));
@@ -59,23 +59,24 @@ impl core::fmt::Display for LimitTableError {
 
 impl core::error::Error for LimitTableError {}
 
-/// The lever arm `L` (m) by which `sole` is `table`'s reference polygon scaled, if it is
-/// (vertex for vertex within [`OUTLINE_TOLERANCE`] of `L`, the list starting at any vertex:
-/// the lookup reads only `L`).
-fn polygon_scale(table: &Table, sole: &Sole<f32>) -> Option<f32> {
-    let v = sole.vertices()?;
-    let l = sole.lever_arm();
+/// The lever arm `L` (m) by which the polygon `vertices` is `table`'s reference polygon scaled,
+/// if it is (vertex for vertex, in `f32`, within [`OUTLINE_TOLERANCE`] of `L`, the list starting
+/// at any vertex: the lookup reads only `L`). The vertices are converted one by one: no polygon
+/// is rebuilt (binding runs in the monitor's set-up, on the firmware's stack).
+fn polygon_scale<T: Real>(table: &Table, vertices: &[[T; 2]]) -> Option<f32> {
+    let f32_at = |p: &[T; 2]| [f32::from_f64(p[0].to_f64()), f32::from_f64(p[1].to_f64())];
+    let l = polygon_lever_arm(vertices.iter().map(f32_at));
     let inv = 1.0 / l;
     let reference = table.outline.vertices;
-    let n = v.len();
-    let near = |a: &[f32; 2], b: &[f32; 2]| {
+    let n = vertices.len();
+    let near = |a: [f32; 2], b: &[f32; 2]| {
         libm::fabsf(a[0] * inv - b[0]) <= OUTLINE_TOLERANCE
             && libm::fabsf(a[1] * inv - b[1]) <= OUTLINE_TOLERANCE
     };
     let same = n == reference.len()
         && (0..n).any(|k| {
-            (0..n).all(|i| match (v.get((i + k) % n), reference.get(i)) {
-                (Some(a), Some(b)) => near(a, b),
+            (0..n).all(|i| match (vertices.get((i + k) % n), reference.get(i)) {
+                (Some(a), Some(b)) => near(f32_at(a), b),
                 _ => false,
             })
         });
@@ -125,9 +126,14 @@ impl<'a> LimitTable<'a> {
     /// ```
     pub fn for_sole<T: Real>(table: &'a Table<'a>, sole: Sole<T>) -> Result<Self, LimitTableError> {
         table.validate().map_err(|_| LimitTableError::BadTable)?;
-        let (zmp_scale, inv_length) = match (table.shape, sole.cast::<f32>()) {
-            (TableShape::Circle, Sole::Circle { r }) => ([1.0 / r, 1.0 / r], 1.0 / r),
-            (TableShape::Rectangle { aspect }, Sole::Rectangle { l, w }) => {
+        let c = |x: T| f32::from_f64(x.to_f64());
+        let (zmp_scale, inv_length) = match (table.shape, &sole) {
+            (TableShape::Circle, &Sole::Circle { r }) => {
+                let r = c(r);
+                ([1.0 / r, 1.0 / r], 1.0 / r)
+            }
+            (TableShape::Rectangle { aspect }, &Sole::Rectangle { l, w }) => {
+                let (l, w) = (c(l), c(w));
                 let sole_aspect = w / l;
                 if libm::fabsf(sole_aspect - aspect) > 1e-4 * aspect || sole_aspect.is_nan() {
                     return Err(LimitTableError::AspectMismatch {
@@ -137,8 +143,9 @@ impl<'a> LimitTable<'a> {
                 }
                 ([1.0 / l, 1.0 / w], 1.0 / l)
             }
-            (TableShape::Polygon { .. }, sole @ Sole::Polygon(_)) => {
-                let l = polygon_scale(table, &sole).ok_or(LimitTableError::OutlineMismatch)?;
+            (TableShape::Polygon { .. }, Sole::Polygon(p)) => {
+                let l =
+                    polygon_scale(table, p.vertices()).ok_or(LimitTableError::OutlineMismatch)?;
                 ([1.0 / l, 1.0 / l], 1.0 / l)
             }
             _ => return Err(LimitTableError::ShapeMismatch),
@@ -186,8 +193,9 @@ impl SlipLimit for LimitTable<'_> {
     }
 }
 
-/// The table shipped for `sole`'s shape: [`CIRCLE`] for a circle, [`RECT_PAPER`] for a
-/// rectangle of the paper's aspect ratio; `None` otherwise (build one with the generator).
+/// The table shipped for `sole`: [`CIRCLE`] for a circle, [`RECT_PAPER`] for a rectangle of the
+/// paper's aspect ratio, [`CHAMFERED_RECT`] and [`SHOE_HEXAGON`] for their polygons at any scale
+/// (listed from any vertex); `None` otherwise (build one with the generator).
 pub fn shipped_for<T: Real>(sole: Sole<T>) -> Option<LimitTable<'static>> {
     ALL.iter()
         .find_map(|(_, t)| LimitTable::for_sole(t, sole).ok())

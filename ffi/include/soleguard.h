@@ -703,7 +703,7 @@ SoleguardResult soleguard_config_default(struct SoleguardConfig *config);
  * is rejected; `reason` (may be null) receives why, or `SOLEGUARD_CONFIG_ERROR_NONE`.
  *
  * # Safety
- * `config` is null or readable; `reason` is null or writable.
+ * `config` is null or readable and not written during the call; `reason` is null or writable.
  */
 SoleguardResult soleguard_config_check(const struct SoleguardConfig *config, SoleguardConfigError *reason);
 
@@ -717,8 +717,8 @@ SoleguardResult soleguard_config_check(const struct SoleguardConfig *config, Sol
  *
  * # Safety
  * `storage` is null or `storage_size` writable bytes that stay valid and unused by anything
- * else while the monitor is in use; `config` is null or readable; `monitor` is null or
- * writable; `reason` is null or writable.
+ * else while the monitor is in use; `config` is null or readable and not written during the
+ * call; `monitor` is null or writable; `reason` is null or writable.
  */
 SoleguardResult soleguard_monitor_init(void *storage, size_t storage_size, const struct SoleguardConfig *config, struct SoleguardMonitor **monitor, SoleguardConfigError *reason);
 

@@ -87,21 +87,23 @@ fn optional<T>(ptr: *mut T) -> Result<Option<NonNull<T>>, SoleguardResult> {
     }
 }
 
-/// Copies the configuration in and checks it, with the slip limit it selects.
+/// Reads the configuration and checks it, with the slip limit it selects.
 ///
 /// # Safety
-/// `config` is non-null and aligned (checked by the caller of this function) and readable.
+/// `config` is non-null and aligned (checked by the caller of this function), readable, and not
+/// written during the call.
 unsafe fn read_config(
     config: NonNull<SoleguardConfig>,
 ) -> Result<Config<Limit>, SoleguardConfigError> {
-    // SAFETY: `config` is non-null, aligned and readable (this function's contract); every bit
-    // pattern is a valid `SoleguardConfig` (integers and floats only).
-    let c = unsafe { config.as_ptr().read() };
+    // SAFETY: `config` is non-null, aligned and readable, and nothing writes it during the call
+    // (this function's contract); every bit pattern is a valid `SoleguardConfig` (integers and
+    // floats only). Read in place: no copy of it on the set-up's stack.
+    let c = unsafe { config.as_ref() };
     let sole = c.sole()?;
     // Every field first, so a bad sole size is named as such rather than as "no table".
-    c.to_config((), sole).validate()?;
+    c.config_with((), sole).validate()?;
     let limit = limit::for_sole(&sole)?;
-    Ok(c.to_config(limit, sole))
+    Ok(c.config_with(limit, sole))
 }
 
 /// The storage behind a handle, once it is checked: non-null, aligned, and marked by
@@ -169,7 +171,7 @@ pub unsafe extern "C" fn soleguard_config_default(config: *mut SoleguardConfig) 
 /// is rejected; `reason` (may be null) receives why, or `SOLEGUARD_CONFIG_ERROR_NONE`.
 ///
 /// # Safety
-/// `config` is null or readable; `reason` is null or writable.
+/// `config` is null or readable and not written during the call; `reason` is null or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn soleguard_config_check(
     config: *const SoleguardConfig,
@@ -204,8 +206,8 @@ pub unsafe extern "C" fn soleguard_config_check(
 ///
 /// # Safety
 /// `storage` is null or `storage_size` writable bytes that stay valid and unused by anything
-/// else while the monitor is in use; `config` is null or readable; `monitor` is null or
-/// writable; `reason` is null or writable.
+/// else while the monitor is in use; `config` is null or readable and not written during the
+/// call; `monitor` is null or writable; `reason` is null or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn soleguard_monitor_init(
     storage: *mut c_void,
@@ -219,26 +221,38 @@ pub unsafe extern "C" fn soleguard_monitor_init(
         let c = aligned(config)?;
         let reason = optional(reason)?;
         let place = storage_for::<Instance>(storage, storage_size)?;
-        // SAFETY: `c` is checked non-null and aligned, and readable (contract).
-        let built = unsafe { read_config(c) }.and_then(|cfg| Ok(Monitor::new(cfg)?));
-        let why = built
-            .as_ref()
-            .err()
-            .copied()
-            .unwrap_or(SoleguardConfigError::None);
-        if let Some(r) = reason {
-            // SAFETY: non-null, aligned, writable (contract).
-            unsafe { r.as_ptr().write(why) };
-        }
-        let monitor_state = built.map_err(|_| SoleguardResult::InvalidConfig)?;
-        let instance = Instance {
-            magic: MAGIC,
-            last: Status::empty(0, monitor_state.state()),
-            monitor: monitor_state,
+        let report = |why: SoleguardConfigError| {
+            if let Some(r) = reason {
+                // SAFETY: non-null, aligned, writable (contract).
+                unsafe { r.as_ptr().write(why) };
+            }
         };
+        // SAFETY: `c` is checked non-null and aligned, readable and not written (contract).
+        let built = unsafe { read_config(c) }.map(Monitor::new);
+        // Matched in place: no second monitor-sized `Result` on the set-up's stack.
+        let monitor_state = match built {
+            Ok(Ok(m)) => m,
+            Ok(Err(e)) => {
+                report(e.into());
+                return Err(SoleguardResult::InvalidConfig);
+            }
+            Err(e) => {
+                report(e);
+                return Err(SoleguardResult::InvalidConfig);
+            }
+        };
+        report(SoleguardConfigError::None);
+        let last = Status::empty(0, monitor_state.state());
+        let p = place.as_ptr();
         // SAFETY: `place` is non-null, aligned for `Instance` and has room for it (checked);
-        // writable (contract). `write` does not read or drop the old bytes.
-        unsafe { place.as_ptr().write(instance) };
+        // writable (contract). Field by field, so no `Instance` is assembled on the stack first
+        // (the set-up's stack is what a C firmware's start-up stack must hold); `write` does not
+        // read or drop the old bytes, and the magic word comes last.
+        unsafe {
+            core::ptr::addr_of_mut!((*p).monitor).write(monitor_state);
+            core::ptr::addr_of_mut!((*p).last).write(last);
+            core::ptr::addr_of_mut!((*p).magic).write(MAGIC);
+        }
         // SAFETY: `out` is non-null, aligned, writable (contract).
         unsafe {
             out.as_ptr()
@@ -443,7 +457,7 @@ mod tests {
         let c = circle_config();
         let sole = c.sole().unwrap();
         let mut direct = Monitor::<Limit, SOLEGUARD_EVENT_CAPACITY>::new(
-            c.to_config(limit::for_sole(&sole).unwrap(), sole),
+            c.config_with(limit::for_sole(&sole).unwrap(), sole),
         )
         .unwrap();
         let mut storage = SoleguardMonitorStorage {

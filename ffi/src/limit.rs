@@ -1,5 +1,6 @@
 //! Which friction-limit table a configured sole uses: the library's shipped, certified tables
-//! (`soleguard::tables`: any circle, and rectangles of the paper's aspect ratio).
+//! (`soleguard::tables`: any circle, rectangles of the paper's aspect ratio, and the chamfered
+//! rectangle and shoe hexagon polygons at any scale).
 
 use soleguard::tables::shipped_for;
 use soleguard::{LimitTable, Sole};

@@ -347,7 +347,7 @@ impl SoleguardConfig {
     }
 
     /// The library configuration with `limit` as the slip limit.
-    pub(crate) fn to_config<L>(self, limit: L, sole: Sole<f32>) -> soleguard::Config<L> {
+    pub(crate) fn config_with<L>(&self, limit: L, sole: Sole<f32>) -> soleguard::Config<L> {
         let m = &self.mounting;
         soleguard::Config {
             limit,

@@ -169,6 +169,88 @@ fn coordinate_scale<T: Real>(v: &[[T; 2]]) -> T {
         .fold(T::ZERO, |m, p| m.max(p[0].abs()).max(p[1].abs()))
 }
 
+/// Radius of the largest disc inside the polygon `vertices / s` (the Chebyshev centre's
+/// distance to the edges; each vertex divided by `s` as it is read): the best, over every
+/// triple of edges, of the point equidistant from their lines that lies inside (a linear
+/// programme in `(x, y, r)` whose optimum is at such a point). At most 560 triples of 16 edges:
+/// run once, when the polygon is built.
+fn inradius_at_unit_scale<T: Real>(vertices: &[[T; 2]], s: T) -> T {
+    let n = vertices.len();
+    let vertex = |k: usize| {
+        let p = at(vertices, k);
+        [p[0] / s, p[1] / s]
+    };
+    let edge = |i: usize| (vertex(i), vertex(i + 1));
+    // Each edge line as (unit inward normal m, offset d): distance of p = m·p − d.
+    let line = |i: usize| {
+        let (a, b) = edge(i);
+        let e = sub(b, a);
+        let len = norm(e);
+        let m = [-e[1] / len, e[0] / len];
+        (m, m[0] * a[0] + m[1] * a[1])
+    };
+    let scale = (0..n).fold(T::ZERO, |m, k| {
+        let p = vertex(k);
+        m.max(p[0].abs()).max(p[1].abs())
+    });
+    let mut best = T::ZERO;
+    for i in 0..n {
+        for j in i + 1..n {
+            for k in j + 1..n {
+                // m_s·p − r = d_s for s = i, j, k (Cramer's rule on the 3×3 system).
+                let (li, lj, lk) = (line(i), line(j), line(k));
+                let rows = [li, lj, lk];
+                let det3 = |c: [[T; 3]; 3]| {
+                    c[0][0] * (c[1][1] * c[2][2] - c[1][2] * c[2][1])
+                        - c[0][1] * (c[1][0] * c[2][2] - c[1][2] * c[2][0])
+                        + c[0][2] * (c[1][0] * c[2][1] - c[1][1] * c[2][0])
+                };
+                let a = rows.map(|(m, _)| [m[0], m[1], -T::ONE]);
+                let d = rows.map(|(_, d)| d);
+                let det = det3(a);
+                if det == T::ZERO {
+                    continue;
+                }
+                let col = |c: usize| {
+                    let mut b = a;
+                    for (row, di) in b.iter_mut().zip(d) {
+                        row[c] = di;
+                    }
+                    det3(b) / det
+                };
+                let (p, r) = ([col(0), col(1)], col(2));
+                if !r.is_finite() || r <= best {
+                    continue;
+                }
+                // Inside every edge, up to rounding at the polygon's (unit) scale; relative to
+                // r alone, a sliver whose inradius is far below its size would find no centre.
+                let tol = rounding_tolerance::<T>() * r.max(scale);
+                if (0..n).all(|e| {
+                    let (a, b) = edge(e);
+                    line_distance(a, b, p) >= r - tol
+                }) {
+                    best = r;
+                }
+            }
+        }
+    }
+    best
+}
+
+/// Signed distance of `p` from the line through `a` towards `b`, positive on its left; no
+/// intermediate overflow for any finite points (unit direction, halved differences).
+fn line_distance<T: Real>(a: [T; 2], b: [T; 2], p: [T; 2]) -> T {
+    let h = T::from_f64(0.5);
+    let d = [p[0] * h - a[0] * h, p[1] * h - a[1] * h];
+    cross(direction(a, b), d) * T::from_f64(2.0)
+}
+
+/// A polygon's lever arm `L` (m): its largest vertex distance from the origin, without
+/// overflow (as [`Sole::lever_arm`], for vertices given one by one, e.g. converted on the fly).
+pub(crate) fn polygon_lever_arm<T: Real>(vertices: impl Iterator<Item = [T; 2]>) -> T {
+    vertices.fold(T::ZERO, |m, v| m.max(safe_norm(v)))
+}
+
 /// `(b − a)/|b − a|` without overflow for any finite `a`, `b` (halved differences, norm of the
 /// max-scaled vector); zero for `a = b`. Its cross products are sines: signs never overflow.
 fn direction<T: Real>(a: [T; 2], b: [T; 2]) -> [T; 2] {
@@ -296,19 +378,24 @@ impl<T: Real> Polygon<T> {
 
     /// A polygon from vertices already checked (or about to be): no validation here.
     fn from_slice_unchecked(vertices: &[[T; 2]]) -> Self {
-        let mut v = [[T::ZERO; 2]; MAX_VERTICES];
-        for (o, i) in v.iter_mut().zip(vertices) {
-            *o = *i;
-        }
-        let mut p = Polygon {
-            v,
-            n: vertices.len().min(MAX_VERTICES) as u8,
-            inradius: T::ZERO,
+        let n = vertices.len().min(MAX_VERTICES);
+        let vertices = vertices.get(..n).unwrap_or_default();
+        // At unit scale: no overflow of the squares (huge soles) nor underflow (tiny ones), the
+        // vertices divided by `s` as they are read: no scaled copy of the polygon on the stack
+        // (this runs in the monitor's set-up on the firmware).
+        let s = coordinate_scale(vertices);
+        let inradius = if s > T::ZERO && s.is_finite() {
+            inradius_at_unit_scale(vertices, s) * s
+        } else {
+            T::ZERO
         };
-        // At unit scale: no overflow of the squares (huge soles) nor underflow (tiny ones).
-        let s = coordinate_scale(p.vertices());
-        if s > T::ZERO && s.is_finite() {
-            p.inradius = p.unit_scaled(s).compute_inradius() * s;
+        let mut p = Polygon {
+            v: [[T::ZERO; 2]; MAX_VERTICES],
+            n: n as u8,
+            inradius,
+        };
+        for (o, i) in p.v.iter_mut().zip(vertices) {
+            *o = *i;
         }
         p
     }
@@ -337,9 +424,7 @@ impl<T: Real> Polygon<T> {
     /// overflow for any finite vertices and `p` (unit edge direction, halved differences).
     fn edge_distance(&self, i: usize, p: [T; 2]) -> T {
         let (a, b) = self.edge(i);
-        let h = T::from_f64(0.5);
-        let d = [p[0] * h - a[0] * h, p[1] * h - a[1] * h];
-        cross(direction(a, b), d) * T::from_f64(2.0)
+        line_distance(a, b, p)
     }
 
     /// Area (m²), centroid (m) and central second moments (m⁴), by the triangle fan (Green's
@@ -401,63 +486,6 @@ impl<T: Real> Polygon<T> {
             centroid: g,
             second,
         }
-    }
-
-    /// Radius (m) of the largest disc inside the polygon (the Chebyshev centre's distance to the
-    /// edges): the best, over every triple of edges, of the point equidistant from their lines
-    /// that lies inside (a linear programme in `(x, y, r)` whose optimum is at such a point).
-    /// At most 560 triples of 16 edges: run once, when the polygon is built.
-    fn compute_inradius(&self) -> T {
-        let n = self.vertices().len();
-        // Each edge line as (unit inward normal m, offset d): distance of p = m·p − d.
-        let line = |i: usize| {
-            let (a, b) = self.edge(i);
-            let e = sub(b, a);
-            let len = norm(e);
-            let m = [-e[1] / len, e[0] / len];
-            (m, m[0] * a[0] + m[1] * a[1])
-        };
-        let scale = coordinate_scale(self.vertices());
-        let mut best = T::ZERO;
-        for i in 0..n {
-            for j in i + 1..n {
-                for k in j + 1..n {
-                    // m_s·p − r = d_s for s = i, j, k (Cramer's rule on the 3×3 system).
-                    let (li, lj, lk) = (line(i), line(j), line(k));
-                    let rows = [li, lj, lk];
-                    let det3 = |c: [[T; 3]; 3]| {
-                        c[0][0] * (c[1][1] * c[2][2] - c[1][2] * c[2][1])
-                            - c[0][1] * (c[1][0] * c[2][2] - c[1][2] * c[2][0])
-                            + c[0][2] * (c[1][0] * c[2][1] - c[1][1] * c[2][0])
-                    };
-                    let a = rows.map(|(m, _)| [m[0], m[1], -T::ONE]);
-                    let d = rows.map(|(_, d)| d);
-                    let det = det3(a);
-                    if det == T::ZERO {
-                        continue;
-                    }
-                    let col = |c: usize| {
-                        let mut b = a;
-                        for (row, di) in b.iter_mut().zip(d) {
-                            row[c] = di;
-                        }
-                        det3(b) / det
-                    };
-                    let (p, r) = ([col(0), col(1)], col(2));
-                    if !r.is_finite() || r <= best {
-                        continue;
-                    }
-                    // Inside every edge, up to rounding at the polygon's scale (unit when
-                    // called from `from_slice_unchecked`; relative to r alone, a sliver whose
-                    // inradius is far below its size would find no centre).
-                    let tol = rounding_tolerance::<T>() * r.max(scale);
-                    if (0..n).all(|s| self.edge_distance(s, p) >= r - tol) {
-                        best = r;
-                    }
-                }
-            }
-        }
-        best
     }
 
     /// The kern gauge of the ZMP `p`: `max_i −A (v_i − g)ᵀ I⁻¹ (p − g)`, `≤ 1` iff the linear
@@ -601,10 +629,7 @@ impl<T: Real> Sole<T> {
         match *self {
             Sole::Rectangle { l, w } => (l * l + w * w).sqrt(),
             Sole::Circle { r } => r,
-            Sole::Polygon(ref p) => p
-                .vertices()
-                .iter()
-                .fold(T::ZERO, |m, v| m.max(safe_norm(*v))),
+            Sole::Polygon(ref p) => polygon_lever_arm(p.vertices().iter().copied()),
         }
     }
 

@@ -124,8 +124,10 @@ fn install_table<'a, const V: usize>(
 ) -> Option<&'a mut TableMonitorOf<V>> {
     let sole = trace.sole()?;
     let table = soleguard::tables::shipped_for(sole)?;
-    *slot = Monitor::new(Config::new(table, sole, trace.mu, trace.mounting)).ok();
-    slot.as_mut()
+    match Monitor::new(Config::new(table, sole, trace.mu, trace.mounting)) {
+        Ok(m) => Some(slot.insert(m)),
+        Err(_) => None,
+    }
 }
 
 /// Puts the exact-model monitor for `trace`, configured like [`install_table`], into `slot`.
