@@ -288,4 +288,205 @@ mod tests {
             .unwrap();
         assert!(heel > 2.0 * mid, "{heel} vs {mid}");
     }
+
+    /// `for_sole` as it was before the set-up was trimmed (783d6b1): the sole rebuilt in `f32`
+    /// by `Sole::cast`, then matched; the polygon compared through the cast sole's vertices and
+    /// lever arm. Returns `(zmp_scale, inv_length)`.
+    fn for_sole_before_trim<T: Real>(
+        table: &Table,
+        sole: Sole<T>,
+    ) -> Result<([f32; 2], f32), LimitTableError> {
+        table.validate().map_err(|_| LimitTableError::BadTable)?;
+        let polygon_scale = |sole: &Sole<f32>| -> Option<f32> {
+            let v = sole.vertices()?;
+            let l = sole.lever_arm();
+            let inv = 1.0 / l;
+            let reference = table.outline.vertices;
+            let n = v.len();
+            let near = |a: &[f32; 2], b: &[f32; 2]| {
+                libm::fabsf(a[0] * inv - b[0]) <= OUTLINE_TOLERANCE
+                    && libm::fabsf(a[1] * inv - b[1]) <= OUTLINE_TOLERANCE
+            };
+            let same = n == reference.len()
+                && (0..n).any(|k| {
+                    (0..n).all(|i| match (v.get((i + k) % n), reference.get(i)) {
+                        (Some(a), Some(b)) => near(a, b),
+                        _ => false,
+                    })
+                });
+            (same && l.is_finite() && l > 0.0).then_some(l)
+        };
+        match (table.shape, sole.cast::<f32>()) {
+            (TableShape::Circle, Sole::Circle { r }) => Ok(([1.0 / r, 1.0 / r], 1.0 / r)),
+            (TableShape::Rectangle { aspect }, Sole::Rectangle { l, w }) => {
+                let sole_aspect = w / l;
+                if libm::fabsf(sole_aspect - aspect) > 1e-4 * aspect || sole_aspect.is_nan() {
+                    return Err(LimitTableError::AspectMismatch {
+                        table: aspect,
+                        sole: sole_aspect,
+                    });
+                }
+                Ok(([1.0 / l, 1.0 / w], 1.0 / l))
+            }
+            (TableShape::Polygon { .. }, sole @ Sole::Polygon(_)) => {
+                let l = polygon_scale(&sole).ok_or(LimitTableError::OutlineMismatch)?;
+                Ok(([1.0 / l, 1.0 / l], 1.0 / l))
+            }
+            _ => Err(LimitTableError::ShapeMismatch),
+        }
+    }
+
+    /// Bit for bit the old binding, for every shipped table (and `shipped_for`'s choice).
+    fn same_as_before_trim<T: Real + core::fmt::Debug>(sole: Sole<T>) -> usize {
+        let bits = |r: Result<([f32; 2], f32), LimitTableError>| match r {
+            Ok((z, i)) => Ok([z[0].to_bits(), z[1].to_bits(), i.to_bits()]),
+            // The error's aspect ratios compared by their bits too.
+            Err(LimitTableError::AspectMismatch { table, sole }) => {
+                Err((0, table.to_bits(), sole.to_bits()))
+            }
+            Err(LimitTableError::ShapeMismatch) => Err((1, 0, 0)),
+            Err(LimitTableError::BadTable) => Err((2, 0, 0)),
+            Err(LimitTableError::OutlineMismatch) => Err((3, 0, 0)),
+        };
+        let mut bound = 0;
+        let mut first = None;
+        for (name, t) in ALL {
+            let new = LimitTable::for_sole(t, sole).map(|lt| (lt.zmp_scale, lt.inv_length));
+            let old = for_sole_before_trim(t, sole);
+            if old.is_ok() {
+                bound += 1;
+                first.get_or_insert(*t as *const Table);
+            }
+            assert_eq!(bits(new), bits(old), "{name}: {sole:?}");
+        }
+        let shipped = shipped_for(sole).map(|lt| lt.table() as *const Table);
+        assert_eq!(shipped, first, "{sole:?}");
+        bound
+    }
+
+    /// A deterministic stream in `[0, 1)` (splitmix64).
+    fn unit_stream(seed: u64) -> impl FnMut() -> f64 {
+        let mut x = seed;
+        move || {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// Binding without `Sole::cast` (65d7335) gives what binding through it gave, bit for bit,
+    /// for the shipped polygons at scales that overflow or underflow `f32` on conversion
+    /// (1e39, 1e-46, subnormals), listed from any vertex, reversed, a vertex moved by about
+    /// `OUTLINE_TOLERANCE`; for circles and rectangles with NaN, infinite, huge and tiny sizes
+    /// written into the enum; and for polygons with non-finite vertices (`scaled` by ∞ or NaN).
+    #[test]
+    fn binding_is_bit_for_bit_the_binding_through_a_cast_sole() {
+        let mut next = unit_stream(20_261_216);
+        let tol = f64::from(OUTLINE_TOLERANCE);
+        let scales = [
+            1.0, 0.1, 1e39, 3.4e38, 3.5e38, 1e-46, 1e-45, 7e-46, 1e-40, 1e-38, 1.2e-38, 1e-300,
+            1e300, 4.2e-39, 2.0, 0.35,
+        ];
+        let (mut tried, mut bound) = (0usize, 0usize);
+        for (_, t) in ALL {
+            let outline = t.outline.vertices;
+            let n = outline.len();
+            if n < 3 {
+                continue;
+            }
+            for case in 0..600 {
+                let scale = match case % 3 {
+                    0 => scales[case / 3 % scales.len()],
+                    1 => libm::pow(10.0, -50.0 + 92.0 * next()),
+                    _ => 0.01 + next(),
+                };
+                let k = (next() * n as f64) as usize % n;
+                let jitter = tol * [0.0, 0.5, 0.999, 1.0, 1.001, 1.5, -1.0, -1.001][case % 8];
+                let moved = (next() * (2 * n + 1) as f64) as usize;
+                let mut v = [[0.0f64; 2]; 16];
+                for (i, o) in v.iter_mut().take(n).enumerate() {
+                    let p = outline[(i + k) % n];
+                    let mut q = [f64::from(p[0]), f64::from(p[1])];
+                    if moved == 2 * i || moved == 2 * n {
+                        q[0] += jitter;
+                    }
+                    if moved == 2 * i + 1 {
+                        q[1] -= jitter;
+                    }
+                    *o = [q[0] * scale, q[1] * scale];
+                }
+                let v = &mut v[..n];
+                if case % 11 == 0 {
+                    v.reverse();
+                }
+                // f64, its f32 conversion, the f32 vertices scaled in f32, and non-finite copies.
+                if let Ok(s) = Sole::polygon(v) {
+                    tried += 1;
+                    bound += same_as_before_trim(s);
+                    bound += same_as_before_trim(s.cast::<f32>());
+                    for x in [f64::INFINITY, f64::NAN, 0.0, -1.0, 1e300] {
+                        bound += same_as_before_trim(s.scaled(x));
+                    }
+                }
+                let mut w = [[0.0f32; 2]; 16];
+                for (o, i) in w.iter_mut().zip(outline.iter().cycle().skip(k).take(n)) {
+                    *o = [i[0] * scale as f32, i[1] * scale as f32];
+                }
+                if let Ok(s) = Sole::polygon(&w[..n]) {
+                    tried += 1;
+                    bound += same_as_before_trim(s);
+                    bound += same_as_before_trim(s.cast::<f64>());
+                    for x in [f32::INFINITY, f32::NAN, 1e30] {
+                        bound += same_as_before_trim(s.scaled(x));
+                    }
+                }
+            }
+        }
+        let sizes = [
+            0.0,
+            -0.0,
+            -1.0,
+            0.1,
+            0.104,
+            0.0708,
+            1e39,
+            3.5e38,
+            1e-46,
+            7e-46,
+            1e-40,
+            1e-300,
+            1e300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let aspect = 0.0708 / 0.104;
+        for r in sizes {
+            tried += 4;
+            bound += same_as_before_trim(Sole::Circle { r });
+            bound += same_as_before_trim(Sole::Circle { r: r as f32 });
+            bound += same_as_before_trim(Sole::Rectangle {
+                l: r,
+                w: r * aspect,
+            });
+            bound += same_as_before_trim(Sole::Rectangle {
+                l: r as f32,
+                w: (r * aspect) as f32,
+            });
+            for w in sizes {
+                bound += same_as_before_trim(Sole::Rectangle { l: r, w });
+                bound += same_as_before_trim(Sole::Rectangle {
+                    l: r as f32,
+                    w: w as f32,
+                });
+            }
+        }
+        // The comparison covered both answers, at many scales.
+        assert!(tried > 2000 && bound > 2000, "{tried} soles, {bound} bound");
+    }
 }

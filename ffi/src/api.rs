@@ -702,4 +702,249 @@ mod tests {
         assert_eq!(init(base, n, &mut m), SoleguardResult::Ok);
         assert_eq!(m.cast::<u8>(), base);
     }
+
+    /// The storage's bytes, read through the raw pointer the monitor was placed with.
+    fn bytes_at(place: *mut c_void) -> [u8; SOLEGUARD_MONITOR_SIZE] {
+        // SAFETY: `place` points to a live `SoleguardMonitorStorage` (the callers' locals).
+        unsafe { place.cast::<[u8; SOLEGUARD_MONITOR_SIZE]>().read() }
+    }
+
+    /// Runs `n` samples through the handle and `direct`, asserting the same status each time.
+    fn same_as<const V: usize>(
+        m: *mut SoleguardMonitor,
+        direct: &mut Monitor<Limit, SOLEGUARD_EVENT_CAPACITY, V>,
+        n: usize,
+    ) {
+        for s in samples(n) {
+            let want = direct.update(Sample {
+                t: s.t_us,
+                wrench: Wrench::new(s.force, s.moment),
+                saturated: s.saturated != 0,
+            });
+            let mut got = SoleguardStatus::from(&Status::empty(0, soleguard::State::Stable));
+            // SAFETY: `m` came from init on storage that is alive; the rest are locals.
+            let r = unsafe { soleguard_monitor_update(m, &s, &mut got) };
+            assert_eq!(r, SoleguardResult::Ok);
+            assert_eq!(got, SoleguardStatus::from(&want));
+        }
+    }
+
+    /// Since the monitor is written into the storage field by field (65d7335): a refused init
+    /// over a live monitor leaves every byte of its storage, `*monitor` and so the live monitor
+    /// as they were, and names the same reason as `soleguard_config_check`; a pointer error
+    /// writes nothing at all, `reason` included; an accepted re-init over a live monitor starts
+    /// afresh (a shipped polygon, listed from another vertex and scaled) and then answers as a
+    /// monitor built directly.
+    #[test]
+    fn a_refused_init_leaves_a_live_monitor_and_the_handle_untouched() {
+        let good = circle_config();
+        let mut storage = SoleguardMonitorStorage {
+            bytes: [0xa5; SOLEGUARD_MONITOR_SIZE],
+        };
+        let place = (&raw mut storage).cast::<c_void>();
+        let mut m: *mut SoleguardMonitor = core::ptr::null_mut();
+        let null = core::ptr::null_mut();
+        // SAFETY: pointers to live locals.
+        let r =
+            unsafe { soleguard_monitor_init(place, SOLEGUARD_MONITOR_SIZE, &good, &mut m, null) };
+        assert_eq!(r, SoleguardResult::Ok);
+        let sole = good.sole().unwrap();
+        let mut direct = Monitor::<Limit, SOLEGUARD_EVENT_CAPACITY, SOLEGUARD_MAX_VERTICES>::new(
+            good.config_with(limit::for_sole(&sole).unwrap(), sole),
+        )
+        .unwrap();
+        same_as(m, &mut direct, 3000);
+
+        let shoe = [
+            [-0.06f32, -0.035],
+            [0.08, -0.05],
+            [0.19, -0.03],
+            [0.19, 0.03],
+            [0.08, 0.05],
+            [-0.06, 0.035],
+        ];
+        let polygon = |v: &[[f32; 2]], n: u32| {
+            let mut c = circle_config();
+            c.sole_shape = SoleguardSoleShape::Polygon as u32;
+            c.sole_vertex_count = n;
+            for (o, i) in c.sole_vertices.iter_mut().zip(v) {
+                *o = *i;
+            }
+            c
+        };
+        let with = |f: &dyn Fn(&mut SoleguardConfig)| {
+            let mut c = circle_config();
+            f(&mut c);
+            c
+        };
+        use SoleguardConfigError as E;
+        let bad = [
+            (with(&|c| c.sole_shape = 0), E::SoleShape),
+            (with(&|c| c.sole_shape = u32::MAX), E::SoleShape),
+            (with(&|c| c.sole_size[0] = f32::NAN), E::SoleNonFinite),
+            (with(&|c| c.sole_size[0] = f32::INFINITY), E::SoleNonFinite),
+            (with(&|c| c.sole_size[0] = -0.1), E::SoleNonPositive),
+            (with(&|c| c.sole_size[0] = 0.0), E::SoleNonPositive),
+            (with(&|c| c.sole_size[0] = 1e-45), E::SoleSize),
+            (with(&|c| c.sole_size[0] = f32::MAX), E::SoleSize),
+            (
+                with(&|c| {
+                    c.sole_shape = SoleguardSoleShape::Rectangle as u32;
+                    c.sole_size = [0.1, 0.1];
+                }),
+                E::NoTable,
+            ),
+            (with(&|c| c.mu = f32::NAN), E::Mu),
+            (with(&|c| c.debounce.hold_us = 0), E::Debounce),
+            (
+                with(&|c| c.mounting.mass_below = -1.0),
+                E::MountingNegativeMass,
+            ),
+            (
+                with(&|c| c.mounting.rotation[0][0] = f32::NAN),
+                E::MountingNonFinite,
+            ),
+            (
+                with(&|c| c.mounting.rotation[0][0] = 2.0),
+                E::MountingNotARotation,
+            ),
+            (polygon(&shoe, 17), E::PolygonVertexCount),
+            (polygon(&shoe, 2), E::PolygonVertexCount),
+            (polygon(&shoe.map(|p| [p[0] - 0.02, p[1]]), 6), E::NoTable),
+            (
+                polygon(&shoe.map(|p| [p[0] * 1e-20, p[1] * 1e-20]), 6),
+                E::SoleSize,
+            ),
+            (
+                polygon(&shoe.map(|p| [p[0] * 1e30, p[1] * 1e30]), 6),
+                E::SoleSize,
+            ),
+            (
+                polygon(&shoe.map(|p| [p[0] * 1e-36, p[1] * 1e-36]), 6),
+                E::SoleSize,
+            ),
+        ];
+        let sentinel = core::ptr::dangling_mut::<SoleguardMonitor>();
+        for (c, want) in &bad {
+            let mut checked = E::None;
+            // SAFETY: pointers to live locals.
+            let r = unsafe { soleguard_config_check(c, &mut checked) };
+            assert_eq!(
+                (r, checked),
+                (SoleguardResult::InvalidConfig, *want),
+                "{want:?}"
+            );
+            let before = bytes_at(place);
+            let (mut out, mut why) = (sentinel, E::Sensor);
+            // SAFETY: pointers to live locals; `out` is only written, never read.
+            let r = unsafe {
+                soleguard_monitor_init(place, SOLEGUARD_MONITOR_SIZE, c, &mut out, &mut why)
+            };
+            assert_eq!((r, why), (SoleguardResult::InvalidConfig, *want));
+            assert_eq!(out, sentinel, "{want:?}");
+            assert!(bytes_at(place) == before, "{want:?}: storage written");
+            // SAFETY: as above, no reason wanted.
+            let r =
+                unsafe { soleguard_monitor_init(place, SOLEGUARD_MONITOR_SIZE, c, &mut out, null) };
+            assert_eq!(r, SoleguardResult::InvalidConfig);
+            assert!(out == sentinel && bytes_at(place) == before, "{want:?}");
+        }
+        // Pointer errors, with a bad and a good config: nothing written, not even `reason`.
+        let mut cfg_buf = [0u32; size_of::<SoleguardConfig>() / 4 + 2];
+        let odd_config = cfg_buf
+            .as_mut_ptr()
+            .cast::<u8>()
+            .wrapping_add(1)
+            .cast::<SoleguardConfig>();
+        let mut why_buf = [E::Sensor; 2];
+        let odd_reason = why_buf
+            .as_mut_ptr()
+            .cast::<u8>()
+            .wrapping_add(1)
+            .cast::<E>();
+        let mut out_buf = [sentinel; 2];
+        let odd_out = out_buf
+            .as_mut_ptr()
+            .cast::<u8>()
+            .wrapping_add(1)
+            .cast::<*mut SoleguardMonitor>();
+        let odd_place = place.cast::<u8>().wrapping_add(4).cast::<c_void>();
+        for c in [&bad[2].0, &good] {
+            let before = bytes_at(place);
+            let (mut out, mut why) = (sentinel, E::Sensor);
+            let n = SOLEGUARD_MONITOR_SIZE;
+            // SAFETY: every non-null pointer is to a live local (read or written only when it
+            // is aligned, and the odd ones never are); the storage calls are given its size.
+            let codes = unsafe {
+                [
+                    soleguard_monitor_init(core::ptr::null_mut(), n, c, &mut out, &mut why),
+                    soleguard_monitor_init(place, n, core::ptr::null(), &mut out, &mut why),
+                    soleguard_monitor_init(place, n, c, core::ptr::null_mut(), &mut why),
+                    soleguard_monitor_init(odd_place, n - 4, c, &mut out, &mut why),
+                    soleguard_monitor_init(place, n - 1, c, &mut out, &mut why),
+                    soleguard_monitor_init(place, 0, c, &mut out, &mut why),
+                    soleguard_monitor_init(place, n, odd_config, &mut out, &mut why),
+                    soleguard_monitor_init(place, n, c, odd_out, &mut why),
+                    soleguard_monitor_init(place, n, c, &mut out, odd_reason),
+                ]
+            };
+            use SoleguardResult::{Misaligned, NullPointer, StorageTooSmall};
+            assert_eq!(
+                codes,
+                [
+                    NullPointer,
+                    NullPointer,
+                    NullPointer,
+                    Misaligned,
+                    StorageTooSmall,
+                    StorageTooSmall,
+                    Misaligned,
+                    Misaligned,
+                    Misaligned
+                ]
+            );
+            assert!(out == sentinel && why == E::Sensor && bytes_at(place) == before);
+            assert!(why_buf == [E::Sensor; 2] && out_buf == [sentinel; 2]);
+        }
+        // The live monitor carries on as if nothing happened.
+        same_as(m, &mut direct, 3000);
+
+        // An accepted re-init over it: the shipped hexagon, 1.25×, listed from its fourth vertex.
+        let mut v = shoe.map(|p| [p[0] * 1.25, p[1] * 1.25]);
+        v.rotate_left(3);
+        let c = polygon(&v, 6);
+        let (mut out, mut why) = (sentinel, E::Sensor);
+        // SAFETY: pointers to live locals.
+        let r = unsafe {
+            soleguard_monitor_init(place, SOLEGUARD_MONITOR_SIZE, &c, &mut out, &mut why)
+        };
+        assert_eq!((r, why, out), (SoleguardResult::Ok, E::None, m));
+        let mut st = SoleguardStatus::from(&Status::empty(7, soleguard::State::Stable));
+        let (mut e, mut dropped) = (blank_event(), 7u32);
+        // SAFETY: `m` is the handle of the live storage; locals.
+        unsafe {
+            assert_eq!(soleguard_monitor_status(m, &mut st), SoleguardResult::Ok);
+            assert_eq!(
+                soleguard_monitor_pop_event(m, &mut e),
+                SoleguardResult::NoEvent
+            );
+            assert_eq!(
+                soleguard_monitor_dropped_events(m, &mut dropped),
+                SoleguardResult::Ok
+            );
+        }
+        assert_eq!(st.state.kind, SoleguardStateKind::NoContact as _);
+        assert_eq!(dropped, 0);
+        let sole = c.sole().unwrap();
+        let limit = limit::for_sole(&sole).unwrap();
+        assert!(core::ptr::eq(
+            limit.table(),
+            &soleguard::tables::SHOE_HEXAGON
+        ));
+        let mut direct = Monitor::<Limit, SOLEGUARD_EVENT_CAPACITY, SOLEGUARD_MAX_VERTICES>::new(
+            c.config_with(limit, sole),
+        )
+        .unwrap();
+        same_as(m, &mut direct, 5000);
+    }
 }

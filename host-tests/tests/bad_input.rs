@@ -205,3 +205,210 @@ fn eval_table_limits_at_the_edge_blame_the_edge_not_the_force() {
     let ok = answer_line(&line(-0.059));
     assert!(ok["mz_max"].as_f64().is_some_and(|m| m > 0.0), "{ok}");
 }
+
+/// The polygon inradius as it was computed before the set-up was trimmed (783d6b1), written
+/// out again here: a unit-scaled copy of the vertices (divided by their largest coordinate
+/// magnitude `s`), the best equidistant point of every edge triple inside every edge, times `s`.
+mod inradius_before_trim {
+    use soleguard::Real;
+
+    fn sub<T: Real>(a: [T; 2], b: [T; 2]) -> [T; 2] {
+        [a[0] - b[0], a[1] - b[1]]
+    }
+    fn cross<T: Real>(a: [T; 2], b: [T; 2]) -> T {
+        a[0] * b[1] - a[1] * b[0]
+    }
+    fn norm<T: Real>(a: [T; 2]) -> T {
+        (a[0] * a[0] + a[1] * a[1]).sqrt()
+    }
+    fn coordinate_scale<T: Real>(v: &[[T; 2]]) -> T {
+        v.iter()
+            .fold(T::ZERO, |m, p| m.max(p[0].abs()).max(p[1].abs()))
+    }
+    fn direction<T: Real>(a: [T; 2], b: [T; 2]) -> [T; 2] {
+        let h = T::from_f64(0.5);
+        let d = [b[0] * h - a[0] * h, b[1] * h - a[1] * h];
+        let m = d[0].abs().max(d[1].abs());
+        if m <= T::ZERO || !m.is_finite() {
+            return [T::ZERO; 2];
+        }
+        let s = [d[0] / m, d[1] / m];
+        let n = norm(s);
+        [s[0] / n, s[1] / n]
+    }
+    fn rounding_tolerance<T: Real>() -> T {
+        if T::from_f64(1.0 + 1e-12) > T::ONE {
+            T::from_f64(1e-12)
+        } else {
+            T::from_f64(1e-5)
+        }
+    }
+    fn edge<T: Real>(v: &[[T; 2]], i: usize) -> ([T; 2], [T; 2]) {
+        let at = |k: usize| v[k % v.len()];
+        (at(i), at(i + 1))
+    }
+    fn edge_distance<T: Real>(v: &[[T; 2]], i: usize, p: [T; 2]) -> T {
+        let (a, b) = edge(v, i);
+        let h = T::from_f64(0.5);
+        let d = [p[0] * h - a[0] * h, p[1] * h - a[1] * h];
+        cross(direction(a, b), d) * T::from_f64(2.0)
+    }
+    fn compute_inradius<T: Real>(v: &[[T; 2]]) -> T {
+        let n = v.len();
+        let line = |i: usize| {
+            let (a, b) = edge(v, i);
+            let e = sub(b, a);
+            let len = norm(e);
+            let m = [-e[1] / len, e[0] / len];
+            (m, m[0] * a[0] + m[1] * a[1])
+        };
+        let scale = coordinate_scale(v);
+        let mut best = T::ZERO;
+        for i in 0..n {
+            for j in i + 1..n {
+                for k in j + 1..n {
+                    let rows = [line(i), line(j), line(k)];
+                    let det3 = |c: [[T; 3]; 3]| {
+                        c[0][0] * (c[1][1] * c[2][2] - c[1][2] * c[2][1])
+                            - c[0][1] * (c[1][0] * c[2][2] - c[1][2] * c[2][0])
+                            + c[0][2] * (c[1][0] * c[2][1] - c[1][1] * c[2][0])
+                    };
+                    let a = rows.map(|(m, _)| [m[0], m[1], -T::ONE]);
+                    let d = rows.map(|(_, d)| d);
+                    let det = det3(a);
+                    if det == T::ZERO {
+                        continue;
+                    }
+                    let col = |c: usize| {
+                        let mut b = a;
+                        for (row, di) in b.iter_mut().zip(d) {
+                            row[c] = di;
+                        }
+                        det3(b) / det
+                    };
+                    let (p, r) = ([col(0), col(1)], col(2));
+                    if !r.is_finite() || r <= best {
+                        continue;
+                    }
+                    let tol = rounding_tolerance::<T>() * r.max(scale);
+                    if (0..n).all(|s| edge_distance(v, s, p) >= r - tol) {
+                        best = r;
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// The inradius the polygon `v` was built with.
+    pub fn inradius<T: Real>(v: &[[T; 2]]) -> T {
+        let s = coordinate_scale(v);
+        if s > T::ZERO && s.is_finite() {
+            let unit: Vec<[T; 2]> = v.iter().map(|p| [p[0] / s, p[1] / s]).collect();
+            compute_inradius(&unit) * s
+        } else {
+            T::ZERO
+        }
+    }
+}
+
+/// The inradius of a built polygon sole, compared by its bits with the old computation.
+fn same_inradius_as_before_trim<T: soleguard::Real + std::fmt::Debug>(s: &Sole<T>) -> bool {
+    let Sole::Polygon(p) = s else { panic!("{s:?}") };
+    let want = inradius_before_trim::inradius(p.vertices());
+    let got = p.inradius();
+    // Bits for every finite result (NaN never came out of either: `best` starts at 0).
+    assert!(
+        got.partial_cmp(&want) == Some(std::cmp::Ordering::Equal)
+            && format!("{got:?}") == format!("{want:?}"),
+        "{got:?} vs {want:?} for {s:?}"
+    );
+    got > T::ZERO
+}
+
+/// A polygon's inradius, now computed from its vertices divided as they are read (65d7335),
+/// is bit for bit the one of the unit-scaled copy it was computed from before: for random
+/// convex polygons of 3 to 16 vertices, slivers down to 1e-12 of their length, every vertex
+/// list rotation, scales 1e-300 to 1e300 (`f64`) and subnormal to 1e38 (`f32`), the `f32` casts
+/// of those (which overflow to ∞ or underflow to 0: inradius 0, never a panic) and copies
+/// scaled by ∞, NaN, 0 or −1 (not validated, still built without panicking).
+#[test]
+fn polygon_inradius_is_bit_for_bit_the_unit_scaled_copys() {
+    let mut x: u64 = 0x2026_1216;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut built, mut positive) = (0usize, 0usize);
+    for case in 0..1500 {
+        let n = 3 + (next() * 14.0) as usize % 14;
+        let mut angle: Vec<f64> = (0..n).map(|_| next() * std::f64::consts::TAU).collect();
+        angle.sort_by(f64::total_cmp);
+        let squash = match case % 3 {
+            0 => 1.0,
+            1 => 10f64.powf(-12.0 * next()),
+            _ => 0.1 + next(),
+        };
+        let off = [0.3 * (next() - 0.5), 0.3 * (next() - 0.5) * squash];
+        let exp = match case % 4 {
+            0 => 0.0,
+            1 => -300.0 + 600.0 * next(),
+            2 => -46.0 + 84.0 * next(),
+            _ => -8.0 + 10.0 * next(),
+        };
+        let scale = 10f64.powf(exp);
+        let mut v: Vec<[f64; 2]> = angle
+            .iter()
+            .map(|t| {
+                [
+                    (t.cos() + off[0]) * scale,
+                    (t.sin() * squash + off[1]) * scale,
+                ]
+            })
+            .collect();
+        v.rotate_left(case % n);
+        if let Ok(s) = Sole::polygon(&v) {
+            built += 1;
+            positive += usize::from(same_inradius_as_before_trim(&s));
+            same_inradius_as_before_trim(&s.cast::<f32>());
+            for k in [f64::INFINITY, f64::NAN, 0.0, -1.0, 1e300, 5e-324] {
+                same_inradius_as_before_trim(&s.scaled(k));
+            }
+        }
+        let w: Vec<[f32; 2]> = v.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
+        if let Ok(s) = Sole::polygon(&w) {
+            built += 1;
+            positive += usize::from(same_inradius_as_before_trim(&s));
+            same_inradius_as_before_trim(&s.cast::<f64>());
+            for k in [f32::INFINITY, f32::NAN, 1e30, 1e-45] {
+                same_inradius_as_before_trim(&s.scaled(k));
+            }
+        }
+    }
+    // The shipped polygons at scales beyond f32 (1e39 converts to ∞, 1e-46 to 0).
+    for fig in [
+        soleguard_host_tests::figures::shoe_hexagon(),
+        Sole::polygon(
+            &soleguard::tables::CHAMFERED_RECT
+                .outline
+                .vertices
+                .iter()
+                .map(|p| p.map(f64::from))
+                .collect::<Vec<_>>(),
+        )
+        .unwrap(),
+    ] {
+        for k in [1e39, 3.5e38, 1e-46, 1e-40, 1e-300, 1e300] {
+            let s = fig.scaled(k);
+            assert!(same_inradius_as_before_trim(&s), "{k:e}");
+            let c = s.cast::<f32>();
+            same_inradius_as_before_trim(&c);
+        }
+    }
+    assert!(
+        built > 1500 && positive > 1500,
+        "{built} built, {positive} positive"
+    );
+}
