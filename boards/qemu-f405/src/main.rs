@@ -126,7 +126,11 @@ fn install_table<'a, const V: usize>(
     let table = soleguard::tables::shipped_for(sole)?;
     match Monitor::new(Config::new(table, sole, trace.mu, trace.mounting)) {
         Ok(m) => Some(slot.insert(m)),
-        Err(_) => None,
+        Err(_) => {
+            // No monitor: the slot does not keep the previous trace's.
+            *slot = None;
+            None
+        }
     }
 }
 
