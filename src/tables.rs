@@ -204,6 +204,7 @@ pub fn shipped_for<T: Real>(sole: Sole<T>) -> Option<LimitTable<'static>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::sole::SHOE_VERTICES;
 
     #[test]
     fn non_finite_input_is_none_for_every_argument() {
@@ -229,21 +230,16 @@ mod tests {
         }
     }
 
-    /// The shoe hexagon of `tables/shoe-hexagon.toml` (m).
-    const SHOE: [[f32; 2]; 6] = [
-        [-0.06, -0.035],
-        [0.08, -0.05],
-        [0.19, -0.03],
-        [0.19, 0.03],
-        [0.08, 0.05],
-        [-0.06, 0.035],
-    ];
+    /// The shoe hexagon of `tables/shoe-hexagon.toml` (m), in `f32`.
+    fn shoe_vertices() -> [[f32; 2]; 6] {
+        SHOE_VERTICES.map(|p| p.map(|x| x as f32))
+    }
 
     #[test]
     fn polygon_tables_bind_to_their_polygon_at_any_scale_only() {
         extern crate std;
         use std::string::ToString;
-        let shoe = Sole::polygon(&SHOE).unwrap();
+        let shoe = Sole::polygon(&shoe_vertices()).unwrap();
         let t = LimitTable::for_sole(&SHOE_HEXAGON, shoe).unwrap();
         assert!(core::ptr::eq(
             shipped_for(shoe).unwrap().table(),
@@ -252,10 +248,10 @@ mod tests {
         assert!(LimitTable::for_sole(&SHOE_HEXAGON, shoe.scaled(1.3)).is_ok());
         // Listed from another vertex: the same polygon. The same outline about another origin,
         // or another polygon, is not.
-        let mut rotated = SHOE;
+        let mut rotated = shoe_vertices();
         rotated.rotate_left(1);
         assert!(LimitTable::for_sole(&SHOE_HEXAGON, Sole::polygon(&rotated).unwrap()).is_ok());
-        let shifted = SHOE.map(|p| [p[0] - 0.01, p[1]]);
+        let shifted = shoe_vertices().map(|p| [p[0] - 0.01, p[1]]);
         let e = LimitTable::for_sole(&SHOE_HEXAGON, Sole::polygon(&shifted).unwrap());
         assert_eq!(e.unwrap_err(), LimitTableError::OutlineMismatch);
         assert_eq!(

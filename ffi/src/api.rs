@@ -421,6 +421,27 @@ mod tests {
         c
     }
 
+    /// The shoe-like hexagon the shipped `SHOE_HEXAGON` table serves (m).
+    const SHOE: [[f32; 2]; 6] = [
+        [-0.06, -0.035],
+        [0.08, -0.05],
+        [0.19, -0.03],
+        [0.19, 0.03],
+        [0.08, 0.05],
+        [-0.06, 0.035],
+    ];
+
+    /// [`circle_config`] with a polygon sole: the first vertices of `v`, `n` of them declared.
+    fn polygon_config(v: &[[f32; 2]], n: u32) -> SoleguardConfig {
+        let mut c = circle_config();
+        c.sole_shape = SoleguardSoleShape::Polygon as u32;
+        c.sole_vertex_count = n;
+        for (o, i) in c.sole_vertices.iter_mut().zip(v) {
+            *o = *i;
+        }
+        c
+    }
+
     /// A deterministic stream of loads around the paper's stance (xorshift), with contact
     /// changes, large yaw moments, ZMPs beyond the edge and the odd NaN.
     fn samples(n: usize) -> impl Iterator<Item = SoleguardSample> {
@@ -615,45 +636,28 @@ mod tests {
             (r, why)
         };
         let invalid = SoleguardResult::InvalidConfig;
-        let shoe = [
-            [-0.06, -0.035],
-            [0.08, -0.05],
-            [0.19, -0.03],
-            [0.19, 0.03],
-            [0.08, 0.05],
-            [-0.06, 0.035],
-        ];
-        let polygon = |v: &[[f32; 2]], n: u32| {
-            let mut c = circle_config();
-            c.sole_shape = SoleguardSoleShape::Polygon as u32;
-            c.sole_vertex_count = n;
-            for (o, i) in c.sole_vertices.iter_mut().zip(v) {
-                *o = *i;
-            }
-            c
-        };
-        let c = polygon(&shoe, 6);
-        assert_eq!(c.sole().unwrap(), soleguard::Sole::polygon(&shoe).unwrap());
+        let c = polygon_config(&SHOE, 6);
+        assert_eq!(c.sole().unwrap(), soleguard::Sole::polygon(&SHOE).unwrap());
         // The shipped hexagon table serves it, and its twice-as-large copy.
         assert_eq!(check(&c), (SoleguardResult::Ok, SoleguardConfigError::None));
         assert_eq!(
-            check(&polygon(&shoe.map(|p| [2.0 * p[0], 2.0 * p[1]]), 6)),
+            check(&polygon_config(&SHOE.map(|p| [2.0 * p[0], 2.0 * p[1]]), 6)),
             (SoleguardResult::Ok, SoleguardConfigError::None)
         );
         // Valid, but no table ships for the hexagon about another origin.
-        let moved = shoe.map(|p| [p[0] - 0.02, p[1]]);
+        let moved = SHOE.map(|p| [p[0] - 0.02, p[1]]);
         assert_eq!(
-            check(&polygon(&moved, 6)),
+            check(&polygon_config(&moved, 6)),
             (invalid, SoleguardConfigError::NoTable)
         );
-        let mut cw = shoe;
+        let mut cw = SHOE;
         cw.reverse();
         assert_eq!(
-            check(&polygon(&cw, 6)),
+            check(&polygon_config(&cw, 6)),
             (invalid, SoleguardConfigError::PolygonClockwise)
         );
         for n in [0, 2, 17, u32::MAX] {
-            let e = check(&polygon(&shoe, n));
+            let e = check(&polygon_config(&SHOE, n));
             assert_eq!(
                 e,
                 (invalid, SoleguardConfigError::PolygonVertexCount),
@@ -668,16 +672,16 @@ mod tests {
             [-0.1, 0.1],
         ];
         assert_eq!(
-            check(&polygon(&dent, 5)),
+            check(&polygon_config(&dent, 5)),
             (invalid, SoleguardConfigError::PolygonNotConvex)
         );
-        let off = shoe.map(|[x, y]| [x + 0.1, y]);
-        let e = check(&polygon(&off, 6));
+        let off = SHOE.map(|[x, y]| [x + 0.1, y]);
+        let e = check(&polygon_config(&off, 6));
         assert_eq!(e, (invalid, SoleguardConfigError::PolygonOriginOutside));
-        let mut nan = shoe;
+        let mut nan = SHOE;
         nan[2][1] = f32::NAN;
         assert_eq!(
-            check(&polygon(&nan, 6)),
+            check(&polygon_config(&nan, 6)),
             (invalid, SoleguardConfigError::SoleNonFinite)
         );
     }
@@ -755,23 +759,6 @@ mod tests {
         .unwrap();
         same_as(m, &mut direct, 3000);
 
-        let shoe = [
-            [-0.06f32, -0.035],
-            [0.08, -0.05],
-            [0.19, -0.03],
-            [0.19, 0.03],
-            [0.08, 0.05],
-            [-0.06, 0.035],
-        ];
-        let polygon = |v: &[[f32; 2]], n: u32| {
-            let mut c = circle_config();
-            c.sole_shape = SoleguardSoleShape::Polygon as u32;
-            c.sole_vertex_count = n;
-            for (o, i) in c.sole_vertices.iter_mut().zip(v) {
-                *o = *i;
-            }
-            c
-        };
         let with = |f: &dyn Fn(&mut SoleguardConfig)| {
             let mut c = circle_config();
             f(&mut c);
@@ -808,19 +795,22 @@ mod tests {
                 with(&|c| c.mounting.rotation[0][0] = 2.0),
                 E::MountingNotARotation,
             ),
-            (polygon(&shoe, 17), E::PolygonVertexCount),
-            (polygon(&shoe, 2), E::PolygonVertexCount),
-            (polygon(&shoe.map(|p| [p[0] - 0.02, p[1]]), 6), E::NoTable),
+            (polygon_config(&SHOE, 17), E::PolygonVertexCount),
+            (polygon_config(&SHOE, 2), E::PolygonVertexCount),
             (
-                polygon(&shoe.map(|p| [p[0] * 1e-20, p[1] * 1e-20]), 6),
+                polygon_config(&SHOE.map(|p| [p[0] - 0.02, p[1]]), 6),
+                E::NoTable,
+            ),
+            (
+                polygon_config(&SHOE.map(|p| [p[0] * 1e-20, p[1] * 1e-20]), 6),
                 E::SoleSize,
             ),
             (
-                polygon(&shoe.map(|p| [p[0] * 1e30, p[1] * 1e30]), 6),
+                polygon_config(&SHOE.map(|p| [p[0] * 1e30, p[1] * 1e30]), 6),
                 E::SoleSize,
             ),
             (
-                polygon(&shoe.map(|p| [p[0] * 1e-36, p[1] * 1e-36]), 6),
+                polygon_config(&SHOE.map(|p| [p[0] * 1e-36, p[1] * 1e-36]), 6),
                 E::SoleSize,
             ),
         ];
@@ -910,9 +900,9 @@ mod tests {
         same_as(m, &mut direct, 3000);
 
         // An accepted re-init over it: the shipped hexagon, 1.25×, listed from its fourth vertex.
-        let mut v = shoe.map(|p| [p[0] * 1.25, p[1] * 1.25]);
+        let mut v = SHOE.map(|p| [p[0] * 1.25, p[1] * 1.25]);
         v.rotate_left(3);
-        let c = polygon(&v, 6);
+        let c = polygon_config(&v, 6);
         let (mut out, mut why) = (sentinel, E::Sensor);
         // SAFETY: pointers to live locals.
         let r = unsafe {

@@ -13,6 +13,7 @@
 //!
 //! A load is *below exact* when `u_table < u_exact (1 − slack)`, `slack` = [`SLACK`].
 
+use soleguard::limit_table::outline::{gauge, ring_edges};
 use soleguard::model::contact::{Contact, PressureLaw, Spin};
 use soleguard::{LimitTable, Sole};
 
@@ -130,14 +131,7 @@ fn edge_fraction(sole: Sole, z: [f64; 2]) -> f64 {
     match sole {
         Sole::Rectangle { l, w } => (z[0].abs() / l).max(z[1].abs() / w),
         Sole::Circle { r } => libm::hypot(z[0], z[1]) / r,
-        Sole::Polygon(ref p) => {
-            let v = p.vertices();
-            (0..v.len()).fold(f64::NEG_INFINITY, |g, i| {
-                let (a, b) = (v[i], v[(i + 1) % v.len()]);
-                let area = a[0] * b[1] - a[1] * b[0];
-                g.max((z[0] * (b[1] - a[1]) - z[1] * (b[0] - a[0])) / area)
-            })
-        }
+        Sole::Polygon(ref p) => gauge(ring_edges(p.vertices().iter().copied()), z),
     }
 }
 

@@ -281,10 +281,10 @@ pub fn build<S: LimitSurface, R: Runner>(
 
     let d = pass(values, errors);
     let (mut within, mut beyond) = (f32::NEG_INFINITY, f32::NEG_INFINITY);
+    let rims = table.rim_axes();
     for (i, &e) in errors.iter().enumerate() {
         let (z, _) = grid.zmp(&table, i / dn.max(1));
         let a = budget.accurate_to as f64;
-        let rims = table.rim_axes();
         let slot = if z[0] <= a && (!rims[1] || z[1] <= a) {
             &mut within
         } else {
@@ -341,6 +341,7 @@ impl RimCheck {
 /// other axis and with the same band points (the corner) — `σ_lb ≤ σ_exact` must hold.
 pub fn check_rim_bound<S: LimitSurface>(table: &Table, model: &S, n: usize) -> RimCheck {
     let e = table.coverage_end();
+    let rims = table.rim_axes();
     let mut out = RimCheck {
         points: 0,
         min_ratio: f64::INFINITY,
@@ -358,7 +359,7 @@ pub fn check_rim_bound<S: LimitSurface>(table: &Table, model: &S, n: usize) -> R
                 k += 1;
             }
         };
-        if table.zmp[i].cells() == 0 || !table.rim_axes()[i] {
+        if table.zmp[i].cells() == 0 || !rims[i] {
             // An axis without a rim (a polygon's chain position): its nodes and midpoints.
             let a = &table.zmp[i];
             if a.cells() > 0 {
@@ -391,9 +392,9 @@ pub fn check_rim_bound<S: LimitSurface>(table: &Table, model: &S, n: usize) -> R
     };
     let (c0, n0) = coords(0);
     let (c1, n1) = coords(1);
+    let rim1 = n1 > 1 && rims[1];
     for &z0 in &c0[..n0] {
         for &z1 in &c1[..n1] {
-            let rim1 = n1 > 1 && table.rim_axes()[1];
             let beyond = z0 > e[0] as f64 || (rim1 && z1 > e[1] as f64);
             // A rim part's grid may not reach an inner point: only points beyond every grid.
             if !beyond || z0 >= 1.0 || (rim1 && z1 >= 1.0) {

@@ -261,6 +261,8 @@ impl Outline<'_> {
         // panic path on the firmware, which validates a table when it binds it.
         let v = self.vertices;
         let f = |p: &[f32; 2]| p.map(f64::from);
+        // The edges straight off the slice ([`ring_edges`] over the mapped iterator costs the
+        // firmware's set-up 80 B more stack, measured on the emulated board).
         let edges = || v.iter().map(f).zip(v.iter().cycle().skip(1).map(f));
         // Counter-clockwise and strictly convex about an origin strictly inside.
         let convex = v.len() <= MAX_VERTICES
@@ -271,14 +273,7 @@ impl Outline<'_> {
                     a[0] * b[1] - a[1] * b[0] > 0.0 && turn > 0.0
                 });
         // The polygon's gauge: 1 on its boundary.
-        let on_boundary = |p: [f32; 2]| {
-            let p = p.map(f64::from);
-            let g = edges().fold(f64::NEG_INFINITY, |g, (a, b)| {
-                let area = a[0] * b[1] - a[1] * b[0];
-                g.max((p[0] * (b[1] - a[1]) - p[1] * (b[0] - a[0])) / area)
-            });
-            libm::fabs(g - 1.0) <= 1e-5
-        };
+        let on_boundary = |p: [f32; 2]| libm::fabs(gauge(edges(), p.map(f64::from)) - 1.0) <= 1e-5;
         convex
             && rays
             && self.chain.iter().all(|e| {
@@ -287,6 +282,26 @@ impl Outline<'_> {
                     && on_boundary(e.end)
             })
     }
+}
+
+/// The edges `(a, b)` of the ring of `vertices`, the last one closing it (from the last vertex
+/// back to the first).
+pub fn ring_edges<I>(vertices: I) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + Clone
+where
+    I: Iterator<Item = [f64; 2]> + Clone,
+{
+    vertices.clone().zip(vertices.cycle().skip(1))
+}
+
+/// The gauge of `p` for the convex polygon of counter-clockwise `edges` about an origin strictly
+/// inside (0 at the origin, 1 on the boundary, `t` at `t` times a boundary point): the largest
+/// of the edges' functionals `(p × (b − a)) / (a × b)`, each 1 on its edge's line
+/// ([`Edge::between`] stores them).
+pub fn gauge(edges: impl Iterator<Item = ([f64; 2], [f64; 2])>, p: [f64; 2]) -> f64 {
+    edges.fold(f64::NEG_INFINITY, |g, (a, b)| {
+        let area = a[0] * b[1] - a[1] * b[0];
+        g.max((p[0] * (b[1] - a[1]) - p[1] * (b[0] - a[0])) / area)
+    })
 }
 
 /// Which mirror symmetries of the polygon `vertices` (sole frame) the table folds:
@@ -333,11 +348,7 @@ pub fn chain_points(
     };
     // The boundary point on the ray along unit `d`: `d / gauge(d)`.
     let hit = |d: [f64; 2]| {
-        let g = (0..n).fold(f64::NEG_INFINITY, |g, k| {
-            let (a, b) = (v[k], v[(k + 1) % n]);
-            let area = a[0] * b[1] - a[1] * b[0];
-            g.max((d[0] * (b[1] - a[1]) - d[1] * (b[0] - a[0])) / area)
-        });
+        let g = gauge(ring_edges(v.iter().copied()), d);
         [d[0] / g, d[1] / g]
     };
     let mut count = 0;
@@ -366,6 +377,7 @@ pub fn chain_points(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::sole::SHOE_VERTICES;
     extern crate std;
     use std::vec::Vec;
 
@@ -386,17 +398,7 @@ mod tests {
                     [-l, -w + c],
                 ],
             ),
-            (
-                "hexagon",
-                std::vec![
-                    [-0.06, -0.035],
-                    [0.08, -0.05],
-                    [0.19, -0.03],
-                    [0.19, 0.03],
-                    [0.08, 0.05],
-                    [-0.06, 0.035],
-                ],
-            ),
+            ("hexagon", SHOE_VERTICES.to_vec()),
             (
                 "triangle",
                 std::vec![[-0.03, -0.04], [0.15, -0.02], [0.01, 0.09]],

@@ -239,40 +239,15 @@ impl Table<'_> {
         match self.shape {
             TableShape::Rectangle { aspect } => {
                 // ZMP in units of l: (t0, aspect · t1).
-                let mut tau = mz - (t0 * fy - aspect * t1 * fx);
-                let (mut z0, mut z1, mut gx, mut gy) = (t0, t1, fx, fy);
-                if z0 < 0.0 {
-                    z0 = -z0;
-                    gx = -gx;
-                    tau = -tau;
-                }
-                if z1 < 0.0 {
-                    z1 = -z1;
-                    gy = -gy;
-                    tau = -tau;
-                }
-                Folded {
-                    zmp: [z0, z1],
-                    force: [gx, gy],
-                    tau,
-                }
+                let tau = mz - (t0 * fy - aspect * t1 * fx);
+                mirror([true, true], zmp, force, tau)
             }
             TableShape::Polygon { fold } => {
-                let mut tau = mz - (t0 * fy - t1 * fx);
-                let (mut x, mut y, mut gx, mut gy) = (t0, t1, fx, fy);
-                if fold[0] && x < 0.0 {
-                    x = -x;
-                    gx = -gx;
-                    tau = -tau;
-                }
-                if fold[1] && y < 0.0 {
-                    y = -y;
-                    gy = -gy;
-                    tau = -tau;
-                }
+                let tau = mz - (t0 * fy - t1 * fx);
+                let Folded { zmp, force, tau } = mirror(fold, zmp, force, tau);
                 Folded {
-                    zmp: self.outline.locate([x, y]),
-                    force: [gx, gy],
+                    zmp: self.outline.locate(zmp),
+                    force,
                     tau,
                 }
             }
@@ -531,6 +506,22 @@ impl Table<'_> {
             TableShape::Polygon { .. } => self.outline.position(z),
         }
     }
+}
+
+/// The mirror folds `fold` (`[x → −x, y → −y]`) of a load at ZMP `zmp`: each one that applies
+/// (its coordinate negative) flips that coordinate, that force component and the moment `tau`
+/// about the ZMP.
+#[inline(always)]
+fn mirror(fold: [bool; 2], zmp: [f32; 2], force: [f32; 2], tau: f32) -> Folded {
+    let (mut zmp, mut force, mut tau) = (zmp, force, tau);
+    for ((z, f), on) in zmp.iter_mut().zip(force.iter_mut()).zip(fold) {
+        if on && *z < 0.0 {
+            *z = -*z;
+            *f = -*f;
+            tau = -tau;
+        }
+    }
+    Folded { zmp, force, tau }
 }
 
 /// A bound on the `f32` rounding error of the moment about the ZMP that [`Table::fold`]

@@ -169,12 +169,18 @@ fn coordinate_scale<T: Real>(v: &[[T; 2]]) -> T {
         .fold(T::ZERO, |m, p| m.max(p[0].abs()).max(p[1].abs()))
 }
 
-/// Radius of the largest disc inside the polygon `vertices / s` (the Chebyshev centre's
-/// distance to the edges; each vertex divided by `s` as it is read): the best, over every
-/// triple of edges, of the point equidistant from their lines that lies inside (a linear
-/// programme in `(x, y, r)` whose optimum is at such a point). At most 560 triples of 16 edges:
-/// run once, when the polygon is built.
-fn inradius_at_unit_scale<T: Real>(vertices: &[[T; 2]], s: T) -> T {
+/// Radius (m) of the largest disc inside the polygon `vertices` (the Chebyshev centre's
+/// distance to the edges; 0 for a degenerate one): the best, over every triple of edges, of the
+/// point equidistant from their lines that lies inside (a linear programme in `(x, y, r)` whose
+/// optimum is at such a point). At most 560 triples of 16 edges: run once, when the polygon is
+/// built. Computed at unit scale (each vertex divided by the largest coordinate magnitude as it
+/// is read: no overflow of the squares for huge soles nor underflow for tiny ones, and no scaled
+/// copy of the polygon on the stack, which the firmware's set-up runs on).
+fn inradius<T: Real>(vertices: &[[T; 2]]) -> T {
+    let s = coordinate_scale(vertices);
+    if !(s > T::ZERO && s.is_finite()) {
+        return T::ZERO;
+    }
     let n = vertices.len();
     let vertex = |k: usize| {
         let p = at(vertices, k);
@@ -189,10 +195,6 @@ fn inradius_at_unit_scale<T: Real>(vertices: &[[T; 2]], s: T) -> T {
         let m = [-e[1] / len, e[0] / len];
         (m, m[0] * a[0] + m[1] * a[1])
     };
-    let scale = (0..n).fold(T::ZERO, |m, k| {
-        let p = vertex(k);
-        m.max(p[0].abs()).max(p[1].abs())
-    });
     let mut best = T::ZERO;
     for i in 0..n {
         for j in i + 1..n {
@@ -222,9 +224,10 @@ fn inradius_at_unit_scale<T: Real>(vertices: &[[T; 2]], s: T) -> T {
                 if !r.is_finite() || r <= best {
                     continue;
                 }
-                // Inside every edge, up to rounding at the polygon's (unit) scale; relative to
-                // r alone, a sliver whose inradius is far below its size would find no centre.
-                let tol = rounding_tolerance::<T>() * r.max(scale);
+                // Inside every edge, up to rounding at the polygon's scale (1 here: its largest
+                // coordinate); relative to r alone, a sliver whose inradius is far below its
+                // size would find no centre.
+                let tol = rounding_tolerance::<T>() * r.max(T::ONE);
                 if (0..n).all(|e| {
                     let (a, b) = edge(e);
                     line_distance(a, b, p) >= r - tol
@@ -234,7 +237,7 @@ fn inradius_at_unit_scale<T: Real>(vertices: &[[T; 2]], s: T) -> T {
             }
         }
     }
-    best
+    best * s
 }
 
 /// Signed distance of `p` from the line through `a` towards `b`, positive on its left; no
@@ -380,19 +383,10 @@ impl<T: Real> Polygon<T> {
     fn from_slice_unchecked(vertices: &[[T; 2]]) -> Self {
         let n = vertices.len().min(MAX_VERTICES);
         let vertices = vertices.get(..n).unwrap_or_default();
-        // At unit scale: no overflow of the squares (huge soles) nor underflow (tiny ones), the
-        // vertices divided by `s` as they are read: no scaled copy of the polygon on the stack
-        // (this runs in the monitor's set-up on the firmware).
-        let s = coordinate_scale(vertices);
-        let inradius = if s > T::ZERO && s.is_finite() {
-            inradius_at_unit_scale(vertices, s) * s
-        } else {
-            T::ZERO
-        };
         let mut p = Polygon {
             v: [[T::ZERO; 2]; MAX_VERTICES],
             n: n as u8,
-            inradius,
+            inradius: inradius(vertices),
         };
         for (o, i) in p.v.iter_mut().zip(vertices) {
             *o = *i;
@@ -787,6 +781,18 @@ fn rectangle_corners(l: f64, w: f64) -> [[f64; 2]; 4] {
     [[-l, -w], [l, -w], [l, w], [-l, w]]
 }
 
+/// A shoe-like hexagon about the ankle's projection (m), the polygon of
+/// `tables/shoe-hexagon.toml`: the crate's tests share it.
+#[cfg(test)]
+pub(crate) const SHOE_VERTICES: [[f64; 2]; 6] = [
+    [-0.06, -0.035],
+    [0.08, -0.05],
+    [0.19, -0.03],
+    [0.19, 0.03],
+    [0.08, 0.05],
+    [-0.06, 0.035],
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -818,19 +824,9 @@ mod tests {
         assert!(!c.contains([0.09, 0.09]));
     }
 
-    /// A shoe-like hexagon about the ankle's projection (m).
-    const SHOE: [[f64; 2]; 6] = [
-        [-0.06, -0.035],
-        [0.08, -0.05],
-        [0.19, -0.03],
-        [0.19, 0.03],
-        [0.08, 0.05],
-        [-0.06, 0.035],
-    ];
-
     #[test]
     fn polygon_validation_names_the_problem() {
-        assert!(Sole::polygon(&SHOE).is_ok());
+        assert!(Sole::polygon(&SHOE_VERTICES).is_ok());
         let sq = [[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]];
         let err = |v: &[[f64; 2]]| Sole::polygon(v).unwrap_err();
         assert_eq!(err(&sq[..2]), SoleError::VertexCount { n: 2 });
@@ -933,7 +929,7 @@ mod tests {
         };
         assert!((h.inradius() - 3f64.sqrt() / 2.0).abs() < 1e-15);
         // An origin off the centroid: the moments are about the origin.
-        let shoe = Sole::polygon(&SHOE).unwrap();
+        let shoe = Sole::polygon(&SHOE_VERTICES).unwrap();
         let Sole::Polygon(s) = shoe else { panic!() };
         let m = s.area_moments();
         assert!(m.centroid[0] > 0.05 && m.centroid[1].abs() < 1e-15);

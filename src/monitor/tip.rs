@@ -138,6 +138,7 @@ fn min(a: f32, b: f32) -> f32 {
 mod tests {
     use super::*;
     use crate::model::sole::MAX_VERTICES;
+    use crate::model::sole::SHOE_VERTICES;
 
     #[test]
     fn matches_the_reference_margins() {
@@ -145,15 +146,7 @@ mod tests {
             Sole::rectangle(0.104f32, 0.0708).unwrap(),
             Sole::circle(0.12f32).unwrap(),
             // A shoe-like hexagon, origin behind the centroid.
-            Sole::polygon(&[
-                [-0.06f32, -0.035],
-                [0.08, -0.05],
-                [0.19, -0.03],
-                [0.19, 0.03],
-                [0.08, 0.05],
-                [-0.06, 0.035],
-            ])
-            .unwrap(),
+            Sole::polygon(&SHOE_VERTICES.map(|p| p.map(|x| x as f32))).unwrap(),
         ];
         for sole in soles {
             let g = SoleGeometry::<MAX_VERTICES>::new(&sole).unwrap();
