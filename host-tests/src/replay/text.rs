@@ -1,0 +1,139 @@
+//! The human-readable summary: exact model and monitor side by side, overall and per stance.
+
+use super::{InputFrame, Origin, Replay, point_text};
+
+impl Replay {
+    /// The human-readable summary: exact model and (when it ran) the monitor side by side,
+    /// overall and per stance.
+    pub fn summary_table(&self) -> String {
+        let j = self.json_summary();
+        let f = &j.overall;
+        let opt = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{t:.3} s"));
+        let mut out = String::new();
+        let o = &self.options;
+        let placement = match o.frame {
+            InputFrame::Sensor(_) => String::new(),
+            InputFrame::Ground {
+                origin, belt_speed, ..
+            } => {
+                let mut p = match origin {
+                    Origin::At(c) => format!(", sole centre at {} m", point_text(c)),
+                    Origin::Auto => ", sole centre per stance (auto)".to_string(),
+                };
+                if belt_speed != 0.0 {
+                    p.push_str(&format!(", belt {belt_speed} m/s"));
+                }
+                p
+            }
+        };
+        out.push_str(&format!(
+            "sole {:?}, mu = {}, Fz_min = {} N (maxima over Fz > {} N){placement}\n",
+            o.sole, o.mu, o.fz_min, j.loaded_above_fz_n
+        ));
+        let mon = self.monitor.is_some();
+        let monitor_head = if mon {
+            format!("monitor ({})", j.monitor_limit)
+        } else {
+            "monitor (not run)".to_string()
+        };
+        out.push_str(&format!(
+            "{:<28}{:>18}  {:>24}\n",
+            "", "exact model", monitor_head
+        ));
+        let m = |s: String| if mon { s } else { "-".into() };
+        let row = |out: &mut String, name: &str, e: String, mo: String| {
+            out.push_str(&format!("{name:<28}{e:>18}  {mo:>24}\n"));
+        };
+        row(
+            &mut out,
+            "samples",
+            self.records.len().to_string(),
+            m(j.samples.to_string()),
+        );
+        row(
+            &mut out,
+            "stances",
+            self.stances.len().to_string(),
+            String::new(),
+        );
+        row(
+            &mut out,
+            "first slip",
+            opt(f.exact_first_slip_s),
+            m(opt(f.first_slip_s)),
+        );
+        row(
+            &mut out,
+            "first tip",
+            opt(f.exact_first_tip_s),
+            m(opt(f.first_tip_s)),
+        );
+        let at = |u: f64, t: Option<f64>| match t {
+            Some(t) => format!("{u:.3} @ {t:.3} s"),
+            None => "-".to_string(),
+        };
+        row(
+            &mut out,
+            "max u (loaded)",
+            at(f.exact_max_utilization, f.exact_max_utilization_t_s),
+            m(at(f.max_utilization, f.max_utilization_t_s)),
+        );
+        row(
+            &mut out,
+            "max mu_required (loaded)",
+            format!("{:.3}", f.exact_max_mu_required),
+            m(format!("{:.3}", f.max_mu_required)),
+        );
+        row(
+            &mut out,
+            "out of the model's range",
+            f.exact_out_of_range_samples.to_string(),
+            String::new(),
+        );
+        let count = |c: Option<usize>| c.map_or("-".to_string(), |c| c.to_string());
+        for (name, c) in [
+            ("table/exact disagreements", j.table_exact_disagreements),
+            ("table u below exact", j.table_under_exact_samples),
+            ("exact slipping, table not", j.table_missed_slip_samples),
+        ] {
+            row(&mut out, name, String::new(), m(count(c)));
+        }
+        out.push_str("seconds in state:\n");
+        for (k, v) in &f.exact_seconds_in_state {
+            out.push_str(&format!("  exact   {k:<24}{v:>10.3}\n"));
+        }
+        if mon {
+            for (k, v) in &f.seconds_in_state {
+                out.push_str(&format!("  monitor {k:<24}{v:>10.3}\n"));
+            }
+        }
+        if !j.stances.is_empty() {
+            out.push_str(&format!(
+                "stances (exact | {monitor_head}):\n  {:>3} {:>15} {:>20} {:>7} {:>9} {:>9} | {:>7} {:>9} {:>9}\n",
+                "#", "loaded (s)", "sole centre (m)", "max u", "slip", "tip", "max u", "slip", "tip"
+            ));
+            for st in &j.stances {
+                let g = &st.figures;
+                let t = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{t:.3}"));
+                out.push_str(&format!(
+                    "  {:>3} {:>15} {:>20} {:>7} {:>9} {:>9} | {:>7} {:>9} {:>9}\n",
+                    st.index,
+                    format!("{:.3}-{:.3}", st.start_s, st.end_s),
+                    st.origin_m.map_or("-".to_string(), point_text),
+                    g.exact_max_utilization_t_s
+                        .map_or("-".to_string(), |_| format!(
+                            "{:.3}",
+                            g.exact_max_utilization
+                        )),
+                    t(g.exact_first_slip_s),
+                    t(g.exact_first_tip_s),
+                    m(g.max_utilization_t_s
+                        .map_or("-".to_string(), |_| format!("{:.3}", g.max_utilization))),
+                    m(t(g.first_slip_s)),
+                    m(t(g.first_tip_s)),
+                ));
+            }
+        }
+        out
+    }
+}
