@@ -18,7 +18,9 @@
 use crate::trace::{TraceErrorKind, TraceSample, check_time};
 use soleguard::Wrench;
 use std::fmt;
-use std::io::BufRead;
+use crate::excerpt::excerpt;
+use crate::trace::LineLimit;
+use std::io::{BufRead, BufReader, Read};
 
 /// The axes map (as `soleguard-replay --axes` reads it) from OpenSim's ground axes (X forward,
 /// Y up, Z to the walker's right) to the sole frame (x forward, y left, z up).
@@ -210,98 +212,193 @@ fn split_cells(line: &str) -> Vec<String> {
     }
 }
 
-/// Reads a storage file's header, column names and rows (cells not yet parsed). Checks
-/// `nColumns` and `nRows` against what follows when the header gives them.
-pub fn read_storage<R: BufRead>(reader: R) -> Result<Storage, MotError> {
-    let mut header = Vec::new();
-    let mut columns: Option<Vec<String>> = None;
-    let mut rows = Vec::new();
-    let mut in_header = true;
-    let mut column_line = 0;
-    for (i, line) in reader.lines().enumerate() {
-        let n = i + 1;
-        let line = line.map_err(|e| err(n, None, MotErrorKind::Io(e.to_string())))?;
-        let line = if n == 1 {
-            line.trim_start_matches('\u{feff}')
-        } else {
-            &line
-        };
-        let line = line.trim_end_matches('\r');
-        if in_header {
-            if line.trim() == "endheader" {
-                in_header = false;
-            } else if let Some((k, v)) = line.split_once('=') {
-                header.push((k.trim().to_string(), v.trim().to_string()));
-            } else if !line.trim().is_empty() {
-                header.push((line.trim().to_string(), String::new()));
+/// A storage file read row by row, in constant memory: the header and column names at once,
+/// the data rows (1-based line number and cells, not yet parsed) from the iterator. At the end
+/// `nRows` is checked against the rows read, when the header gives it.
+pub struct StorageReader<R: Read> {
+    lines: std::io::Lines<BufReader<LineLimit<R>>>,
+    /// `key=value` lines of the header, in order (a line without `=` has an empty value).
+    pub header: Vec<(String, String)>,
+    /// Column names.
+    pub columns: Vec<String>,
+    line: usize,
+    rows: usize,
+    expected_rows: Option<usize>,
+    done: bool,
+}
+
+impl<R: Read> StorageReader<R> {
+    /// Reads the header up to `endheader` and the column row; checks `nColumns` and that no
+    /// column name repeats.
+    pub fn new(reader: R) -> Result<Self, MotError> {
+        let mut lines = BufReader::new(LineLimit::new(reader)).lines();
+        let mut header = Vec::new();
+        let mut columns: Option<Vec<String>> = None;
+        let mut n = 0;
+        let mut in_header = true;
+        for line in lines.by_ref() {
+            n += 1;
+            let line = line.map_err(|e| err(n, None, MotErrorKind::Io(e.to_string())))?;
+            let line = if n == 1 {
+                line.trim_start_matches('\u{feff}')
+            } else {
+                &line
+            };
+            let line = line.trim_end_matches('\r');
+            if in_header {
+                if line.trim() == "endheader" {
+                    in_header = false;
+                } else if let Some((k, v)) = line.split_once('=') {
+                    header.push((k.trim().to_string(), v.trim().to_string()));
+                } else if !line.trim().is_empty() {
+                    header.push((line.trim().to_string(), String::new()));
+                }
+                continue;
             }
-            continue;
-        }
-        if line.trim().is_empty() {
-            continue;
-        }
-        if columns.is_none() {
+            if line.trim().is_empty() {
+                continue;
+            }
             columns = Some(split_cells(line));
-            column_line = n;
-            continue;
+            break;
         }
-        rows.push((n, split_cells(line)));
-    }
-    if in_header {
-        return Err(err(0, None, MotErrorKind::NoEndHeader));
-    }
-    let columns = columns.ok_or_else(|| err(0, None, MotErrorKind::NoColumnRow))?;
-    let number = |key: &str| -> Result<Option<usize>, MotError> {
-        match header.iter().find(|(k, _)| k == key) {
-            None => Ok(None),
-            Some((_, v)) => v.parse::<usize>().map(Some).map_err(|_| {
-                err(
-                    0,
-                    None,
-                    MotErrorKind::BadHeaderValue {
-                        key: key.to_string(),
-                        text: v.clone(),
-                    },
-                )
-            }),
+        if in_header {
+            return Err(err(0, None, MotErrorKind::NoEndHeader));
         }
-    };
-    if let Some(nc) = number("nColumns")?
-        && nc != columns.len()
-    {
-        return Err(err(
-            column_line,
-            None,
-            MotErrorKind::ColumnCount {
-                header: nc,
-                found: columns.len(),
-            },
-        ));
-    }
-    if let Some(nr) = number("nRows")?
-        && nr != rows.len()
-    {
-        return Err(err(
-            0,
-            None,
-            MotErrorKind::RowCount {
-                header: nr,
-                found: rows.len(),
-            },
-        ));
-    }
-    for (k, c) in columns.iter().enumerate() {
-        if columns[..k].contains(c) {
-            return Err(err(column_line, Some(c), MotErrorKind::DuplicateColumn));
+        let columns = columns.ok_or_else(|| err(0, None, MotErrorKind::NoColumnRow))?;
+        let number = |key: &str| -> Result<Option<usize>, MotError> {
+            match header.iter().find(|(k, _)| k == key) {
+                None => Ok(None),
+                Some((_, v)) => v.parse::<usize>().map(Some).map_err(|_| {
+                    err(
+                        0,
+                        None,
+                        MotErrorKind::BadHeaderValue {
+                            key: key.to_string(),
+                            text: excerpt(v),
+                        },
+                    )
+                }),
+            }
+        };
+        if let Some(nc) = number("nColumns")?
+            && nc != columns.len()
+        {
+            return Err(err(
+                n,
+                None,
+                MotErrorKind::ColumnCount {
+                    header: nc,
+                    found: columns.len(),
+                },
+            ));
         }
+        let expected_rows = number("nRows")?;
+        for (k, c) in columns.iter().enumerate() {
+            if columns[..k].contains(c) {
+                return Err(err(n, Some(c), MotErrorKind::DuplicateColumn));
+            }
+        }
+        Ok(StorageReader {
+            lines,
+            header,
+            columns,
+            line: n,
+            rows: 0,
+            expected_rows,
+            done: false,
+        })
     }
-    if rows.is_empty() {
-        return Err(err(0, None, MotErrorKind::NoSamples));
+
+    /// The force identifiers in the file (see [`Storage::force_identifiers`]).
+    pub fn force_identifiers(&self) -> Vec<String> {
+        force_identifiers(&self.columns)
     }
+
+    fn next_row(&mut self) -> Result<Option<(usize, Vec<String>)>, MotError> {
+        for line in self.lines.by_ref() {
+            self.line += 1;
+            let n = self.line;
+            let line = line.map_err(|e| err(n, None, MotErrorKind::Io(e.to_string())))?;
+            let line = line.trim_end_matches('\r');
+            if line.trim().is_empty() {
+                continue;
+            }
+            self.rows += 1;
+            return Ok(Some((n, split_cells(line))));
+        }
+        if let Some(nr) = self.expected_rows
+            && nr != self.rows
+        {
+            return Err(err(
+                0,
+                None,
+                MotErrorKind::RowCount {
+                    header: nr,
+                    found: self.rows,
+                },
+            ));
+        }
+        if self.rows == 0 {
+            return Err(err(0, None, MotErrorKind::NoSamples));
+        }
+        Ok(None)
+    }
+}
+
+impl<R: Read> Iterator for StorageReader<R> {
+    type Item = Result<(usize, Vec<String>), MotError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        let next = self.next_row().transpose();
+        if !matches!(next, Some(Ok(_))) {
+            self.done = true;
+        }
+        next
+    }
+}
+
+/// Reads a storage file's header, column names and rows (cells not yet parsed) into memory.
+/// Checks `nColumns` and `nRows` against what follows when the header gives them.
+pub fn read_storage<R: Read>(reader: R) -> Result<Storage, MotError> {
+    let mut s = StorageReader::new(reader)?;
+    let rows = s.by_ref().collect::<Result<Vec<_>, _>>()?;
     Ok(Storage {
-        header,
-        columns,
+        header: std::mem::take(&mut s.header),
+        columns: std::mem::take(&mut s.columns),
         rows,
+    })
+}
+
+/// The force identifiers among `columns`: each `NAMEx` with `NAMEy` and `NAMEz` beside it whose
+/// `NAME` ends in `v` (OpenSim's `…_vx` naming), e.g. `ground_force_r_v`.
+fn force_identifiers(columns: &[String]) -> Vec<String> {
+    columns
+        .iter()
+        .filter_map(|c| c.strip_suffix('x'))
+        .filter(|stem| stem.ends_with('v'))
+        .filter(|stem| {
+            ["y", "z"]
+                .iter()
+                .all(|a| columns.iter().any(|c| *c == format!("{stem}{a}")))
+        })
+        .map(String::from)
+        .collect()
+}
+
+/// The place of `name` among `columns`, or the error naming it and the option it came from.
+fn column(columns: &[String], name: &str, role: &'static str) -> Result<usize, MotError> {
+    columns.iter().position(|c| c == name).ok_or_else(|| {
+        err(
+            0,
+            Some(name),
+            MotErrorKind::MissingColumn {
+                role,
+                candidates: force_identifiers(columns),
+            },
+        )
     })
 }
 
@@ -309,97 +406,84 @@ impl Storage {
     /// The force identifiers in the file: each `NAMEx` with `NAMEy` and `NAMEz` beside it whose
     /// `NAME` ends in `v` (OpenSim's `…_vx` naming), e.g. `ground_force_r_v`.
     pub fn force_identifiers(&self) -> Vec<String> {
-        self.columns
-            .iter()
-            .filter_map(|c| c.strip_suffix('x'))
-            .filter(|stem| stem.ends_with('v'))
-            .filter(|stem| {
-                ["y", "z"]
-                    .iter()
-                    .all(|a| self.columns.iter().any(|c| *c == format!("{stem}{a}")))
-            })
-            .map(String::from)
-            .collect()
-    }
-
-    fn column(&self, name: &str, role: &'static str) -> Result<usize, MotError> {
-        self.columns.iter().position(|c| c == name).ok_or_else(|| {
-            err(
-                0,
-                Some(name),
-                MotErrorKind::MissingColumn {
-                    role,
-                    candidates: self.force_identifiers(),
-                },
-            )
-        })
+        force_identifiers(&self.columns)
     }
 }
 
-/// One foot's wrench per row (OpenSim axes, about the floor point under the ground origin; see
-/// the module docs), with the times of the `time` column.
-pub fn foot_wrenches(s: &Storage, load: &ExternalLoad) -> Result<Vec<TraceSample>, MotError> {
-    let time = s.column("time", "time")?;
-    let mut idx = [0usize; 6];
-    let mut torque_idx = [0usize; 3];
-    for (a, axis) in ["x", "y", "z"].iter().enumerate() {
-        idx[a] = s.column(&format!("{}{axis}", load.force), "--force")?;
-        idx[3 + a] = s.column(&format!("{}{axis}", load.point), "--point")?;
-        if !load.torque.is_empty() {
-            torque_idx[a] = s.column(&format!("{}{axis}", load.torque), "--torque")?;
+/// One foot's wrench per row (see [`foot_wrenches`]), as an iterator over rows: the cell places
+/// of the time, force, point and torque columns, and the previous row's time.
+pub struct FootLoad {
+    time: usize,
+    idx: [usize; 6],
+    torque: Option<[usize; 3]>,
+    width: usize,
+    names: Vec<String>,
+    previous: Option<(f64, usize)>,
+}
+
+impl FootLoad {
+    /// Finds the columns of `load` among `columns`.
+    pub fn new(columns: &[String], load: &ExternalLoad) -> Result<Self, MotError> {
+        let time = column(columns, "time", "time")?;
+        let mut idx = [0usize; 6];
+        let mut torque_idx = [0usize; 3];
+        for (a, axis) in ["x", "y", "z"].iter().enumerate() {
+            idx[a] = column(columns, &format!("{}{axis}", load.force), "--force")?;
+            idx[3 + a] = column(columns, &format!("{}{axis}", load.point), "--point")?;
+            if !load.torque.is_empty() {
+                torque_idx[a] = column(columns, &format!("{}{axis}", load.torque), "--torque")?;
+            }
         }
+        Ok(FootLoad {
+            time,
+            idx,
+            torque: (!load.torque.is_empty()).then_some(torque_idx),
+            width: columns.len(),
+            names: columns.to_vec(),
+            previous: None,
+        })
     }
-    let torque_idx = (!load.torque.is_empty()).then_some(torque_idx);
-    let mut out = Vec::with_capacity(s.rows.len());
-    let mut previous = None;
-    for (n, cells) in &s.rows {
-        let n = *n;
-        if cells.len() != s.columns.len() {
+
+    /// The wrench of one row (line `n`): force, and moment about the floor point under the
+    /// ground origin.
+    pub fn sample(&mut self, n: usize, cells: &[String]) -> Result<TraceSample, MotError> {
+        if cells.len() != self.width {
             return Err(err(
                 n,
                 None,
                 MotErrorKind::RowLength {
                     cells: cells.len(),
-                    columns: s.columns.len(),
+                    columns: self.width,
                 },
             ));
         }
-        let value = |k: usize| -> Result<f64, MotError> {
-            cells[k].parse::<f64>().map_err(|_| {
-                err(
-                    n,
-                    Some(&s.columns[k]),
-                    MotErrorKind::NotANumber {
-                        text: cells[k].clone(),
-                    },
-                )
-            })
+        let names = &self.names;
+        let bad = |k: usize| {
+            err(
+                n,
+                Some(&names[k]),
+                MotErrorKind::NotANumber {
+                    text: excerpt(&cells[k]),
+                },
+            )
         };
+        let value = |k: usize| -> Result<f64, MotError> { cells[k].parse::<f64>().map_err(|_| bad(k)) };
         let finite = |k: usize| -> Result<f64, MotError> {
             let x = value(k)?;
-            if x.is_finite() {
-                Ok(x)
-            } else {
-                Err(err(
-                    n,
-                    Some(&s.columns[k]),
-                    MotErrorKind::NotANumber {
-                        text: cells[k].clone(),
-                    },
-                ))
-            }
+            if x.is_finite() { Ok(x) } else { Err(bad(k)) }
         };
-        let t = finite(time)?;
-        check_time(n, t, previous, "time").map_err(|e| MotError {
+        let t = finite(self.time)?;
+        check_time(n, t, self.previous, "time").map_err(|e| MotError {
             line: e.line,
             column: e.column,
             kind: MotErrorKind::Time(e.kind),
         })?;
-        previous = Some((t, n));
+        self.previous = Some((t, n));
+        let idx = self.idx;
         let f = [finite(idx[0])?, finite(idx[1])?, finite(idx[2])?];
         let wrench = if f == [0.0; 3] {
             // No load: OpenSim writes any point (often NaN or 0) and no torque.
-            for &k in idx[3..].iter().chain(torque_idx.iter().flatten()) {
+            for &k in idx[3..].iter().chain(self.torque.iter().flatten()) {
                 value(k)?;
             }
             Wrench::new(f, [0.0; 3])
@@ -407,7 +491,7 @@ pub fn foot_wrenches(s: &Storage, load: &ExternalLoad) -> Result<Vec<TraceSample
             let (px, pz) = (finite(idx[3])?, finite(idx[5])?);
             finite(idx[4])?;
             let mut torque = [0.0; 3];
-            if let Some(ti) = torque_idx {
+            if let Some(ti) = self.torque {
                 for (j, &k) in ti.iter().enumerate() {
                     torque[j] = finite(k)?;
                 }
@@ -422,13 +506,22 @@ pub fn foot_wrenches(s: &Storage, load: &ExternalLoad) -> Result<Vec<TraceSample
                 ],
             )
         };
-        out.push(TraceSample { t, wrench });
+        Ok(TraceSample { t, wrench })
     }
-    Ok(out)
+}
+
+/// One foot's wrench per row (OpenSim axes, about the floor point under the ground origin; see
+/// the module docs), with the times of the `time` column.
+pub fn foot_wrenches(s: &Storage, load: &ExternalLoad) -> Result<Vec<TraceSample>, MotError> {
+    let mut foot = FootLoad::new(&s.columns, load)?;
+    s.rows
+        .iter()
+        .map(|(n, cells)| foot.sample(*n, cells))
+        .collect()
 }
 
 /// [`read_storage`] then [`foot_wrenches`].
-pub fn read_mot<R: BufRead>(reader: R, load: &ExternalLoad) -> Result<Vec<TraceSample>, MotError> {
+pub fn read_mot<R: Read>(reader: R, load: &ExternalLoad) -> Result<Vec<TraceSample>, MotError> {
     foot_wrenches(&read_storage(reader)?, load)
 }
 

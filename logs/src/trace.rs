@@ -16,7 +16,8 @@
 
 use soleguard::Wrench;
 use std::fmt;
-use std::io::{BufRead, Write};
+use crate::excerpt::{excerpt, excerpt_bytes};
+use std::io::{BufReader, Read, Write};
 
 /// The default column names, in the order [`Columns`] keeps them (and [`write_trace`] writes).
 pub const HEADER: [&str; 7] = ["t_s", "fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"];
@@ -125,9 +126,14 @@ pub enum TraceErrorKind {
         /// Cells in the header.
         header: usize,
     },
+    /// A cell is not UTF-8 text.
+    NotUtf8 {
+        /// The cell, escaped.
+        text: String,
+    },
     /// A cell is not a finite number.
     NotANumber {
-        /// The cell's text.
+        /// The cell's text (an escaped excerpt of a long one).
         text: String,
     },
     /// `|t_s|` is above [`MAX_ABS_TIME_S`].
@@ -225,6 +231,10 @@ impl fmt::Display for TraceError {
                 write!(f, "more values ({cells}) than the {header} header columns")
             }
             TraceErrorKind::NotANumber { text } => write!(f, "`{text}` is not a finite number"),
+            TraceErrorKind::NotUtf8 { text } => write!(
+                f,
+                "`{text}` is not UTF-8 text: save the file as UTF-8 (or ASCII) text"
+            ),
             TraceErrorKind::TimeOutOfRange { t } => write!(
                 f,
                 "time {t:e} s is beyond ±{MAX_ABS_TIME_S} s (2^32 s): the time must be seconds \
@@ -275,68 +285,237 @@ pub fn detect_delimiter(header: &str) -> char {
     }
 }
 
+/// The longest line read (bytes): a longer one is an error, so a file without line ends (or a
+/// giant cell) is refused instead of being held in memory.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// How many lines at the top are searched for an OpenSim `endheader` line.
+const STORAGE_PROBE_LINES: usize = 200;
+
 /// Reads a whole trace with the default columns ([`HEADER`]); see [`read_trace_with`].
-pub fn read_trace<R: BufRead>(reader: R) -> Result<Vec<TraceSample>, TraceError> {
+pub fn read_trace<R: Read>(reader: R) -> Result<Vec<TraceSample>, TraceError> {
     read_trace_with(reader, &Columns::default())
 }
 
-/// Reads a whole trace, taking the columns named by `columns` from the header. Blank lines and
-/// lines starting with `#` are skipped (but counted).
-pub fn read_trace_with<R: BufRead>(
+/// Reads a whole trace into memory, taking the columns named by `columns` from the header
+/// ([`TraceReader`] streams it instead).
+pub fn read_trace_with<R: Read>(
     reader: R,
     columns: &Columns,
 ) -> Result<Vec<TraceSample>, TraceError> {
-    let mut header: Option<(char, usize, [usize; 7])> = None;
-    let mut samples: Vec<TraceSample> = Vec::new();
-    let mut previous: Option<(f64, usize)> = None;
-    let mut lines = Vec::new();
-    for (i, line) in reader.lines().enumerate() {
-        lines.push(line.map_err(|e| err(i + 1, None, TraceErrorKind::Io(e.to_string())))?);
-    }
-    // An OpenSim storage file: its header ends with `endheader` within its first lines.
-    if let Some(i) = lines.iter().take(200).position(|l| l.trim() == "endheader") {
-        return Err(err(i + 1, None, TraceErrorKind::OpenSimStorage));
-    }
-    for (i, line) in lines.iter().enumerate() {
-        let n = i + 1;
-        let line = if n == 1 {
-            line.trim_start_matches('\u{feff}')
-        } else {
-            line
-        };
-        let line = line.trim_end_matches('\r');
-        if line.trim().is_empty() || line.trim_start().starts_with('#') {
-            continue;
-        }
-        let Some((delimiter, width, index)) = header else {
-            header = Some(find_columns(n, line, columns)?);
-            continue;
-        };
-        let sample = parse_row(n, line, delimiter, width, &index, columns)?;
-        check_time(n, sample.t, previous, &columns.names[0])?;
-        previous = Some((sample.t, n));
-        samples.push(sample);
-    }
-    if header.is_none() {
-        return Err(err(0, None, TraceErrorKind::Empty));
-    }
-    if samples.is_empty() {
-        return Err(err(0, None, TraceErrorKind::NoSamples));
-    }
-    Ok(samples)
+    TraceReader::new(reader, columns)?.collect()
 }
 
-/// The delimiter, the number of header cells and the cell index of each of the seven columns.
+/// A trace read row by row, in constant memory: yields one sample per data row, or the first
+/// error (then nothing more). Blank lines and lines starting with `#` are skipped (but counted
+/// in line numbers); cells may be quoted (`"1,5"`), rows may have any number of cells up to the
+/// header's.
+pub struct TraceReader<R: Read> {
+    rows: csv::Reader<std::io::Chain<std::io::Cursor<Vec<u8>>, LineLimit<BufReader<R>>>>,
+    record: csv::ByteRecord,
+    delimiter: char,
+    width: usize,
+    index: [usize; 7],
+    columns: Columns,
+    previous: Option<(f64, usize)>,
+    samples: usize,
+    done: bool,
+}
+
+impl<R: Read> TraceReader<R> {
+    /// Reads the header (its delimiter and the seven columns' places) and checks the file is no
+    /// OpenSim storage file; the rows follow from the iterator.
+    pub fn new(reader: R, columns: &Columns) -> Result<Self, TraceError> {
+        let mut input = LineLimit::new(BufReader::new(reader));
+        let mut prefix = Vec::new();
+        let mut lines = 0;
+        // The first lines, kept to find the header and an `endheader`, then read again by the
+        // CSV reader.
+        let mut header_line: Option<Vec<u8>> = None;
+        // Past the probe, lines are read only until the header.
+        while lines < STORAGE_PROBE_LINES || header_line.is_none() {
+            let start = prefix.len();
+            let n = read_line(&mut input, &mut prefix)
+                .map_err(|e| err(lines + 1, None, TraceErrorKind::Io(e.to_string())))?;
+            if n == 0 {
+                break;
+            }
+            lines += 1;
+            let mut line = trim_line(&prefix[start..]);
+            if lines == 1 {
+                line = line.strip_prefix("\u{feff}".as_bytes()).unwrap_or(line);
+            }
+            if lines <= STORAGE_PROBE_LINES && line == b"endheader" {
+                return Err(err(lines, None, TraceErrorKind::OpenSimStorage));
+            }
+            if header_line.is_none() && !line.is_empty() && !line.starts_with(b"#") {
+                header_line = Some(line.to_vec());
+            }
+        }
+        if prefix.starts_with("\u{feff}".as_bytes()) {
+            prefix.drain(..3);
+        }
+        let Some(header_line) = header_line else {
+            return Err(err(0, None, TraceErrorKind::Empty));
+        };
+        let delimiter = detect_delimiter(&String::from_utf8_lossy(&header_line));
+        let mut rows = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .delimiter(delimiter as u8)
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .from_reader(std::io::Cursor::new(prefix).chain(input));
+        let mut record = csv::ByteRecord::new();
+        loop {
+            let line = rows.position().line() as usize;
+            match rows.read_byte_record(&mut record) {
+                Ok(true) if is_blank(&record) => continue,
+                Ok(true) => break,
+                Ok(false) => return Err(err(0, None, TraceErrorKind::Empty)),
+                Err(e) => return Err(csv_error(line, e)),
+            }
+        }
+        let n = record.position().map_or(1, |p| p.line() as usize);
+        let (width, index) = find_columns(n, &record, delimiter, columns)?;
+        Ok(TraceReader {
+            rows,
+            record,
+            delimiter,
+            width,
+            index,
+            columns: columns.clone(),
+            previous: None,
+            samples: 0,
+            done: false,
+        })
+    }
+
+    /// The next sample, `None` at the end of the file.
+    fn next_sample(&mut self) -> Result<Option<TraceSample>, TraceError> {
+        loop {
+            let line = self.rows.position().line() as usize;
+            match self.rows.read_byte_record(&mut self.record) {
+                Ok(true) if is_blank(&self.record) => continue,
+                Ok(true) => break,
+                Ok(false) if self.samples == 0 => {
+                    return Err(err(0, None, TraceErrorKind::NoSamples));
+                }
+                Ok(false) => return Ok(None),
+                Err(e) => return Err(csv_error(line, e)),
+            }
+        }
+        let n = self.record.position().map_or(0, |p| p.line() as usize);
+        let sample = parse_row(
+            n,
+            &self.record,
+            self.delimiter,
+            self.width,
+            &self.index,
+            &self.columns,
+        )?;
+        check_time(n, sample.t, self.previous, &self.columns.names[0])?;
+        self.previous = Some((sample.t, n));
+        self.samples += 1;
+        Ok(Some(sample))
+    }
+}
+
+impl<R: Read> Iterator for TraceReader<R> {
+    type Item = Result<TraceSample, TraceError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        let next = self.next_sample().transpose();
+        if !matches!(next, Some(Ok(_))) {
+            self.done = true;
+        }
+        next
+    }
+}
+
+/// A reader that fails on a line longer than [`MAX_LINE_BYTES`].
+pub struct LineLimit<R> {
+    inner: R,
+    run: usize,
+}
+
+impl<R> LineLimit<R> {
+    /// Wraps `inner`.
+    pub fn new(inner: R) -> Self {
+        LineLimit { inner, run: 0 }
+    }
+}
+
+impl<R: Read> Read for LineLimit<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        let got = &buf[..n];
+        self.run = match memchr::memrchr(b'\n', got) {
+            Some(i) => n - i - 1,
+            None => self.run + n,
+        };
+        if self.run > MAX_LINE_BYTES {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("a line longer than {MAX_LINE_BYTES} bytes (no line end, or a giant cell)"),
+            ));
+        }
+        Ok(n)
+    }
+}
+
+/// Appends one line (its `\n` included) to `out`; the number of bytes read, 0 at the end.
+fn read_line<R: Read>(input: &mut R, out: &mut Vec<u8>) -> std::io::Result<usize> {
+    let mut byte = [0u8; 1];
+    let mut n = 0;
+    loop {
+        match input.read(&mut byte) {
+            Ok(0) => return Ok(n),
+            Ok(_) => {
+                out.push(byte[0]);
+                n += 1;
+                if byte[0] == b'\n' {
+                    return Ok(n);
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+/// A line without its line end and surrounding ASCII whitespace (a BOM kept).
+fn trim_line(line: &[u8]) -> &[u8] {
+    line.trim_ascii()
+}
+
+/// `true` for a row that holds nothing: no cells, one empty cell, or an indented `#` comment.
+fn is_blank(r: &csv::ByteRecord) -> bool {
+    r.iter().all(<[u8]>::is_empty) || r.get(0).is_some_and(|c| c.starts_with(b"#"))
+}
+
+/// A CSV reader error as a trace error on `line` (where the record began).
+fn csv_error(line: usize, e: csv::Error) -> TraceError {
+    let line = e.position().map_or(line, |p| p.line() as usize);
+    err(line, None, TraceErrorKind::Io(e.to_string()))
+}
+
+/// The number of header cells and the cell index of each of the seven columns.
 fn find_columns(
     n: usize,
-    line: &str,
+    header: &csv::ByteRecord,
+    delimiter: char,
     columns: &Columns,
-) -> Result<(char, usize, [usize; 7]), TraceError> {
-    let delimiter = detect_delimiter(line);
-    let cells: Vec<&str> = line.split(delimiter).map(str::trim).collect();
+) -> Result<(usize, [usize; 7]), TraceError> {
     let mut index = [0usize; 7];
     for (k, want) in columns.names.iter().enumerate() {
-        let mut hits = cells.iter().enumerate().filter(|(_, c)| *c == want);
+        let mut hits = header
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| *c == want.as_bytes());
         match (hits.next(), hits.next()) {
             (Some((i, _)), None) => index[k] = i,
             (Some(_), Some(_)) => {
@@ -347,15 +526,18 @@ fn find_columns(
                     n,
                     Some(want),
                     TraceErrorKind::MissingColumn {
-                        found: cells.iter().map(|c| (*c).to_string()).collect(),
+                        found: header.iter().take(MAX_LISTED_CELLS).map(excerpt_bytes).collect(),
                         delimiter,
                     },
                 ));
             }
         }
     }
-    Ok((delimiter, cells.len(), index))
+    Ok((header.len(), index))
 }
+
+/// How many header cells a missing-column error lists.
+const MAX_LISTED_CELLS: usize = 24;
 
 /// The time in whole microseconds, as the monitor's clock sees it.
 fn micros(t: f64) -> f64 {
@@ -398,17 +580,17 @@ pub fn parse_number(text: &str, delimiter: char) -> Option<f64> {
     x.is_finite().then_some(x)
 }
 
+
 fn parse_row(
     n: usize,
-    line: &str,
+    cells: &csv::ByteRecord,
     delimiter: char,
     width: usize,
     index: &[usize; 7],
     columns: &Columns,
 ) -> Result<TraceSample, TraceError> {
-    let cells: Vec<&str> = line.split(delimiter).map(str::trim).collect();
     // A trailing empty cell from a delimiter at the end of the line is not a value.
-    let len = if cells.len() > width && cells.last() == Some(&"") {
+    let len = if cells.len() > width && cells.get(cells.len() - 1) == Some(b"") {
         cells.len() - 1
     } else {
         cells.len()
@@ -425,19 +607,24 @@ fn parse_row(
     }
     let mut v = [0.0f64; 7];
     for (k, name) in columns.names.iter().enumerate() {
-        let text = cells
+        let cell = cells
             .get(index[k])
             .filter(|c| !c.is_empty())
             .ok_or_else(|| err(n, Some(name), TraceErrorKind::MissingValue))?;
-        v[k] = parse_number(text, delimiter).ok_or_else(|| {
-            err(
-                n,
-                Some(name),
-                TraceErrorKind::NotANumber {
-                    text: (*text).to_string(),
-                },
-            )
-        })?;
+        v[k] = std::str::from_utf8(cell)
+            .ok()
+            .and_then(|text| parse_number(text, delimiter))
+            .ok_or_else(|| {
+                let kind = match std::str::from_utf8(cell) {
+                    Ok(text) => TraceErrorKind::NotANumber {
+                        text: excerpt(text),
+                    },
+                    Err(_) => TraceErrorKind::NotUtf8 {
+                        text: excerpt_bytes(cell),
+                    },
+                };
+                err(n, Some(name), kind)
+            })?;
     }
     Ok(TraceSample {
         t: v[0],
