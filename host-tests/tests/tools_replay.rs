@@ -24,7 +24,7 @@ fn repo() -> PathBuf {
 }
 
 /// The `--json` keys, exactly.
-const JSON_KEYS: [&str; 23] = [
+const JSON_KEYS: [&str; 24] = [
     "samples",
     "monitor_limit",
     "loaded_above_fz_n",
@@ -46,6 +46,7 @@ const JSON_KEYS: [&str; 23] = [
     "table_exact_disagreements",
     "table_under_exact_samples",
     "table_missed_slip_samples",
+    "table_guarantee_held",
     "stances",
     "warnings",
 ];

@@ -15,11 +15,11 @@
 //! the contact plane. Turning OpenSim axes (X forward, Y up, Z right) into the sole frame
 //! (x forward, y left, z up) is the axes map `x,-z,y` ([`SOLE_AXES`]).
 
+use crate::excerpt::excerpt;
+use crate::trace::LineLimit;
 use crate::trace::{TraceErrorKind, TraceSample, check_time};
 use soleguard::Wrench;
 use std::fmt;
-use crate::excerpt::excerpt;
-use crate::trace::LineLimit;
 use std::io::{BufRead, BufReader, Read};
 
 /// The axes map (as `soleguard-replay --axes` reads it) from OpenSim's ground axes (X forward,
@@ -467,7 +467,8 @@ impl FootLoad {
                 },
             )
         };
-        let value = |k: usize| -> Result<f64, MotError> { cells[k].parse::<f64>().map_err(|_| bad(k)) };
+        let value =
+            |k: usize| -> Result<f64, MotError> { cells[k].parse::<f64>().map_err(|_| bad(k)) };
         let finite = |k: usize| -> Result<f64, MotError> {
             let x = value(k)?;
             if x.is_finite() { Ok(x) } else { Err(bad(k)) }

@@ -16,8 +16,8 @@
 //! mu = 0.6
 //! slip_expected = false
 //! ```
-//! [`parse_mounting`] ignores any table (e.g. `[generator]`); any other top-level key is an
-//! error naming it and the valid keys (a misspelt optional key must not silently default).
+//! [`parse_mounting`] refuses any key it does not know, in `[generator]` too, naming it and the
+//! valid keys (a misspelt optional key must not silently default).
 //! [`parse_generator`] reads the `[generator]` table.
 
 use crate::sole::{format_sole, parse_sole};
@@ -35,28 +35,79 @@ struct MountingToml {
     mass_centre_m: [f64; 3],
 }
 
-/// The top-level keys a mounting file may have (besides tables, which are ignored).
+/// The top-level keys a mounting file may have (besides the `[generator]` table).
 pub const KEYS: [&str; 4] = ["rotation", "offset_m", "mass_below_kg", "mass_centre_m"];
 
-/// Parses and validates a mounting file's text.
-pub fn parse_mounting(text: &str) -> Result<Mounting, String> {
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| e.to_string())?;
-    for (key, value) in &table {
-        if !KEYS.contains(&key.as_str()) && !value.is_table() {
-            let valid = KEYS.map(|k| format!("`{k}`")).join(", ");
-            let hint = KEYS
+/// The keys of the `[generator]` table.
+pub const GENERATOR_KEYS: [&str; 5] = ["scenario", "seed", "sole", "mu", "slip_expected"];
+
+/// A TOML parse error as text, cut to a few hundred characters (the parser quotes the offending
+/// line, which may be huge).
+fn toml_error(e: &toml::de::Error) -> String {
+    let text = e.to_string();
+    if text.len() <= 600 {
+        return text;
+    }
+    let cut: String = text.chars().take(600).collect();
+    format!("{cut}… (message cut)")
+}
+
+/// The error for an unknown key `key` in the table `table` (`None`: top level) whose valid keys
+/// are `valid`, with a hint for a near miss or a mounting key written below `[generator]`.
+fn unknown_key(key: &str, table: Option<&str>, valid: &[&str]) -> String {
+    let list = valid
+        .iter()
+        .map(|k| format!("`{k}`"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let key_text = crate::excerpt::excerpt(key);
+    let hint = valid
+        .iter()
+        .find(|k| edit_distance(k, key) <= 2)
+        .map(|k| format!("; did you mean `{k}`?"))
+        .unwrap_or_default();
+    match table {
+        None => format!(
+            "unknown key `{key_text}`: the valid keys are {list} and the table [generator]{hint}"
+        ),
+        Some(t) => {
+            let moved = KEYS
                 .iter()
                 .find(|k| edit_distance(k, key) <= 2)
-                .map(|k| format!("; did you mean `{k}`?"))
-                .unwrap_or_default();
-            return Err(format!(
-                "unknown key `{key}`: the valid keys are {valid} (other [tables] are ignored){hint}"
-            ));
+                .map(|k| {
+                    format!(
+                        "; `{k}` is a mounting key: TOML puts every key after a [{t}] line into \
+                         that table, so write it above [{t}]"
+                    )
+                })
+                .unwrap_or(hint);
+            format!("unknown key `{key_text}` in [{t}]: its valid keys are {list}{moved}")
         }
     }
+}
+
+/// Parses and validates a mounting file's text. Every key must be known: the mounting's
+/// ([`KEYS`]) at the top level and the generator's ([`GENERATOR_KEYS`]) in `[generator]`; any
+/// other key or table is an error naming it (a misspelt optional key must not silently default,
+/// and a mounting key written below `[generator]` must not be silently dropped).
+pub fn parse_mounting(text: &str) -> Result<Mounting, String> {
+    let mut table: toml::Table = text.parse().map_err(|e| toml_error(&e))?;
+    for (key, value) in &table {
+        if key == "generator" {
+            let Some(g) = value.as_table() else {
+                return Err("`generator` must be a table ([generator])".to_string());
+            };
+            if let Some(k) = g.keys().find(|k| !GENERATOR_KEYS.contains(&k.as_str())) {
+                return Err(unknown_key(k, Some("generator"), &GENERATOR_KEYS));
+            }
+        } else if !KEYS.contains(&key.as_str()) {
+            return Err(unknown_key(key, None, &KEYS));
+        }
+    }
+    table.remove("generator");
     let m: MountingToml = table
         .try_into()
-        .map_err(|e: toml::de::Error| e.to_string())?;
+        .map_err(|e: toml::de::Error| toml_error(&e))?;
     let mounting = Mounting {
         rotation: m.rotation,
         offset: m.offset_m,
@@ -150,7 +201,7 @@ impl Generator {
 /// Reads a mounting file's `[generator]` table (`None` when the file has none). Errors name
 /// the table and the key.
 pub fn parse_generator(text: &str) -> Result<Option<Generator>, String> {
-    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| e.to_string())?;
+    let mut table: toml::Table = text.parse().map_err(|e| toml_error(&e))?;
     let Some(value) = table.remove("generator") else {
         return Ok(None);
     };
@@ -261,9 +312,34 @@ mod tests {
             e.contains("unknown key `units`") && !e.contains("did you mean"),
             "{e}"
         );
-        // Tables stay ignored.
+        // Another table is an unknown key too.
         let extra = format!("{text}\n[notes]\nwho = \"me\"\n");
-        assert_eq!(parse_mounting(&extra).unwrap(), m);
+        assert!(
+            parse_mounting(&extra)
+                .unwrap_err()
+                .contains("unknown key `notes`")
+        );
+        // A mounting key after [generator] lands in that table: named, with the reason.
+        let g = format!(
+            "{}\n[generator]\nscenario = \"x\"\nmass_centre_m = [0.0, 0.0, 0.02]\n",
+            text.replace("mass_centre_m", "# mass_centre_m")
+        );
+        let e = parse_mounting(&g).unwrap_err();
+        assert!(
+            e.contains("unknown key `mass_centre_m` in [generator]")
+                && e.contains("write it above [generator]"),
+            "{e}"
+        );
+        let e = parse_mounting(&format!("{text}\n[generator]\nsead = 3\n")).unwrap_err();
+        assert!(
+            e.contains("`sead` in [generator]") && e.contains("`seed`"),
+            "{e}"
+        );
+        // A huge key or value is not echoed whole.
+        let long = format!("{text}\n{} = 1\n", "k".repeat(100_000));
+        assert!(parse_mounting(&long).unwrap_err().len() < 1000);
+        let long = format!("{text}\nrotation = {}\n", "[".repeat(100_000));
+        assert!(parse_mounting(&long).unwrap_err().len() < 1000);
     }
 
     #[test]

@@ -14,9 +14,9 @@
 //! monitor's clock step) and increase by at least 1 µs from row to row: a repeated or backward
 //! time is refused, not given a zero duration.
 
+use crate::excerpt::{excerpt, excerpt_bytes};
 use soleguard::Wrench;
 use std::fmt;
-use crate::excerpt::{excerpt, excerpt_bytes};
 use std::io::{BufReader, Read, Write};
 
 /// The default column names, in the order [`Columns`] keeps them (and [`write_trace`] writes).
@@ -306,12 +306,15 @@ pub fn read_trace_with<R: Read>(
     TraceReader::new(reader, columns)?.collect()
 }
 
+/// What the CSV reader reads: the first lines read again, then the rest of the file.
+type Input<R> = std::io::Chain<std::io::Cursor<Vec<u8>>, LineLimit<BufReader<R>>>;
+
 /// A trace read row by row, in constant memory: yields one sample per data row, or the first
 /// error (then nothing more). Blank lines and lines starting with `#` are skipped (but counted
 /// in line numbers); cells may be quoted (`"1,5"`), rows may have any number of cells up to the
 /// header's.
 pub struct TraceReader<R: Read> {
-    rows: csv::Reader<std::io::Chain<std::io::Cursor<Vec<u8>>, LineLimit<BufReader<R>>>>,
+    rows: csv::Reader<Input<R>>,
     record: csv::ByteRecord,
     delimiter: char,
     width: usize,
@@ -526,7 +529,11 @@ fn find_columns(
                     n,
                     Some(want),
                     TraceErrorKind::MissingColumn {
-                        found: header.iter().take(MAX_LISTED_CELLS).map(excerpt_bytes).collect(),
+                        found: header
+                            .iter()
+                            .take(MAX_LISTED_CELLS)
+                            .map(excerpt_bytes)
+                            .collect(),
                         delimiter,
                     },
                 ));
@@ -579,7 +586,6 @@ pub fn parse_number(text: &str, delimiter: char) -> Option<f64> {
     };
     x.is_finite().then_some(x)
 }
-
 
 fn parse_row(
     n: usize,

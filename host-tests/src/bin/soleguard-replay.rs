@@ -8,11 +8,12 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use soleguard_host_tests::mounting_file::{mounting_path, parse_mounting};
 use soleguard_host_tests::replay::{
-    InputFrame, LimitChoice, Origin, Replay, ReplayOptions, attach_monitor_with, parse_axes,
-    parse_sole,
+    EventsCsv, Fan, InputFrame, Kind, MonitorLimit, Origin, PlotPoints, ReplayOptions, RowSink,
+    RunSpec, SamplesCsv, Source, Summarizer, exit_status, kind_of, parse_axes, parse_sole, scan,
+    summary_table, table_for,
 };
-use soleguard_host_tests::trace::{Columns, TraceSample, read_trace_with};
-use soleguard_logs::mot::{ExternalLoad, SOLE_AXES, foot_wrenches, read_storage};
+use soleguard_host_tests::trace::Columns;
+use soleguard_logs::mot::SOLE_AXES;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -32,19 +33,14 @@ enum Limit {
     Exact,
 }
 
-impl From<Limit> for LimitChoice {
-    fn from(l: Limit) -> Self {
-        match l {
-            Limit::Tables => LimitChoice::Tables,
-            Limit::Exact => LimitChoice::Exact,
-        }
-    }
-}
-
 #[derive(Parser)]
 #[command(
     version,
-    about = "Replay an F/T trace through the soleguard monitor and the exact model"
+    about = "Replay an F/T trace through the soleguard monitor and the exact model",
+    after_help = "Exit status: 0 done; 1 an error (bad input or options, named in the message); \
+                  3 the tables' guarantee failed on this recording: on some sample the table \
+                  monitor's utilization is below the exact-limit monitor's (a GUARANTEE VIOLATED \
+                  warning says where; --allow-under-exact exits 0 instead)."
 )]
 struct Args {
     /// The recording: a CSV trace (comma, tab or semicolon; columns by header name, default
@@ -127,17 +123,20 @@ struct Args {
     /// Draw zmp.png, yaw.png and utilization.png into this folder.
     #[arg(long)]
     plots: Option<PathBuf>,
+    /// Run the monitor on the tables alone, without the exact model (much faster): no exact
+    /// figures and no check of the tables' guarantee.
+    #[arg(long)]
+    no_exact: bool,
+    /// Exit with status 0 even when the table's utilization is below the exact model's on some
+    /// sample (the warning is still printed).
+    #[arg(long)]
+    allow_under_exact: bool,
 }
 
-/// `true` when the text is an OpenSim storage file (an `endheader` line near the top).
-fn is_storage(text: &str) -> bool {
-    text.lines().take(200).any(|l| l.trim() == "endheader")
-}
-
-/// Reads the recording: a CSV trace or one foot of an OpenSim storage file.
-fn read_input(a: &Args, text: &str, storage: bool) -> Result<Vec<TraceSample>, String> {
-    let at = |e: String| format!("{}: {e}", a.trace.display());
-    if !storage {
+/// The recording as a source the replay reads twice: a CSV trace or one foot of an OpenSim
+/// storage file.
+fn source_of(a: &Args, kind: Kind) -> Result<Source<'static>, String> {
+    if kind == Kind::Csv {
         for (name, given) in [
             ("--force", &a.force),
             ("--point", &a.point),
@@ -155,7 +154,10 @@ fn read_input(a: &Args, text: &str, storage: bool) -> Result<Vec<TraceSample>, S
             Some(c) => Columns::parse(c)?,
             None => Columns::default(),
         };
-        return read_trace_with(text.as_bytes(), &columns).map_err(|e| at(e.to_string()));
+        return Ok(Source::Csv {
+            path: a.trace.clone(),
+            columns,
+        });
     }
     if a.columns.is_some() {
         return Err(format!(
@@ -164,43 +166,12 @@ fn read_input(a: &Args, text: &str, storage: bool) -> Result<Vec<TraceSample>, S
             a.trace.display()
         ));
     }
-    let s = read_storage(text.as_bytes()).map_err(|e| at(e.to_string()))?;
-    let force = match &a.force {
-        Some(f) => f.clone(),
-        None => {
-            let ids = s.force_identifiers();
-            match &ids[..] {
-                [one] => one.clone(),
-                _ => {
-                    let list = if ids.is_empty() {
-                        "none (no columns ..._vx, _vy, _vz)".to_string()
-                    } else {
-                        ids.iter()
-                            .map(|i| format!("`{i}`"))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    };
-                    return Err(at(format!(
-                        "choose the foot with --force ID (e.g. --force ground_force_r_v \
-                         --point ground_force_r_p --torque ground_torque_r_); the force \
-                         identifiers in the file: {list}"
-                    )));
-                }
-            }
-        }
-    };
-    let mut load = ExternalLoad::from_force(&force);
-    if let Some(p) = &a.point {
-        load.point = p.clone();
-    }
-    if let Some(t) = &a.torque {
-        load.torque = if t == "none" {
-            String::new()
-        } else {
-            t.clone()
-        };
-    }
-    foot_wrenches(&s, &load).map_err(|e| at(e.to_string()))
+    Source::storage(
+        &a.trace,
+        a.force.as_deref(),
+        a.point.as_deref(),
+        a.torque.as_deref(),
+    )
 }
 
 fn parse_origin(text: &str) -> Result<Origin, String> {
@@ -285,11 +256,32 @@ fn frame_of(a: &Args, storage: bool) -> Result<InputFrame, String> {
     }
 }
 
-fn write(path: &Path, text: &str) -> Result<(), String> {
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+/// A progress bar on stderr for long runs (none with --json or for short files).
+fn progress_bar(a: &Args, total: Option<u64>) -> ProgressBar {
+    let big = std::fs::metadata(&a.trace).is_ok_and(|m| m.len() > 2_000_000);
+    if a.json || !big {
+        return ProgressBar::hidden();
+    }
+    let (bar, template) = match total {
+        Some(n) => (ProgressBar::new(n), "{bar:40} {pos}/{len} samples {eta}"),
+        None => (
+            ProgressBar::no_length(),
+            "{spinner} {pos} samples read (stances)",
+        ),
+    };
+    if let Ok(style) = ProgressStyle::with_template(template) {
+        bar.set_style(style);
+    }
+    bar
 }
 
-fn run(a: Args) -> Result<(), String> {
+fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>, String> {
+    std::fs::File::create(path)
+        .map(std::io::BufWriter::new)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn run(a: Args) -> Result<ExitCode, String> {
     let sole = match (&a.sole, &a.sole_file) {
         (Some(text), _) => parse_sole(text)?,
         (None, Some(path)) => {
@@ -307,16 +299,15 @@ fn run(a: Args) -> Result<(), String> {
         fz_min: a.fz_min,
     }
     .validate()?;
-    let text = std::fs::read(&a.trace).map_err(|e| format!("{}: {e}", a.trace.display()))?;
-    let text = String::from_utf8(text).map_err(|e| {
-        format!(
-            "{}: not UTF-8 text (byte {}): save the file as UTF-8 (or ASCII) text",
-            a.trace.display(),
-            e.utf8_error().valid_up_to()
-        )
-    })?;
-    let storage = is_storage(&text);
-    let frame = frame_of(&a, storage)?;
+    if a.no_exact && matches!(a.limit, Limit::Exact) {
+        return Err(
+            "--no-exact runs the monitor on the tables alone; --limit exact needs the \
+                    exact model"
+                .into(),
+        );
+    }
+    let kind = kind_of(&a.trace)?;
+    let frame = frame_of(&a, kind == Kind::Storage)?;
     let options = ReplayOptions {
         sole,
         mu: a.mu,
@@ -324,21 +315,63 @@ fn run(a: Args) -> Result<(), String> {
         fz_min: a.fz_min,
     };
     options.validate()?;
-    let samples = read_input(&a, &text, storage)?;
-    let bar = if samples.len() > 20_000 && !a.json {
-        let b = ProgressBar::new(samples.len() as u64);
-        if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} samples {eta}") {
-            b.set_style(style);
-        }
-        b
-    } else {
-        ProgressBar::hidden()
-    };
-    let mut replay = Replay::exact_with_progress(&samples, options, |k| bar.inc(k));
-    bar.finish_and_clear();
-    attach_monitor_with(&mut replay, &samples, a.limit.into())?;
+    let source = source_of(&a, kind)?;
 
-    let summary = replay.json_summary();
+    let bar = progress_bar(&a, None);
+    let stances = scan(&source, &options, &|k| bar.inc(k))?;
+    let samples = bar.position();
+    bar.finish_and_clear();
+
+    let exact = !a.no_exact;
+    let (monitor, name) = match a.limit {
+        Limit::Exact => (MonitorLimit::Exact, "exact limit"),
+        Limit::Tables => {
+            let (table, name) = table_for(sole)?;
+            (MonitorLimit::Table(table), name)
+        }
+    };
+    let compared = matches!(monitor, MonitorLimit::Table(_)) && exact;
+    let spec = RunSpec {
+        monitor: Some((monitor, name.to_string())),
+        exact,
+    };
+    let mut summary = Summarizer::new(&options, &stances, Some(name.to_string()), exact, compared);
+    let name_of = |p: &Path| p.display().to_string();
+    let mut samples_csv = match &a.samples {
+        Some(p) => Some(SamplesCsv::new(create(p)?, &options, &name_of(p))?),
+        None => None,
+    };
+    let mut events_csv = match &a.events {
+        Some(p) => Some(EventsCsv::new(create(p)?, options.mu, exact, &name_of(p))?),
+        None => None,
+    };
+    let mut plots = a
+        .plots
+        .as_ref()
+        .map(|_| PlotPoints::new(&options, samples as usize));
+    let mut sinks: Vec<&mut dyn RowSink> = vec![&mut summary];
+    if let Some(s) = samples_csv.as_mut() {
+        sinks.push(s);
+    }
+    if let Some(s) = events_csv.as_mut() {
+        sinks.push(s);
+    }
+    if let Some(s) = plots.as_mut() {
+        sinks.push(s);
+    }
+    let bar = progress_bar(&a, Some(samples));
+    soleguard_host_tests::replay::run(&source, &options, &stances, spec, &mut Fan(sinks), &|k| {
+        bar.inc(k)
+    })?;
+    bar.finish_and_clear();
+    if let Some(s) = samples_csv {
+        s.finish()?;
+    }
+    if let Some(s) = events_csv {
+        s.finish()?;
+    }
+
+    let summary = summary.summary();
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }
@@ -348,30 +381,23 @@ fn run(a: Args) -> Result<(), String> {
             serde_json::to_string(&summary).map_err(|e| e.to_string())?
         );
     } else {
-        print!("{}", replay.summary_table());
+        print!("{}", summary_table(&summary, &options));
     }
-    if let Some(path) = &a.events {
-        write(path, &replay.events_csv())?;
-    }
-    if let Some(path) = &a.samples {
-        write(path, &replay.samples_csv())?;
-    }
-    if let Some(dir) = &a.plots {
+    if let (Some(dir), Some(p)) = (&a.plots, &plots) {
         let title = a
             .trace
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        replay
-            .draw_plots(dir, &title)
+        p.draw(dir, &title, Some(name))
             .map_err(|e| format!("plots in {}: {e}", dir.display()))?;
     }
-    Ok(())
+    Ok(ExitCode::from(exit_status(&summary, a.allow_under_exact)))
 }
 
 fn main() -> ExitCode {
     match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE

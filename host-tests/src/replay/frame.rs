@@ -2,7 +2,7 @@
 //! about the sole centre: the sensor mounting (Eqs. 1–2) or, for force-plate data, the axes map,
 //! the sign and the per-stance sole centre.
 
-use super::stances::{Stance, find_stances};
+use super::stances::{Stance, StanceScanner};
 use crate::trace::TraceSample;
 use soleguard::{Mounting, Wrench};
 
@@ -48,9 +48,10 @@ pub enum Origin {
     /// At this point `(x, y)` (m, sole axes, relative to the data origin) in every stance (with
     /// a belt: at each stance's first loaded sample).
     At([f64; 2]),
-    /// Per stance, the centre of the bounding box of the centre of pressure (on a treadmill, in
-    /// the belt's frame) over the stance's samples with `Fz` above a quarter of its peak (a foot
-    /// on a force plate).
+    /// Per stance, the middle of the centre of pressure's range (on a treadmill, in the belt's
+    /// frame) over the stance's samples with `Fz` above a quarter of its peak (a foot on a force
+    /// plate); peak and range are trimmed by [`super::stances::TRIM`] at each end, so a few
+    /// outlier samples do not move it ([`super::stances::CopSamples`]).
     Auto,
 }
 
@@ -85,82 +86,77 @@ pub fn parse_axes(s: &str) -> Result<[[f64; 3]; 3], String> {
     Ok(q)
 }
 
+impl InputFrame {
+    /// A sample's wrench with the frame's axes, sign and mounting applied, before the sole is
+    /// placed: the ground reaction in sole axes, about the sole centre (sensor frame) or about
+    /// the data origin (ground frame).
+    pub fn unplaced(&self, w: &Wrench) -> Wrench {
+        match self {
+            InputFrame::Sensor(m) => m.ground_reaction(w),
+            InputFrame::Ground { axes, negate, .. } => {
+                let sign = if *negate { -1.0 } else { 1.0 };
+                let rot = |v: [f64; 3]| soleguard::model::wrench::rotate(axes, v.map(|x| sign * x));
+                Wrench::new(rot(w.force), rot(w.moment))
+            }
+        }
+    }
+
+    /// An [`Self::unplaced`] wrench at time `t` (s) moved to the sole centre of its stance: for
+    /// ground-frame data the stance's origin (or the fixed one) less the belt's travel since the
+    /// stance's first loaded sample; sensor-frame wrenches are already about it.
+    pub fn place(&self, w: &Wrench, t: f64, stance: Option<&Stance>) -> Wrench {
+        match self {
+            InputFrame::Sensor(_) => *w,
+            InputFrame::Ground {
+                origin, belt_speed, ..
+            } => {
+                let fixed = match origin {
+                    Origin::At(c) => *c,
+                    Origin::Auto => [0.0, 0.0],
+                };
+                let c = match stance {
+                    Some(st) => {
+                        let c = st.origin.unwrap_or(fixed);
+                        let d = belt_speed * (t - st.start_s);
+                        [c[0] - d, c[1]]
+                    }
+                    None => fixed,
+                };
+                shift(w, c)
+            }
+        }
+    }
+}
+
 /// Turns trace rows into ground-reaction wrenches in the sole frame about the sole centre, split
-/// into stances ([`find_stances`] with `fz_min`); for ground-frame data each stance says where
+/// into stances ([`StanceScanner`] with `fz_min`); for ground-frame data each stance says where
 /// its sole centre is.
 pub fn to_ground(
     samples: &[TraceSample],
     frame: &InputFrame,
     fz_min: f64,
 ) -> (Vec<Wrench>, Vec<Stance>) {
-    match frame {
-        InputFrame::Sensor(m) => {
-            let g: Vec<Wrench> = samples
-                .iter()
-                .map(|s| m.ground_reaction(&s.wrench))
-                .collect();
-            let fz: Vec<f64> = g.iter().map(|w| w.force[2]).collect();
-            (g, find_stances(&fz, fz_min))
-        }
-        InputFrame::Ground {
-            axes,
-            origin,
-            belt_speed,
-            negate,
-        } => {
-            let sign = if *negate { -1.0 } else { 1.0 };
-            let rot = |v: [f64; 3]| soleguard::model::wrench::rotate(axes, v.map(|x| sign * x));
-            let rotated: Vec<Wrench> = samples
-                .iter()
-                .map(|s| Wrench::new(rot(s.wrench.force), rot(s.wrench.moment)))
-                .collect();
-            let fz: Vec<f64> = rotated.iter().map(|w| w.force[2]).collect();
-            let mut stances = find_stances(&fz, fz_min);
-            // Belt travel since the stance's first loaded sample (m along sole −x).
-            let travel = |t: f64, t0: f64| belt_speed * (t - t0);
-            for st in &mut stances {
-                let t0 = samples[st.loaded.start].t;
-                let c = match origin {
-                    Origin::At(c) => *c,
-                    Origin::Auto => {
-                        let run = st.loaded.clone();
-                        // The CoP in the belt's frame: the data origin moves with the belt.
-                        let belt: Vec<Wrench> = run
-                            .clone()
-                            .map(|i| shift(&rotated[i], [-travel(samples[i].t, t0), 0.0]))
-                            .collect();
-                        cop_centre(&belt)
-                    }
-                };
-                st.origin = Some(c);
-            }
-            let fixed = match origin {
-                Origin::At(c) => *c,
-                Origin::Auto => [0.0, 0.0],
-            };
-            let mut moved = Vec::with_capacity(samples.len());
-            let mut k = 0;
-            for (i, w) in rotated.iter().enumerate() {
-                while k + 1 < stances.len() && i >= stances[k].samples.end {
-                    k += 1;
-                }
-                let c = match stances.get(k) {
-                    Some(st) => {
-                        let c = st.origin.unwrap_or(fixed);
-                        let d = travel(samples[i].t, samples[st.loaded.start].t);
-                        [c[0] - d, c[1]]
-                    }
-                    None => fixed,
-                };
-                moved.push(shift(w, c));
-            }
-            (moved, stances)
-        }
+    let mut scan = StanceScanner::new(*frame, fz_min);
+    for s in samples {
+        scan.push(s.t, &frame.unplaced(&s.wrench));
     }
+    let stances = scan.finish();
+    let mut k = 0;
+    let ground = samples
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            while k + 1 < stances.len() && i >= stances[k].samples.end {
+                k += 1;
+            }
+            frame.place(&frame.unplaced(&s.wrench), s.t, stances.get(k))
+        })
+        .collect();
+    (ground, stances)
 }
 
 /// The same wrench about the point `(c, 0)` (sole axes): `M − r × F`.
-fn shift(w: &Wrench, c: [f64; 2]) -> Wrench {
+pub(super) fn shift(w: &Wrench, c: [f64; 2]) -> Wrench {
     let rxf = soleguard::model::wrench::cross([c[0], c[1], 0.0], w.force);
     Wrench::new(
         w.force,
@@ -170,26 +166,4 @@ fn shift(w: &Wrench, c: [f64; 2]) -> Wrench {
             w.moment[2] - rxf[2],
         ],
     )
-}
-
-/// Centre of the bounding box of the CoP over samples with `Fz > 0.25 max Fz` (m).
-pub fn cop_centre(w: &[Wrench]) -> [f64; 2] {
-    let peak = w.iter().map(|w| w.force[2]).fold(0.0, f64::max);
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for p in w
-        .iter()
-        .filter(|w| w.force[2] > 0.25 * peak && peak > 0.0)
-        .filter_map(Wrench::zmp)
-    {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    if lo[0].is_finite() {
-        [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0]
-    } else {
-        [0.0, 0.0]
-    }
 }

@@ -1,21 +1,25 @@
-//! Replays an F/T trace through the exact model (and, side by side, the firmware's monitor with its
-//! tables) and summarises what happened: states over time, first slip and tip, peak utilization,
-//! per stance and overall.
+//! Replays an F/T recording through the exact model (and, side by side, the firmware's monitor
+//! with its tables) and summarises what happened: states over time, first slip and tip, peak
+//! utilization, per stance and overall.
 //!
-//! A recording is split into stances (runs of samples loaded above `fz_min / 2` that reach
-//! `fz_min`, [`find_stances`]); ground-frame data (a force plate, a treadmill) get the sole placed
-//! per stance ([`Origin`]), on a treadmill moving with the belt ([`InputFrame::Ground`]'s
-//! `belt_speed`). [`Replay::warnings`] says when the data look mis-signed, misplaced or in the
-//! wrong frame.
+//! A recording ([`Source`]) is read twice, each time as a stream: once to split it into stances
+//! (runs of samples loaded above `fz_min / 2` that reach `fz_min`, [`StanceScanner`]) and place
+//! the sole of each for ground-frame data (a force plate, a treadmill: [`Origin`], with the belt
+//! in [`InputFrame::Ground`]'s `belt_speed`), then to judge every sample ([`run`]), the exact
+//! model spread over every core. The rows go to sinks ([`RowSink`]): the summary
+//! ([`Summarizer`], with warnings when the data look mis-signed, misplaced or in the wrong
+//! frame), the CSV writers, the plots. Memory stays flat in the recording's length.
 //!
 //! With the tables, the monitor also runs a second time with the exact model as its slip limit
 //! (`ExactLimit`, same configuration, same `f32` samples), so the two monitors differ only in the
 //! slip limit: the summary counts every sample whose states differ and every sample where the
 //! tables' `u` is below the exact one, including samples the tables do not cover (where the
-//! monitor falls back to `|F|/(μFz)`).
+//! monitor falls back to `|F|/(μFz)`). A sample below exact breaks the tables' guarantee: the
+//! summary says so first ([`JsonSummary::table_guarantee_held`]).
 
 mod csv_out;
 mod frame;
+mod input;
 mod plots;
 mod run;
 mod stances;
@@ -23,21 +27,26 @@ mod summary;
 mod text;
 mod warnings;
 
-pub use frame::{InputFrame, Origin, cop_centre, parse_axes, to_ground};
-pub use plots::yaw_limits;
+pub use csv_out::{CellWriter, EventsCsv, SAMPLE_COLUMNS, SamplesCsv};
+pub use frame::{InputFrame, Origin, parse_axes, to_ground};
+pub use input::{Kind, Samples, Source, kind_of};
+pub use plots::{PlotPoints, yaw_limits};
 pub use run::{
-    Comparison, ExactState, LimitChoice, MonitorRecord, Record, UNDER_EXACT_SLACK,
-    attach_exact_comparison, attach_monitor, attach_monitor_with, compare, judge_exact,
-    runtime_budget,
+    Comparison, ExactState, Fan, LimitChoice, MonitorLimit, MonitorRecord, Record, Row, RowSink,
+    RunSpec, RunStats, UNDER_EXACT_SLACK, compare, judge_exact, judge_geometry, run,
+    runtime_budget, table_for,
 };
-pub use stances::{Stance, find_stances};
-pub use summary::{ExactSummary, Figures, JsonSummary, StanceSummary, sample_durations};
+pub use stances::{CopSamples, MAX_KEPT, Stance, StanceScanner, TRIM, find_stances};
+pub use summary::{
+    ExactSummary, Figures, JsonSummary, StanceSummary, Summarizer, sample_durations,
+};
+pub use text::summary_table;
 
 use run::monitor_config;
-use soleguard::ConfigError;
-use soleguard::Sole;
+use soleguard::{ConfigError, SlipLimit, Sole};
 pub use soleguard_logs::sole::parse_sole;
 
+use crate::trace::TraceSample;
 /// Replay settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReplayOptions {
@@ -96,7 +105,8 @@ impl ReplayOptions {
     }
 }
 
-/// Everything a replay found.
+/// Everything a replay of samples in memory found, sample by sample (for tests and small
+/// recordings; `soleguard-replay` streams instead).
 #[derive(Clone, Debug)]
 pub struct Replay {
     /// The options used.
@@ -107,11 +117,200 @@ pub struct Replay {
     pub records: Vec<Record>,
     /// Per-sample monitor verdicts, when the monitor ran.
     pub monitor: Option<Vec<MonitorRecord>>,
-    /// Which slip limit the monitor ran with (e.g. `tables`, `exact`).
+    /// Which slip limit the monitor ran with (e.g. `tables`, `exact limit`).
     pub monitor_limit: String,
     /// The same monitor's verdicts with the exact model as its slip limit, when [`Self::monitor`]
-    /// ran with tables ([`attach_exact_comparison`]).
+    /// ran with tables.
     pub exact_monitor: Option<Vec<MonitorRecord>>,
+    summary: JsonSummary,
+    exact_summary: ExactSummary,
+}
+
+/// The first pass: the stances of `source` and their sole placement; `progress(k)` after every
+/// `k` samples.
+pub fn scan(
+    source: &Source,
+    options: &ReplayOptions,
+    progress: &dyn Fn(u64),
+) -> Result<Vec<Stance>, String> {
+    let mut scanner = StanceScanner::new(options.frame, options.fz_min);
+    let mut samples = source.open()?;
+    let mut k = 0;
+    for s in samples.by_ref() {
+        let s = s?;
+        scanner.push(s.t, &options.frame.unplaced(&s.wrench));
+        k += 1;
+        if k == 4096 {
+            progress(k);
+            k = 0;
+        }
+    }
+    progress(k);
+    Ok(scanner.finish())
+}
+
+/// Collects every row of a run in memory.
+struct Collector {
+    records: Vec<Record>,
+    monitor: Vec<MonitorRecord>,
+    exact_monitor: Vec<MonitorRecord>,
+}
+
+impl RowSink for Collector {
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        self.records.push(row.record);
+        if let Some(m) = &row.monitor {
+            self.monitor.push(MonitorRecord::of(m));
+        }
+        if let Some(m) = &row.exact_monitor {
+            self.exact_monitor.push(MonitorRecord::of(m));
+        }
+        Ok(())
+    }
+}
+
+impl Replay {
+    /// Runs the exact model over the samples (a monitor is attached by [`attach_monitor_with`]).
+    /// Times must increase, by at least 1 µs per sample, as [`crate::trace::read_trace`] ensures.
+    pub fn exact(samples: &[TraceSample], options: ReplayOptions) -> Self {
+        let spec = RunSpec::<soleguard::ExactLimit> {
+            monitor: None,
+            exact: true,
+        };
+        Self::collect(samples, options, spec)
+    }
+
+    /// Runs `spec` over the samples, keeping every row; a run that fails (a monitor the options
+    /// cannot configure) keeps no rows and says why in its warnings.
+    pub fn collect<L: SlipLimit>(
+        samples: &[TraceSample],
+        options: ReplayOptions,
+        spec: RunSpec<L>,
+    ) -> Self {
+        let source = Source::Memory(samples);
+        let stances = scan(&source, &options, &|_| {}).unwrap_or_default();
+        let limit_name = spec.monitor.as_ref().map(|(_, n)| n.clone());
+        let compared = matches!(spec.monitor, Some((MonitorLimit::Table(_), _))) && spec.exact;
+        let exact = spec.exact;
+        let mut all = Collector {
+            records: Vec::with_capacity(samples.len()),
+            monitor: Vec::new(),
+            exact_monitor: Vec::new(),
+        };
+        let mut summary = Summarizer::new(&options, &stances, limit_name.clone(), exact, compared);
+        let ran = run(
+            &source,
+            &options,
+            &stances,
+            spec,
+            &mut Fan(vec![&mut all, &mut summary]),
+            &|_| {},
+        );
+        let mut json = summary.summary();
+        let exact_summary = summary.exact_summary();
+        if let Err(e) = ran {
+            json.warnings.insert(0, e);
+        }
+        let Collector {
+            records,
+            monitor,
+            exact_monitor,
+        } = all;
+        Replay {
+            options,
+            records,
+            monitor: limit_name.is_some().then_some(monitor),
+            monitor_limit: limit_name.unwrap_or_default(),
+            exact_monitor: compared.then_some(exact_monitor),
+            stances,
+            summary: json,
+            exact_summary,
+        }
+    }
+
+    /// The exact model's summary.
+    pub fn exact_summary(&self) -> ExactSummary {
+        self.exact_summary.clone()
+    }
+
+    /// The `--json` summary.
+    pub fn json_summary(&self) -> JsonSummary {
+        self.summary.clone()
+    }
+
+    /// What looks wrong ([`JsonSummary::warnings`]).
+    pub fn warnings(&self) -> Vec<String> {
+        self.summary.warnings.clone()
+    }
+
+    /// The table/exact comparison, when the table monitor and the exact-limit monitor both ran.
+    pub fn comparison(&self) -> Option<Comparison> {
+        Some(compare(
+            self.monitor.as_ref()?,
+            self.exact_monitor.as_ref()?,
+        ))
+    }
+
+    /// The human-readable summary ([`summary_table`]).
+    pub fn summary_table(&self) -> String {
+        summary_table(&self.summary, &self.options)
+    }
+}
+
+/// The exit status of a run whose tables' guarantee failed: on some sample the table monitor's
+/// `u` was below the exact-limit monitor's.
+pub const GUARANTEE_VIOLATED: u8 = 3;
+
+/// The exit status `soleguard-replay` ends a completed run with: [`GUARANTEE_VIOLATED`] when the
+/// guarantee failed and `allow_under_exact` (`--allow-under-exact`) is not given, else 0.
+pub fn exit_status(summary: &JsonSummary, allow_under_exact: bool) -> u8 {
+    if summary.guarantee_violated() && !allow_under_exact {
+        GUARANTEE_VIOLATED
+    } else {
+        0
+    }
+}
+
+/// Runs the monitor with the chosen slip limit over the samples (with the tables, also the
+/// exact-limit monitor they are compared with), replacing the replay's rows.
+pub fn attach_monitor_with(
+    replay: &mut Replay,
+    samples: &[TraceSample],
+    choice: LimitChoice,
+) -> Result<(), String> {
+    match choice {
+        LimitChoice::Exact => {
+            let spec = RunSpec::<soleguard::ExactLimit> {
+                monitor: Some((MonitorLimit::Exact, "exact limit".into())),
+                exact: true,
+            };
+            *replay = Replay::collect(samples, replay.options, spec);
+            Ok(())
+        }
+        LimitChoice::Tables => {
+            let (table, name) = table_for(replay.options.sole)?;
+            attach_monitor(replay, samples, table, name)
+        }
+    }
+}
+
+/// Runs the monitor with the slip limit `limit` (called `limit_name`) over the samples, and the
+/// exact-limit monitor it is compared with, replacing the replay's rows.
+pub fn attach_monitor<L: SlipLimit>(
+    replay: &mut Replay,
+    samples: &[TraceSample],
+    limit: L,
+    limit_name: &str,
+) -> Result<(), String> {
+    let spec = RunSpec {
+        monitor: Some((MonitorLimit::Table(limit), limit_name.to_string())),
+        exact: true,
+    };
+    *replay = Replay::collect(samples, replay.options, spec);
+    match replay.summary.warnings.first() {
+        Some(w) if replay.records.is_empty() && !samples.is_empty() => Err(w.clone()),
+        _ => Ok(()),
+    }
 }
 
 /// `"(x, y)"` with 4 decimals (m).
@@ -122,7 +321,6 @@ fn point_text(c: [f64; 2]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trace::TraceSample;
     use soleguard::Wrench;
 
     #[test]

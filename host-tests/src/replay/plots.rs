@@ -1,6 +1,8 @@
-//! The replay's PNG plots: ZMP in the sole, yaw moment against its friction limits, utilization.
+//! The replay's PNG plots: ZMP in the sole, yaw moment against its friction limits, utilization,
+//! from every `step`-th row ([`PlotPoints`], about 3000 points whatever the length).
 
-use super::{ExactState, Record, Replay, ReplayOptions};
+use super::ReplayOptions;
+use super::run::{ExactState, Record, Row, RowSink};
 use soleguard::{Contact, PressureLaw};
 
 /// The yaw-moment limits `[Mz_min, Mz_max]` (N·m about `o`) friction can resist together with the
@@ -16,17 +18,37 @@ pub fn yaw_limits(opts: &ReplayOptions, r: &Record) -> Option<(f64, f64)> {
     Some((l.mz_min, l.mz_max))
 }
 
-impl Replay {
-    /// Draws `zmp.png`, `yaw.png` and `utilization.png` into `dir`.
-    pub fn draw_plots(&self, dir: &std::path::Path, title: &str) -> crate::plots::PlotResult {
+/// Points kept for the plots: every `step`-th row's record and the monitor's `u`.
+pub struct PlotPoints<'a> {
+    options: &'a ReplayOptions,
+    step: usize,
+    rows: Vec<(Record, Option<f64>)>,
+}
+
+impl<'a> PlotPoints<'a> {
+    /// Keeps about 3000 of `samples` rows.
+    pub fn new(options: &'a ReplayOptions, samples: usize) -> Self {
+        PlotPoints {
+            options,
+            step: (samples / 3000).max(1),
+            rows: Vec::new(),
+        }
+    }
+
+    /// Draws `zmp.png`, `yaw.png` and `utilization.png` into `dir`; `monitor_limit` names the
+    /// monitor's slip limit in the legend (`None`: no monitor ran).
+    pub fn draw(
+        &self,
+        dir: &std::path::Path,
+        title: &str,
+        monitor_limit: Option<&str>,
+    ) -> crate::plots::PlotResult {
         use crate::plots::{Series, line_chart, palette, zmp_chart};
         std::fs::create_dir_all(dir)?;
-        let step = (self.records.len() / 3000).max(1);
         let zmp: Vec<(f64, f64)> = self
-            .records
+            .rows
             .iter()
-            .step_by(step)
-            .filter_map(|r| r.zmp.map(|p| (p[0], p[1])))
+            .filter_map(|(r, _)| r.zmp.map(|p| (p[0], p[1])))
             .collect();
         zmp_chart(
             &dir.join("zmp.png"),
@@ -39,13 +61,13 @@ impl Replay {
         let mut mz = Vec::new();
         let mut hi = Vec::new();
         let mut lo = Vec::new();
-        for r in self.records.iter().step_by(step) {
+        for (r, _) in &self.rows {
             if r.zmp.is_some() {
                 mz.push((r.t, r.ground.moment[2]));
             } else {
                 mz.push(nan);
             }
-            match yaw_limits(&self.options, r) {
+            match yaw_limits(self.options, r) {
                 Some((a, b)) => {
                     lo.push((r.t, a));
                     hi.push((r.t, b));
@@ -70,21 +92,21 @@ impl Replay {
         )?;
 
         let u: Vec<(f64, f64)> = self
-            .records
+            .rows
             .iter()
-            .step_by(step)
-            .map(|r| r.u.map_or(nan, |u| (r.t, u)))
+            .map(|(r, _)| r.u.map_or(nan, |u| (r.t, u)))
             .collect();
         let mut series = vec![Series::new("u exact", palette::BLUE, u)];
-        if let Some(m) = &self.monitor {
+        if let Some(limit) = monitor_limit {
             let mu: Vec<(f64, f64)> = self
-                .records
+                .rows
                 .iter()
-                .zip(m)
-                .step_by(step)
-                .map(|(r, m)| if r.zmp.is_some() { (r.t, m.u) } else { nan })
+                .map(|(r, m)| match (r.zmp, m) {
+                    (Some(_), Some(u)) => (r.t, *u),
+                    _ => nan,
+                })
                 .collect();
-            let label = format!("u monitor ({})", self.monitor_limit);
+            let label = format!("u monitor ({limit})");
             series.push(Series::new(&label, palette::ORANGE, mu).dashed());
         }
         line_chart(
@@ -95,6 +117,16 @@ impl Replay {
             &series,
             &[(1.0, palette::RED)],
         )?;
+        Ok(())
+    }
+}
+
+impl RowSink for PlotPoints<'_> {
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        if row.index.is_multiple_of(self.step) {
+            self.rows
+                .push((row.record, row.monitor.map(|m| m.utilization as f64)));
+        }
         Ok(())
     }
 }

@@ -1,15 +1,29 @@
 //! The run loop: the exact model's per-sample verdict, and the firmware's monitor (with the
-//! tables, and again with the exact model as its slip limit) over the same samples.
+//! tables, and again with the exact model as its slip limit) over the same samples, streamed.
+//!
+//! A reader thread turns samples into ground wrenches in batches; worker threads (one per core)
+//! judge each batch with the exact model and record the slip-limit query the exact-limit
+//! monitor will ask for each sample ([`RecordingLimit`]); the calling thread takes the batches
+//! back in order and runs the stateful monitors, answering the exact-limit monitor's queries
+//! from the recorded answers ([`ReplayedLimit`]: the same query, bit for bit, gets the same
+//! answer; any other is computed on the spot). The results equal a sequential run's; memory is
+//! a few batches, whatever the recording's length.
 
-use super::{InputFrame, Replay, ReplayOptions, to_ground};
-use crate::trace::TraceSample;
+use super::stances::Stance;
+use super::{ReplayOptions, Source};
 use serde::Serialize;
 use soleguard::limit_table::builder::Budget;
 use soleguard::monitor::{ContactThresholds, SensorLimits};
+use soleguard::slip_limit::SlipQuery;
 use soleguard::{
-    Config, Contact, ContactError, Monitor, Mounting, PressureLaw, Sample, SlipLimit, State, Wrench,
+    Config, Contact, ContactError, ExactLimit, Mounting, PolygonMonitor, PressureLaw, Sample,
+    SlipLimit, State, Status, Wrench,
 };
 use soleguard_logs::mounting::mounting_f32;
+use std::cell::{Cell, RefCell};
+use std::collections::BTreeMap;
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::{Arc, Mutex};
 
 /// The exact model's verdict on one sample (no debounce, no hysteresis).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -26,6 +40,25 @@ pub enum ExactState {
     /// value beyond its range) or the wrench overflowed in the frame transform. The error is in
     /// [`Record::model_error`].
     OutOfRange,
+    /// In contact with the ZMP inside, but the exact model was not run (`--no-exact`).
+    NotJudged,
+}
+
+impl ExactState {
+    /// Every state, in the order of [`Self::index`].
+    pub const ALL: [ExactState; 6] = [
+        ExactState::NoContact,
+        ExactState::Stable,
+        ExactState::Tipping,
+        ExactState::Slipping,
+        ExactState::OutOfRange,
+        ExactState::NotJudged,
+    ];
+
+    /// The state's place in [`Self::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
 }
 
 /// One replayed sample.
@@ -64,10 +97,24 @@ pub struct MonitorRecord {
     pub table_slip: Option<bool>,
 }
 
-/// The exact model's verdict on one ground-reaction wrench. Every sample gets a state: an error
-/// from the model (or a wrench that overflowed to ±inf in the frame transform) is
-/// [`ExactState::OutOfRange`], never a fallback that could hide a slip.
-pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
+impl MonitorRecord {
+    /// The record of one monitor status.
+    pub fn of(status: &Status) -> Self {
+        MonitorRecord {
+            state: format!("{:?}", status.state),
+            slipping: matches!(status.state, State::Slipping(_)),
+            tipping: status.state == State::Tipping,
+            u: status.utilization as f64,
+            mu_required: status.mu_required as f64,
+            table_slip: (status.state.in_contact() && status.coupled)
+                .then_some(status.utilization >= 1.0),
+        }
+    }
+}
+
+/// What the geometry alone says about one ground-reaction wrench: no contact, a non-finite
+/// wrench, the ZMP off the sole; else [`ExactState::NotJudged`] with the ZMP and `|F|/(μFz)`.
+pub fn judge_geometry(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
     let fz = g.force[2];
     let mut rec = Record {
         t,
@@ -86,8 +133,7 @@ pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
         rec.model_error = Some(ContactError::NonFinite);
         return rec;
     }
-    let f = [g.force[0], g.force[1]];
-    let ut = libm::hypot(f[0], f[1]) / (opts.mu * fz);
+    let ut = libm::hypot(g.force[0], g.force[1]) / (opts.mu * fz);
     rec.u_translational = ut.is_finite().then_some(ut);
     // A finite wrench whose ZMP overflows (|M| / Fz beyond f64) has its ZMP beyond any sole.
     let Some(zmp) = g.zmp() else {
@@ -95,12 +141,24 @@ pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
         return rec;
     };
     rec.zmp = Some(zmp);
-    if opts.sole.tip_margin(zmp) <= 0.0 {
-        rec.exact = ExactState::Tipping;
+    rec.exact = if opts.sole.tip_margin(zmp) <= 0.0 {
+        ExactState::Tipping
+    } else {
+        ExactState::NotJudged
+    };
+    rec
+}
+
+/// The exact model's verdict on one ground-reaction wrench. Every sample gets a state: an error
+/// from the model (or a wrench that overflowed to ±inf in the frame transform) is
+/// [`ExactState::OutOfRange`], never a fallback that could hide a slip.
+pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
+    let mut rec = judge_geometry(opts, t, g);
+    let Some(zmp) = rec.zmp.filter(|_| rec.exact == ExactState::NotJudged) else {
         return rec;
-    }
-    let u = Contact::new(opts.sole, opts.mu, fz, zmp, PressureLaw::Clipped)
-        .and_then(|c| c.utilization(f, g.moment[2]));
+    };
+    let u = Contact::new(opts.sole, opts.mu, g.force[2], zmp, PressureLaw::Clipped)
+        .and_then(|c| c.utilization([g.force[0], g.force[1]], g.moment[2]));
     match u {
         Ok(u) if u.is_finite() => {
             rec.u = Some(u);
@@ -132,24 +190,23 @@ pub enum LimitChoice {
     Exact,
 }
 
-/// Runs the monitor with the chosen slip limit (see [`attach_monitor`]).
-pub fn attach_monitor_with(
-    replay: &mut Replay,
-    samples: &[TraceSample],
-    choice: LimitChoice,
-) -> Result<(), String> {
-    let sole = replay.options.sole;
-    if choice == LimitChoice::Exact {
-        return attach_monitor(
-            replay,
-            samples,
-            soleguard::ExactLimit::new(sole),
-            "exact limit",
-        );
+/// The budget of the replay's run-time tables: 1.5× the shipped rectangle's error budget, a
+/// 0.3 guard.
+pub fn runtime_budget() -> Budget {
+    Budget {
+        max_error: 1.5 * soleguard::tables::RECT_PAPER_MAX_ERROR as f64,
+        guard_fraction: 0.3,
+        ..Budget::default()
     }
+}
+
+/// The firmware's table for `sole` and what to call it: the shipped one (`tables`), or one built
+/// and certified at run time and cached on disk (`run-time table`); building says so on stderr.
+pub fn table_for(
+    sole: soleguard::Sole,
+) -> Result<(soleguard::LimitTable<'static>, &'static str), String> {
     if let Some(t) = soleguard::tables::shipped_for(sole) {
-        attach_monitor(replay, samples, t, "tables")?;
-        return attach_exact_comparison(replay, samples);
+        return Ok((t, "tables"));
     }
     let budget = runtime_budget();
     let dir = crate::table_cache::cache_dir();
@@ -169,34 +226,17 @@ pub fn attach_monitor_with(
         .map_err(|(e, _)| format!("no certified table for {sole:?}: {e} (try --limit exact)"))?;
     let table: &'static soleguard::limit_table::Table<'static> = Box::leak(Box::new(cached.table));
     let table = soleguard::LimitTable::for_sole(table, sole).map_err(|e| format!("{e:?}"))?;
-    attach_monitor(replay, samples, table, "run-time table")?;
-    attach_exact_comparison(replay, samples)
+    Ok((table, "run-time table"))
 }
 
-/// The budget of the replay's run-time tables: 1.5× the shipped rectangle's error budget, a
-/// 0.3 guard.
-pub fn runtime_budget() -> Budget {
-    Budget {
-        max_error: 1.5 * soleguard::tables::RECT_PAPER_MAX_ERROR as f64,
-        guard_fraction: 0.3,
-        ..Budget::default()
-    }
-}
-
-/// Runs the monitor a second time with the exact model as its slip limit (same configuration,
-/// same samples) and keeps its verdicts in [`Replay::exact_monitor`], the reference the table
-/// monitor ([`Replay::monitor`]) is compared with.
-pub fn attach_exact_comparison(replay: &mut Replay, samples: &[TraceSample]) -> Result<(), String> {
-    let limit = soleguard::ExactLimit::new(replay.options.sole);
-    replay.exact_monitor = Some(run_monitor(replay, samples, limit)?);
-    Ok(())
-}
-
-/// The monitor configuration the replay uses (see [`attach_monitor`]).
+/// The monitor configuration the replay uses. Sensor-frame traces go in as they are with their
+/// mounting (and the paper's Mini45 full scale); ground-frame data, already mapped and moved to
+/// the sole centre, go in through an aligned zero-height mounting with no full-scale limit. The
+/// contact threshold is `fz_min` to enter and `fz_min / 2` to leave.
 pub(super) fn monitor_config<L>(o: &ReplayOptions, limit: L) -> Config<L> {
     let (mounting, sensor) = match &o.frame {
-        InputFrame::Sensor(m) => (*m, SensorLimits::default()),
-        InputFrame::Ground { .. } => (
+        super::InputFrame::Sensor(m) => (*m, SensorLimits::default()),
+        super::InputFrame::Ground { .. } => (
             Mounting::aligned(0.0),
             SensorLimits {
                 force_max: [1.0e6; 3],
@@ -220,62 +260,358 @@ pub(super) fn monitor_config<L>(o: &ReplayOptions, limit: L) -> Config<L> {
     config
 }
 
-/// Runs the firmware's monitor (`soleguard::Monitor` with the slip limit `limit`, normally the
-/// build-time tables) over the same samples, exactly as the firmware would, and attaches its
-/// verdicts. Sensor-frame traces go in as they are with their mounting (and the paper's Mini45
-/// full scale); ground-frame data, already mapped and moved to the sole centre, go in through an
-/// aligned zero-height mounting with no full-scale limit. The contact threshold is `fz_min` to
-/// enter and `fz_min / 2` to leave.
-pub fn attach_monitor<L: SlipLimit>(
-    replay: &mut Replay,
-    samples: &[TraceSample],
-    limit: L,
-    limit_name: &str,
-) -> Result<(), String> {
-    replay.monitor = Some(run_monitor(replay, samples, limit)?);
-    replay.monitor_limit = limit_name.to_string();
-    replay.exact_monitor = None;
-    Ok(())
+/// A slip-limit query and the exact model's answer to it.
+type Answer = (SlipQuery, Option<f32>);
+
+/// `true` when two queries are the same bit for bit.
+fn same_query(a: &SlipQuery, b: &SlipQuery) -> bool {
+    let bits =
+        |q: &SlipQuery| [q.zmp[0], q.zmp[1], q.force[0], q.force[1], q.mz, q.fz].map(f32::to_bits);
+    bits(a) == bits(b)
 }
 
-/// The monitor's per-sample verdicts with slip limit `limit` (see [`attach_monitor`]).
-fn run_monitor<L: SlipLimit>(
-    replay: &Replay,
-    samples: &[TraceSample],
-    limit: L,
-) -> Result<Vec<MonitorRecord>, String> {
-    let o = &replay.options;
-    let aligned = Mounting::aligned(0.0);
-    let mut monitor: soleguard::PolygonMonitor<L> = Monitor::new(monitor_config(o, limit))
-        .map_err(|e| format!("monitor configuration: {e:?}"))?;
-    let mut out = Vec::with_capacity(samples.len());
-    for (s, r) in samples.iter().zip(&replay.records) {
-        let input = match o.frame {
-            InputFrame::Sensor(_) => s.wrench,
-            InputFrame::Ground { .. } => aligned.sensor_reading(&r.ground),
-        };
-        let wrench = Wrench::new(
-            input.force.map(|x| x as f32),
-            input.moment.map(|x| x as f32),
-        );
-        let t_us = (s.t * 1e6).round();
-        let status = monitor.update(Sample {
-            t: t_us.rem_euclid(4_294_967_296.0) as u32,
-            wrench,
-            saturated: false,
-        });
-        monitor.drain_events().for_each(drop);
-        out.push(MonitorRecord {
-            state: format!("{:?}", status.state),
-            slipping: matches!(status.state, State::Slipping(_)),
-            tipping: status.state == State::Tipping,
-            u: status.utilization as f64,
-            mu_required: status.mu_required as f64,
-            table_slip: (status.state.in_contact() && status.coupled)
-                .then_some(status.utilization >= 1.0),
-        });
+/// The exact limit, remembering the last query asked and its answer (a worker's monitor).
+struct RecordingLimit {
+    exact: ExactLimit,
+    last: RefCell<Option<Answer>>,
+}
+
+impl SlipLimit for RecordingLimit {
+    fn mu_required(&self, q: &SlipQuery) -> Option<f32> {
+        let answer = self.exact.mu_required(q);
+        *self.last.borrow_mut() = Some((*q, answer));
+        answer
     }
-    Ok(out)
+}
+
+/// The exact limit answering from a recorded answer when the query is the recorded one, bit for
+/// bit, and by the exact model otherwise.
+pub(super) struct ReplayedLimit {
+    exact: ExactLimit,
+    next: Cell<Option<Answer>>,
+    /// Queries that were not recorded and were computed on the spot.
+    pub misses: Cell<u64>,
+}
+
+impl ReplayedLimit {
+    fn new(sole: soleguard::Sole) -> Self {
+        ReplayedLimit {
+            exact: ExactLimit::new(sole),
+            next: Cell::new(None),
+            misses: Cell::new(0),
+        }
+    }
+}
+
+impl SlipLimit for ReplayedLimit {
+    fn mu_required(&self, q: &SlipQuery) -> Option<f32> {
+        match self.next.take() {
+            Some((recorded, answer)) if same_query(&recorded, q) => answer,
+            _ => {
+                self.misses.set(self.misses.get() + 1);
+                self.exact.mu_required(q)
+            }
+        }
+    }
+}
+
+/// One sample as the run loop hands it on: time, the ground wrench, the monitors' verdicts.
+#[derive(Clone, Copy, Debug)]
+pub struct Row {
+    /// 0-based sample index.
+    pub index: usize,
+    /// The duration the sample stands for (s): the step to the next sample, the last one
+    /// repeating the previous step.
+    pub dt: f64,
+    /// The stance whose samples include this one.
+    pub stance: Option<usize>,
+    /// The wrench as read (input frame and units).
+    pub input: Wrench,
+    /// The exact model's verdict (or the geometry's alone with `--no-exact`).
+    pub record: Record,
+    /// The monitor with its slip limit (the tables, or the exact limit with `--limit exact`).
+    pub monitor: Option<Status>,
+    /// The same monitor with the exact limit, when the monitor above runs on tables.
+    pub exact_monitor: Option<Status>,
+}
+
+/// Something that takes the replay's rows one by one (a summary, a CSV writer, a plot).
+pub trait RowSink {
+    /// Takes the next row.
+    fn row(&mut self, row: &Row) -> Result<(), String>;
+}
+
+/// Hands each row to every sink in turn.
+pub struct Fan<'a>(pub Vec<&'a mut dyn RowSink>);
+
+impl RowSink for Fan<'_> {
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        for s in self.0.iter_mut() {
+            s.row(row)?;
+        }
+        Ok(())
+    }
+}
+
+/// The monitors a run has, and whether the exact model judges every sample.
+pub struct RunSpec<L> {
+    /// The monitor's slip limit and its name, or `None` for the exact model alone.
+    pub monitor: Option<(MonitorLimit<L>, String)>,
+    /// Judge every sample with the exact model (and, with tables, run the exact-limit monitor).
+    pub exact: bool,
+}
+
+/// The slip limit of the run's monitor.
+pub enum MonitorLimit<L> {
+    /// A table (or any other limit under test), compared with the exact-limit monitor.
+    Table(L),
+    /// The exact model.
+    Exact,
+}
+
+/// Samples per batch handed between threads.
+const BATCH: usize = 2048;
+
+/// One sample on its way: read and placed by the reader, judged by a worker.
+#[derive(Clone, Copy)]
+struct Item {
+    stance: Option<usize>,
+    input: Wrench,
+    sample: Sample,
+    record: Record,
+    answer: Option<Answer>,
+}
+
+type Batch = (usize, Result<Vec<Item>, String>);
+
+/// The monitor's sample of a ground wrench: the sensor reading as read (sensor frame), else the
+/// placed ground wrench through the aligned mounting; times in whole µs, wrapping.
+fn monitor_sample(o: &ReplayOptions, t: f64, input: &Wrench, ground: &Wrench) -> Sample {
+    let w = match o.frame {
+        super::InputFrame::Sensor(_) => *input,
+        super::InputFrame::Ground { .. } => Mounting::aligned(0.0).sensor_reading(ground),
+    };
+    let t_us = (t * 1e6).round();
+    Sample {
+        t: t_us.rem_euclid(4_294_967_296.0) as u32,
+        wrench: Wrench::new(w.force.map(|x| x as f32), w.moment.map(|x| x as f32)),
+        saturated: false,
+    }
+}
+
+/// Reads `source` (pass 2), places each sample's sole by its stance and sends batches.
+fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: SyncSender<Batch>) {
+    let mut samples = match source.open() {
+        Ok(s) => s,
+        Err(e) => {
+            let _ = out.send((0, Err(e)));
+            return;
+        }
+    };
+    let mut k = 0;
+    let mut i = 0;
+    let mut number = 0;
+    loop {
+        let mut batch = Vec::with_capacity(BATCH);
+        let mut failed = None;
+        for s in samples.by_ref().take(BATCH) {
+            let s = match s {
+                Ok(s) => s,
+                Err(e) => {
+                    failed = Some(e);
+                    break;
+                }
+            };
+            while k + 1 < stances.len() && i >= stances[k].samples.end {
+                k += 1;
+            }
+            let stance = stances.get(k).filter(|st| st.samples.contains(&i));
+            let ground = o.frame.place(&o.frame.unplaced(&s.wrench), s.t, stance);
+            batch.push(Item {
+                stance: stance.map(|st| st.index),
+                input: s.wrench,
+                sample: monitor_sample(o, s.t, &s.wrench, &ground),
+                record: judge_geometry(o, s.t, &ground),
+                answer: None,
+            });
+            i += 1;
+        }
+        let last = batch.len() < BATCH || failed.is_some();
+        if !batch.is_empty() && out.send((number, Ok(batch))).is_err() {
+            return;
+        }
+        number += 1;
+        if let Some(e) = failed {
+            let _ = out.send((number, Err(e)));
+            return;
+        }
+        if last {
+            return;
+        }
+    }
+}
+
+/// Judges a batch with the exact model and records the exact-limit monitor's queries. The
+/// worker's monitor starts fresh per batch and enters contact at the leave threshold, so it asks
+/// at every sample the run's monitor can ask at.
+fn judge_batch(o: &ReplayOptions, items: &mut [Item], record_queries: bool) {
+    let mut monitor = record_queries.then(|| {
+        let mut config = monitor_config(
+            o,
+            RecordingLimit {
+                exact: ExactLimit::new(o.sole),
+                last: RefCell::new(None),
+            },
+        );
+        config.contact.fz_enter = config.contact.fz_leave;
+        PolygonMonitor::<RecordingLimit>::new(config).ok()
+    });
+    for it in items.iter_mut() {
+        it.record = judge_exact(o, it.record.t, &it.record.ground);
+        if let Some(Some(m)) = monitor.as_mut() {
+            m.update(it.sample);
+            m.drain_events().for_each(drop);
+            it.answer = m.limit().last.borrow_mut().take();
+        }
+    }
+}
+
+/// Runs the replay over `source` (read a second time; `stances` from the first pass), handing
+/// every row in order to `sink`; `progress(k)` is called after every `k` samples.
+pub fn run<L: SlipLimit>(
+    source: &Source,
+    o: &ReplayOptions,
+    stances: &[Stance],
+    spec: RunSpec<L>,
+    sink: &mut dyn RowSink,
+    progress: &dyn Fn(u64),
+) -> Result<RunStats, String> {
+    let mut table: Option<PolygonMonitor<L>> = None;
+    let mut exact_monitor: Option<PolygonMonitor<ReplayedLimit>> = None;
+    let config_error = |e| format!("monitor configuration: {e:?}");
+    match spec.monitor {
+        None => {}
+        Some((MonitorLimit::Table(l), _)) => {
+            table = Some(PolygonMonitor::new(monitor_config(o, l)).map_err(config_error)?);
+            if spec.exact {
+                exact_monitor = Some(
+                    PolygonMonitor::new(monitor_config(o, ReplayedLimit::new(o.sole)))
+                        .map_err(config_error)?,
+                );
+            }
+        }
+        Some((MonitorLimit::Exact, _)) => {
+            exact_monitor = Some(
+                PolygonMonitor::new(monitor_config(o, ReplayedLimit::new(o.sole)))
+                    .map_err(config_error)?,
+            );
+        }
+    }
+    let record_queries = exact_monitor.is_some();
+    let workers = if spec.exact {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        0
+    };
+    let mut stats = RunStats::default();
+    std::thread::scope(|scope| -> Result<(), String> {
+        let (read_tx, read_rx) = sync_channel::<Batch>(2 * workers.max(1));
+        scope.spawn(move || read_batches(source, o, stances, read_tx));
+        let judged: Receiver<Batch> = if workers == 0 {
+            read_rx
+        } else {
+            let (tx, rx) = sync_channel::<Batch>(2 * workers);
+            let shared = Arc::new(Mutex::new(read_rx));
+            for _ in 0..workers {
+                let (shared, tx) = (Arc::clone(&shared), tx.clone());
+                scope.spawn(move || {
+                    loop {
+                        let next = match shared.lock() {
+                            Ok(rx) => rx.recv(),
+                            Err(_) => return,
+                        };
+                        let Ok((number, batch)) = next else { return };
+                        let batch = batch.map(|mut items| {
+                            judge_batch(o, &mut items, record_queries);
+                            items
+                        });
+                        if tx.send((number, batch)).is_err() {
+                            return;
+                        }
+                    }
+                });
+            }
+            drop(tx);
+            rx
+        };
+        // Batches back in order; the previous row waits for the next sample's time (its dt).
+        let mut waiting: BTreeMap<usize, Result<Vec<Item>, String>> = BTreeMap::new();
+        let mut expected = 0;
+        let mut previous: Option<Row> = None;
+        let mut index = 0;
+        for (number, batch) in judged.iter() {
+            waiting.insert(number, batch);
+            while let Some(batch) = waiting.remove(&expected) {
+                expected += 1;
+                let items = batch?;
+                progress(items.len() as u64);
+                for it in items {
+                    let monitor = table.as_mut().map(|m| {
+                        let s = m.update(it.sample);
+                        m.drain_events().for_each(drop);
+                        s
+                    });
+                    let exact = exact_monitor.as_mut().map(|m| {
+                        m.limit().next.set(it.answer);
+                        let s = m.update(it.sample);
+                        m.drain_events().for_each(drop);
+                        s
+                    });
+                    let (monitor, exact_monitor) = match (table.is_some(), exact) {
+                        (true, e) => (monitor, e),
+                        (false, e) => (e, None),
+                    };
+                    let row = Row {
+                        index,
+                        dt: 0.0,
+                        stance: it.stance,
+                        input: it.input,
+                        record: it.record,
+                        monitor,
+                        exact_monitor,
+                    };
+                    index += 1;
+                    if let Some(mut p) = previous.take() {
+                        p.dt = (row.record.t - p.record.t).max(0.0);
+                        sink.row(&p)?;
+                        stats.last_dt = p.dt;
+                    }
+                    previous = Some(row);
+                }
+            }
+        }
+        if let Some(mut p) = previous.take() {
+            p.dt = stats.last_dt;
+            sink.row(&p)?;
+        }
+        stats.samples = index;
+        Ok(())
+    })?;
+    if let Some(m) = exact_monitor.as_ref() {
+        stats.recomputed_queries = m.limit().misses.get();
+    }
+    Ok(stats)
+}
+
+/// What a run counted besides its rows.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunStats {
+    /// Samples run.
+    pub samples: usize,
+    /// The last step between samples (s).
+    pub last_dt: f64,
+    /// Exact-limit queries that were not recorded by a worker and were computed in order.
+    pub recomputed_queries: u64,
 }
 
 /// Relative slack for "the tables' `u` is below the exact `u`": `u_table < (1 − 1e-6) u_exact`
@@ -283,7 +619,7 @@ fn run_monitor<L: SlipLimit>(
 pub const UNDER_EXACT_SLACK: f64 = 1e-6;
 
 /// How the table monitor compares with the exact-limit monitor, sample by sample.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Comparison {
     /// Samples whose states differ (slip kind included).
     pub disagreements: usize,
@@ -292,6 +628,23 @@ pub struct Comparison {
     pub under_exact: usize,
     /// Samples where the exact-limit monitor is `Slipping` and the table monitor is not.
     pub missed_slip: usize,
+    /// The first sample below exact: time (s), the table's `u` and the exact `u`.
+    pub first_under: Option<(f64, f64, f64)>,
+}
+
+impl Comparison {
+    /// Adds one sample's two verdicts (`table` against the reference `exact`) at time `t`.
+    pub fn add(&mut self, t: f64, table: &Status, exact: &Status) {
+        self.disagreements += usize::from(table.state != exact.state);
+        let (ut, ue) = (table.utilization as f64, exact.utilization as f64);
+        if ut < (1.0 - UNDER_EXACT_SLACK) * ue {
+            self.under_exact += 1;
+            self.first_under.get_or_insert((t, ut, ue));
+        }
+        self.missed_slip += usize::from(
+            matches!(exact.state, State::Slipping(_)) && !matches!(table.state, State::Slipping(_)),
+        );
+    }
 }
 
 /// Compares two monitors' per-sample verdicts (`table` against the reference `exact`).
@@ -305,35 +658,61 @@ pub fn compare(table: &[MonitorRecord], exact: &[MonitorRecord]) -> Comparison {
     c
 }
 
-impl Replay {
-    /// Runs the exact model over the trace (the monitor is attached separately). Times must
-    /// increase, by at least 1 µs per sample, as [`crate::trace::read_trace`] ensures.
-    pub fn exact(samples: &[TraceSample], options: ReplayOptions) -> Self {
-        Self::exact_with_progress(samples, options, |_| {})
-    }
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::replay::{InputFrame, StanceScanner};
+    use crate::trace::read_trace;
 
-    /// [`Self::exact`], calling `tick(k)` after every `k` samples judged (for a progress bar).
-    pub fn exact_with_progress(
-        samples: &[TraceSample],
-        options: ReplayOptions,
-        mut tick: impl FnMut(u64),
-    ) -> Self {
-        let (ground, stances) = to_ground(samples, &options.frame, options.fz_min);
-        let mut records = Vec::with_capacity(samples.len());
-        for (i, (s, g)) in samples.iter().zip(&ground).enumerate() {
-            records.push(judge_exact(&options, s.t, g));
-            if i % 256 == 255 {
-                tick(256);
+    /// The batched run with recorded exact-limit answers gives the sequential exact-limit
+    /// monitor's statuses, sample for sample.
+    #[test]
+    fn replayed_answers_equal_a_sequential_exact_monitor() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let text = std::fs::read_to_string(root.join("traces/turn-fast-mu025.csv")).unwrap();
+        let samples = read_trace(text.as_bytes()).unwrap();
+        let mounting = std::fs::read_to_string(root.join("traces/turn-fast-mu025.mounting.toml"));
+        let o = ReplayOptions {
+            sole: soleguard::Sole::circle(0.12).unwrap(),
+            mu: 0.25,
+            frame: InputFrame::Sensor(
+                soleguard_logs::mounting::parse_mounting(&mounting.unwrap()).unwrap(),
+            ),
+            fz_min: 20.0,
+        };
+        let source = Source::Memory(&samples);
+        let mut scan = StanceScanner::new(o.frame, o.fz_min);
+        for s in &samples {
+            scan.push(s.t, &o.frame.unplaced(&s.wrench));
+        }
+        let stances = scan.finish();
+        struct Keep(Vec<Status>);
+        impl RowSink for Keep {
+            fn row(&mut self, row: &Row) -> Result<(), String> {
+                self.0.push(row.monitor.unwrap());
+                Ok(())
             }
         }
-        tick((samples.len() % 256) as u64);
-        Replay {
-            options,
-            stances,
-            records,
-            monitor: None,
-            monitor_limit: String::new(),
-            exact_monitor: None,
-        }
+        let mut kept = Keep(Vec::new());
+        let spec = RunSpec::<ExactLimit> {
+            monitor: Some((MonitorLimit::Exact, "exact limit".into())),
+            exact: true,
+        };
+        let stats = run(&source, &o, &stances, spec, &mut kept, &|_| {}).unwrap();
+        let mut m =
+            PolygonMonitor::<ExactLimit>::new(monitor_config(&o, ExactLimit::new(o.sole))).unwrap();
+        let sequential: Vec<Status> = samples
+            .iter()
+            .map(|s| m.update(monitor_sample(&o, s.t, &s.wrench, &s.wrench)))
+            .collect();
+        assert_eq!(kept.0.len(), samples.len());
+        assert!(kept.0 == sequential, "the batched run differs");
+        assert!(
+            kept.0.iter().any(|s| matches!(s.state, State::Slipping(_))),
+            "the trace slips"
+        );
+        // Only batch starts can miss (a worker's monitor starts without history).
+        let batches = samples.len().div_ceil(BATCH) as u64;
+        assert!(stats.recomputed_queries <= batches, "{stats:?}");
     }
 }

@@ -1,12 +1,18 @@
-//! The figures of a replay, per stance and overall, and the `--json` summary.
+//! The figures of a replay, per stance and overall, and the `--json` summary, accumulated row by
+//! row ([`Summarizer`]) in memory bounded by the number of stances.
 
-use super::{Comparison, ExactState, InputFrame, Origin, Record, Replay, compare};
+use super::run::{Comparison, ExactState, Row, RowSink};
+use super::stances::Stance;
+use super::warnings::{StanceNotes, Tally, warnings};
+use super::{InputFrame, Origin, ReplayOptions};
 use serde::Serialize;
+use soleguard::State;
 use std::collections::BTreeMap;
 
 /// Figures over some samples (one stance or the whole recording): the monitor's and the exact
 /// model's. The maxima are over the loaded samples, `Fz` above the contact threshold
 /// (`loaded_above_fz_n` of the [`JsonSummary`]), never down to the monitor's leave threshold.
+/// The `exact_*` figures are null when the exact model did not run (`--no-exact`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Figures {
     /// The monitor's first slipping sample (s), or null.
@@ -26,15 +32,15 @@ pub struct Figures {
     /// The exact model's first tipping sample (s), or null.
     pub exact_first_tip_s: Option<f64>,
     /// The exact model's largest `u` over the loaded samples with the ZMP strictly inside.
-    pub exact_max_utilization: f64,
+    pub exact_max_utilization: Option<f64>,
     /// Time of that `u` (s), or null.
     pub exact_max_utilization_t_s: Option<f64>,
     /// The exact model's largest `μ_required = u μ` over the same samples.
-    pub exact_max_mu_required: f64,
+    pub exact_max_mu_required: Option<f64>,
     /// Seconds per exact state.
-    pub exact_seconds_in_state: BTreeMap<String, f64>,
+    pub exact_seconds_in_state: Option<BTreeMap<String, f64>>,
     /// Loaded samples the exact model could not judge (state `OutOfRange`).
-    pub exact_out_of_range_samples: usize,
+    pub exact_out_of_range_samples: Option<usize>,
 }
 
 /// One stance in the `--json` summary.
@@ -64,8 +70,8 @@ pub struct StanceSummary {
 /// The monitor figures (`first_slip_s`, …) describe the monitor with the chosen slip limit
 /// (`monitor_limit`; the exact model's own when no monitor ran); `table_*` compare the table
 /// monitor with the same monitor run on the exact model (null when the tables did not run, i.e.
-/// `--limit exact`); `exact_*` are the exact `f64` model's own per-sample verdicts (no
-/// debounce, no hysteresis).
+/// `--limit exact`, or the exact model did not, `--no-exact`); `exact_*` are the exact `f64`
+/// model's own per-sample verdicts (no debounce, no hysteresis).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct JsonSummary {
     /// Number of samples.
@@ -86,14 +92,25 @@ pub struct JsonSummary {
     /// counting samples the tables do not cover.
     pub table_exact_disagreements: Option<usize>,
     /// Samples where the table monitor's `u` is below the exact-limit monitor's (relative slack
-    /// [`UNDER_EXACT_SLACK`]): the tables under-report.
+    /// [`super::UNDER_EXACT_SLACK`]): the tables under-report.
     pub table_under_exact_samples: Option<usize>,
     /// Samples where the exact-limit monitor is `Slipping` and the table monitor is not.
     pub table_missed_slip_samples: Option<usize>,
-    /// Per stance ([`find_stances`]).
+    /// The tables' guarantee on this recording: `true` when no sample has the table's `u`
+    /// below the exact one, `false` when some has (a warning says so and `soleguard-replay`
+    /// exits with status 3), null when nothing was compared.
+    pub table_guarantee_held: Option<bool>,
+    /// Per stance ([`super::find_stances`]).
     pub stances: Vec<StanceSummary>,
-    /// What looks wrong with the data or the options ([`Replay::warnings`]).
+    /// What looks wrong with the data or the options (also printed to stderr).
     pub warnings: Vec<String>,
+}
+
+impl JsonSummary {
+    /// `true` when the table monitor's `u` was below the exact-limit monitor's on some sample.
+    pub fn guarantee_violated(&self) -> bool {
+        self.table_guarantee_held == Some(false)
+    }
 }
 
 /// The duration each sample stands for (s): the step to the next sample, the last one repeating
@@ -138,143 +155,190 @@ fn round_seconds(m: &mut BTreeMap<String, f64>) {
     }
 }
 
-impl Replay {
-    /// `true` for a sample loaded above the contact threshold.
-    pub(super) fn loaded(&self, r: &Record) -> bool {
-        r.ground.force[2] > self.options.fz_min
+/// The figures of some samples, accumulated one row at a time.
+#[derive(Clone, Debug, Default)]
+pub(super) struct FigAcc {
+    exact_seconds: [f64; ExactState::ALL.len()],
+    exact_first_slip: Option<f64>,
+    exact_first_tip: Option<f64>,
+    exact_out_of_range: usize,
+    pub(super) exact_slipping: usize,
+    exact_max_u: f64,
+    exact_max_u_t: Option<f64>,
+    seconds: Vec<(State, f64)>,
+    first_slip: Option<f64>,
+    first_tip: Option<f64>,
+    max_u: f64,
+    max_u_t: Option<f64>,
+    max_mu_required: f64,
+}
+
+impl FigAcc {
+    fn add(&mut self, row: &Row, fz_min: f64) {
+        let r = &row.record;
+        let loaded = r.ground.force[2] > fz_min;
+        self.exact_seconds[r.exact.index()] += row.dt;
+        match r.exact {
+            ExactState::Slipping => {
+                self.exact_first_slip.get_or_insert(r.t);
+                self.exact_slipping += 1;
+            }
+            ExactState::Tipping => {
+                self.exact_first_tip.get_or_insert(r.t);
+            }
+            ExactState::OutOfRange => self.exact_out_of_range += 1,
+            _ => {}
+        }
+        if let Some(u) = r.u
+            && loaded
+            && (self.exact_max_u_t.is_none() || u > self.exact_max_u)
+        {
+            self.exact_max_u = u;
+            self.exact_max_u_t = Some(r.t);
+        }
+        if let Some(m) = &row.monitor {
+            match self.seconds.iter_mut().find(|(s, _)| *s == m.state) {
+                Some((_, secs)) => *secs += row.dt,
+                None => self.seconds.push((m.state, row.dt)),
+            }
+            if matches!(m.state, State::Slipping(_)) {
+                self.first_slip.get_or_insert(r.t);
+            }
+            if m.state == State::Tipping {
+                self.first_tip.get_or_insert(r.t);
+            }
+            if loaded {
+                let u = m.utilization as f64;
+                if self.max_u_t.is_none() || u > self.max_u {
+                    self.max_u = u;
+                    self.max_u_t = Some(r.t);
+                }
+                self.max_mu_required = self.max_mu_required.max(m.mu_required as f64);
+            }
+        }
     }
 
-    /// The exact model's summary.
+    /// The figures; `monitor`: a monitor ran, `exact`: the exact model judged every sample.
+    fn figures(&self, mu: f64, monitor: bool, exact: bool) -> Figures {
+        let mut exact_seconds = BTreeMap::new();
+        for s in ExactState::ALL {
+            let secs = self.exact_seconds[s.index()];
+            if s != ExactState::NotJudged || secs > 0.0 {
+                exact_seconds.insert(format!("{s:?}"), secs);
+            }
+        }
+        round_seconds(&mut exact_seconds);
+        let mut f = Figures {
+            first_slip_s: self.first_slip,
+            first_tip_s: self.first_tip,
+            max_utilization: self.max_u,
+            max_utilization_t_s: self.max_u_t,
+            max_mu_required: self.max_mu_required,
+            seconds_in_state: BTreeMap::new(),
+            exact_first_slip_s: self.exact_first_slip,
+            exact_first_tip_s: self.exact_first_tip,
+            exact_max_utilization: Some(self.exact_max_u),
+            exact_max_utilization_t_s: self.exact_max_u_t,
+            exact_max_mu_required: Some(self.exact_max_u * mu),
+            exact_seconds_in_state: Some(exact_seconds),
+            exact_out_of_range_samples: Some(self.exact_out_of_range),
+        };
+        if monitor {
+            for name in ["NoContact", "Stable", "TipRisk", "Tipping", "SlipRisk"] {
+                f.seconds_in_state.insert(name.to_string(), 0.0);
+            }
+            for (s, secs) in &self.seconds {
+                *f.seconds_in_state.entry(format!("{s:?}")).or_insert(0.0) += secs;
+            }
+            round_seconds(&mut f.seconds_in_state);
+        } else {
+            f.first_slip_s = f.exact_first_slip_s;
+            f.first_tip_s = f.exact_first_tip_s;
+            f.max_utilization = self.exact_max_u;
+            f.max_utilization_t_s = f.exact_max_utilization_t_s;
+            f.max_mu_required = self.exact_max_u * mu;
+            f.seconds_in_state = f.exact_seconds_in_state.clone().unwrap_or_default();
+        }
+        if !exact {
+            f.exact_first_slip_s = None;
+            f.exact_max_utilization = None;
+            f.exact_max_utilization_t_s = None;
+            f.exact_max_mu_required = None;
+            f.exact_seconds_in_state = None;
+            f.exact_out_of_range_samples = None;
+        }
+        f
+    }
+}
+
+/// A stance's figures and counts as its rows arrive.
+#[derive(Clone, Debug, Default)]
+struct StanceAcc {
+    figures: FigAcc,
+    loaded: usize,
+    notes: StanceNotes,
+    first_heavy_x: Option<f64>,
+    last_heavy_x: Option<f64>,
+}
+
+/// Builds the [`JsonSummary`] from the rows of a run.
+pub struct Summarizer<'a> {
+    options: &'a ReplayOptions,
+    stances: &'a [Stance],
+    monitor_limit: Option<String>,
+    exact: bool,
+    compared: bool,
+    samples: usize,
+    overall: FigAcc,
+    per_stance: Vec<StanceAcc>,
+    tally: Tally,
+    comparison: Comparison,
+}
+
+impl<'a> Summarizer<'a> {
+    /// A summary of a run over `stances` (the first pass's) with options `options`; the
+    /// monitor's slip limit name when a monitor runs, `exact` when the exact model judges every
+    /// sample, `compared` when the table monitor is compared with the exact-limit monitor.
+    pub fn new(
+        options: &'a ReplayOptions,
+        stances: &'a [Stance],
+        monitor_limit: Option<String>,
+        exact: bool,
+        compared: bool,
+    ) -> Self {
+        Summarizer {
+            options,
+            stances,
+            monitor_limit,
+            exact,
+            compared,
+            samples: 0,
+            overall: FigAcc::default(),
+            per_stance: vec![StanceAcc::default(); stances.len()],
+            tally: Tally::default(),
+            comparison: Comparison::default(),
+        }
+    }
+
+    /// The exact model's figures over the whole recording so far.
     pub fn exact_summary(&self) -> ExactSummary {
-        let dt = self.durations();
-        let f = self.figures_with(0..self.records.len(), &dt);
+        let f = self.overall.figures(self.options.mu, false, true);
         ExactSummary {
             first_slip_s: f.exact_first_slip_s,
             first_tip_s: f.exact_first_tip_s,
-            max_utilization: f.exact_max_utilization,
+            max_utilization: f.exact_max_utilization.unwrap_or(0.0),
             max_utilization_t: f.exact_max_utilization_t_s.unwrap_or(0.0),
-            seconds_in_state: self.exact_seconds(0..self.records.len(), &dt, false),
-            slipping_samples: self
-                .records
-                .iter()
-                .filter(|r| r.exact == ExactState::Slipping)
-                .count(),
-            out_of_range_samples: f.exact_out_of_range_samples,
+            seconds_in_state: f.exact_seconds_in_state.unwrap_or_default(),
+            slipping_samples: self.overall.exact_slipping,
+            out_of_range_samples: f.exact_out_of_range_samples.unwrap_or(0),
         }
     }
 
-    /// Seconds per exact state over `range` (with `all`, every state named, zeros included).
-    pub(super) fn exact_seconds(
-        &self,
-        range: std::ops::Range<usize>,
-        dt: &[f64],
-        all: bool,
-    ) -> BTreeMap<String, f64> {
-        let mut seconds = BTreeMap::new();
-        if all {
-            for name in ["NoContact", "Stable", "Tipping", "Slipping", "OutOfRange"] {
-                seconds.insert(name.to_string(), 0.0);
-            }
-        }
-        for i in range {
-            *seconds
-                .entry(format!("{:?}", self.records[i].exact))
-                .or_insert(0.0) += dt[i];
-        }
-        seconds
-    }
-
-    /// Every sample's duration ([`sample_durations`]).
-    pub(super) fn durations(&self) -> Vec<f64> {
-        let t: Vec<f64> = self.records.iter().map(|r| r.t).collect();
-        sample_durations(&t)
-    }
-
-    /// The monitor's and the exact model's figures over the samples `range`.
-    pub fn figures(&self, range: std::ops::Range<usize>) -> Figures {
-        self.figures_with(range, &self.durations())
-    }
-
-    /// [`Self::figures`] with the durations given.
-    pub(super) fn figures_with(&self, range: std::ops::Range<usize>, dt: &[f64]) -> Figures {
-        let mu = self.options.mu;
-        let mut f = Figures {
-            first_slip_s: None,
-            first_tip_s: None,
-            max_utilization: 0.0,
-            max_utilization_t_s: None,
-            max_mu_required: 0.0,
-            seconds_in_state: BTreeMap::new(),
-            exact_first_slip_s: None,
-            exact_first_tip_s: None,
-            exact_max_utilization: 0.0,
-            exact_max_utilization_t_s: None,
-            exact_max_mu_required: 0.0,
-            exact_seconds_in_state: self.exact_seconds(range.clone(), dt, true),
-            exact_out_of_range_samples: 0,
-        };
-        for r in &self.records[range.clone()] {
-            match r.exact {
-                ExactState::Slipping => {
-                    f.exact_first_slip_s.get_or_insert(r.t);
-                }
-                ExactState::Tipping => {
-                    f.exact_first_tip_s.get_or_insert(r.t);
-                }
-                ExactState::OutOfRange => f.exact_out_of_range_samples += 1,
-                _ => {}
-            }
-            if let Some(u) = r.u
-                && self.loaded(r)
-                && (f.exact_max_utilization_t_s.is_none() || u > f.exact_max_utilization)
-            {
-                f.exact_max_utilization = u;
-                f.exact_max_utilization_t_s = Some(r.t);
-            }
-        }
-        f.exact_max_mu_required = f.exact_max_utilization * mu;
-        match &self.monitor {
-            Some(m) => {
-                for name in ["NoContact", "Stable", "TipRisk", "Tipping", "SlipRisk"] {
-                    f.seconds_in_state.insert(name.to_string(), 0.0);
-                }
-                for i in range {
-                    let (r, m) = (&self.records[i], &m[i]);
-                    *f.seconds_in_state.entry(m.state.clone()).or_insert(0.0) += dt[i];
-                    if m.slipping {
-                        f.first_slip_s.get_or_insert(r.t);
-                    }
-                    if m.tipping {
-                        f.first_tip_s.get_or_insert(r.t);
-                    }
-                    if self.loaded(r) {
-                        if f.max_utilization_t_s.is_none() || m.u > f.max_utilization {
-                            f.max_utilization = m.u;
-                            f.max_utilization_t_s = Some(r.t);
-                        }
-                        f.max_mu_required = f.max_mu_required.max(m.mu_required);
-                    }
-                }
-            }
-            None => {
-                f.first_slip_s = f.exact_first_slip_s;
-                f.first_tip_s = f.exact_first_tip_s;
-                f.max_utilization = f.exact_max_utilization;
-                f.max_utilization_t_s = f.exact_max_utilization_t_s;
-                f.max_mu_required = f.exact_max_mu_required;
-                f.seconds_in_state = f.exact_seconds_in_state.clone();
-            }
-        }
-        round_seconds(&mut f.seconds_in_state);
-        round_seconds(&mut f.exact_seconds_in_state);
-        f
-    }
-
-    /// The `--json` summary.
-    pub fn json_summary(&self) -> JsonSummary {
-        let c = self.comparison();
-        let dt = self.durations();
-        let (origin, belt) = match self.options.frame {
+    /// The summary of the rows so far.
+    pub fn summary(&self) -> JsonSummary {
+        let o = self.options;
+        let monitor = self.monitor_limit.is_some();
+        let (origin, belt) = match o.frame {
             InputFrame::Sensor(_) => ("mounting", None),
             InputFrame::Ground {
                 origin, belt_speed, ..
@@ -286,46 +350,63 @@ impl Replay {
                 Some(belt_speed),
             ),
         };
-        let stances = self
+        let stances: Vec<StanceSummary> = self
             .stances
             .iter()
-            .map(|st| StanceSummary {
+            .zip(&self.per_stance)
+            .map(|(st, acc)| StanceSummary {
                 index: st.index,
-                start_s: self.records[st.loaded.start].t,
-                end_s: self.records[st.loaded.end - 1].t,
-                loaded_samples: self.records[st.loaded.clone()]
-                    .iter()
-                    .filter(|r| self.loaded(r))
-                    .count(),
+                start_s: st.start_s,
+                end_s: st.end_s,
+                loaded_samples: acc.loaded,
                 origin_m: st.origin,
-                cop_travel_x_m: self.cop_travel_x(st),
-                figures: self.figures_with(st.samples.clone(), &dt),
+                cop_travel_x_m: acc.first_heavy_x.zip(acc.last_heavy_x).map(|(a, b)| b - a),
+                figures: acc.figures.figures(o.mu, monitor, self.exact),
             })
             .collect();
+        let c = self.compared.then_some(self.comparison);
+        let notes: Vec<&StanceNotes> = self.per_stance.iter().map(|a| &a.notes).collect();
         JsonSummary {
-            samples: self.records.len(),
-            monitor_limit: if self.monitor.is_some() {
-                self.monitor_limit.clone()
-            } else {
-                "none".to_string()
-            },
-            loaded_above_fz_n: self.options.fz_min,
+            samples: self.samples,
+            monitor_limit: self.monitor_limit.clone().unwrap_or("none".into()),
+            loaded_above_fz_n: o.fz_min,
             origin: origin.to_string(),
             belt_speed_m_s: belt,
-            overall: self.figures_with(0..self.records.len(), &dt),
+            overall: self.overall.figures(o.mu, monitor, self.exact),
             table_exact_disagreements: c.map(|c| c.disagreements),
             table_under_exact_samples: c.map(|c| c.under_exact),
             table_missed_slip_samples: c.map(|c| c.missed_slip),
+            table_guarantee_held: c.map(|c| c.under_exact == 0),
+            warnings: warnings(o, self.stances, &stances, &notes, &self.tally, c.as_ref()),
             stances,
-            warnings: self.warnings(),
         }
     }
+}
 
-    /// The table/exact comparison, when the table monitor and the exact-limit monitor both ran.
-    pub fn comparison(&self) -> Option<Comparison> {
-        Some(compare(
-            self.monitor.as_ref()?,
-            self.exact_monitor.as_ref()?,
-        ))
+impl RowSink for Summarizer<'_> {
+    fn row(&mut self, row: &Row) -> Result<(), String> {
+        let o = self.options;
+        self.samples += 1;
+        self.overall.add(row, o.fz_min);
+        let fz = row.record.ground.force[2];
+        self.tally.add(fz, o.fz_min);
+        if let (Some(t), Some(e)) = (&row.monitor, &row.exact_monitor) {
+            self.comparison.add(row.record.t, t, e);
+        }
+        if let Some(k) = row.stance {
+            let (st, acc) = (&self.stances[k], &mut self.per_stance[k]);
+            acc.figures.add(row, o.fz_min);
+            if st.loaded.contains(&row.index) {
+                acc.loaded += usize::from(fz > o.fz_min);
+                acc.notes.add(o, st, &row.record);
+                if fz > 0.25 * st.peak_fz
+                    && let Some(p) = row.record.ground.zmp()
+                {
+                    acc.first_heavy_x.get_or_insert(p[0]);
+                    acc.last_heavy_x = Some(p[0]);
+                }
+            }
+        }
+        Ok(())
     }
 }

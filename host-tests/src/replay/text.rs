@@ -1,16 +1,14 @@
 //! The human-readable summary: exact model and monitor side by side, overall and per stance.
 
-use super::{InputFrame, Origin, Replay, point_text};
+use super::{InputFrame, JsonSummary, Origin, ReplayOptions, point_text};
 
-impl Replay {
-    /// The human-readable summary: exact model and (when it ran) the monitor side by side,
-    /// overall and per stance.
-    pub fn summary_table(&self) -> String {
-        let j = self.json_summary();
+/// The human-readable summary of `j` (a run with options `o`): exact model and (when it ran) the
+/// monitor side by side, overall and per stance; the tables' guarantee, loudly when it failed.
+pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
+    {
         let f = &j.overall;
         let opt = |x: Option<f64>| x.map_or("-".to_string(), |t| format!("{t:.3} s"));
         let mut out = String::new();
-        let o = &self.options;
         let placement = match o.frame {
             InputFrame::Sensor(_) => String::new(),
             InputFrame::Ground {
@@ -30,7 +28,7 @@ impl Replay {
             "sole {:?}, mu = {}, Fz_min = {} N (maxima over Fz > {} N){placement}\n",
             o.sole, o.mu, o.fz_min, j.loaded_above_fz_n
         ));
-        let mon = self.monitor.is_some();
+        let mon = j.monitor_limit != "none";
         let monitor_head = if mon {
             format!("monitor ({})", j.monitor_limit)
         } else {
@@ -47,13 +45,13 @@ impl Replay {
         row(
             &mut out,
             "samples",
-            self.records.len().to_string(),
+            j.samples.to_string(),
             m(j.samples.to_string()),
         );
         row(
             &mut out,
             "stances",
-            self.stances.len().to_string(),
+            j.stances.len().to_string(),
             String::new(),
         );
         row(
@@ -75,19 +73,24 @@ impl Replay {
         row(
             &mut out,
             "max u (loaded)",
-            at(f.exact_max_utilization, f.exact_max_utilization_t_s),
+            at(
+                f.exact_max_utilization.unwrap_or(0.0),
+                f.exact_max_utilization_t_s,
+            ),
             m(at(f.max_utilization, f.max_utilization_t_s)),
         );
         row(
             &mut out,
             "max mu_required (loaded)",
-            format!("{:.3}", f.exact_max_mu_required),
+            f.exact_max_mu_required
+                .map_or("-".to_string(), |m| format!("{m:.3}")),
             m(format!("{:.3}", f.max_mu_required)),
         );
         row(
             &mut out,
             "out of the model's range",
-            f.exact_out_of_range_samples.to_string(),
+            f.exact_out_of_range_samples
+                .map_or("-".to_string(), |n| n.to_string()),
             String::new(),
         );
         let count = |c: Option<usize>| c.map_or("-".to_string(), |c| c.to_string());
@@ -98,8 +101,14 @@ impl Replay {
         ] {
             row(&mut out, name, String::new(), m(count(c)));
         }
+        let guarantee = match j.table_guarantee_held {
+            Some(true) => "held".to_string(),
+            Some(false) => "VIOLATED".to_string(),
+            None => "not checked".to_string(),
+        };
+        row(&mut out, "table guarantee", String::new(), m(guarantee));
         out.push_str("seconds in state:\n");
-        for (k, v) in &f.exact_seconds_in_state {
+        for (k, v) in f.exact_seconds_in_state.iter().flatten() {
             out.push_str(&format!("  exact   {k:<24}{v:>10.3}\n"));
         }
         if mon {
@@ -123,7 +132,7 @@ impl Replay {
                     g.exact_max_utilization_t_s
                         .map_or("-".to_string(), |_| format!(
                             "{:.3}",
-                            g.exact_max_utilization
+                            g.exact_max_utilization.unwrap_or(0.0)
                         )),
                     t(g.exact_first_slip_s),
                     t(g.exact_first_tip_s),
@@ -133,6 +142,9 @@ impl Replay {
                     m(t(g.first_tip_s)),
                 ));
             }
+        }
+        for w in j.warnings.iter().filter(|w| w.starts_with("GUARANTEE")) {
+            out.push_str(&format!("\n!!! {w}\n"));
         }
         out
     }

@@ -1,152 +1,246 @@
-//! What looks wrong with the data or the options, with the option that fixes it.
+//! What looks wrong with the data or the options, with the option that fixes it; and the loud
+//! warning when the tables' guarantee fails on the recording.
 
-use super::{ExactState, InputFrame, Origin, Record, Replay, Stance, point_text};
+use super::run::{Comparison, ExactState, Record};
+use super::stances::Stance;
+use super::summary::StanceSummary;
+use super::{InputFrame, Origin, ReplayOptions, point_text};
 use soleguard::Sole;
 
-impl Replay {
-    /// The ZMP's travel along sole x over stance `st` (see [`StanceSummary::cop_travel_x_m`]).
-    pub fn cop_travel_x(&self, st: &Stance) -> Option<f64> {
-        let run = &self.records[st.loaded.clone()];
-        let peak = run.iter().map(|r| r.ground.force[2]).fold(0.0, f64::max);
-        let mut heavy = run
-            .iter()
-            .filter(|r| r.ground.force[2] > 0.25 * peak)
-            .filter_map(|r| r.ground.zmp());
-        let first = heavy.next()?;
-        let last = heavy.next_back().unwrap_or(first);
-        Some(last[0] - first[0])
-    }
+/// Whole-recording counts the warnings need.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Tally {
+    /// Samples loaded above the contact threshold.
+    pushing: usize,
+    /// Samples with `Fz` below minus the contact threshold.
+    pulling: usize,
+}
 
-    /// What looks wrong, as sentences with the option that fixes it: most loaded samples pulling
-    /// (`Fz < 0`: the action-force sign, `--negate`), most loaded samples of a stance tipping
-    /// (the sole misplaced: `--origin`, `--axes`, `--sole`), the centre of pressure running backwards by
-    /// more than the sole's length within a stance (a treadmill: `--belt-speed`).
-    pub fn warnings(&self) -> Vec<String> {
-        let o = &self.options;
-        let ground = matches!(o.frame, InputFrame::Ground { .. });
-        let mut out = Vec::new();
-        let pushing = self.records.iter().filter(|r| self.loaded(r)).count();
-        let pulling = self
-            .records
-            .iter()
-            .filter(|r| r.ground.force[2] < -o.fz_min)
-            .count();
-        if pulling > pushing {
-            out.push(if ground {
-                format!(
-                    "{pulling} of {} samples with |Fz| > {} N have Fz < 0 (the monitor's \
+impl Tally {
+    pub(super) fn add(&mut self, fz: f64, fz_min: f64) {
+        self.pushing += usize::from(fz > fz_min);
+        self.pulling += usize::from(fz < -fz_min);
+    }
+}
+
+/// Per-stance counts the warnings need, over the stance's loaded run.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct StanceNotes {
+    /// Loaded samples the model could judge (not out of its range).
+    judged: usize,
+    /// Of those, the ones with the ZMP off the sole.
+    tipping: usize,
+    /// Samples above a quarter of the peak whose centre of pressure is farther from the stance's
+    /// sole centre than the sole's length (`--origin auto` only).
+    outliers: usize,
+    /// The first of them: time (s) and distance (m).
+    first_outlier: Option<(f64, f64)>,
+}
+
+impl StanceNotes {
+    pub(super) fn add(&mut self, o: &ReplayOptions, st: &Stance, r: &Record) {
+        let fz = r.ground.force[2];
+        if fz > o.fz_min && r.exact != ExactState::OutOfRange {
+            self.judged += 1;
+            self.tipping += usize::from(r.exact == ExactState::Tipping);
+        }
+        let auto = matches!(
+            o.frame,
+            InputFrame::Ground {
+                origin: Origin::Auto,
+                ..
+            }
+        );
+        if auto
+            && fz > 0.25 * st.peak_fz
+            && let Some(p) = r.ground.zmp()
+        {
+            let d = p[0].hypot(p[1]);
+            if d > sole_length(&o.sole) {
+                self.outliers += 1;
+                self.first_outlier.get_or_insert((r.t, d));
+            }
+        }
+    }
+}
+
+/// The sole's length (m): the diameter, twice the half-length, twice a polygon's largest reach.
+fn sole_length(sole: &Sole) -> f64 {
+    match *sole {
+        Sole::Rectangle { l, .. } => 2.0 * l,
+        Sole::Circle { r } => 2.0 * r,
+        Sole::Polygon(_) => 2.0 * sole.extent().1,
+    }
+}
+
+/// What looks wrong, as sentences with the option that fixes it: the table's `u` below the exact
+/// model's (the guarantee broken: first and loud); most loaded samples pulling (`Fz < 0`: the
+/// action-force sign, `--negate`); most loaded samples of a stance tipping (the sole misplaced:
+/// `--origin`, `--axes`, `--sole`); samples far from a stance's automatic sole centre or `Fz`
+/// spikes (outliers the trimmed estimate left out); the centre of pressure running backwards by
+/// more than the sole's length within a stance (a treadmill: `--belt-speed`).
+pub(super) fn warnings(
+    o: &ReplayOptions,
+    stances: &[Stance],
+    summaries: &[StanceSummary],
+    notes: &[&StanceNotes],
+    tally: &Tally,
+    comparison: Option<&Comparison>,
+) -> Vec<String> {
+    let ground = matches!(o.frame, InputFrame::Ground { .. });
+    let mut out = Vec::new();
+    if let Some(c) = comparison
+        && let Some((t, ut, ue)) = c.first_under
+    {
+        out.push(format!(
+            "GUARANTEE VIOLATED: on {} samples the table's utilization is below the exact \
+             model's (first at {t} s: u {ut:.6} against {ue:.6}); {} samples have the exact \
+             limit slipping and the table not. The table under-reports on this sole: do not \
+             trust it here, replay with --limit exact and report the recording. Exit status 3 \
+             (--allow-under-exact: exit 0)",
+            c.under_exact, c.missed_slip
+        ));
+    }
+    let (pushing, pulling) = (tally.pushing, tally.pulling);
+    if pulling > pushing {
+        out.push(if ground {
+            format!(
+                "{pulling} of {} samples with |Fz| > {} N have Fz < 0 (the monitor's \
                      Fault(Pulling)): the file seems to hold the force the foot exerts on the \
                      ground (the action force, some plates' sign); --negate turns it into the \
                      ground reaction on the foot (or check --axes: sole z is up)",
-                    pulling + pushing,
-                    o.fz_min
-                )
-            } else {
-                format!(
-                    "{pulling} of {} samples with |Fz| > {} N have Fz < 0 after the mounting \
+                pulling + pushing,
+                o.fz_min
+            )
+        } else {
+            format!(
+                "{pulling} of {} samples with |Fz| > {} N have Fz < 0 after the mounting \
                      (the monitor's Fault(Pulling)): check the mounting's rotation (the sensor \
                      axis along the leg) and the sign of the sensor's force",
-                    pulling + pushing,
-                    o.fz_min
-                )
-            });
-        }
-        // Per stance: a sole misplaced in one stance of several is a majority there only.
-        let judged = |st: &Stance| -> (usize, usize) {
-            let loaded: Vec<&Record> = self.records[st.loaded.clone()]
-                .iter()
-                .filter(|r| self.loaded(r) && r.exact != ExactState::OutOfRange)
-                .collect();
-            let tipping = loaded
-                .iter()
-                .filter(|r| r.exact == ExactState::Tipping)
-                .count();
-            (tipping, loaded.len())
-        };
-        let tipping: Vec<(&Stance, (usize, usize))> = self
-            .stances
-            .iter()
-            .map(|st| (st, judged(st)))
-            .filter(|(_, (t, n))| 2 * t > *n)
-            .collect();
-        if let Some((st, (t, n))) = tipping.first() {
-            let hint = match o.frame {
-                InputFrame::Sensor(_) => {
-                    "check the mounting (offset_m: the sensor origin in the sole frame; rotation) \
+                pulling + pushing,
+                o.fz_min
+            )
+        });
+    }
+    // Per stance: a sole misplaced in one stance of several is a majority there only.
+    let tipping: Vec<(&Stance, (usize, usize))> = stances
+        .iter()
+        .zip(notes)
+        .map(|(st, n)| (st, (n.tipping, n.judged)))
+        .filter(|(_, (t, n))| 2 * t > *n)
+        .collect();
+    if let Some((st, (t, n))) = tipping.first() {
+        let hint = match o.frame {
+            InputFrame::Sensor(_) => {
+                "check the mounting (offset_m: the sensor origin in the sole frame; rotation) \
                      and --sole"
-                        .to_string()
-                }
-                InputFrame::Ground {
-                    origin: Origin::At(c),
-                    ..
-                } => format!(
-                    "the sole centre --origin {},{} may be far from where the foot stood; \
+                    .to_string()
+            }
+            InputFrame::Ground {
+                origin: Origin::At(c),
+                ..
+            } => format!(
+                "the sole centre --origin {},{} may be far from where the foot stood; \
                      --origin auto places it on each stance's centre of pressure (also check \
                      --axes and --sole)",
-                    c[0], c[1]
-                ),
-                InputFrame::Ground {
-                    origin: Origin::Auto,
-                    ..
-                } => "check --axes (sole x forward, y left, z up), --sole (half-length x \
+                c[0], c[1]
+            ),
+            InputFrame::Ground {
+                origin: Origin::Auto,
+                ..
+            } => "check --axes (sole x forward, y left, z up), --sole (half-length x \
                       half-width) and, on a treadmill, --belt-speed"
-                    .to_string(),
+                .to_string(),
+        };
+        let centre = st.origin.map_or(String::new(), |c| {
+            format!(", sole centre {} m", point_text(c))
+        });
+        out.push(format!(
+            "{} of {} stances are mostly Tipping (the ZMP off the sole), e.g. stance {} \
+             ({:.3}-{:.3} s{centre}: {t} of {n} loaded samples): {hint}",
+            tipping.len(),
+            stances.len(),
+            st.index,
+            st.start_s,
+            st.end_s,
+        ));
+    }
+    let length = sole_length(&o.sole);
+    let far: Vec<(&Stance, &&StanceNotes)> = stances
+        .iter()
+        .zip(notes)
+        .filter(|(_, n)| n.outliers > 0)
+        .collect();
+    if let Some((st, n)) = far.first()
+        && let Some((t, d)) = n.first_outlier
+    {
+        out.push(format!(
+            "{} of {} stances have samples far from their automatic sole centre, e.g. stance {} \
+             ({:.3}-{:.3} s, sole centre {} m): {} samples above a quarter of its peak Fz have \
+             the centre of pressure more than the sole's length ({length} m) away, the first at \
+             {t:.4} s ({d:.3} m): outliers (a spike, a second foot on the plate?), left out of \
+             --origin auto's trimmed estimate; check them, or give --origin X,Y",
+            far.len(),
+            stances.len(),
+            st.index,
+            st.start_s,
+            st.end_s,
+            point_text(st.origin.unwrap_or_default()),
+            n.outliers,
+        ));
+    }
+    let spikes: Vec<&Stance> = stances
+        .iter()
+        .filter(|st| st.max_fz > 2.0 * st.peak_fz)
+        .collect();
+    if let Some(st) = spikes.first() {
+        out.push(format!(
+            "{} of {} stances have a Fz spike, e.g. stance {} ({:.3}-{:.3} s): {:.1} N, more \
+             than twice the stance's peak {:.1} N (its 98th percentile): a sensor glitch? The \
+             spike is judged like any sample, but --origin auto and the stance's figures leave \
+             it out of the peak",
+            spikes.len(),
+            stances.len(),
+            st.index,
+            st.start_s,
+            st.end_s,
+            st.max_fz,
+            st.peak_fz,
+        ));
+    }
+    if ground {
+        let back: Vec<(&Stance, f64)> = stances
+            .iter()
+            .zip(summaries)
+            .filter_map(|(st, s)| Some((st, s.cop_travel_x_m?)))
+            .filter(|(_, d)| *d < -length)
+            .collect();
+        if let Some((st, d)) = back.first() {
+            let (t0, t1) = (st.start_s, st.end_s);
+            let belt = match o.frame {
+                InputFrame::Ground { belt_speed, .. } => belt_speed,
+                InputFrame::Sensor(_) => 0.0,
             };
-            let centre = st.origin.map_or(String::new(), |c| {
-                format!(", sole centre {} m", point_text(c))
-            });
-            out.push(format!(
-                "{} of {} stances are mostly Tipping (the ZMP off the sole), e.g. stance {} \
-                 ({:.3}-{:.3} s{centre}: {t} of {n} loaded samples): {hint}",
-                tipping.len(),
-                self.stances.len(),
-                st.index,
-                self.records[st.loaded.start].t,
-                self.records[st.loaded.end - 1].t,
-            ));
-        }
-        if ground {
-            let length = match o.sole {
-                Sole::Rectangle { l, .. } => 2.0 * l,
-                Sole::Circle { r } => 2.0 * r,
-                Sole::Polygon(_) => 2.0 * o.sole.extent().1,
-            };
-            let back: Vec<(&Stance, f64)> = self
-                .stances
-                .iter()
-                .filter_map(|st| Some((st, self.cop_travel_x(st)?)))
-                .filter(|(_, d)| *d < -length)
-                .collect();
-            if let Some((st, d)) = back.first() {
-                let (t0, t1) = (
-                    self.records[st.loaded.start].t,
-                    self.records[st.loaded.end - 1].t,
-                );
-                let belt = match o.frame {
-                    InputFrame::Ground { belt_speed, .. } => belt_speed,
-                    InputFrame::Sensor(_) => 0.0,
-                };
-                let fix = if belt == 0.0 {
-                    "a treadmill? give the belt speed with --belt-speed M/S (the belt moving \
+            let fix = if belt == 0.0 {
+                "a treadmill? give the belt speed with --belt-speed M/S (the belt moving \
                      along sole -x); or the walking direction is -x: check --axes"
-                        .to_string()
-                } else {
-                    format!(
-                        "with --belt-speed {belt} the belt's frame still runs backwards: the \
+                    .to_string()
+            } else {
+                format!(
+                    "with --belt-speed {belt} the belt's frame still runs backwards: the \
                          belt may be faster, or the walking direction is -x (check --axes)"
-                    )
-                };
-                out.push(format!(
-                    "{} of {} stances have the centre of pressure running backwards by more \
+                )
+            };
+            out.push(format!(
+                "{} of {} stances have the centre of pressure running backwards by more \
                      than the sole's length ({length} m), e.g. stance {} ({t0:.3}-{t1:.3} s): \
                      {:.3} m: {fix}",
-                    back.len(),
-                    self.stances.len(),
-                    st.index,
-                    -d
-                ));
-            }
+                back.len(),
+                stances.len(),
+                st.index,
+                -d
+            ));
         }
-        out
     }
+    out
 }

@@ -1,0 +1,156 @@
+//! Where the samples come from: a CSV trace, one foot of an OpenSim storage file, or samples in
+//! memory. Every source can be read twice (the stance pass and the run), each time as a stream
+//! in constant memory; errors name the file and the line.
+
+use crate::trace::{Columns, TraceReader, TraceSample};
+use soleguard_logs::mot::{ExternalLoad, FootLoad, StorageReader};
+use std::io::{BufRead, BufReader, Read};
+use std::path::{Path, PathBuf};
+
+/// A stream of samples, or the first error (with the file named).
+pub type Samples<'a> = Box<dyn Iterator<Item = Result<TraceSample, String>> + Send + 'a>;
+
+/// A recording the replay can read (twice).
+#[derive(Clone, Debug)]
+pub enum Source<'a> {
+    /// Samples already in memory.
+    Memory(&'a [TraceSample]),
+    /// A delimited-text trace and the header names of its seven columns.
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// Its columns.
+        columns: Columns,
+    },
+    /// One foot of an OpenSim storage file (`.mot`, `.sto`).
+    Storage {
+        /// The file.
+        path: PathBuf,
+        /// The foot's identifiers.
+        load: ExternalLoad,
+    },
+}
+
+/// The kind of a recording, by its name and first lines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// Delimited text.
+    Csv,
+    /// An OpenSim storage file: named `*.mot` / `*.sto`, or an `endheader` line in its first
+    /// 200 lines.
+    Storage,
+}
+
+/// Tells a CSV trace from an OpenSim storage file: by the name's ending (`.mot`, `.sto`), else by
+/// an `endheader` line among the first 200 lines (at most 1 MiB read).
+pub fn kind_of(path: &Path) -> Result<Kind, String> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if matches!(ext.as_deref(), Some("mot" | "sto")) {
+        return Ok(Kind::Storage);
+    }
+    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut head = BufReader::new(file.take(1 << 20));
+    let mut line = Vec::new();
+    for _ in 0..200 {
+        line.clear();
+        match head.read_until(b'\n', &mut line) {
+            Ok(0) | Err(_) => break,
+            Ok(_) if line.trim_ascii() == b"endheader" => return Ok(Kind::Storage),
+            Ok(_) => {}
+        }
+    }
+    Ok(Kind::Csv)
+}
+
+fn open_file(path: &Path) -> Result<std::fs::File, String> {
+    std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+impl<'a> Source<'a> {
+    /// One foot of the storage file at `path`: the force identifier `force` (needed when the
+    /// file has more than one), with the point and torque identifiers (`--point`, `--torque`;
+    /// `none`: no torque) defaulting to OpenSim's naming.
+    pub fn storage(
+        path: &Path,
+        force: Option<&str>,
+        point: Option<&str>,
+        torque: Option<&str>,
+    ) -> Result<Self, String> {
+        let at = |e: String| format!("{}: {e}", path.display());
+        let head = StorageReader::new(open_file(path)?).map_err(|e| at(e.to_string()))?;
+        let force = match force {
+            Some(f) => f.to_string(),
+            None => {
+                let ids = head.force_identifiers();
+                match &ids[..] {
+                    [one] => one.clone(),
+                    _ => {
+                        let list = if ids.is_empty() {
+                            "none (no columns ..._vx, _vy, _vz)".to_string()
+                        } else {
+                            ids.iter()
+                                .map(|i| format!("`{i}`"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        };
+                        return Err(at(format!(
+                            "choose the foot with --force ID (e.g. --force ground_force_r_v \
+                             --point ground_force_r_p --torque ground_torque_r_); the force \
+                             identifiers in the file: {list}"
+                        )));
+                    }
+                }
+            }
+        };
+        let mut load = ExternalLoad::from_force(&force);
+        if let Some(p) = point {
+            load.point = p.to_string();
+        }
+        if let Some(t) = torque {
+            load.torque = if t == "none" {
+                String::new()
+            } else {
+                t.to_string()
+            };
+        }
+        FootLoad::new(&head.columns, &load).map_err(|e| at(e.to_string()))?;
+        Ok(Source::Storage {
+            path: path.to_path_buf(),
+            load,
+        })
+    }
+
+    /// The file read, if any.
+    pub fn path(&self) -> Option<&Path> {
+        match self {
+            Source::Memory(_) => None,
+            Source::Csv { path, .. } | Source::Storage { path, .. } => Some(path),
+        }
+    }
+
+    /// Opens the recording for one pass.
+    pub fn open(&self) -> Result<Samples<'_>, String> {
+        match self {
+            Source::Memory(s) => Ok(Box::new(s.iter().map(|s| Ok(*s)))),
+            Source::Csv { path, columns } => {
+                let at = move |e: String| format!("{}: {e}", path.display());
+                let rows =
+                    TraceReader::new(open_file(path)?, columns).map_err(|e| at(e.to_string()))?;
+                Ok(Box::new(
+                    rows.map(move |r| r.map_err(|e| at(e.to_string()))),
+                ))
+            }
+            Source::Storage { path, load } => {
+                let at = move |e: String| format!("{}: {e}", path.display());
+                let rows = StorageReader::new(open_file(path)?).map_err(|e| at(e.to_string()))?;
+                let mut foot = FootLoad::new(&rows.columns, load).map_err(|e| at(e.to_string()))?;
+                Ok(Box::new(rows.map(move |r| {
+                    r.and_then(|(n, cells)| foot.sample(n, &cells))
+                        .map_err(|e| at(e.to_string()))
+                })))
+            }
+        }
+    }
+}
