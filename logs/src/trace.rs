@@ -367,7 +367,6 @@ impl<R: Read> TraceReader<R> {
             .flexible(true)
             .delimiter(delimiter as u8)
             .comment(Some(b'#'))
-            .trim(csv::Trim::All)
             .from_reader(std::io::Cursor::new(prefix).chain(input));
         let mut record = csv::ByteRecord::new();
         loop {
@@ -497,7 +496,8 @@ fn trim_line(line: &[u8]) -> &[u8] {
 
 /// `true` for a row that holds nothing: no cells, one empty cell, or an indented `#` comment.
 fn is_blank(r: &csv::ByteRecord) -> bool {
-    r.iter().all(<[u8]>::is_empty) || r.get(0).is_some_and(|c| c.starts_with(b"#"))
+    r.iter().all(|c| c.trim_ascii().is_empty())
+        || r.get(0).is_some_and(|c| c.trim_ascii().starts_with(b"#"))
 }
 
 /// A CSV reader error as a trace error on `line` (where the record began).
@@ -518,7 +518,7 @@ fn find_columns(
         let mut hits = header
             .iter()
             .enumerate()
-            .filter(|(_, c)| *c == want.as_bytes());
+            .filter(|(_, c)| c.trim_ascii() == want.as_bytes());
         match (hits.next(), hits.next()) {
             (Some((i, _)), None) => index[k] = i,
             (Some(_), Some(_)) => {
@@ -596,7 +596,11 @@ fn parse_row(
     columns: &Columns,
 ) -> Result<TraceSample, TraceError> {
     // A trailing empty cell from a delimiter at the end of the line is not a value.
-    let len = if cells.len() > width && cells.get(cells.len() - 1) == Some(b"") {
+    let len = if cells.len() > width
+        && cells
+            .get(cells.len() - 1)
+            .is_some_and(|c| c.trim_ascii().is_empty())
+    {
         cells.len() - 1
     } else {
         cells.len()
@@ -615,6 +619,7 @@ fn parse_row(
     for (k, name) in columns.names.iter().enumerate() {
         let cell = cells
             .get(index[k])
+            .map(<[u8]>::trim_ascii)
             .filter(|c| !c.is_empty())
             .ok_or_else(|| err(n, Some(name), TraceErrorKind::MissingValue))?;
         v[k] = std::str::from_utf8(cell)

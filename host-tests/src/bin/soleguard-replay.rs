@@ -8,9 +8,9 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use soleguard_host_tests::mounting_file::{mounting_path, parse_mounting};
 use soleguard_host_tests::replay::{
-    EventsCsv, Fan, InputFrame, Kind, MonitorLimit, Origin, PlotPoints, ReplayOptions, RowSink,
-    RunSpec, SamplesCsv, Source, Summarizer, exit_status, kind_of, parse_axes, parse_sole, scan,
-    summary_table, table_for,
+    Bag, EventsCsv, Fan, InputFrame, Kind, McapOut, MonitorLimit, Origin, PlotPoints,
+    ReplayOptions, RowSink, RunSpec, SamplesCsv, Source, Summarizer, exit_status, kind_of,
+    parse_axes, parse_sole, scan_and_spill, summary_table, table_for,
 };
 use soleguard_host_tests::trace::Columns;
 use soleguard_logs::mot::SOLE_AXES;
@@ -44,9 +44,14 @@ enum Limit {
 )]
 struct Args {
     /// The recording: a CSV trace (comma, tab or semicolon; columns by header name, default
-    /// t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm; see --columns) or an OpenSim storage file
-    /// (.mot/.sto, recognised by its `endheader`; see --force).
+    /// t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm; see --columns), an OpenSim storage file
+    /// (.mot/.sto, or recognised by its `endheader`; see --force), or a ROS 2 bag (a folder with
+    /// metadata.yaml, a .mcap or a .db3; see --topic).
     trace: PathBuf,
+    /// ROS 2 bag: the topic of geometry_msgs/msg/WrenchStamped or Wrench to read (needed when the
+    /// bag has more than one; the error lists them).
+    #[arg(long)]
+    topic: Option<String>,
     /// Sole: circle:R, rect:LxW (half-length x half-width) or polygon:x1,y1;x2,y2;... (3 to 16
     /// counter-clockwise vertices about the origin, listed from any one), metres.
     #[arg(
@@ -123,6 +128,11 @@ struct Args {
     /// Draw zmp.png, yaw.png and utilization.png into this folder.
     #[arg(long)]
     plots: Option<PathBuf>,
+    /// Write the replay as an MCAP recording for Foxglove: the input wrench, the monitor's status
+    /// per sample, the exact-limit monitor's, the exact model's verdict and the state changes, on
+    /// /soleguard/* topics with JSON schemas.
+    #[arg(long)]
+    out_mcap: Option<PathBuf>,
     /// Run the monitor on the tables alone, without the exact model (much faster): no exact
     /// figures and no check of the tables' guarantee.
     #[arg(long)]
@@ -136,6 +146,30 @@ struct Args {
 /// The recording as a source the replay reads twice: a CSV trace or one foot of an OpenSim
 /// storage file.
 fn source_of(a: &Args, kind: Kind) -> Result<Source<'static>, String> {
+    if kind != Kind::Bag && a.topic.is_some() {
+        return Err(format!(
+            "--topic chooses a ROS 2 bag's topic; {} is not a bag (a folder with metadata.yaml, a \
+             .mcap or a .db3)",
+            a.trace.display()
+        ));
+    }
+    if kind == Kind::Bag {
+        for (name, given) in [
+            ("--force", a.force.is_some()),
+            ("--point", a.point.is_some()),
+            ("--torque", a.torque.is_some()),
+            ("--columns", a.columns.is_some()),
+        ] {
+            if given {
+                return Err(format!(
+                    "{name} is for CSV or OpenSim files; {} is a ROS 2 bag: choose its topic \
+                     with --topic",
+                    a.trace.display()
+                ));
+            }
+        }
+        return Bag::open(&a.trace, a.topic.as_deref()).map(Source::Bag);
+    }
     if kind == Kind::Csv {
         for (name, given) in [
             ("--force", &a.force),
@@ -318,7 +352,12 @@ fn run(a: Args) -> Result<ExitCode, String> {
     let source = source_of(&a, kind)?;
 
     let bar = progress_bar(&a, None);
-    let stances = scan(&source, &options, &|k| bar.inc(k))?;
+    let (stances, spill) = scan_and_spill(&source, &options, &|k| bar.inc(k))?;
+    let bag_note = match &source {
+        Source::Bag(b) => b.note(),
+        _ => None,
+    };
+    let source = Source::Spilled(&spill);
     let samples = bar.position();
     bar.finish_and_clear();
 
@@ -345,6 +384,13 @@ fn run(a: Args) -> Result<ExitCode, String> {
         Some(p) => Some(EventsCsv::new(create(p)?, options.mu, exact, &name_of(p))?),
         None => None,
     };
+    let mut mcap_out = match &a.out_mcap {
+        Some(p) => {
+            let file = std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            Some(McapOut::new(file, &options, &name_of(p))?)
+        }
+        None => None,
+    };
     let mut plots = a
         .plots
         .as_ref()
@@ -359,6 +405,9 @@ fn run(a: Args) -> Result<ExitCode, String> {
     if let Some(s) = plots.as_mut() {
         sinks.push(s);
     }
+    if let Some(s) = mcap_out.as_mut() {
+        sinks.push(s);
+    }
     let bar = progress_bar(&a, Some(samples));
     soleguard_host_tests::replay::run(&source, &options, &stances, spec, &mut Fan(sinks), &|k| {
         bar.inc(k)
@@ -370,8 +419,12 @@ fn run(a: Args) -> Result<ExitCode, String> {
     if let Some(s) = events_csv {
         s.finish()?;
     }
+    if let Some(s) = mcap_out {
+        s.finish()?;
+    }
 
-    let summary = summary.summary();
+    let mut summary = summary.summary();
+    summary.warnings.extend(bag_note);
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }

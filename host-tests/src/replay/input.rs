@@ -1,5 +1,5 @@
-//! Where the samples come from: a CSV trace, one foot of an OpenSim storage file, or samples in
-//! memory. Every source can be read twice (the stance pass and the run), each time as a stream
+//! Where the samples come from: a CSV trace, one foot of an OpenSim storage file, a topic of a
+//! ROS 2 bag, or samples in memory. Every source can be read twice (the stance pass and the run), each time as a stream
 //! in constant memory; errors name the file and the line.
 
 use crate::trace::{Columns, TraceReader, TraceSample};
@@ -22,6 +22,10 @@ pub enum Source<'a> {
         /// Its columns.
         columns: Columns,
     },
+    /// One wrench topic of a ROS 2 bag.
+    Bag(super::bag::Bag),
+    /// Samples spilled by the first pass ([`Spill`]).
+    Spilled(&'a Spill),
     /// One foot of an OpenSim storage file (`.mot`, `.sto`).
     Storage {
         /// The file.
@@ -39,11 +43,17 @@ pub enum Kind {
     /// An OpenSim storage file: named `*.mot` / `*.sto`, or an `endheader` line in its first
     /// 200 lines.
     Storage,
+    /// A ROS 2 bag: a folder with `metadata.yaml`, a `.mcap` or a `.db3`.
+    Bag,
 }
 
-/// Tells a CSV trace from an OpenSim storage file: by the name's ending (`.mot`, `.sto`), else by
-/// an `endheader` line among the first 200 lines (at most 1 MiB read).
+/// Tells a bag ([`super::bag::is_bag`]), a CSV trace and an OpenSim storage file apart: by the
+/// name's ending (`.mot`, `.sto`), else by an `endheader` line among the first 200 lines (at most
+/// 1 MiB read).
 pub fn kind_of(path: &Path) -> Result<Kind, String> {
+    if super::bag::is_bag(path) {
+        return Ok(Kind::Bag);
+    }
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
@@ -125,7 +135,8 @@ impl<'a> Source<'a> {
     /// The file read, if any.
     pub fn path(&self) -> Option<&Path> {
         match self {
-            Source::Memory(_) => None,
+            Source::Memory(_) | Source::Spilled(_) => None,
+            Source::Bag(b) => Some(&b.given),
             Source::Csv { path, .. } | Source::Storage { path, .. } => Some(path),
         }
     }
@@ -134,6 +145,8 @@ impl<'a> Source<'a> {
     pub fn open(&self) -> Result<Samples<'_>, String> {
         match self {
             Source::Memory(s) => Ok(Box::new(s.iter().map(|s| Ok(*s)))),
+            Source::Spilled(s) => s.open(),
+            Source::Bag(b) => b.samples(),
             Source::Csv { path, columns } => {
                 let at = move |e: String| format!("{}: {e}", path.display());
                 let rows =
@@ -152,5 +165,109 @@ impl<'a> Source<'a> {
                 })))
             }
         }
+    }
+}
+
+/// Bytes per spilled sample: the time and the six wrench components, `f64` little-endian.
+const SPILL_BYTES: usize = 56;
+
+/// A recording's samples as the first pass read them, kept in a temporary file (created new,
+/// owner-only, removed on drop) so the second pass reads them back without parsing text again.
+#[derive(Debug)]
+pub struct Spill {
+    path: PathBuf,
+    samples: usize,
+}
+
+impl Spill {
+    /// Samples in the file.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    fn open(&self) -> Result<Samples<'_>, String> {
+        let name = self.path.display().to_string();
+        let mut file = BufReader::with_capacity(1 << 16, open_file(&self.path)?);
+        let mut left = self.samples;
+        Ok(Box::new(std::iter::from_fn(move || {
+            if left == 0 {
+                return None;
+            }
+            left -= 1;
+            let mut b = [0u8; SPILL_BYTES];
+            if let Err(e) = file.read_exact(&mut b) {
+                left = 0;
+                return Some(Err(format!("{name} (the replay's temporary copy): {e}")));
+            }
+            let x = |k: usize| f64::from_le_bytes(b[8 * k..8 * k + 8].try_into().unwrap_or([0; 8]));
+            Some(Ok(TraceSample {
+                t: x(0),
+                wrench: soleguard::Wrench::new([x(1), x(2), x(3)], [x(4), x(5), x(6)]),
+            }))
+        })))
+    }
+}
+
+impl Drop for Spill {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// Writes samples into a new [`Spill`] in the system's temporary folder.
+pub struct SpillWriter {
+    out: std::io::BufWriter<std::fs::File>,
+    spill: Spill,
+}
+
+impl SpillWriter {
+    /// Creates the file (never an existing one: no symlink is followed).
+    pub fn new() -> Result<Self, String> {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let path = std::env::temp_dir().join(format!(
+            "soleguard-replay-{}-{nanos:09}.samples",
+            std::process::id()
+        ));
+        let mut options = std::fs::OpenOptions::new();
+        options.write(true).create_new(true);
+        #[cfg(unix)]
+        std::os::unix::fs::OpenOptionsExt::mode(&mut options, 0o600);
+        let file = options
+            .open(&path)
+            .map_err(|e| format!("{} (a temporary copy of the samples): {e}", path.display()))?;
+        Ok(SpillWriter {
+            out: std::io::BufWriter::with_capacity(1 << 16, file),
+            spill: Spill { path, samples: 0 },
+        })
+    }
+
+    /// Appends one sample.
+    pub fn push(&mut self, s: &TraceSample) -> Result<(), String> {
+        let mut b = [0u8; SPILL_BYTES];
+        let values = [
+            s.t,
+            s.wrench.force[0],
+            s.wrench.force[1],
+            s.wrench.force[2],
+            s.wrench.moment[0],
+            s.wrench.moment[1],
+            s.wrench.moment[2],
+        ];
+        for (k, v) in values.iter().enumerate() {
+            b[8 * k..8 * k + 8].copy_from_slice(&v.to_le_bytes());
+        }
+        std::io::Write::write_all(&mut self.out, &b)
+            .map_err(|e| format!("{}: {e}", self.spill.path.display()))?;
+        self.spill.samples += 1;
+        Ok(())
+    }
+
+    /// The finished spill.
+    pub fn finish(mut self) -> Result<Spill, String> {
+        std::io::Write::flush(&mut self.out)
+            .map_err(|e| format!("{}: {e}", self.spill.path.display()))?;
+        Ok(self.spill)
     }
 }

@@ -17,9 +17,11 @@
 //! monitor falls back to `|F|/(μFz)`). A sample below exact breaks the tables' guarantee: the
 //! summary says so first ([`JsonSummary::table_guarantee_held`]).
 
+mod bag;
 mod csv_out;
 mod frame;
 mod input;
+mod mcap_out;
 mod plots;
 mod run;
 mod stances;
@@ -27,9 +29,11 @@ mod summary;
 mod text;
 mod warnings;
 
+pub use bag::{Bag, Topic, WrenchType, decode_wrench, is_bag};
 pub use csv_out::{CellWriter, EventsCsv, SAMPLE_COLUMNS, SamplesCsv};
 pub use frame::{InputFrame, Origin, parse_axes, to_ground};
-pub use input::{Kind, Samples, Source, kind_of};
+pub use input::{Kind, Samples, Source, Spill, SpillWriter, kind_of};
+pub use mcap_out::{McapOut, TOPICS};
 pub use plots::{PlotPoints, yaw_limits};
 pub use run::{
     Comparison, ExactState, Fan, LimitChoice, MonitorLimit, MonitorRecord, Record, Row, RowSink,
@@ -133,12 +137,36 @@ pub fn scan(
     options: &ReplayOptions,
     progress: &dyn Fn(u64),
 ) -> Result<Vec<Stance>, String> {
+    scan_into(source, options, progress, None)
+}
+
+/// [`scan`], also copying the samples into a [`Spill`] for the second pass (a text recording
+/// is then parsed once).
+pub fn scan_and_spill(
+    source: &Source,
+    options: &ReplayOptions,
+    progress: &dyn Fn(u64),
+) -> Result<(Vec<Stance>, Spill), String> {
+    let mut spill = SpillWriter::new()?;
+    let stances = scan_into(source, options, progress, Some(&mut spill))?;
+    Ok((stances, spill.finish()?))
+}
+
+fn scan_into(
+    source: &Source,
+    options: &ReplayOptions,
+    progress: &dyn Fn(u64),
+    mut spill: Option<&mut SpillWriter>,
+) -> Result<Vec<Stance>, String> {
     let mut scanner = StanceScanner::new(options.frame, options.fz_min);
     let mut samples = source.open()?;
     let mut k = 0;
     for s in samples.by_ref() {
         let s = s?;
         scanner.push(s.t, &options.frame.unplaced(&s.wrench));
+        if let Some(w) = spill.as_mut() {
+            w.push(&s)?;
+        }
         k += 1;
         if k == 4096 {
             progress(k);
