@@ -69,8 +69,8 @@ fn stamp_ns(k: usize) -> u64 {
 /// then the six doubles, each aligned to its size from the end of the header.
 fn cdr(s: &TraceSample, stamped: bool, little: bool, stamp: u64) -> Vec<u8> {
     let mut b = vec![0u8, u8::from(little), 0, 0];
-    let mut put = |b: &mut Vec<u8>, bytes: &[u8], align: usize| {
-        while (b.len() - 4) % align != 0 {
+    let put = |b: &mut Vec<u8>, bytes: &[u8], align: usize| {
+        while !(b.len() - 4).is_multiple_of(align) {
             b.push(0);
         }
         b.extend_from_slice(bytes);

@@ -36,12 +36,16 @@ impl WrenchType {
     }
 }
 
+/// A decoded message: the header stamp `(sec, nanosec)` when the type has one, and the force
+/// and torque `[fx, fy, fz, tx, ty, tz]` (N, N·m).
+pub type Decoded = (Option<(i32, u32)>, [f64; 6]);
+
+/// One topic's raw messages in order: `(receive time ns, CDR bytes)`, or the first error.
+type Messages = Box<dyn Iterator<Item = Result<(u64, Vec<u8>), String>> + Send>;
+
 /// Decodes one CDR message (4-byte encapsulation header, either byte order): the header stamp
 /// `(sec, nanosec)` of a `WrenchStamped` and the force and torque (N, N·m).
-pub fn decode_wrench(
-    kind: WrenchType,
-    data: &[u8],
-) -> Result<(Option<(i32, u32)>, [f64; 6]), String> {
+pub fn decode_wrench(kind: WrenchType, data: &[u8]) -> Result<Decoded, String> {
     if data.len() < 4 {
         return Err(format!("{} bytes: too short for a CDR message", data.len()));
     }
@@ -279,8 +283,7 @@ impl Bag {
     pub fn samples(&self) -> Result<super::Samples<'_>, String> {
         self.receive_timed.store(0, Ordering::Relaxed);
         let mut files = self.files.iter();
-        let mut current: Option<Box<dyn Iterator<Item = Result<(u64, Vec<u8>), String>> + Send>> =
-            None;
+        let mut current: Option<Messages> = None;
         let mut previous: Option<(f64, usize)> = None;
         let mut index = 0usize;
         let mut failed = false;
@@ -292,10 +295,9 @@ impl Bag {
                 if current.is_none() {
                     let f = files.next()?;
                     let opened = match self.storage {
-                        Storage::Mcap => McapMessages::open(f, &self.topic).map(|m| {
-                            Box::new(m)
-                                as Box<dyn Iterator<Item = Result<(u64, Vec<u8>), String>> + Send>
-                        }),
+                        Storage::Mcap => {
+                            McapMessages::open(f, &self.topic).map(|m| Box::new(m) as Messages)
+                        }
                         Storage::Sqlite => sqlite_messages(f, &self.topic),
                     };
                     match opened {
@@ -581,10 +583,7 @@ fn sqlite_topics(path: &Path) -> Result<Vec<Topic>, String> {
 
 /// The messages of one topic of a sqlite3 bag in time order, streamed from a reader thread
 /// (the query's rows borrow the connection, so they live there).
-fn sqlite_messages(
-    path: &Path,
-    topic: &str,
-) -> Result<Box<dyn Iterator<Item = Result<(u64, Vec<u8>), String>> + Send>, String> {
+fn sqlite_messages(path: &Path, topic: &str) -> Result<Messages, String> {
     let db = sqlite_open(path)?;
     let (tx, rx) = std::sync::mpsc::sync_channel::<Result<(u64, Vec<u8>), String>>(1024);
     let (path, topic) = (path.to_path_buf(), topic.to_string());
