@@ -67,8 +67,8 @@
 //! - [`monitor`]: the per-sample [`Monitor`], its [`Config`], [`Status`], [`State`] and
 //!   [`Event`]s; [`monitor::yaw`] for swing-foot yaw compensation.
 //! - [`tables`]: the shipped certified tables ([`tables::CIRCLE`], [`tables::RECT_PAPER`]) and
-//!   [`LimitTable`], which binds one to a sole; [`limit_table`] the table format and the
-//!   generator host tools use to build tables at run time.
+//!   [`LimitTable`], which binds one to a sole; [`limit_table`] the table format and lookup
+//!   (the generator that builds and certifies tables is the host-side crate `soleguard-gen`).
 //! - [`model`]: the exact `f64` contact model ([`Contact`]): friction for a centre of rotation,
 //!   moment limits, utilization. [`ExactLimit`] answers the same [`SlipLimit`] question as a
 //!   table, for host-side checks.
@@ -81,20 +81,18 @@
 
 pub mod calibration;
 pub mod exact_limit;
-pub mod limit_table;
-pub mod model;
 pub mod monitor;
 pub mod slip_limit;
 pub mod status_frame;
 pub mod tables;
 
 #[doc(inline)]
-pub use limit_table::fastmath;
+pub use soleguard_core::{fastmath, limit_table, model};
 
 pub use calibration::{Calibration, CalibrationError, Tare};
 pub use exact_limit::ExactLimit;
 pub use model::contact::{
-    Contact, ContactError, CorFriction, FrictionWrench, Limits, PressureLaw, Spin,
+    Contact, ContactError, CorFriction, FrictionWrench, PressureLaw, Spin, YawLimits,
 };
 pub use model::real::Real;
 pub use model::sole::{Polygon, Sole, SoleError};

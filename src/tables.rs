@@ -285,10 +285,10 @@ mod tests {
         assert!(heel > 2.0 * mid, "{heel} vs {mid}");
     }
 
-    /// `for_sole` as it was before the set-up was trimmed (783d6b1): the sole rebuilt in `f32`
-    /// by `Sole::cast`, then matched; the polygon compared through the cast sole's vertices and
-    /// lever arm. Returns `(zmp_scale, inv_length)`.
-    fn for_sole_before_trim<T: Real>(
+    /// A reference binding written the straightforward way (more stack, same answer): the sole
+    /// rebuilt in `f32` by `Sole::cast`, then matched; the polygon compared through the cast
+    /// sole's vertices and lever arm. Returns `(zmp_scale, inv_length)`.
+    fn for_sole_through_cast<T: Real>(
         table: &Table,
         sole: Sole<T>,
     ) -> Result<([f32; 2], f32), LimitTableError> {
@@ -333,7 +333,7 @@ mod tests {
     }
 
     /// Bit for bit the old binding, for every shipped table (and `shipped_for`'s choice).
-    fn same_as_before_trim<T: Real + core::fmt::Debug>(sole: Sole<T>) -> usize {
+    fn same_as_through_cast<T: Real + core::fmt::Debug>(sole: Sole<T>) -> usize {
         let bits = |r: Result<([f32; 2], f32), LimitTableError>| match r {
             Ok((z, i)) => Ok([z[0].to_bits(), z[1].to_bits(), i.to_bits()]),
             // The error's aspect ratios compared by their bits too.
@@ -348,7 +348,7 @@ mod tests {
         let mut first = None;
         for (name, t) in ALL {
             let new = LimitTable::for_sole(t, sole).map(|lt| (lt.zmp_scale, lt.inv_length));
-            let old = for_sole_before_trim(t, sole);
+            let old = for_sole_through_cast(t, sole);
             if old.is_ok() {
                 bound += 1;
                 first.get_or_insert(*t as *const Table);
@@ -372,7 +372,7 @@ mod tests {
         }
     }
 
-    /// Binding without `Sole::cast` (65d7335) gives what binding through it gave, bit for bit,
+    /// Binding without `Sole::cast` gives what binding through it gives, bit for bit,
     /// for the shipped polygons at scales that overflow or underflow `f32` on conversion
     /// (1e39, 1e-46, subnormals), listed from any vertex, reversed, a vertex moved by about
     /// `OUTLINE_TOLERANCE`; for circles and rectangles with NaN, infinite, huge and tiny sizes
@@ -420,10 +420,10 @@ mod tests {
                 // f64, its f32 conversion, the f32 vertices scaled in f32, and non-finite copies.
                 if let Ok(s) = Sole::polygon(v) {
                     tried += 1;
-                    bound += same_as_before_trim(s);
-                    bound += same_as_before_trim(s.cast::<f32>());
+                    bound += same_as_through_cast(s);
+                    bound += same_as_through_cast(s.cast::<f32>());
                     for x in [f64::INFINITY, f64::NAN, 0.0, -1.0, 1e300] {
-                        bound += same_as_before_trim(s.scaled(x));
+                        bound += same_as_through_cast(s.scaled(x));
                     }
                 }
                 let mut w = [[0.0f32; 2]; 16];
@@ -432,10 +432,10 @@ mod tests {
                 }
                 if let Ok(s) = Sole::polygon(&w[..n]) {
                     tried += 1;
-                    bound += same_as_before_trim(s);
-                    bound += same_as_before_trim(s.cast::<f64>());
+                    bound += same_as_through_cast(s);
+                    bound += same_as_through_cast(s.cast::<f64>());
                     for x in [f32::INFINITY, f32::NAN, 1e30] {
-                        bound += same_as_before_trim(s.scaled(x));
+                        bound += same_as_through_cast(s.scaled(x));
                     }
                 }
             }
@@ -464,19 +464,19 @@ mod tests {
         let aspect = 0.0708 / 0.104;
         for r in sizes {
             tried += 4;
-            bound += same_as_before_trim(Sole::Circle { r });
-            bound += same_as_before_trim(Sole::Circle { r: r as f32 });
-            bound += same_as_before_trim(Sole::Rectangle {
+            bound += same_as_through_cast(Sole::Circle { r });
+            bound += same_as_through_cast(Sole::Circle { r: r as f32 });
+            bound += same_as_through_cast(Sole::Rectangle {
                 l: r,
                 w: r * aspect,
             });
-            bound += same_as_before_trim(Sole::Rectangle {
+            bound += same_as_through_cast(Sole::Rectangle {
                 l: r as f32,
                 w: (r * aspect) as f32,
             });
             for w in sizes {
-                bound += same_as_before_trim(Sole::Rectangle { l: r, w });
-                bound += same_as_before_trim(Sole::Rectangle {
+                bound += same_as_through_cast(Sole::Rectangle { l: r, w });
+                bound += same_as_through_cast(Sole::Rectangle {
                     l: r as f32,
                     w: w as f32,
                 });

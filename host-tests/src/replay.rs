@@ -16,12 +16,12 @@
 
 use crate::trace::TraceSample;
 use serde::Serialize;
-use soleguard::limit_table::builder::Budget;
 use soleguard::monitor::{ContactThresholds, SensorLimits};
 use soleguard::{
     Config, ConfigError, Contact, ContactError, Monitor, Mounting, PressureLaw, Sample, SlipLimit,
     Sole, State, Wrench,
 };
+use soleguard_gen::builder::Budget;
 use soleguard_logs::mounting::mounting_f32;
 pub use soleguard_logs::sole::parse_sole;
 use std::collections::BTreeMap;

@@ -1,50 +1,12 @@
 //! Friction-limit tables built at run time for any sole, with the library's own generator and
 //! certifier (the code `build.rs` runs), spread over the machine's cores.
 
-use soleguard::limit_table::builder::{
-    Budget, Buffers, BuildError, Certificate, ChunkJob, RimCheck, Runner, Sizes, build,
-    check_rim_bound,
-};
 use soleguard::limit_table::outline::{Reference, reference};
-use soleguard::limit_table::surface::ExactSurface;
 use soleguard::limit_table::{Axis, MAX_BINS, Outline, Segment, Table, TableShape};
 use soleguard::{Sole, tables};
-use std::sync::Mutex;
-
-/// Runs the pipeline's per-ZMP jobs on `n` threads.
-#[derive(Clone, Copy, Debug)]
-pub struct Threads(pub usize);
-
-impl Runner for Threads {
-    fn chunks<T: Send, E: Send>(
-        &self,
-        out: &mut [T],
-        chunk: usize,
-        f: &ChunkJob<'_, T, E>,
-    ) -> Result<(), E> {
-        let queue = Mutex::new(out.chunks_mut(chunk.max(1)).enumerate());
-        let first_err: Mutex<Option<E>> = Mutex::new(None);
-        std::thread::scope(|s| {
-            for _ in 0..self.0.max(1) {
-                s.spawn(|| {
-                    loop {
-                        let Some((i, c)) = queue.lock().unwrap().next() else {
-                            break;
-                        };
-                        if let Err(e) = f(i, c) {
-                            first_err.lock().unwrap().get_or_insert(e);
-                            break;
-                        }
-                    }
-                });
-            }
-        });
-        match first_err.into_inner().unwrap() {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
-    }
-}
+use soleguard_gen::builder::{Budget, BuildError, Certificate, RimCheck, check_rim_bound};
+use soleguard_gen::surface::ExactSurface;
+use soleguard_gen::{Threads, build_owned};
 
 /// A table built at run time, with its certificates.
 #[derive(Clone, Debug)]
@@ -105,33 +67,12 @@ fn build_part(
         },
         ..*template
     };
-    let model = ExactSurface::new(&geometry).ok_or(BuildError::Buffer)?;
-    let sz = Sizes::of(&geometry, budget.sub);
-    let mut rotation = vec![0.0; sz.rotation];
-    let mut values = vec![0; sz.values];
-    let mut nodes = vec![0.0; sz.values];
-    let mut samples = vec![[0.0; 4]; sz.checks];
-    let mut errors = vec![0.0; sz.checks];
-    let mut ranges = vec![(0.0, 0.0); sz.cells];
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let certificate = build(
-        &geometry,
-        &model,
-        budget,
-        Buffers {
-            rotation: &mut rotation,
-            values: &mut values,
-            nodes: &mut nodes,
-            samples: &mut samples,
-            errors: &mut errors,
-            ranges: &mut ranges,
-        },
-        &Threads(threads),
-    )?;
+    let built = build_owned(&geometry, budget, Threads::all_cores())?;
+    let certificate = built.certificate;
     let table = Table {
-        rotation: Box::leak(rotation.into_boxed_slice()),
+        rotation: Box::leak(built.rotation.into_boxed_slice()),
         value_scale: certificate.value_scale,
-        values: Box::leak(values.into_boxed_slice()),
+        values: Box::leak(built.values.into_boxed_slice()),
         ..geometry
     };
     Ok((table, certificate))
@@ -175,7 +116,7 @@ fn build_like_with(
         } else {
             rim_check.min_ratio - 1.0
         };
-        return Err(BuildError::Check(soleguard::limit_table::certify::Worst {
+        return Err(BuildError::Check(soleguard_gen::certify::Worst {
             zmp: rim_check.at,
             direction: [0.0; 3],
             error,

@@ -2,9 +2,10 @@
 //! same non-shipped sole loads its table instead of rebuilding it (20–30 s).
 //!
 //! The key is the table family (circle, or a rectangle's aspect ratio by its exact `f32` bits)
-//! and a generator version: a hash of this crate's version, the library's generator and model
-//! sources (read here with `include_str!`, so any change to them misses the cache), the grid of
-//! the shipped template table and the budget. A failed build is cached too (its error), so a
+//! and a generator version: a hash of this crate's version, the generator key (every source of
+//! the model, the table format and the generator, and the `libm` version:
+//! [`soleguard_gen::key::generator_key`], the key `build.rs` uses too), the run-time grid
+//! choices (`table_build.rs`), the grid of the shipped template table and the budget. A failed build is cached too (its error), so a
 //! sole with no certifiable table fails at once the second time; delete the file to retry.
 //!
 //! The directory is `$SOLEGUARD_CACHE_DIR`, else `soleguard-table-cache` in the cargo target
@@ -14,61 +15,13 @@
 
 use crate::table_build::{build_for, shape_of};
 use soleguard::Sole;
-use soleguard::limit_table::builder::Budget;
 use soleguard::limit_table::{Axis, Edge, Outline, Segment, Table, TableShape};
+use soleguard_gen::builder::Budget;
+use soleguard_gen::key::{Fnv, generator_key};
 use std::path::{Path, PathBuf};
-
-/// The library sources the generator's output depends on (paths relative to this file).
-const SOURCES: &[&str] = &[
-    include_str!("../../src/limit_table/builder.rs"),
-    include_str!("../../src/limit_table/certify.rs"),
-    include_str!("../../src/limit_table/direction.rs"),
-    include_str!("../../src/limit_table/errors.rs"),
-    include_str!("../../src/limit_table/generate.rs"),
-    include_str!("../../src/limit_table/grid.rs"),
-    include_str!("../../src/limit_table/mod.rs"),
-    include_str!("../../src/limit_table/surface.rs"),
-    include_str!("../../src/limit_table/table.rs"),
-    include_str!("../../src/model/contact.rs"),
-    include_str!("../../src/model/elliptic.rs"),
-    include_str!("../../src/model/friction.rs"),
-    include_str!("../../src/model/friction_circle.rs"),
-    include_str!("../../src/model/friction_polygon.rs"),
-    include_str!("../../src/model/gauss.rs"),
-    include_str!("../../src/model/limits.rs"),
-    include_str!("../../src/model/mod.rs"),
-    include_str!("../../src/model/pressure.rs"),
-    include_str!("../../src/model/range.rs"),
-    include_str!("../../src/model/real.rs"),
-    include_str!("../../src/model/sole.rs"),
-    include_str!("../../src/model/wrench.rs"),
-    include_str!("../../src/fastmath.rs"),
-    include_str!("table_build.rs"),
-];
 
 /// File magic and format version.
 const MAGIC: &[u8; 8] = b"SGTCACH1";
-
-/// FNV-1a, 64 bit (stable across Rust releases and machines, unlike `DefaultHasher`).
-#[derive(Clone, Copy)]
-struct Fnv(u64);
-
-impl Fnv {
-    fn new() -> Self {
-        Fnv(0xcbf2_9ce4_8422_2325)
-    }
-    fn bytes(&mut self, b: &[u8]) -> &mut Self {
-        for &x in b {
-            self.0 ^= u64::from(x);
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-        self
-    }
-    /// A length-prefixed piece, so that concatenations cannot collide.
-    fn piece(&mut self, b: &[u8]) -> &mut Self {
-        self.bytes(&(b.len() as u64).to_le_bytes()).bytes(b)
-    }
-}
 
 fn template_of(sole: Sole) -> &'static Table<'static> {
     match sole {
@@ -107,9 +60,8 @@ fn outline_bits(sole: Sole) -> Vec<u32> {
 pub fn generator_version(sole: Sole, budget: &Budget) -> u64 {
     let mut h = Fnv::new();
     h.piece(env!("CARGO_PKG_VERSION").as_bytes());
-    for s in SOURCES {
-        h.piece(s.as_bytes());
-    }
+    h.piece(&generator_key().to_le_bytes());
+    h.piece(include_str!("table_build.rs").as_bytes());
     let t = template_of(sole);
     for part in std::iter::once(t).chain(t.rim.iter()) {
         let grid = format!(

@@ -206,10 +206,10 @@ fn eval_table_limits_at_the_edge_blame_the_edge_not_the_force() {
     assert!(ok["mz_max"].as_f64().is_some_and(|m| m > 0.0), "{ok}");
 }
 
-/// The polygon inradius as it was computed before the set-up was trimmed (783d6b1), written
-/// out again here: a unit-scaled copy of the vertices (divided by their largest coordinate
+/// A reference polygon inradius written the straightforward way: a unit-scaled copy of the
+/// vertices (divided by their largest coordinate
 /// magnitude `s`), the best equidistant point of every edge triple inside every edge, times `s`.
-mod inradius_before_trim {
+mod inradius_of_unit_copy {
     use soleguard::Real;
 
     fn sub<T: Real>(a: [T; 2], b: [T; 2]) -> [T; 2] {
@@ -312,10 +312,10 @@ mod inradius_before_trim {
     }
 }
 
-/// The inradius of a built polygon sole, compared by its bits with the old computation.
-fn same_inradius_as_before_trim<T: soleguard::Real + std::fmt::Debug>(s: &Sole<T>) -> bool {
+/// The inradius of a built polygon sole, compared by its bits with the reference computation.
+fn same_inradius_as_reference<T: soleguard::Real + std::fmt::Debug>(s: &Sole<T>) -> bool {
     let Sole::Polygon(p) = s else { panic!("{s:?}") };
-    let want = inradius_before_trim::inradius(p.vertices());
+    let want = inradius_of_unit_copy::inradius(p.vertices());
     let got = p.inradius();
     // Bits for every finite result (NaN never came out of either: `best` starts at 0).
     assert!(
@@ -326,8 +326,8 @@ fn same_inradius_as_before_trim<T: soleguard::Real + std::fmt::Debug>(s: &Sole<T
     got > T::ZERO
 }
 
-/// A polygon's inradius, now computed from its vertices divided as they are read (65d7335),
-/// is bit for bit the one of the unit-scaled copy it was computed from before: for random
+/// A polygon's inradius, computed from its vertices divided as they are read, is bit for bit
+/// the one of the unit-scaled copy (the reference above): for random
 /// convex polygons of 3 to 16 vertices, slivers down to 1e-12 of their length, every vertex
 /// list rotation, scales 1e-300 to 1e300 (`f64`) and subnormal to 1e38 (`f32`), the `f32` casts
 /// of those (which overflow to ∞ or underflow to 0: inradius 0, never a panic) and copies
@@ -371,19 +371,19 @@ fn polygon_inradius_is_bit_for_bit_the_unit_scaled_copys() {
         v.rotate_left(case % n);
         if let Ok(s) = Sole::polygon(&v) {
             built += 1;
-            positive += usize::from(same_inradius_as_before_trim(&s));
-            same_inradius_as_before_trim(&s.cast::<f32>());
+            positive += usize::from(same_inradius_as_reference(&s));
+            same_inradius_as_reference(&s.cast::<f32>());
             for k in [f64::INFINITY, f64::NAN, 0.0, -1.0, 1e300, 5e-324] {
-                same_inradius_as_before_trim(&s.scaled(k));
+                same_inradius_as_reference(&s.scaled(k));
             }
         }
         let w: Vec<[f32; 2]> = v.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
         if let Ok(s) = Sole::polygon(&w) {
             built += 1;
-            positive += usize::from(same_inradius_as_before_trim(&s));
-            same_inradius_as_before_trim(&s.cast::<f64>());
+            positive += usize::from(same_inradius_as_reference(&s));
+            same_inradius_as_reference(&s.cast::<f64>());
             for k in [f32::INFINITY, f32::NAN, 1e30, 1e-45] {
-                same_inradius_as_before_trim(&s.scaled(k));
+                same_inradius_as_reference(&s.scaled(k));
             }
         }
     }
@@ -402,9 +402,9 @@ fn polygon_inradius_is_bit_for_bit_the_unit_scaled_copys() {
     ] {
         for k in [1e39, 3.5e38, 1e-46, 1e-40, 1e-300, 1e300] {
             let s = fig.scaled(k);
-            assert!(same_inradius_as_before_trim(&s), "{k:e}");
+            assert!(same_inradius_as_reference(&s), "{k:e}");
             let c = s.cast::<f32>();
-            same_inradius_as_before_trim(&c);
+            same_inradius_as_reference(&c);
         }
     }
     assert!(

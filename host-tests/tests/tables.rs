@@ -6,8 +6,8 @@
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use soleguard::limit_table::builder::Budget;
 use soleguard::{Contact, LimitTable, PressureLaw, Sole, tables};
+use soleguard_gen::builder::Budget;
 use soleguard_host_tests::table_build::build_for;
 use std::cell::RefCell;
 

@@ -4,7 +4,7 @@ use super::real::Real;
 
 /// A force (N) and a moment (N·m) about a stated point, in a stated frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Wrench<T = f64> {
     /// Force `(Fx, Fy, Fz)` (N).
     pub force: [T; 3],
@@ -64,7 +64,7 @@ pub fn rotate<T: Real>(q: &[[T; 3]; 3], v: [T; 3]) -> [T; 3] {
 
 /// How the ankle F/T sensor sits on the foot (paper Eqs. 1–2).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Mounting<T = f64> {
     /// Rotation `Q` from sensor axes to sole axes (row-major, orthonormal).
     pub rotation: [[T; 3]; 3],
@@ -78,7 +78,7 @@ pub struct Mounting<T = f64> {
 
 /// Why a mounting is not usable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum MountingError {
     /// A component is NaN or infinite.
     NonFinite,

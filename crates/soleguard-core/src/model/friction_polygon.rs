@@ -3,7 +3,7 @@
 //! CoR to logarithms (`asinh`) and square roots (paper Appendix A, generalised to any straight
 //! edge, which also covers the rectangle clipped by the zero-pressure line).
 
-use super::friction::CorIntegrals;
+use super::cor_integrals::CorIntegrals;
 
 /// Adds the triangle `(c, a, b)` (`a`, `b` relative to the CoR `c`, m) for the pressure
 /// `ρ = alpha + beta·q`; signed by the edge orientation (counter-clockwise polygon: positive).

@@ -1,9 +1,9 @@
 //! Friction-limit tables: the limit surface of a sole, precomputed with the exact model and
 //! read back per sample by piecewise-linear interpolation in `f32` (paper Sect. 2.3–2.4).
 //!
-//! This module is `core` + `libm` only and is compiled both into the crate and into `build.rs`
-//! (by `#[path]`), so the build script certifies the very lookup the firmware runs, and host
-//! tools build tables for any sole at run time with the same generator.
+//! This module is `core` + `libm` only. The generator crate (`soleguard-gen`), which `build.rs`
+//! and the host tools use, builds and certifies tables through this very lookup, so the tables
+//! are certified against the code the firmware runs.
 //!
 //! # What is tabulated, and why this parametrisation
 //! The friction wrench set `W` of a sole scales with `μ Fz` (forces) and `μ Fz L` (moments),
@@ -41,7 +41,7 @@
 //! - **Fixed point**: node values are `u16` with one scale per table; the `σ` data is `f32`.
 //!
 //! # Certified, not hoped
-//! [`builder::build`] checks the finished table on a grid `sub ≥ 4` times finer than the table
+//! The generator (`soleguard_gen::builder::build`) checks the finished table on a grid `sub ≥ 4` times finer than the table
 //! in every dimension (cell-centred sub-points, never a node), centres each cell's error band
 //! by shifting nodes, then raises every node by the worst under-report of the cells it touches:
 //! at every check point `u_table ≥ u_exact`. A table whose band exceeds the budget is an error
@@ -61,32 +61,14 @@
 // `!(x >= y)` is used on purpose throughout: it is also true for NaN, which must be rejected.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod builder;
-#[doc(hidden)] // `Worst` appears in `builder`'s certificate; the checking itself is internal.
-pub mod certify;
-pub(crate) mod direction;
+pub mod direction;
 mod errors;
-// The crate-level `soleguard::fastmath` (the monitor uses it too). The file sits beside
-// `lib.rs`; it is included here by path because `build.rs` compiles this folder on its own.
-#[doc(hidden)]
-#[path = "../fastmath.rs"]
-pub mod fastmath;
-pub(crate) mod generate;
-pub(crate) mod grid;
+pub mod grid;
 pub mod outline;
-pub mod surface;
-pub(crate) mod table;
+pub mod table;
 
-pub use grid::{Axis, Segment};
+pub use grid::{Axis, AxisError, MAX_BINS, MAX_SEGMENTS, PREPARED_BYTES, ROUNDING_SLACK, Segment};
 pub use outline::{Edge, Outline};
-pub use table::{Table, TableShape};
-// Named by the crate's API but not by `build.rs`, which includes this folder too.
-#[allow(unused_imports)]
-pub use {
-    generate::GenError,
-    grid::{AxisError, MAX_BINS, MAX_SEGMENTS, PREPARED_BYTES, ROUNDING_SLACK},
-    table::{Folded, RIM_ROUNDING, RIM_SIGMA_FACTOR, TableError, tau_rounding},
+pub use table::{
+    Folded, RIM_ROUNDING, RIM_SIGMA_FACTOR, Table, TableError, TableShape, tau_rounding,
 };
-
-#[cfg(test)]
-mod tests;

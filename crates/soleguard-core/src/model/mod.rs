@@ -1,5 +1,5 @@
-//! The exact contact model in `f64`, written against `core` and `libm` only, so that `build.rs`
-//! compiles this very module (via `#[path]`) to generate the tables: one source of truth.
+//! The exact contact model in `f64`, written against `core` and `libm` only: the firmware's
+//! host checks and the table generator use this very module, one source of truth.
 
 pub mod contact;
 pub mod range;
@@ -7,6 +7,7 @@ pub mod real;
 pub mod sole;
 pub mod wrench;
 
+mod cor_integrals;
 mod elliptic;
 mod friction;
 mod friction_circle;
@@ -14,6 +15,7 @@ mod friction_polygon;
 mod gauss;
 mod limits;
 mod pressure;
+mod region;
 
 #[cfg(test)]
 mod model_tests;

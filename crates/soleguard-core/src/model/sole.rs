@@ -6,17 +6,20 @@
 //! contact region is not a polygon or a circular segment, a region kind in `pressure.rs` and its
 //! friction integrals); the model, the monitor and the tools only call these methods.
 
-use super::pressure::{self, Region};
 use super::range::{self, Field};
 use super::real::Real;
+use super::region::{self, REGION_VERTICES, Region};
 
 /// Largest number of vertices of a polygon sole.
 pub const MAX_VERTICES: usize = 16;
 
+// A polygon sole clipped by one half-plane has at most one vertex more.
+const _: () = assert!(REGION_VERTICES == MAX_VERTICES + 1);
+
 /// A rigid flat sole in the sole frame (m): the rectangle and the circle are centred on the
 /// frame's origin `o`; a polygon's vertices are given about `o`, which may lie anywhere inside.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Sole<T = f64> {
     /// Rectangle `x ∈ [-l, l]`, `y ∈ [-w, w]`: half-length `l` and half-width `w` (m).
     Rectangle {
@@ -37,7 +40,7 @@ pub enum Sole<T = f64> {
 /// The vertices (m, sole frame) of a convex polygon sole: 3 to [`MAX_VERTICES`],
 /// counter-clockwise, strictly convex, the origin strictly inside (checked by [`Sole::polygon`]).
 #[derive(Clone, Copy, PartialEq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Polygon<T = f64> {
     /// Vertices; those from `n` on are zero.
     v: [[T; 2]; MAX_VERTICES],
@@ -49,7 +52,7 @@ pub struct Polygon<T = f64> {
 
 /// Why a sole could not be built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum SoleError {
     /// A size or a vertex coordinate is NaN or infinite.
     NonFinite,
@@ -250,7 +253,7 @@ fn line_distance<T: Real>(a: [T; 2], b: [T; 2], p: [T; 2]) -> T {
 
 /// A polygon's lever arm `L` (m): its largest vertex distance from the origin, without
 /// overflow (as [`Sole::lever_arm`], for vertices given one by one, e.g. converted on the fly).
-pub(crate) fn polygon_lever_arm<T: Real>(vertices: impl Iterator<Item = [T; 2]>) -> T {
+pub fn polygon_lever_arm<T: Real>(vertices: impl Iterator<Item = [T; 2]>) -> T {
     vertices.fold(T::ZERO, |m, v| m.max(safe_norm(v)))
 }
 
@@ -769,9 +772,9 @@ impl Sole<f64> {
     /// The part of the sole where `a x + b y + c ≥ 0`.
     pub(crate) fn clip(&self, a: f64, b: f64, c: f64) -> Region {
         match *self {
-            Sole::Rectangle { l, w } => pressure::clip_polygon(&rectangle_corners(l, w), a, b, c),
-            Sole::Circle { r } => pressure::clip_disc(r, a, b, c),
-            Sole::Polygon(ref p) => pressure::clip_polygon(p.vertices(), a, b, c),
+            Sole::Rectangle { l, w } => region::clip_polygon(&rectangle_corners(l, w), a, b, c),
+            Sole::Circle { r } => region::clip_disc(r, a, b, c),
+            Sole::Polygon(ref p) => region::clip_polygon(p.vertices(), a, b, c),
         }
     }
 }
@@ -781,10 +784,10 @@ fn rectangle_corners(l: f64, w: f64) -> [[f64; 2]; 4] {
     [[-l, -w], [l, -w], [l, w], [-l, w]]
 }
 
-/// A shoe-like hexagon about the ankle's projection (m), the polygon of
-/// `tables/shoe-hexagon.toml`: the crate's tests share it.
-#[cfg(test)]
-pub(crate) const SHOE_VERTICES: [[f64; 2]; 6] = [
+/// The vertices (m, counter-clockwise) of a shoe-like hexagon about the ankle's projection: the
+/// polygon of the shipped `SHOE_HEXAGON` table (`tables/shoe-hexagon.toml`) and of the bundled
+/// shoe trace.
+pub const SHOE_VERTICES: [[f64; 2]; 6] = [
     [-0.06, -0.035],
     [0.08, -0.05],
     [0.19, -0.03],

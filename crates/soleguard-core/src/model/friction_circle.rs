@@ -4,8 +4,8 @@
 //! `m = k² = 4Rλ/(R+λ)²`. Circular segment (clipped pressure): the triangle fan about the CoR,
 //! chord in closed form, arc by Gauss–Legendre panels graded towards the point nearest the CoR.
 
+use super::cor_integrals::CorIntegrals;
 use super::elliptic::p012;
-use super::friction::CorIntegrals;
 use super::friction_polygon;
 use super::gauss::gl16;
 

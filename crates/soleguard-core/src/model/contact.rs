@@ -15,7 +15,7 @@ use core::fmt;
 
 /// Which normal-pressure law the contact uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum PressureLaw {
     /// `ρ = a x + b y + ρ0` (Eqs. 6–12); only valid for a ZMP in the kern.
     Linear,
@@ -25,7 +25,7 @@ pub enum PressureLaw {
 
 /// Sense of the sole's rotation about the centre of rotation, seen from above.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Spin {
     /// Counter-clockwise, `s = +1`.
     Ccw,
@@ -35,7 +35,7 @@ pub enum Spin {
 
 /// Why a contact or a query on it is not defined.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ContactError {
     /// An input is NaN or infinite.
     NonFinite,
@@ -146,7 +146,7 @@ pub struct FrictionWrench {
 
 /// The yaw moments friction can resist together with a given tangential force (Sect. 2.3–2.4).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits {
+pub struct YawLimits {
     /// Smallest resistible moment about `o` (N·m).
     pub mz_min: f64,
     /// Largest resistible moment about `o` (N·m).
@@ -341,7 +341,7 @@ impl Contact {
     /// `mz_min` is reached by `Spin::Ccw` sliding about `cor_min`, `mz_max` by `Spin::Cw` sliding
     /// about `cor_max` (`friction_at_cor` at those CoRs returns `f` and the limit). Errors:
     /// non-finite `f` → `NonFinite`, `|f| ≥ μ Fz` → `ForceAtLimit`.
-    pub fn limits(&self, f: [f64; 2]) -> Result<Limits, ContactError> {
+    pub fn limits(&self, f: [f64; 2]) -> Result<YawLimits, ContactError> {
         if !(f[0].is_finite() && f[1].is_finite()) {
             return Err(ContactError::NonFinite);
         }
@@ -351,7 +351,7 @@ impl Contact {
         let ctx = self.ctx();
         let lo = ctx.solve_ccw(f, None);
         let hi = ctx.upper(f, None);
-        Ok(Limits {
+        Ok(YawLimits {
             mz_min: lo.mz,
             mz_max: hi.mz,
             cor_min: lo.cor,

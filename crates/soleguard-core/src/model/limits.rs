@@ -7,7 +7,8 @@
 //! `Mz_max(f) = −Mz_min(−f) = min_c [G(c) + (xc fy − yc fx)]` (spin `Cw`). Both minimisations are
 //! solved by Newton on the CoR with the analytic Jacobian `∂F/∂c`.
 
-use super::friction::{CorIntegrals, cor_integrals};
+use super::cor_integrals::CorIntegrals;
+use super::friction::cor_integrals;
 use super::pressure::Pressure;
 
 /// What the solvers need to know about a contact.

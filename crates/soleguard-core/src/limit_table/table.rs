@@ -4,9 +4,9 @@
 //! The firmware and the build script's certification run this very code.
 
 use super::direction::to_face_parts;
-use super::fastmath::rsqrt;
 use super::grid::Axis;
 use super::outline::Outline;
+use crate::fastmath::rsqrt;
 
 /// The sole family a table serves (its limit surface depends on nothing else).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -42,7 +42,7 @@ pub const COR_MAX: f64 = 1e12;
 
 /// An input of the model that has a supported range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(soleguard_defmt, derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Field {
     /// Rectangle half-length `l` (m).
     SoleL,
