@@ -73,7 +73,7 @@
 //!   moment limits, utilization. [`ExactLimit`] answers the same [`SlipLimit`] question as a
 //!   table, for host-side checks.
 //! - [`calibration`]: raw bridge voltages → sensor wrench, and tare.
-//! - [`status_frame`]: the 30-byte frame a board streams per sample.
+//! - [`status_frame`]: the 34-byte frame a board streams per sample.
 //! - [`fastmath`]: the `rsqrt`/`sqrt` the table lookup and the monitor use.
 #![no_std]
 #![forbid(unsafe_code)]

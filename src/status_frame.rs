@@ -2,7 +2,7 @@
 //! streamed by a board to the main controller (ZMP of Eq. 4, tip margin of Eq. 5, utilization of
 //! Sect. 2.4).
 //!
-//! Layout of version 1 ([`STATUS_FRAME_LEN`] = 30 bytes, multi-byte fields little-endian):
+//! Layout of version 2 ([`STATUS_FRAME_LEN`] = 34 bytes, multi-byte fields little-endian):
 //!
 //! | offset | size | field | |
 //! |---|---|---|---|
@@ -16,7 +16,8 @@
 //! | 16 | 4 | `utilization` | `f32`, coupled utilization `u` (`≥ 1` slips) |
 //! | 20 | 4 | `mu_required` | `f32`, friction coefficient the sample requires, `u μ` |
 //! | 24 | 4 | `tip_margin` | `f32`, signed ZMP-to-edge distance (m, positive inside) |
-//! | 28 | 2 | CRC | CRC-16/CCITT-FALSE of bytes 0–27 |
+//! | 28 | 4 | `time_to_slip` | `f32`, forecast time until `u` reaches 1 (s), [`NO_FORECAST`] when none |
+//! | 32 | 2 | CRC | CRC-16/CCITT-FALSE of bytes 0–31 |
 //!
 //! CRC-16/CCITT-FALSE: polynomial `1021h`, seed `FFFFh`, MSB first, no final XOR; it detects
 //! every error of up to 3 bits in a frame this long, and every burst of up to 16 bits.
@@ -24,9 +25,11 @@
 /// First byte of every frame.
 pub const SYNC: u8 = 0xA5;
 /// Layout version written by [`encode`] and accepted by [`decode`].
-pub const VERSION: u8 = 1;
-/// Bytes in a version-1 frame.
-pub const STATUS_FRAME_LEN: usize = 30;
+pub const VERSION: u8 = 2;
+/// Bytes in a version-2 frame.
+pub const STATUS_FRAME_LEN: usize = 34;
+/// `time_to_slip` of a frame without a forecast (`u` not rising, or the sample not judged).
+pub const NO_FORECAST: f32 = -1.0;
 
 const CRC_AT: usize = STATUS_FRAME_LEN - 2;
 
@@ -101,10 +104,12 @@ impl Flags {
     pub const SENSOR_FAULT: u8 = 1 << 3;
     /// A sensor channel is at or beyond its full scale.
     pub const SATURATED: u8 = 1 << 4;
+    /// The monitor's `slip_imminent`: the forecast is inside its horizon or the slip level is up.
+    pub const SLIP_IMMINENT: u8 = 1 << 5;
 }
 
 /// The content of one status frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct StatusFrame {
     /// Sample time (µs, wrapping).
@@ -121,6 +126,24 @@ pub struct StatusFrame {
     pub mu_required: f32,
     /// Signed distance from the ZMP to the sole edge (m, positive inside; Eq. 5).
     pub tip_margin: f32,
+    /// Forecast time until `u` reaches 1 at its current trend (s), [`NO_FORECAST`] when none.
+    pub time_to_slip: f32,
+}
+
+impl Default for StatusFrame {
+    /// All zero, no forecast.
+    fn default() -> Self {
+        Self {
+            time_us: 0,
+            state: 0,
+            flags: 0,
+            zmp: [0.0; 2],
+            utilization: 0.0,
+            mu_required: 0.0,
+            tip_margin: 0.0,
+            time_to_slip: NO_FORECAST,
+        }
+    }
 }
 
 /// Why bytes are not a valid status frame.
@@ -160,7 +183,7 @@ impl core::fmt::Display for FrameError {
             FrameError::Crc { received, computed } => write!(
                 f,
                 "status frame: CRC {received:#06x} in the frame, {computed:#06x} computed over \
-                 bytes 0..28"
+                 bytes 0..32"
             ),
         }
     }
@@ -182,6 +205,9 @@ impl From<&Status> for StatusFrame {
         if status.state == State::Fault(Fault::Saturated) {
             flags |= Flags::SATURATED;
         }
+        if status.slip_imminent {
+            flags |= Flags::SLIP_IMMINENT;
+        }
         Self {
             time_us: status.t,
             state: state_code::of(status.state),
@@ -190,6 +216,7 @@ impl From<&Status> for StatusFrame {
             utilization: status.utilization,
             mu_required: status.mu_required,
             tip_margin: status.tip_margin,
+            time_to_slip: status.time_to_slip.unwrap_or(NO_FORECAST),
         }
     }
 }
@@ -207,6 +234,7 @@ pub fn encode(frame: &StatusFrame, out: &mut [u8; STATUS_FRAME_LEN]) -> usize {
         frame.utilization,
         frame.mu_required,
         frame.tip_margin,
+        frame.time_to_slip,
     ];
     for (i, x) in floats.iter().enumerate() {
         out[8 + 4 * i..12 + 4 * i].copy_from_slice(&x.to_le_bytes());
@@ -241,6 +269,7 @@ pub fn decode(bytes: &[u8]) -> Result<StatusFrame, FrameError> {
         utilization: f(16),
         mu_required: f(20),
         tip_margin: f(24),
+        time_to_slip: f(28),
     })
 }
 
@@ -276,19 +305,22 @@ mod tests {
             utilization: 0.5,
             mu_required: 0.25,
             tip_margin: 0.125,
+            time_to_slip: 0.0625,
         };
         let mut out = [0u8; STATUS_FRAME_LEN];
         assert_eq!(encode(&frame, &mut out), STATUS_FRAME_LEN);
-        assert_eq!(out[..8], [0xA5, 1, 0x01, 0x02, 0x03, 0x04, 2, 0b101]);
+        assert_eq!(out[..8], [0xA5, 2, 0x01, 0x02, 0x03, 0x04, 2, 0b101]);
         // 1.0f32 = 3F80_0000h, -2.0 = C000_0000h, 0.5 = 3F00_0000h, 0.25 = 3E80_0000h,
-        // 0.125 = 3E00_0000h, little-endian.
+        // 0.125 = 3E00_0000h, 0.0625 = 3D80_0000h, little-endian.
         assert_eq!(out[8..12], [0, 0, 0x80, 0x3F]);
         assert_eq!(out[12..16], [0, 0, 0, 0xC0]);
         assert_eq!(out[16..20], [0, 0, 0, 0x3F]);
         assert_eq!(out[20..24], [0, 0, 0x80, 0x3E]);
         assert_eq!(out[24..28], [0, 0, 0, 0x3E]);
-        let crc = u16::from_le_bytes([out[28], out[29]]);
-        assert_eq!(crc, crc16_ccitt_false(&out[..28]));
+        assert_eq!(out[28..32], [0, 0, 0x80, 0x3D]);
+        let crc = u16::from_le_bytes([out[32], out[33]]);
+        assert_eq!(crc, crc16_ccitt_false(&out[..32]));
+        assert_eq!(decode(&out), Ok(frame));
     }
 
     #[test]
@@ -300,14 +332,20 @@ mod tests {
         status.utilization = 1.25;
         status.mu_required = 0.75;
         status.coupled = true;
+        status.time_to_slip = Some(0.0);
+        status.slip_imminent = true;
         let f = StatusFrame::from(&status);
         assert_eq!(f.time_us, 42);
         assert_eq!(f.state, state_code::SLIPPING_ROTATIONAL);
-        assert_eq!(f.flags, Flags::CONTACT | Flags::COUPLED);
+        assert_eq!(
+            f.flags,
+            Flags::CONTACT | Flags::COUPLED | Flags::SLIP_IMMINENT
+        );
         assert_eq!(
             (f.zmp, f.tip_margin, f.utilization, f.mu_required),
             ([0.01, -0.02], 0.03, 1.25, 0.75)
         );
+        assert_eq!(f.time_to_slip, 0.0);
         let f = StatusFrame::from(&Status::empty(7, State::Fault(Fault::Saturated)));
         assert_eq!(
             (f.state, f.flags),
@@ -315,6 +353,8 @@ mod tests {
         );
         let f = StatusFrame::from(&Status::empty(7, State::NoContact));
         assert_eq!((f.state, f.flags), (state_code::NO_CONTACT, 0));
+        assert_eq!(f.time_to_slip, NO_FORECAST);
+        assert_eq!(StatusFrame::default().time_to_slip, NO_FORECAST);
     }
 
     #[test]
@@ -348,12 +388,15 @@ mod tests {
     fn short_wrong_sync_and_wrong_version_are_named() {
         let mut out = [0u8; STATUS_FRAME_LEN];
         encode(&StatusFrame::default(), &mut out);
-        assert_eq!(decode(&out[..29]), Err(FrameError::TooShort(29)));
+        assert_eq!(
+            decode(&out[..STATUS_FRAME_LEN - 1]),
+            Err(FrameError::TooShort(STATUS_FRAME_LEN - 1))
+        );
         let mut bad = out;
         bad[0] = 0x5A;
         assert_eq!(decode(&bad), Err(FrameError::Sync(0x5A)));
         let mut bad = out;
-        bad[1] = 2;
-        assert_eq!(decode(&bad), Err(FrameError::Version(2)));
+        bad[1] = 1; // the 30-byte layout without the forecast
+        assert_eq!(decode(&bad), Err(FrameError::Version(1)));
     }
 }

@@ -410,6 +410,7 @@ mod tests {
             zmp: [0.0; 2],
             utilization: 0.0,
             mu_required: 0.0,
+            slip_imminent: false,
         })
     }
 

@@ -6,7 +6,7 @@
 //! Outputs use `#[repr(u32)]` enums, which the header declares as `uint32_t` typedefs.
 
 use soleguard::monitor::{
-    ContactThresholds, Debounce, SensorLimits, SlipThresholds, TipThresholds,
+    ContactThresholds, Debounce, ForecastSettings, SensorLimits, SlipThresholds, TipThresholds,
 };
 use soleguard::{
     ConfigError, Event, Fault, Mounting, MountingError, Sample, SlipKind, Sole, SoleError, State,
@@ -116,6 +116,19 @@ pub struct SoleguardSensorLimits {
     pub max_gap_us: u32,
 }
 
+/// The time-to-slip forecast: a level-and-trend filter on `u` with time constant
+/// `time_constant_s`, and the horizon within which it raises `slip_imminent`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleguardForecast {
+    /// Filter time constant (s, 0.0001 to 1).
+    pub time_constant_s: f32,
+    /// `slip_imminent` while the forecast time to slip is at most this (s, > 0, at most 10).
+    pub horizon_s: f32,
+    /// The forecast raises `slip_imminent` only from this filtered `u` on (0 to 1).
+    pub min_utilization: f32,
+}
+
 /// Everything `soleguard_monitor_init` needs. Start from `soleguard_config_default`, then set
 /// the sole, `mu` and the mounting.
 #[repr(C)]
@@ -143,6 +156,8 @@ pub struct SoleguardConfig {
     pub debounce: SoleguardDebounce,
     /// What the sensor can measure, and how often it must report.
     pub sensor: SoleguardSensorLimits,
+    /// The time-to-slip forecast.
+    pub forecast: SoleguardForecast,
 }
 
 /// Why a configuration was rejected (`SOLEGUARD_RESULT_INVALID_CONFIG`).
@@ -190,6 +205,8 @@ pub enum SoleguardConfigError {
     PolygonNotConvex = 18,
     /// The sole frame's origin is not strictly inside the polygon.
     PolygonOriginOutside = 19,
+    /// The forecast's time constant, horizon or minimum utilization is out of range.
+    Forecast = 20,
 }
 
 impl core::fmt::Display for SoleguardConfigError {
@@ -240,6 +257,10 @@ impl core::fmt::Display for SoleguardConfigError {
             Self::PolygonOriginOutside => {
                 "sole_vertices: the sole frame's origin is not strictly inside the polygon"
             }
+            Self::Forecast => {
+                "forecast: time_constant_s must be 0.0001 to 1 s, horizon_s > 0 and at most \
+                 10 s, min_utilization 0 to 1"
+            }
         })
     }
 }
@@ -263,6 +284,7 @@ impl From<ConfigError> for SoleguardConfigError {
             ConfigError::Slip => Self::Slip,
             ConfigError::Debounce => Self::Debounce,
             ConfigError::Sensor => Self::Sensor,
+            ConfigError::Forecast => Self::Forecast,
             ConfigError::Table(_) => Self::NoTable,
         }
     }
@@ -292,6 +314,7 @@ impl SoleguardConfig {
         let slip = SlipThresholds::default();
         let debounce = Debounce::default();
         let sensor = SensorLimits::default();
+        let forecast = ForecastSettings::default();
         Self {
             sole_shape: SoleguardSoleShape::None as u32,
             sole_size: [0.0; 2],
@@ -324,6 +347,11 @@ impl SoleguardConfig {
                 force_max: sensor.force_max,
                 moment_max: sensor.moment_max,
                 max_gap_us: sensor.max_gap_us,
+            },
+            forecast: SoleguardForecast {
+                time_constant_s: forecast.time_constant_s,
+                horizon_s: forecast.horizon_s,
+                min_utilization: forecast.min_utilization,
             },
         }
     }
@@ -384,6 +412,11 @@ impl SoleguardConfig {
                 force_max: self.sensor.force_max,
                 moment_max: self.sensor.moment_max,
                 max_gap_us: self.sensor.max_gap_us,
+            },
+            forecast: ForecastSettings {
+                time_constant_s: self.forecast.time_constant_s,
+                horizon_s: self.forecast.horizon_s,
+                min_utilization: self.forecast.min_utilization,
             },
         }
     }
@@ -559,7 +592,16 @@ pub struct SoleguardStatus {
     /// 1 when `utilization` came from the friction-limit table; 0 when it is the translational
     /// utilization (ZMP on or beyond the edge, or outside the table's range).
     pub coupled: u8,
+    /// 1 when the forecast time to slip is within the horizon or the slip level is raised
+    /// (`SLIP_RISK`, `SLIPPING`); 0 otherwise and for a sample that was not judged.
+    pub slip_imminent: u8,
+    /// Time until `u` reaches 1 at its current trend (s, 0 once there);
+    /// `SOLEGUARD_NO_FORECAST` (-1) when `u` is not rising or the sample was not judged.
+    pub time_to_slip_s: f32,
 }
+
+/// `SoleguardStatus::time_to_slip_s` when there is no forecast.
+pub const SOLEGUARD_NO_FORECAST: f32 = -1.0;
 
 impl From<&Status> for SoleguardStatus {
     fn from(s: &Status) -> Self {
@@ -575,11 +617,13 @@ impl From<&Status> for SoleguardStatus {
             utilization: s.utilization,
             mu_required: s.mu_required,
             coupled: u8::from(s.coupled),
+            slip_imminent: u8::from(s.slip_imminent),
+            time_to_slip_s: s.time_to_slip.unwrap_or(SOLEGUARD_NO_FORECAST),
         }
     }
 }
 
-/// One change of the debounced state.
+/// One change of the debounced state, or of `slip_imminent` (then `from` equals `to`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SoleguardEvent {
@@ -595,6 +639,9 @@ pub struct SoleguardEvent {
     pub utilization: f32,
     /// Friction coefficient required by that sample.
     pub mu_required: f32,
+    /// `slip_imminent` of the last judged sample (this one, or the one before a fault or
+    /// no-contact sample), 0 or 1.
+    pub slip_imminent: u8,
 }
 
 impl From<&Event> for SoleguardEvent {
@@ -606,6 +653,7 @@ impl From<&Event> for SoleguardEvent {
             zmp: e.zmp,
             utilization: e.utilization,
             mu_required: e.mu_required,
+            slip_imminent: u8::from(e.slip_imminent),
         }
     }
 }

@@ -6,6 +6,7 @@ pub mod baselines;
 pub mod eval;
 pub mod eval_table;
 pub mod figures;
+pub mod forecast_study;
 pub mod plots;
 pub mod replay;
 pub mod status_stream;

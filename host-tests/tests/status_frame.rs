@@ -20,6 +20,7 @@ fn sample(i: u32) -> StatusFrame {
         utilization: 0.4 + 0.01 * i as f32,
         mu_required: 0.24,
         tip_margin: 0.05,
+        time_to_slip: [0.02, -1.0, 0.0][i as usize % 3],
     }
 }
 
@@ -38,6 +39,7 @@ fn same(a: &StatusFrame, b: &StatusFrame) -> bool {
             f.utilization,
             f.mu_required,
             f.tip_margin,
+            f.time_to_slip,
         ]
         .map(f32::to_bits)
     };
@@ -49,10 +51,10 @@ proptest! {
     #[test]
     fn every_frame_round_trips(
         time_us in any::<u32>(), state in any::<u8>(), flags in any::<u8>(),
-        floats in proptest::array::uniform5(any::<u32>()),
+        floats in proptest::array::uniform6(any::<u32>()),
     ) {
-        let [a, b, c, d, e] = floats.map(f32::from_bits);
-        let f = StatusFrame { time_us, state, flags, zmp: [a, b], utilization: c, mu_required: d, tip_margin: e };
+        let [a, b, c, d, e, g] = floats.map(f32::from_bits);
+        let f = StatusFrame { time_us, state, flags, zmp: [a, b], utilization: c, mu_required: d, tip_margin: e, time_to_slip: g };
         let back = decode(&bytes(&f)).unwrap();
         prop_assert!(same(&f, &back));
     }

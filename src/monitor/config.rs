@@ -7,6 +7,8 @@ use crate::model::sole::{Sole, SoleError};
 use crate::model::wrench::{Mounting, MountingError};
 use crate::tables::LimitTableError;
 
+use super::forecast::ForecastSettings;
+
 /// Everything [`super::Monitor::new`] needs; `limit` answers the slip question for this `sole`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -30,6 +32,8 @@ pub struct Config<L> {
     pub debounce: Debounce,
     /// What the sensor can measure, and how often it must report.
     pub sensor: SensorLimits,
+    /// The time-to-slip forecast: filter time constant, horizon (s).
+    pub forecast: ForecastSettings,
 }
 
 /// Normal-force thresholds on the ground-reaction `Fz` (N), with hysteresis.
@@ -171,6 +175,9 @@ pub enum ConfigError {
     /// A sensor full scale is non-finite, `≤ 0` or above [`MAX_FULL_SCALE`], or `max_gap_us` is
     /// zero or `≥ 2³¹` µs.
     Sensor,
+    /// The forecast's time constant, horizon or minimum utilization is out of range
+    /// ([`ForecastSettings`]).
+    Forecast,
     /// The friction-limit table does not fit the sole (from [`LimitTable::for_sole`]).
     ///
     /// [`LimitTable::for_sole`]: crate::tables::LimitTable::for_sole
@@ -252,6 +259,14 @@ impl core::fmt::Display for ConfigError {
                 f,
                 "sensor: force_max and moment_max must be finite, > 0 and at most \
                  {MAX_FULL_SCALE}; max_gap_us must be 1 to 2^31 - 1 µs"
+            ),
+            Self::Forecast => write!(
+                f,
+                "forecast: time_constant_s must be {} to {} s, horizon_s > 0 and at most {} s, \
+                 min_utilization 0 to 1",
+                super::forecast::MIN_TIME_CONSTANT_S,
+                super::forecast::MAX_TIME_CONSTANT_S,
+                super::forecast::MAX_HORIZON_S
             ),
             Self::Table(e) => write!(f, "{e}"),
         }
@@ -338,6 +353,7 @@ impl<L> Config<L> {
             slip: SlipThresholds::default(),
             debounce: Debounce::default(),
             sensor: SensorLimits::default(),
+            forecast: ForecastSettings::default(),
         }
     }
 
@@ -353,7 +369,8 @@ impl<L> Config<L> {
         self.tip.validate()?;
         self.slip.validate()?;
         self.debounce.validate()?;
-        self.sensor.validate()
+        self.sensor.validate()?;
+        self.forecast.validate()
     }
 }
 

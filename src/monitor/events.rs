@@ -1,11 +1,13 @@
-//! State transitions as timestamped events in a fixed-capacity queue the firmware drains; when
-//! it is full the oldest event is dropped and counted, never silently lost.
+//! State transitions and changes of the `slip_imminent` flag as timestamped events in a
+//! fixed-capacity queue the firmware drains; when it is full the oldest event is dropped and
+//! counted, never silently lost.
 
 use heapless::Deque;
 
 use super::status::State;
 
-/// One change of the debounced state.
+/// One change of the debounced state or of the `slip_imminent` flag of the judged samples
+/// (`from == to` when only the flag changed).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Event {
@@ -21,6 +23,9 @@ pub struct Event {
     pub utilization: f32,
     /// Friction coefficient required by that sample.
     pub mu_required: f32,
+    /// The `slip_imminent` flag of the last judged sample, this one or (for a fault or
+    /// no-contact sample) the one before.
+    pub slip_imminent: bool,
 }
 
 /// A queue of at most `N ≥ 1` events (checked at compile time); overflow drops the oldest and counts it.
@@ -88,6 +93,7 @@ mod tests {
             zmp: [0.0; 2],
             utilization: 0.0,
             mu_required: 0.0,
+            slip_imminent: false,
         }
     }
 

@@ -18,6 +18,7 @@ mod chatter;
 pub mod config;
 mod debounce;
 mod events;
+pub mod forecast;
 mod frame;
 mod status;
 mod tip;
@@ -27,6 +28,7 @@ pub use config::{
     Config, ConfigError, ContactThresholds, Debounce, SensorLimits, SlipThresholds, TipThresholds,
 };
 pub use events::{Event, EventQueue};
+pub use forecast::ForecastSettings;
 pub use status::{Fault, Sample, SlipKind, State, Status};
 pub use yaw::{YawCompensation, YawError, YawModel};
 
@@ -36,6 +38,7 @@ use crate::model::wrench::Wrench;
 use crate::slip_limit::{SlipLimit, SlipQuery};
 use chatter::ChatterWatch;
 use debounce::{Debounced, Threshold, Timing, level_at_or_above, level_below};
+use forecast::Forecast;
 use frame::SensorToSole;
 use tip::SoleGeometry;
 
@@ -81,6 +84,10 @@ pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY, const V: usize = 
     tip: Debounced,
     slip: Debounced,
     slip_kind: SlipKind,
+    /// Time-to-slip filter on the judged samples' `u`.
+    forecast: Forecast,
+    /// `slip_imminent` of the last judged sample.
+    slip_imminent: bool,
     state: State,
     events: EventQueue<Q>,
 }
@@ -132,6 +139,8 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
             tip: Debounced::default(),
             slip: Debounced::default(),
             slip_kind: SlipKind::Coupled,
+            forecast: Forecast::new(&config.forecast),
+            slip_imminent: false,
             state: State::NoContact,
             events: EventQueue::new(),
             limit: config.limit,
@@ -220,12 +229,21 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
             if stale {
                 status.state = State::Fault(Fault::Stale);
             }
-            self.transition(&status);
+            self.transition(&status, false);
             return status;
         }
 
         let mut status = self.measure(t, wrench);
         self.judge(&mut status, dt_us);
+        // The forecast steps over the unjudged samples since the last judged one.
+        let outlook = self
+            .forecast
+            .update(status.utilization, self.unjudged_us.saturating_add(dt_us));
+        status.time_to_slip = outlook.time_to_slip;
+        // A raised slip level (`SlipRisk`, `Slipping`) is imminent too: never later than it.
+        status.slip_imminent = outlook.slip_imminent | (self.slip.level() != 0);
+        let imminent_changed = status.slip_imminent != self.slip_imminent;
+        self.slip_imminent = status.slip_imminent;
         self.unjudged_us = 0;
         if self.chatter.update(t, changed, &self.debounce) {
             status.state = State::Fault(Fault::Chatter);
@@ -233,7 +251,7 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
         if stale {
             status.state = State::Fault(Fault::Stale);
         }
-        self.transition(&status);
+        self.transition(&status, imminent_changed);
         status
     }
 
@@ -338,6 +356,7 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
     fn drop_evidence(&mut self) {
         self.tip.reset();
         self.slip.reset();
+        self.forecast.reset();
         self.unjudged_us = 0;
     }
 
@@ -355,7 +374,7 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
     /// history is held (for `hold_us`).
     fn fault(&mut self, status: Status, dt_us: u32) -> Status {
         self.hold_evidence(dt_us);
-        self.transition(&status);
+        self.transition(&status, false);
         status
     }
 
@@ -406,6 +425,8 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
             utilization: mu_required * self.inv_mu,
             mu_required,
             coupled: is_coupled,
+            time_to_slip: None,
+            slip_imminent: false,
         }
     }
 
@@ -454,8 +475,10 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
         };
     }
 
-    fn transition(&mut self, status: &Status) {
-        if status.state != self.state {
+    /// Queues an event when the state changed or (`imminent_changed`, judged samples only) the
+    /// `slip_imminent` flag did.
+    fn transition(&mut self, status: &Status, imminent_changed: bool) {
+        if status.state != self.state || imminent_changed {
             self.events.push(Event {
                 t: status.t,
                 from: self.state,
@@ -463,6 +486,7 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
                 zmp: status.zmp,
                 utilization: status.utilization,
                 mu_required: status.mu_required,
+                slip_imminent: self.slip_imminent,
             });
             self.state = status.state;
         }

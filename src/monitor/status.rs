@@ -116,6 +116,13 @@ pub struct Status {
     /// outside the sole edge or beyond the limit's range, and `utilization` is the translational
     /// utilization, a lower bound of the coupled one.
     pub coupled: bool,
+    /// Time until `u` reaches 1 at its current trend (s; 0 once there), from the level-and-trend
+    /// filter of `monitor::forecast`; `None` when `u` is not rising or the sample was not judged.
+    pub time_to_slip: Option<f32>,
+    /// `time_to_slip` is within the configured horizon (with the filtered `u` at least
+    /// `ForecastSettings::min_utilization`), or the slip level is raised (`SlipRisk`,
+    /// `Slipping`); `false` for a sample that was not judged.
+    pub slip_imminent: bool,
 }
 
 impl Status {
@@ -132,6 +139,8 @@ impl Status {
             utilization: 0.0,
             mu_required: 0.0,
             coupled: false,
+            time_to_slip: None,
+            slip_imminent: false,
         }
     }
 
@@ -146,6 +155,7 @@ impl Status {
                 self.translational_utilization,
                 self.utilization,
                 self.mu_required,
+                self.time_to_slip.unwrap_or(0.0),
             ]
             .iter()
             .all(|x| x.is_finite())

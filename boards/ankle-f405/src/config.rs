@@ -11,7 +11,7 @@ pub const SYSCLK_HZ: u32 = 168_000_000;
 pub const SPI_HZ: u32 = 8_000_000;
 /// ADS131M06 master clock on CLKIN, from the board's oscillator (Hz).
 pub const ADC_CLKIN_HZ: f32 = 8_192_000.0;
-/// USART2 baud rate to the main controller; a 30-byte status frame takes 0.33 ms.
+/// USART2 baud rate to the main controller; a 34-byte status frame takes 0.37 ms.
 pub const UART_BAUD: u32 = 921_600;
 
 /// PGA gain of all six bridges: ±9.375 mV full scale suits 2 mV/V bridges at 3.3 V.

@@ -1,0 +1,391 @@
+//! Time-to-slip forecast: a critically damped level-and-trend (alpha-beta) filter on the coupled
+//! utilization `u` (Sect. 2.4) of the judged contact samples, and the time until its trend line
+//! reaches `u = 1`.
+//!
+//! The filter is the Euler step of the continuous tracker `L̇ = b + (2/τ)(u − L)`,
+//! `ḃ = (u − L)/τ²` (both poles at `−1/τ`): per judged sample, `Δt` after the previous judged one,
+//!
+//! ```text
+//! x = min(Δt, τ/2)/τ,   p = L + b Δt',   e = u − p,   L ← p + 2x e,   b ← b + (x/τ) e
+//! ```
+//!
+//! with `Δt' = min(Δt, τ/2)`. The gains come from the timestamps, so the estimate does not depend
+//! on the sample rate (to first order in `Δt/τ`); capping the step at `τ/2` keeps the discrete
+//! filter stable (its eigenvalues are 0 and 3/4 there) after a gap. A ramp is tracked without
+//! lag in level or trend once the transient (a few `τ`) has passed. The forecast is
+//! `(1 − L)/b` when `b > 0` (0 once `L ≥ 1`), none when `u` is not rising: a straight line
+//! through the recent trend, not a model of what the leg will do next.
+//!
+//! Samples that cannot be judged (faults, no contact) are neutral: they do not feed the filter,
+//! their time is added to the next judged sample's step, and the monitor restarts the filter
+//! whenever it drops the debounce evidence (a stale gap, `hold_us` without a judged sample, a
+//! reset). The first judged sample of a history sets `L = u`, `b = 0`.
+
+use super::config::ConfigError;
+
+/// Smallest allowed filter time constant (s).
+pub const MIN_TIME_CONSTANT_S: f32 = 1.0e-4;
+/// Largest allowed filter time constant (s).
+pub const MAX_TIME_CONSTANT_S: f32 = 1.0;
+/// Largest allowed forecast horizon (s).
+pub const MAX_HORIZON_S: f32 = 10.0;
+/// Largest forecast reported (s): a trend too flat to reach `u = 1` sooner reads as this.
+pub const MAX_TIME_TO_SLIP_S: f32 = 1.0e6;
+
+/// How the time-to-slip forecast filters `u` and when it raises `slip_imminent`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ForecastSettings {
+    /// Time constant `τ` of the level-and-trend filter (s, [`MIN_TIME_CONSTANT_S`] to
+    /// [`MAX_TIME_CONSTANT_S`]): longer is smoother and slower to see a new trend.
+    pub time_constant_s: f32,
+    /// `slip_imminent` is raised while the forecast time to slip is at most this (s, > 0 and at
+    /// most [`MAX_HORIZON_S`]).
+    pub horizon_s: f32,
+    /// The forecast raises `slip_imminent` only once the filtered `u` is at least this (0 to 1):
+    /// a fast rise that starts far from the limit is not yet a warning.
+    pub min_utilization: f32,
+}
+
+impl Default for ForecastSettings {
+    /// The defaults chosen from the forecast study (`docs/monitor.md`, "Time-to-slip
+    /// forecast"): `τ` = 10 ms, horizon 40 ms, from `u` = 0.5.
+    fn default() -> Self {
+        Self {
+            time_constant_s: 0.010,
+            horizon_s: 0.040,
+            min_utilization: 0.5,
+        }
+    }
+}
+
+impl ForecastSettings {
+    /// Checks the ranges (false for NaN).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let ok = (MIN_TIME_CONSTANT_S..=MAX_TIME_CONSTANT_S).contains(&self.time_constant_s)
+            && self.horizon_s > 0.0
+            && self.horizon_s <= MAX_HORIZON_S
+            && (0.0..=1.0).contains(&self.min_utilization);
+        if ok {
+            Ok(())
+        } else {
+            Err(ConfigError::Forecast)
+        }
+    }
+}
+
+/// The filter state and its constants, prepared for the hot path (times in µs, the trend in
+/// `1/µs`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Forecast {
+    /// Filtered utilization `L`.
+    level: f32,
+    /// Trend `b` (1/µs).
+    trend: f32,
+    /// `2/τ` (1/µs).
+    level_gain: f32,
+    /// `1/τ²` (1/µs²).
+    trend_gain: f32,
+    /// Horizon (µs).
+    horizon_us: f32,
+    /// `min_utilization`.
+    min_level: f32,
+    /// `⌊τ/2⌋` (µs, ≥ 50): the longest step the filter takes.
+    max_step_us: u32,
+    /// `false` until the first judged sample of a history.
+    primed: bool,
+}
+
+/// What the forecast says about one judged sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outlook {
+    /// Time until `u` reaches 1 at its current trend (s), `None` when it is not rising.
+    pub time_to_slip: Option<f32>,
+    /// The forecast is inside the horizon (and the filtered `u` at least `min_utilization`).
+    pub slip_imminent: bool,
+}
+
+impl Forecast {
+    /// A filter with no history for validated `settings`.
+    pub fn new(settings: &ForecastSettings) -> Self {
+        let tau_us = settings.time_constant_s * 1.0e6;
+        Self {
+            level: 0.0,
+            trend: 0.0,
+            level_gain: 2.0 / tau_us,
+            trend_gain: 1.0 / (tau_us * tau_us),
+            horizon_us: settings.horizon_s * 1.0e6,
+            min_level: settings.min_utilization,
+            // τ ≥ 100 µs (validated): at least 50 µs.
+            max_step_us: (tau_us * 0.5) as u32,
+            primed: false,
+        }
+    }
+
+    /// Forgets the history: the next judged sample starts it afresh.
+    pub fn reset(&mut self) {
+        self.primed = false;
+    }
+
+    /// Feeds the judged utilization `u` (finite, ≥ 0) of a sample `dt_us` after the previous
+    /// judged one (any value: capped at `τ/2`) and returns the forecast.
+    #[inline]
+    pub fn update(&mut self, u: f32, dt_us: u32) -> Outlook {
+        if !self.primed {
+            self.primed = true;
+            self.level = u;
+            self.trend = 0.0;
+            return Outlook::default();
+        }
+        let step = if dt_us < self.max_step_us {
+            dt_us
+        } else {
+            self.max_step_us
+        } as f32;
+        let predicted = self.level + self.trend * step;
+        let residual = u - predicted;
+        let level = predicted + self.level_gain * step * residual;
+        let trend = self.trend + self.trend_gain * step * residual;
+        self.level = level;
+        self.trend = trend;
+        // `trend > 0` is false for NaN; the state stays finite for finite input (the filter is
+        // stable), so the quotient is finite or +inf and the clamp keeps it finite.
+        if !(trend > 0.0) {
+            return Outlook::default();
+        }
+        let to_go = 1.0 - level;
+        let slip_imminent = to_go <= self.horizon_us * trend && level >= self.min_level;
+        let us = to_go / trend;
+        let time_to_slip = if us <= 0.0 {
+            0.0
+        } else if us < MAX_TIME_TO_SLIP_S * 1.0e6 {
+            us * 1.0e-6
+        } else {
+            MAX_TIME_TO_SLIP_S
+        };
+        Outlook {
+            time_to_slip: Some(time_to_slip),
+            slip_imminent,
+        }
+    }
+
+    /// The filtered utilization `L`.
+    pub fn level(&self) -> f32 {
+        self.level
+    }
+
+    /// The filtered trend of `u` (1/s).
+    pub fn trend_per_s(&self) -> f32 {
+        self.trend * 1.0e6
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn forecast(tau_s: f32, horizon_s: f32) -> Forecast {
+        let s = ForecastSettings {
+            time_constant_s: tau_s,
+            horizon_s,
+            min_utilization: 0.0,
+        };
+        assert_eq!(s.validate(), Ok(()));
+        Forecast::new(&s)
+    }
+
+    /// Feeds `u(t)` at the sample times `ts` (µs) and returns the last outlook.
+    fn run(f: &mut Forecast, ts: impl Iterator<Item = u32>, u: impl Fn(f64) -> f64) -> Outlook {
+        let mut last = None;
+        let mut out = Outlook::default();
+        for t in ts {
+            let dt = last.map_or(0, |l: u32| t - l);
+            last = Some(t);
+            out = f.update(u(t as f64 * 1e-6) as f32, dt);
+        }
+        out
+    }
+
+    #[test]
+    fn a_ramp_is_forecast_at_its_true_time_to_slip() {
+        // u = 0.2 + 4 t: reaches 1 at t = 0.2 s. After 10 τ the filter has no lag.
+        for dt in [250u32, 500, 1000, 2000] {
+            let mut f = forecast(0.01, 0.05);
+            let end = 120_000;
+            let o = run(&mut f, (0..=end).step_by(dt as usize), |t| 0.2 + 4.0 * t);
+            let want = 0.2 - end as f32 * 1e-6;
+            let got = o.time_to_slip.unwrap();
+            assert!((got - want).abs() < 2e-4, "dt {dt}: {got} vs {want}");
+            assert!(!o.slip_imminent, "80 ms to go, horizon 50 ms");
+            assert!((f.trend_per_s() - 4.0).abs() < 1e-2, "{}", f.trend_per_s());
+            // 40 ms later: 40 ms to go, inside the horizon.
+            let o = run(
+                &mut f,
+                (end + dt..=end + 40_000).step_by(dt as usize),
+                |t| 0.2 + 4.0 * t,
+            );
+            assert!(o.slip_imminent);
+            assert!((o.time_to_slip.unwrap() - 0.04).abs() < 2e-4);
+        }
+    }
+
+    #[test]
+    fn the_estimate_does_not_depend_on_the_sample_rate() {
+        // A smooth rise: the forecasts at 0.5, 1 and 4 kHz agree to a small fraction of τ.
+        let u = |t: f64| 0.3 + 0.3 * (1.0 - libm::cos(20.0 * t));
+        let at = |dt: u32| {
+            let mut f = forecast(0.01, 0.05);
+            run(&mut f, (0..=60_000).step_by(dt as usize), u)
+                .time_to_slip
+                .unwrap()
+        };
+        let (a, b, c) = (at(250), at(1000), at(2000));
+        assert!((a - b).abs() < 1e-3 && (a - c).abs() < 2e-3, "{a} {b} {c}");
+    }
+
+    #[test]
+    fn not_rising_is_none_and_at_the_limit_is_zero() {
+        let mut f = forecast(0.01, 0.05);
+        let o = run(&mut f, (0..100_000).step_by(1000), |_| 0.9);
+        assert_eq!(o, Outlook::default());
+        let o = run(&mut f, (100_000..200_000).step_by(1000), |t| 0.9 - (t - 0.1));
+        assert_eq!(o, Outlook::default());
+        let mut f = forecast(0.01, 0.05);
+        let o = run(&mut f, (0..100_000).step_by(1000), |t| 0.9 + t);
+        assert_eq!(o.time_to_slip, Some(0.0));
+        assert!(o.slip_imminent);
+        // The first sample of a history only primes the filter.
+        let mut f = forecast(0.01, 0.05);
+        assert_eq!(f.update(5.0, 1000), Outlook::default());
+        f.reset();
+        assert_eq!(f.update(0.5, 0), Outlook::default());
+        assert_eq!(f.level(), 0.5);
+    }
+
+    #[test]
+    fn min_utilization_gates_the_flag_not_the_forecast() {
+        let s = ForecastSettings {
+            time_constant_s: 0.01,
+            horizon_s: 0.05,
+            min_utilization: 0.5,
+        };
+        let mut f = Forecast::new(&s);
+        // u = 0.1 + 20 t: 45 ms to go at t = 0, L ≈ 0.3 at t = 10 ms... still below 0.5.
+        let o = run(&mut f, (0..=15_000).step_by(500), |t| 0.1 + 20.0 * t);
+        assert!(o.time_to_slip.unwrap() < 0.05 && !o.slip_imminent, "{o:?}");
+        let o = run(&mut f, (15_500..=25_000).step_by(500), |t| 0.1 + 20.0 * t);
+        assert!(o.slip_imminent, "{o:?} level {}", f.level());
+    }
+
+    #[test]
+    fn a_gap_is_capped_and_the_filter_stays_stable() {
+        // One step of τ/2 or of 71 minutes moves the filter the same.
+        let mut a = forecast(0.01, 0.05);
+        let mut b = a;
+        for f in [&mut a, &mut b] {
+            f.update(0.2, 0);
+            f.update(0.3, 1000);
+        }
+        let oa = a.update(0.6, 5000);
+        let ob = b.update(0.6, u32::MAX);
+        assert_eq!((oa, a), (ob, b));
+        // Alternating extremes at the largest step: bounded, finite.
+        let mut f = forecast(1e-4, 10.0);
+        f.update(0.0, 0);
+        for i in 0..10_000u32 {
+            let u = if i % 2 == 0 { 1.0e33 } else { 0.0 };
+            let o = f.update(u, u32::MAX);
+            assert!(f.level().is_finite() && f.trend.is_finite());
+            assert!(f.level().abs() < 1.0e35, "{}", f.level());
+            if let Some(t) = o.time_to_slip {
+                assert!((0.0..=MAX_TIME_TO_SLIP_S).contains(&t), "{t}");
+            }
+        }
+    }
+
+    /// Property-like sweep: random utilizations (huge and denormal included) and random steps
+    /// (0, 1 µs, wrapped, 2³¹ and beyond) never give NaN, inf or a negative forecast.
+    #[test]
+    fn random_input_never_gives_nan_or_a_bad_forecast() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let us = [
+            0.0, 1e-42, 1e-30, 0.3, 0.999_999, 1.0, 1.000_001, 7.0, 1.0e12, 1.0e33,
+        ];
+        let dts = [0u32, 1, 2, 999, 1000, 50_000, 1 << 31, u32::MAX];
+        for tau in [1e-4f32, 3e-3, 0.01, 0.1, 1.0] {
+            for horizon in [1e-6f32, 0.05, 10.0] {
+                let mut f = forecast(tau, horizon);
+                for _ in 0..20_000 {
+                    let r = next();
+                    let u = if r & 1 == 0 {
+                        us[(r >> 8) as usize % us.len()]
+                    } else {
+                        ((r >> 16) % 2_000_000) as f32 * 1e-6
+                    };
+                    let dt = if r & 2 == 0 {
+                        dts[(r >> 40) as usize % dts.len()]
+                    } else {
+                        (r >> 33) as u32
+                    };
+                    let o = f.update(u, dt);
+                    assert!(f.level.is_finite() && f.trend.is_finite(), "{f:?}");
+                    if let Some(t) = o.time_to_slip {
+                        assert!(t.is_finite() && (0.0..=MAX_TIME_TO_SLIP_S).contains(&t));
+                        // The flag is the horizon test of the same quotient (rounding aside).
+                        if o.slip_imminent {
+                            assert!(t <= horizon * 1.001, "{t} > {horizon}");
+                        } else {
+                            assert!(t >= horizon * 0.999, "{t} < {horizon}");
+                        }
+                    } else {
+                        assert!(!o.slip_imminent);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn settings_are_checked() {
+        assert_eq!(ForecastSettings::default().validate(), Ok(()));
+        let good = ForecastSettings::default();
+        for bad in [
+            ForecastSettings {
+                time_constant_s: 0.0,
+                ..good
+            },
+            ForecastSettings {
+                time_constant_s: f32::NAN,
+                ..good
+            },
+            ForecastSettings {
+                time_constant_s: 2.0,
+                ..good
+            },
+            ForecastSettings {
+                horizon_s: 0.0,
+                ..good
+            },
+            ForecastSettings {
+                horizon_s: f32::INFINITY,
+                ..good
+            },
+            ForecastSettings {
+                min_utilization: -0.1,
+                ..good
+            },
+            ForecastSettings {
+                min_utilization: f32::NAN,
+                ..good
+            },
+        ] {
+            assert_eq!(bad.validate(), Err(ConfigError::Forecast), "{bad:?}");
+        }
+    }
+}
