@@ -142,7 +142,8 @@ fn exact_events<const V: usize>(
     let mut expected = Vec::new();
     for s in samples {
         let status = monitor.update(s);
-        expected.extend(monitor.drain_events());
+        // State transitions only: `slip_imminent` events (`from == to`) are not matched.
+        expected.extend(monitor.drain_events().filter(|e| e.from != e.to));
         on_status(&status);
     }
     assert_eq!(monitor.dropped_events(), 0, "{name}: event queue overflow");

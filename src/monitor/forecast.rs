@@ -219,11 +219,10 @@ mod tests {
             assert!(!o.slip_imminent, "80 ms to go, horizon 50 ms");
             assert!((f.trend_per_s() - 4.0).abs() < 1e-2, "{}", f.trend_per_s());
             // 40 ms later: 40 ms to go, inside the horizon.
-            let o = run(
-                &mut f,
-                (end + dt..=end + 40_000).step_by(dt as usize),
-                |t| 0.2 + 4.0 * t,
-            );
+            // From `end` again: that sample repeats the last one (a step of 0 changes nothing).
+            let o = run(&mut f, (end..=end + 40_000).step_by(dt as usize), |t| {
+                0.2 + 4.0 * t
+            });
             assert!(o.slip_imminent);
             assert!((o.time_to_slip.unwrap() - 0.04).abs() < 2e-4);
         }
@@ -231,7 +230,8 @@ mod tests {
 
     #[test]
     fn the_estimate_does_not_depend_on_the_sample_rate() {
-        // A smooth rise: the forecasts at 0.5, 1 and 4 kHz agree to a small fraction of τ.
+        // A smooth rise, forecast about 120 ms ahead: at 0.5, 1 and 4 kHz (`Δt/τ` from 0.025
+        // to 0.2) the forecasts agree within 1 % and 2.5 % (the Euler step's first-order error).
         let u = |t: f64| 0.3 + 0.3 * (1.0 - libm::cos(20.0 * t));
         let at = |dt: u32| {
             let mut f = forecast(0.01, 0.05);
@@ -240,7 +240,7 @@ mod tests {
                 .unwrap()
         };
         let (a, b, c) = (at(250), at(1000), at(2000));
-        assert!((a - b).abs() < 1e-3 && (a - c).abs() < 2e-3, "{a} {b} {c}");
+        assert!((a - b).abs() < 0.01 * a && (a - c).abs() < 0.025 * a, "{a} {b} {c}");
     }
 
     #[test]
@@ -251,7 +251,7 @@ mod tests {
         let o = run(&mut f, (100_000..200_000).step_by(1000), |t| 0.9 - (t - 0.1));
         assert_eq!(o, Outlook::default());
         let mut f = forecast(0.01, 0.05);
-        let o = run(&mut f, (0..100_000).step_by(1000), |t| 0.9 + t);
+        let o = run(&mut f, (0..100_000).step_by(1000), |t| 0.95 + t);
         assert_eq!(o.time_to_slip, Some(0.0));
         assert!(o.slip_imminent);
         // The first sample of a history only primes the filter.
@@ -265,16 +265,19 @@ mod tests {
     #[test]
     fn min_utilization_gates_the_flag_not_the_forecast() {
         let s = ForecastSettings {
-            time_constant_s: 0.01,
+            time_constant_s: 0.002,
             horizon_s: 0.05,
             min_utilization: 0.5,
         };
         let mut f = Forecast::new(&s);
-        // u = 0.1 + 20 t: 45 ms to go at t = 0, L ≈ 0.3 at t = 10 ms... still below 0.5.
+        // u = 0.1 + 20 t (τ = 2 ms: the trend is settled after 15 ms): at 15 ms u = 0.4 and
+        // 30 ms to go, inside the horizon but below 0.5; at 25 ms u = 0.6, 20 ms to go.
         let o = run(&mut f, (0..=15_000).step_by(500), |t| 0.1 + 20.0 * t);
-        assert!(o.time_to_slip.unwrap() < 0.05 && !o.slip_imminent, "{o:?}");
-        let o = run(&mut f, (15_500..=25_000).step_by(500), |t| 0.1 + 20.0 * t);
-        assert!(o.slip_imminent, "{o:?} level {}", f.level());
+        assert!((o.time_to_slip.unwrap() - 0.030).abs() < 5e-4, "{o:?}");
+        assert!(!o.slip_imminent);
+        let o = run(&mut f, (15_000..=25_000).step_by(500), |t| 0.1 + 20.0 * t);
+        assert!((o.time_to_slip.unwrap() - 0.020).abs() < 5e-4, "{o:?}");
+        assert!(o.slip_imminent);
     }
 
     #[test]

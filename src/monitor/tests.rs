@@ -65,8 +65,12 @@ fn at_zmp(t: u32, fz: f32, p: [f32; 2], f: [f32; 2], mz: f32) -> Sample {
     ground(t, [f[0], f[1], fz], [p[1] * fz, -p[0] * fz, mz])
 }
 
+/// The queued state transitions (`slip_imminent`-only events, `from == to`, left out).
 fn states(m: &mut Monitor<impl SlipLimit, 8>) -> heapless::Vec<(State, State), 8> {
-    m.drain_events().map(|e| (e.from, e.to)).collect()
+    m.drain_events()
+        .filter(|e| e.from != e.to)
+        .map(|e| (e.from, e.to))
+        .collect()
 }
 
 #[test]
@@ -542,8 +546,7 @@ fn chatter_is_a_persistent_fault_and_the_evidence_survives_it() {
         }
         // The slip evidence gathered during the chatter gives the verdict at once.
         assert_eq!(m.update(load(43 * MS, 100.0)).state, after);
-        let events: heapless::Vec<(State, State), 8> =
-            m.drain_events().map(|e| (e.from, e.to)).collect();
+        let events = states(&mut m);
         let chatter = State::Fault(Fault::Chatter);
         assert_eq!(
             events[events.len() - 2..],
@@ -570,4 +573,65 @@ fn config_errors_name_the_field() {
     for (e, field) in cases {
         assert!(e.to_string().contains(field), "{e}");
     }
+}
+
+/// A push rising at 10/s from `u = 0.2` on a centred load (exact `u` of the ellipsoid: the
+/// translational share): the forecast sees it coming before `SlipRisk`, its flag events are
+/// queued with `from == to`, a NaN sample in the rise is neutral and a stale gap restarts it.
+#[test]
+fn slip_imminent_rises_before_slip_risk_and_faults_are_neutral() {
+    let mut c = config(Ellipsoid { r: R });
+    c.forecast.time_constant_s = 0.005;
+    c.forecast.horizon_s = 0.05;
+    c.forecast.min_utilization = 0.3;
+    let mut m: Monitor<Ellipsoid> = Monitor::new(c).unwrap();
+    let fz = 200.0;
+    let push = |ms: u32| {
+        let u = 0.2 + 0.01 * ms as f32;
+        at_zmp(ms * MS, fz, [0.0; 2], [u * MU * fz, 0.0], 0.0)
+    };
+    let mut first_imminent = None;
+    let mut first_risk = None;
+    for ms in 0..70 {
+        let s = if ms == 40 {
+            let mut bad = push(ms);
+            bad.wrench.force[0] = f32::NAN;
+            let s = m.update(bad);
+            assert_eq!((s.time_to_slip, s.slip_imminent), (None, false));
+            s
+        } else {
+            m.update(push(ms))
+        };
+        if s.slip_imminent {
+            first_imminent.get_or_insert(ms);
+        }
+        if s.state == State::SlipRisk {
+            first_risk.get_or_insert(ms);
+        }
+        // Once the trend has settled (5 τ), the forecast is the true time to u = 1 (at 80 ms).
+        if (30..70).contains(&ms) && ms != 40 {
+            let want = (80 - ms) as f32 * 1e-3;
+            let got = s.time_to_slip.unwrap();
+            assert!((got - want).abs() < 1.5e-3, "{ms} ms: {got} vs {want}");
+        }
+    }
+    // 50 ms ahead (u = 0.5 at 30 ms; the trend settles over a few τ), SlipRisk at u = 0.8
+    // (60 ms) + 2 ms debounce.
+    let (imminent, risk) = (first_imminent.unwrap(), first_risk.unwrap());
+    assert!((29..=33).contains(&imminent) && risk >= 62, "{imminent} {risk}");
+    let events: heapless::Vec<Event, 8> = m.drain_events().collect();
+    let flag: heapless::Vec<(u32, bool), 8> = events
+        .iter()
+        .filter(|e| e.from == e.to)
+        .map(|e| (e.t, e.slip_imminent))
+        .collect();
+    // One rise; the NaN sample at 40 ms neither lowers nor raises it.
+    assert_eq!(&flag[..], &[(imminent * MS, true)], "{events:?}");
+    assert!(events.iter().all(|e| e.slip_imminent || e.t < imminent * MS));
+    // A stale gap restarts the filter: its first sample has no forecast, the flag falls.
+    let s = m.update(push(200));
+    assert_eq!((s.state, s.time_to_slip), (State::Fault(Fault::Stale), None));
+    assert!(!s.slip_imminent);
+    let e = m.pop_event().unwrap();
+    assert_eq!((e.to, e.slip_imminent), (State::Fault(Fault::Stale), false));
 }

@@ -183,6 +183,10 @@ where
         let Some(sample) = trace.sample(i) else { break };
         let _: Status = monitor.update_out_of_line(sample);
         while let Some(e) = monitor.pop_event() {
+            // A `slip_imminent` change without a state change: not part of the match rule.
+            if e.from == e.to {
+                continue;
+            }
             log_event(trace, &e);
             checker.check(&e);
             match e.to {
