@@ -30,14 +30,14 @@
 /**
  * Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
  */
-#define SOLEGUARD_MONITOR_SIZE 708
+#define SOLEGUARD_MONITOR_SIZE 740
 #endif
 
 #if defined(SOLEGUARD_POINTER_64)
 /**
  * Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
  */
-#define SOLEGUARD_MONITOR_SIZE 736
+#define SOLEGUARD_MONITOR_SIZE 768
 #endif
 
 #if defined(SOLEGUARD_POINTER_32)
@@ -58,6 +58,11 @@
  * Most vertices of a polygon sole (`SoleguardConfig::sole_vertices`).
  */
 #define SOLEGUARD_MAX_VERTICES 16
+
+/**
+ * `SoleguardStatus::time_to_slip_s` when there is no forecast.
+ */
+#define SOLEGUARD_NO_FORECAST -1.0
 
 /**
  * What a `soleguard_*` call did. `0` is success; negative values are errors (no output
@@ -199,6 +204,10 @@ enum SoleguardConfigError
    * The sole frame's origin is not strictly inside the polygon.
    */
   SOLEGUARD_CONFIG_ERROR_POLYGON_ORIGIN_OUTSIDE = 19,
+  /**
+   * The forecast's time constant, horizon or minimum utilization is out of range.
+   */
+  SOLEGUARD_CONFIG_ERROR_FORECAST = 20,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -495,6 +504,25 @@ typedef struct SoleguardSensorLimits {
 } SoleguardSensorLimits;
 
 /**
+ * The time-to-slip forecast: a level-and-trend filter on `u` with time constant
+ * `time_constant_s`, and the horizon within which it raises `slip_imminent`.
+ */
+typedef struct SoleguardForecast {
+  /**
+   * Filter time constant (s, 0.0001 to 1).
+   */
+  float time_constant_s;
+  /**
+   * `slip_imminent` while the forecast time to slip is at most this (s, > 0, at most 10).
+   */
+  float horizon_s;
+  /**
+   * The forecast raises `slip_imminent` only from this filtered `u` on (0 to 1).
+   */
+  float min_utilization;
+} SoleguardForecast;
+
+/**
  * Everything `soleguard_monitor_init` needs. Start from `soleguard_config_default`, then set
  * the sole, `mu` and the mounting.
  */
@@ -543,6 +571,10 @@ typedef struct SoleguardConfig {
    * What the sensor can measure, and how often it must report.
    */
   struct SoleguardSensorLimits sensor;
+  /**
+   * The time-to-slip forecast.
+   */
+  struct SoleguardForecast forecast;
 } SoleguardConfig;
 
 /**
@@ -634,10 +666,21 @@ typedef struct SoleguardStatus {
    * utilization (ZMP on or beyond the edge, or outside the table's range).
    */
   uint8_t coupled;
+  /**
+   * 1 when the forecast time to slip is within the horizon or the slip level is raised
+   * (`SLIP_RISK`, `SLIPPING`); 0 otherwise and for a sample that was not judged.
+   */
+  uint8_t slip_imminent;
+  /**
+   * Time until `u` reaches 1 at its current trend (s, 0 once there);
+   * `SOLEGUARD_NO_FORECAST` (-1) when `u` is not rising or the sample was not judged.
+   */
+  float time_to_slip_s;
 } SoleguardStatus;
 
 /**
- * One change of the debounced state.
+ * One change of the debounced state (`from != to`), or a slip warning (`from == to`): the
+ * sample at `t_us` raised `slip_imminent`.
  */
 typedef struct SoleguardEvent {
   /**

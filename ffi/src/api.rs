@@ -26,13 +26,13 @@ pub const SOLEGUARD_EVENT_CAPACITY: usize = 8;
 
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
 #[cfg(target_pointer_width = "32")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 708;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 740;
 /// Alignment (bytes) the monitor's storage needs (32-bit targets).
 #[cfg(target_pointer_width = "32")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 4;
 /// Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
 #[cfg(target_pointer_width = "64")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 736;
+pub const SOLEGUARD_MONITOR_SIZE: usize = 768;
 /// Alignment (bytes) the monitor's storage needs (64-bit targets).
 #[cfg(target_pointer_width = "64")]
 pub const SOLEGUARD_MONITOR_ALIGN: usize = 8;
@@ -410,7 +410,6 @@ mod tests {
             zmp: [0.0; 2],
             utilization: 0.0,
             mu_required: 0.0,
-            slip_imminent: false,
         })
     }
 

@@ -623,7 +623,8 @@ impl From<&Status> for SoleguardStatus {
     }
 }
 
-/// One change of the debounced state, or of `slip_imminent` (then `from` equals `to`).
+/// One change of the debounced state (`from != to`), or a slip warning (`from == to`): the
+/// sample at `t_us` raised `slip_imminent`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SoleguardEvent {
@@ -639,9 +640,6 @@ pub struct SoleguardEvent {
     pub utilization: f32,
     /// Friction coefficient required by that sample.
     pub mu_required: f32,
-    /// `slip_imminent` of the last judged sample (this one, or the one before a fault or
-    /// no-contact sample), 0 or 1.
-    pub slip_imminent: u8,
 }
 
 impl From<&Event> for SoleguardEvent {
@@ -653,7 +651,6 @@ impl From<&Event> for SoleguardEvent {
             zmp: e.zmp,
             utilization: e.utilization,
             mu_required: e.mu_required,
-            slip_imminent: u8::from(e.slip_imminent),
         }
     }
 }

@@ -26,8 +26,9 @@ fn monitor_and_status_fit_the_budget() {
     let polygon = size_of::<soleguard::PolygonMonitor<LimitTable<'static>>>();
     println!("size_of: PolygonMonitor<LimitTable> = {polygon} B (16 vertices)");
     assert!(polygon <= firmware + 12 * soleguard::model::sole::MAX_VERTICES);
+    // 59 B of measurements and state, the forecast's `Option<f32>` (8 B) and flag: 68 B.
     assert!(
-        size_of::<Status>() <= 64,
+        size_of::<Status>() <= 68,
         "Status is {} B",
         size_of::<Status>()
     );

@@ -1,4 +1,4 @@
-//! State transitions and changes of the `slip_imminent` flag as timestamped events in a
+//! State transitions and slip warnings (rises of `slip_imminent`) as timestamped events in a
 //! fixed-capacity queue the firmware drains; when it is full the oldest event is dropped and
 //! counted, never silently lost.
 
@@ -6,8 +6,9 @@ use heapless::Deque;
 
 use super::status::State;
 
-/// One change of the debounced state or of the `slip_imminent` flag of the judged samples
-/// (`from == to` when only the flag changed).
+/// One change of the debounced state (`from != to`), or a slip warning (`from == to`): the
+/// judged sample at `t` raised `slip_imminent` (its fall is not queued; `Status` carries the
+/// flag per sample).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Event {
@@ -23,9 +24,6 @@ pub struct Event {
     pub utilization: f32,
     /// Friction coefficient required by that sample.
     pub mu_required: f32,
-    /// The `slip_imminent` flag of the last judged sample, this one or (for a fault or
-    /// no-contact sample) the one before.
-    pub slip_imminent: bool,
 }
 
 /// A queue of at most `N ≥ 1` events (checked at compile time); overflow drops the oldest and counts it.
@@ -93,7 +91,6 @@ mod tests {
             zmp: [0.0; 2],
             utilization: 0.0,
             mu_required: 0.0,
-            slip_imminent: false,
         }
     }
 

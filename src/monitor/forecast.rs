@@ -6,10 +6,10 @@
 //! `ḃ = (u − L)/τ²` (both poles at `−1/τ`): per judged sample, `Δt` after the previous judged one,
 //!
 //! ```text
-//! x = min(Δt, τ/2)/τ,   p = L + b Δt',   e = u − p,   L ← p + 2x e,   b ← b + (x/τ) e
+//! x = min(Δt/τ, 1/2),   p = L + c x,   e = u − p,   L ← p + 2x e,   c ← c + x e
 //! ```
 //!
-//! with `Δt' = min(Δt, τ/2)`. The gains come from the timestamps, so the estimate does not depend
+//! with the trend kept per time constant, `c = τ b`. The gains come from the timestamps, so the estimate does not depend
 //! on the sample rate (to first order in `Δt/τ`); capping the step at `τ/2` keeps the discrete
 //! filter stable (its eigenvalues are 0 and 3/4 there) after a gap. A ramp is tracked without
 //! lag in level or trend once the transient (a few `τ`) has passed. The forecast is
@@ -74,27 +74,29 @@ impl ForecastSettings {
     }
 }
 
-/// The filter state and its constants, prepared for the hot path (times in µs, the trend in
-/// `1/µs`).
+/// The filter state and its constants, prepared for the hot path: the step `x` and the trend
+/// `c = τ b` are in units of `τ`, so the update needs one multiply for `x` and no division.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Forecast {
     /// Filtered utilization `L`.
     level: f32,
-    /// Trend `b` (1/µs).
+    /// Trend per time constant, `c = τ b`.
     trend: f32,
-    /// `2/τ` (1/µs).
-    level_gain: f32,
-    /// `1/τ²` (1/µs²).
-    trend_gain: f32,
-    /// Horizon (µs).
-    horizon_us: f32,
+    /// `1/τ` (1/µs).
+    inv_tau_us: f32,
+    /// Horizon over time constant, `H/τ`.
+    horizon: f32,
     /// `min_utilization`.
     min_level: f32,
-    /// `⌊τ/2⌋` (µs, ≥ 50): the longest step the filter takes.
-    max_step_us: u32,
-    /// `false` until the first judged sample of a history.
-    primed: bool,
+    /// [`PRIMED`]: a judged sample started the history; [`RAISED`]: the monitor's
+    /// `slip_imminent` of the last judged sample.
+    flags: u8,
 }
+
+/// [`Forecast::flags`]: the history has started.
+const PRIMED: u8 = 1;
+/// [`Forecast::flags`]: `slip_imminent` was raised on the last judged sample.
+const RAISED: u8 = 2;
 
 /// What the forecast says about one judged sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -108,54 +110,57 @@ pub struct Outlook {
 impl Forecast {
     /// A filter with no history for validated `settings`.
     pub fn new(settings: &ForecastSettings) -> Self {
-        let tau_us = settings.time_constant_s * 1.0e6;
         Self {
             level: 0.0,
             trend: 0.0,
-            level_gain: 2.0 / tau_us,
-            trend_gain: 1.0 / (tau_us * tau_us),
-            horizon_us: settings.horizon_s * 1.0e6,
+            inv_tau_us: 1.0e-6 / settings.time_constant_s,
+            horizon: settings.horizon_s / settings.time_constant_s,
             min_level: settings.min_utilization,
-            // τ ≥ 100 µs (validated): at least 50 µs.
-            max_step_us: (tau_us * 0.5) as u32,
-            primed: false,
+            flags: 0,
         }
     }
 
-    /// Forgets the history: the next judged sample starts it afresh.
+    /// Forgets the history: the next judged sample starts it afresh (the last flag is kept, so
+    /// a flag that rises again is a new warning only if it fell in between).
     pub fn reset(&mut self) {
-        self.primed = false;
+        self.flags &= !PRIMED;
+    }
+
+    /// Records the monitor's `slip_imminent` of a judged sample; `true` when it rose.
+    #[inline]
+    pub fn record(&mut self, slip_imminent: bool) -> bool {
+        let was = self.flags & RAISED != 0;
+        self.flags = (self.flags & !RAISED) | if slip_imminent { RAISED } else { 0 };
+        slip_imminent & !was
     }
 
     /// Feeds the judged utilization `u` (finite, ≥ 0) of a sample `dt_us` after the previous
-    /// judged one (any value: capped at `τ/2`) and returns the forecast.
+    /// judged one (any value: the step is capped at `τ/2`) and returns the forecast.
     #[inline]
     pub fn update(&mut self, u: f32, dt_us: u32) -> Outlook {
-        if !self.primed {
-            self.primed = true;
+        if self.flags & PRIMED == 0 {
+            self.flags |= PRIMED;
             self.level = u;
             self.trend = 0.0;
             return Outlook::default();
         }
-        let step = if dt_us < self.max_step_us {
-            dt_us
-        } else {
-            self.max_step_us
-        } as f32;
-        let predicted = self.level + self.trend * step;
+        let x = dt_us as f32 * self.inv_tau_us;
+        let x = if x < 0.5 { x } else { 0.5 };
+        let predicted = self.level + self.trend * x;
         let residual = u - predicted;
-        let level = predicted + self.level_gain * step * residual;
-        let trend = self.trend + self.trend_gain * step * residual;
+        let level = predicted + (x + x) * residual;
+        let trend = self.trend + x * residual;
         self.level = level;
         self.trend = trend;
-        // `trend > 0` is false for NaN; the state stays finite for finite input (the filter is
+        // `trend > 0` is false for NaN; for finite input the state stays finite (the filter is
         // stable), so the quotient is finite or +inf and the clamp keeps it finite.
         if !(trend > 0.0) {
             return Outlook::default();
         }
         let to_go = 1.0 - level;
-        let slip_imminent = to_go <= self.horizon_us * trend && level >= self.min_level;
-        let us = to_go / trend;
+        let slip_imminent = to_go <= self.horizon * trend && level >= self.min_level;
+        // `trend · (1/τ)` is the trend per µs.
+        let us = to_go / (trend * self.inv_tau_us);
         let time_to_slip = if us <= 0.0 {
             0.0
         } else if us < MAX_TIME_TO_SLIP_S * 1.0e6 {
@@ -176,7 +181,7 @@ impl Forecast {
 
     /// The filtered trend of `u` (1/s).
     pub fn trend_per_s(&self) -> f32 {
-        self.trend * 1.0e6
+        self.trend * self.inv_tau_us * 1.0e6
     }
 }
 
@@ -282,14 +287,14 @@ mod tests {
 
     #[test]
     fn a_gap_is_capped_and_the_filter_stays_stable() {
-        // One step of τ/2 or of 71 minutes moves the filter the same.
+        // One step beyond τ/2 or of 71 minutes moves the filter the same (by τ/2).
         let mut a = forecast(0.01, 0.05);
         let mut b = a;
         for f in [&mut a, &mut b] {
             f.update(0.2, 0);
             f.update(0.3, 1000);
         }
-        let oa = a.update(0.6, 5000);
+        let oa = a.update(0.6, 6000);
         let ob = b.update(0.6, u32::MAX);
         assert_eq!((oa, a), (ob, b));
         // Alternating extremes at the largest step: bounded, finite.

@@ -84,10 +84,8 @@ pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY, const V: usize = 
     tip: Debounced,
     slip: Debounced,
     slip_kind: SlipKind,
-    /// Time-to-slip filter on the judged samples' `u`.
+    /// Time-to-slip filter on the judged samples' `u`, with their last `slip_imminent`.
     forecast: Forecast,
-    /// `slip_imminent` of the last judged sample.
-    slip_imminent: bool,
     state: State,
     events: EventQueue<Q>,
 }
@@ -140,7 +138,6 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
             slip: Debounced::default(),
             slip_kind: SlipKind::Coupled,
             forecast: Forecast::new(&config.forecast),
-            slip_imminent: false,
             state: State::NoContact,
             events: EventQueue::new(),
             limit: config.limit,
@@ -242,8 +239,7 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
         status.time_to_slip = outlook.time_to_slip;
         // A raised slip level (`SlipRisk`, `Slipping`) is imminent too: never later than it.
         status.slip_imminent = outlook.slip_imminent | (self.slip.level() != 0);
-        let imminent_changed = status.slip_imminent != self.slip_imminent;
-        self.slip_imminent = status.slip_imminent;
+        let warned = self.forecast.record(status.slip_imminent);
         self.unjudged_us = 0;
         if self.chatter.update(t, changed, &self.debounce) {
             status.state = State::Fault(Fault::Chatter);
@@ -251,7 +247,7 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
         if stale {
             status.state = State::Fault(Fault::Stale);
         }
-        self.transition(&status, imminent_changed);
+        self.transition(&status, warned);
         status
     }
 
@@ -475,21 +471,28 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
         };
     }
 
-    /// Queues an event when the state changed or (`imminent_changed`, judged samples only) the
-    /// `slip_imminent` flag did.
-    fn transition(&mut self, status: &Status, imminent_changed: bool) {
-        if status.state != self.state || imminent_changed {
-            self.events.push(Event {
-                t: status.t,
-                from: self.state,
-                to: status.state,
-                zmp: status.zmp,
-                utilization: status.utilization,
-                mu_required: status.mu_required,
-                slip_imminent: self.slip_imminent,
-            });
+    /// Queues an event when the state changed, and a slip warning (`from == to`) when `warned`
+    /// (a judged sample raised `slip_imminent`).
+    fn transition(&mut self, status: &Status, warned: bool) {
+        if status.state != self.state {
+            self.push_event(status);
             self.state = status.state;
         }
+        if warned {
+            self.push_event(status);
+        }
+    }
+
+    /// Queues the event of `status` from the current state.
+    fn push_event(&mut self, status: &Status) {
+        self.events.push(Event {
+            t: status.t,
+            from: self.state,
+            to: status.state,
+            zmp: status.zmp,
+            utilization: status.utilization,
+            mu_required: status.mu_required,
+        });
     }
 }
 

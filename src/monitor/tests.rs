@@ -620,18 +620,17 @@ fn slip_imminent_rises_before_slip_risk_and_faults_are_neutral() {
     let (imminent, risk) = (first_imminent.unwrap(), first_risk.unwrap());
     assert!((29..=33).contains(&imminent) && risk >= 62, "{imminent} {risk}");
     let events: heapless::Vec<Event, 8> = m.drain_events().collect();
-    let flag: heapless::Vec<(u32, bool), 8> = events
+    let warnings: heapless::Vec<(u32, State), 8> = events
         .iter()
         .filter(|e| e.from == e.to)
-        .map(|e| (e.t, e.slip_imminent))
+        .map(|e| (e.t, e.to))
         .collect();
-    // One rise; the NaN sample at 40 ms neither lowers nor raises it.
-    assert_eq!(&flag[..], &[(imminent * MS, true)], "{events:?}");
-    assert!(events.iter().all(|e| e.slip_imminent || e.t < imminent * MS));
-    // A stale gap restarts the filter: its first sample has no forecast, the flag falls.
+    // One warning: the NaN sample at 40 ms neither lowers the flag nor raises it again.
+    assert_eq!(&warnings[..], &[(imminent * MS, State::Stable)], "{events:?}");
+    // A stale gap restarts the filter: its first sample has no forecast and no flag; the flag
+    // rising again later is a new warning.
     let s = m.update(push(200));
     assert_eq!((s.state, s.time_to_slip), (State::Fault(Fault::Stale), None));
     assert!(!s.slip_imminent);
-    let e = m.pop_event().unwrap();
-    assert_eq!((e.to, e.slip_imminent), (State::Fault(Fault::Stale), false));
+    assert_eq!(states(&mut m)[..], [(State::SlipRisk, State::Fault(Fault::Stale))]);
 }
