@@ -13,7 +13,9 @@ use crate::trace::TraceSample;
 use crate::tracegen::Rng;
 use serde::Serialize;
 use soleguard::monitor::ForecastSettings;
-use soleguard::{Config, LimitTable, Monitor, Mounting, PolygonMonitor, Sample, Sole, State, Status, Wrench};
+use soleguard::{
+    Config, LimitTable, Monitor, Mounting, PolygonMonitor, Sample, Sole, State, Status, Wrench,
+};
 
 /// Exact slipping samples closer than this (s) belong to one slip: a later onset needs this long
 /// without an exact slip before it.
@@ -60,10 +62,7 @@ pub fn at_slip_risk(status: &Status) -> bool {
 /// that no exact slip followed within `horizon_s` of the rise (or while the warning stood).
 pub fn leads(stream: &[(f64, Status, ExactState)], horizon_s: f64) -> LeadReport {
     let t: Vec<f64> = stream.iter().map(|s| s.0).collect();
-    let slip: Vec<bool> = stream
-        .iter()
-        .map(|s| s.2 == ExactState::Slipping)
-        .collect();
+    let slip: Vec<bool> = stream.iter().map(|s| s.2 == ExactState::Slipping).collect();
     let imminent: Vec<bool> = stream.iter().map(|s| s.1.slip_imminent).collect();
     let risk: Vec<bool> = stream.iter().map(|s| at_slip_risk(&s.1)).collect();
 
@@ -236,7 +235,9 @@ impl RampCase {
 /// The generated set: slip ramps over 30–500 ms and plateaus at 0.7–0.95 over the same rise
 /// times, each at noise 0.2, 0.5 and 1 % of `Fz`, at 1 and 2 kHz, two seeds each.
 pub fn ramp_set(seed: u64) -> Vec<RampCase> {
-    let durations = [0.030, 0.045, 0.060, 0.080, 0.100, 0.130, 0.180, 0.250, 0.350, 0.500];
+    let durations = [
+        0.030, 0.045, 0.060, 0.080, 0.100, 0.130, 0.180, 0.250, 0.350, 0.500,
+    ];
     let plateaus = [0.70, 0.75, 0.80, 0.85, 0.90, 0.95];
     let mut kinds = vec![RampKind::Slip];
     kinds.extend(plateaus.iter().map(|&p| RampKind::Plateau(p)));
@@ -290,7 +291,10 @@ pub fn recording(name: &str, samples: &[TraceSample], options: ReplayOptions) ->
     let (mounting, readings) = match options.frame {
         InputFrame::Sensor(m) => (
             soleguard_logs::mounting::mounting_f32(&m),
-            samples.iter().map(|s| (s.t, f32_wrench(&s.wrench))).collect(),
+            samples
+                .iter()
+                .map(|s| (s.t, f32_wrench(&s.wrench)))
+                .collect(),
         ),
         InputFrame::Ground { .. } => (
             Mounting::aligned(0.0),

@@ -245,7 +245,10 @@ mod tests {
                 .unwrap()
         };
         let (a, b, c) = (at(250), at(1000), at(2000));
-        assert!((a - b).abs() < 0.01 * a && (a - c).abs() < 0.025 * a, "{a} {b} {c}");
+        assert!(
+            (a - b).abs() < 0.01 * a && (a - c).abs() < 0.025 * a,
+            "{a} {b} {c}"
+        );
     }
 
     #[test]
@@ -253,7 +256,9 @@ mod tests {
         let mut f = forecast(0.01, 0.05);
         let o = run(&mut f, (0..100_000).step_by(1000), |_| 0.9);
         assert_eq!(o, Outlook::default());
-        let o = run(&mut f, (100_000..200_000).step_by(1000), |t| 0.9 - (t - 0.1));
+        let o = run(&mut f, (100_000..200_000).step_by(1000), |t| {
+            0.9 - (t - 0.1)
+        });
         assert_eq!(o, Outlook::default());
         let mut f = forecast(0.01, 0.05);
         let o = run(&mut f, (0..100_000).step_by(1000), |t| 0.95 + t);

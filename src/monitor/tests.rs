@@ -618,7 +618,10 @@ fn slip_imminent_rises_before_slip_risk_and_faults_are_neutral() {
     // 50 ms ahead (u = 0.5 at 30 ms; the trend settles over a few τ), SlipRisk at u = 0.8
     // (60 ms) + 2 ms debounce.
     let (imminent, risk) = (first_imminent.unwrap(), first_risk.unwrap());
-    assert!((29..=33).contains(&imminent) && risk >= 62, "{imminent} {risk}");
+    assert!(
+        (29..=33).contains(&imminent) && risk >= 62,
+        "{imminent} {risk}"
+    );
     let events: heapless::Vec<Event, 8> = m.drain_events().collect();
     let warnings: heapless::Vec<(u32, State), 8> = events
         .iter()
@@ -626,11 +629,21 @@ fn slip_imminent_rises_before_slip_risk_and_faults_are_neutral() {
         .map(|e| (e.t, e.to))
         .collect();
     // One warning: the NaN sample at 40 ms neither lowers the flag nor raises it again.
-    assert_eq!(&warnings[..], &[(imminent * MS, State::Stable)], "{events:?}");
+    assert_eq!(
+        &warnings[..],
+        &[(imminent * MS, State::Stable)],
+        "{events:?}"
+    );
     // A stale gap restarts the filter: its first sample has no forecast and no flag; the flag
     // rising again later is a new warning.
     let s = m.update(push(200));
-    assert_eq!((s.state, s.time_to_slip), (State::Fault(Fault::Stale), None));
+    assert_eq!(
+        (s.state, s.time_to_slip),
+        (State::Fault(Fault::Stale), None)
+    );
     assert!(!s.slip_imminent);
-    assert_eq!(states(&mut m)[..], [(State::SlipRisk, State::Fault(Fault::Stale))]);
+    assert_eq!(
+        states(&mut m)[..],
+        [(State::SlipRisk, State::Fault(Fault::Stale))]
+    );
 }

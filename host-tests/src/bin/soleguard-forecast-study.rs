@@ -153,7 +153,10 @@ fn study(a: &Args) -> Result<(), String> {
                     "| {tau} | {h} | {min_u} | {} | {} | {} | {} | {} / {} | {} / {} | {}, {}, \
                      {} / {} | {}, {}, {} / {} |",
                     row.fast.lead_text(),
-                    match (median(&row.fast.imminent_leads), median(&row.fast.risk_leads)) {
+                    match (
+                        median(&row.fast.imminent_leads),
+                        median(&row.fast.risk_leads)
+                    ) {
                         (Some(x), Some(y)) if y > 0.0 => format!("{:.2}", x / y),
                         _ => "–".into(),
                     },
