@@ -134,6 +134,9 @@ fn random_config(rng: &mut Rng, k: usize) -> Config<Unreliable> {
         leave_us: 1 + (rng.next() % 6000) as u32,
         hold_us: 1 + (rng.next() % 30_000) as u32,
     };
+    c.forecast.time_constant_s = rng.range(2.0e-4, 0.05);
+    c.forecast.horizon_s = rng.range(1.0e-3, 0.2);
+    c.forecast.min_utilization = rng.range(0.0, 1.0);
     // Extreme-but-valid corners of the config ranges in one of the monitors.
     if k == 3 {
         c.contact.fz_leave = soleguard::monitor::config::MIN_FZ_LEAVE;
@@ -217,6 +220,7 @@ fn the_shipped_tables_on_the_monitor_path_never_panic_nor_produce_nan() {
             slip: r.slip,
             debounce: r.debounce,
             sensor: r.sensor,
+            forecast: r.forecast,
         };
         (Monitor::new(c).expect("valid config"), c)
     })

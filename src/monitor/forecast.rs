@@ -152,9 +152,9 @@ impl Forecast {
         let trend = self.trend + x * residual;
         self.level = level;
         self.trend = trend;
-        // `trend > 0` is false for NaN; for finite input the state stays finite (the filter is
-        // stable), so the quotient is finite or +inf and the clamp keeps it finite.
-        if !(trend > 0.0) {
+        // For finite input the state stays finite (the filter is stable), so the quotient below
+        // is finite or +inf and the clamp keeps it finite; NaN is excluded all the same.
+        if trend.is_nan() || trend <= 0.0 {
             return Outlook::default();
         }
         let to_go = 1.0 - level;
