@@ -237,6 +237,7 @@ fn fuzz<L: SlipLimit + Copy>(
 ) {
     let mut times = vec![0u32; monitors.len()];
     let (mut faults, mut contact, mut transitions, mut popped) = (0usize, 0usize, 0u64, 0u64);
+    let mut warnings = 0u64;
     let mut histogram = [0usize; 7];
     let mut previous: Vec<State> = vec![State::NoContact; monitors.len()];
 
@@ -294,19 +295,33 @@ fn fuzz<L: SlipLimit + Copy>(
         }] += 1;
         contact += status.state.in_contact() as usize;
         if rng.chance(0.3) {
-            popped += monitor.drain_events().count() as u64;
+            // State transitions (slip warnings, `from == to`, are counted apart).
+            for e in monitor.drain_events() {
+                if e.from == e.to {
+                    warnings += 1;
+                } else {
+                    popped += 1;
+                }
+            }
         }
     }
     let mut dropped = 0u64;
     for (monitor, _) in &mut monitors {
-        popped += monitor.drain_events().count() as u64;
+        for e in monitor.drain_events() {
+            if e.from == e.to {
+                warnings += 1;
+            } else {
+                popped += 1;
+            }
+        }
         dropped += monitor.dropped_events() as u64;
     }
-    // Every transition became an event that was either drained or counted as dropped.
-    assert_eq!(popped + dropped, transitions);
+    // Every transition became an event that was either drained or counted as dropped (dropped
+    // events may be slip warnings too, hence the bounds).
+    assert!(popped <= transitions && transitions <= popped + dropped);
     println!(
         "monitor fuzz ({name}): {samples} samples, {faults} faults, {contact} judged in contact, \
-         {transitions} transitions ({dropped} events dropped)"
+         {transitions} transitions, {warnings} slip warnings drained ({dropped} events dropped)"
     );
     println!(
         "states: NoContact {} Stable {} TipRisk {} Tipping {} SlipRisk {} Slipping {} Fault {}",
