@@ -186,6 +186,17 @@ static void error_paths(void) {
   bad.contact.fz_leave = bad.contact.fz_enter + 1.0f;
   CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
   CHECK(why == SOLEGUARD_CONFIG_ERROR_CONTACT);
+  /* The forecast in seconds: the defaults, and a zero horizon or a NaN time constant refused. */
+  CHECK(good.forecast.time_constant_s == 0.010f && good.forecast.horizon_s == 0.040f &&
+        good.forecast.min_utilization == 0.5f);
+  bad = good;
+  bad.forecast.horizon_s = 0.0f;
+  CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
+  CHECK(why == SOLEGUARD_CONFIG_ERROR_FORECAST);
+  bad = good;
+  bad.forecast.time_constant_s = NAN;
+  CHECK_RESULT(soleguard_config_check(&bad, &why), SOLEGUARD_RESULT_INVALID_CONFIG);
+  CHECK(why == SOLEGUARD_CONFIG_ERROR_FORECAST);
 
   /* Storage checks, in the order null -> alignment -> size. */
   CHECK_RESULT(soleguard_monitor_init(NULL, sizeof storage, &good, &m, NULL),
@@ -296,6 +307,12 @@ static SoleguardStatus run_phase(SoleguardMonitor *m, const struct phase *p) {
   CHECK(st.state.kind == p->want);
   CHECK(st.state.slip == p->want_slip);
   CHECK(st.state.fault == SOLEGUARD_FAULT_NONE);
+  /* A slipping foot is warned about; without contact there is no forecast. */
+  if (p->want == SOLEGUARD_STATE_KIND_SLIPPING) CHECK(st.slip_imminent == 1);
+  if (p->want == SOLEGUARD_STATE_KIND_NO_CONTACT) {
+    CHECK(st.slip_imminent == 0 && st.time_to_slip_s == SOLEGUARD_NO_FORECAST);
+  }
+  CHECK(st.time_to_slip_s == SOLEGUARD_NO_FORECAST || st.time_to_slip_s >= 0.0f);
 
   current = st.state.kind;
 
