@@ -9,9 +9,9 @@
 //! x = min(Δt/τ, 1/2),   p = L + c x,   e = u − p,   L ← p + 2x e,   c ← c + x e
 //! ```
 //!
-//! with the trend kept per time constant, `c = τ b`. The gains come from the timestamps, so the estimate does not depend
-//! on the sample rate (to first order in `Δt/τ`); capping the step at `τ/2` keeps the discrete
-//! filter stable (its eigenvalues are 0 and 3/4 there) after a gap. A ramp is tracked without
+//! with the trend kept per time constant, `c = τ b`. The gains come from the timestamps, so the
+//! estimate does not depend on the sample rate (to first order in `Δt/τ`); capping the step at
+//! `τ/2` keeps the discrete filter stable (its eigenvalues are 0 and 3/4 there) after a gap. A ramp is tracked without
 //! lag in level or trend once the transient (a few `τ`) has passed. The forecast is
 //! `(1 − L)/b` when `b > 0` (0 once `L ≥ 1`), none when `u` is not rising: a straight line
 //! through the recent trend, not a model of what the leg will do next.
