@@ -1,11 +1,14 @@
-//! State transitions as timestamped events in a fixed-capacity queue the firmware drains; when
-//! it is full the oldest event is dropped and counted, never silently lost.
+//! State transitions and slip warnings (rises of `slip_imminent`) as timestamped events in a
+//! fixed-capacity queue the firmware drains; when it is full the oldest event is dropped and
+//! counted, never silently lost.
 
 use heapless::Deque;
 
 use super::status::State;
 
-/// One change of the debounced state.
+/// One change of the debounced state (`from != to`), or a slip warning (`from == to`): the
+/// judged sample at `t` raised `slip_imminent` (its fall is not queued; `Status` carries the
+/// flag per sample).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Event {

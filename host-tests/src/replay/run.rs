@@ -12,7 +12,7 @@
 use super::stances::Stance;
 use super::{ReplayOptions, Source};
 use serde::Serialize;
-use soleguard::limit_table::builder::Budget;
+use soleguard_gen::builder::Budget;
 use soleguard::monitor::{ContactThresholds, SensorLimits};
 use soleguard::slip_limit::SlipQuery;
 use soleguard::{
