@@ -12,13 +12,13 @@
 use super::stances::Stance;
 use super::{ReplayOptions, Source};
 use serde::Serialize;
-use soleguard_gen::builder::Budget;
 use soleguard::monitor::{ContactThresholds, SensorLimits};
 use soleguard::slip_limit::SlipQuery;
 use soleguard::{
     Config, Contact, ContactError, ExactLimit, Mounting, PolygonMonitor, PressureLaw, Sample,
     SlipLimit, State, Status, Wrench,
 };
+use soleguard_gen::builder::Budget;
 use soleguard_logs::mounting::mounting_f32;
 use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
