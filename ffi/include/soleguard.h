@@ -488,7 +488,7 @@ typedef struct SoleguardDebounce {
 /**
  * The sensor's measuring range and reporting period.
  */
-typedef struct SoleguardSensorLimits {
+typedef struct SoleguardSensorRange {
   /**
    * Full scale of `|F'x|, |F'y|, |F'z|` in sensor axes (N); at or beyond is `SATURATED`.
    */
@@ -501,7 +501,7 @@ typedef struct SoleguardSensorLimits {
    * Largest gap between two samples (µs) that keeps the history; longer is `STALE`.
    */
   uint32_t max_gap_us;
-} SoleguardSensorLimits;
+} SoleguardSensorRange;
 
 /**
  * The time-to-slip forecast: a level-and-trend filter on `u` with time constant
@@ -570,7 +570,7 @@ typedef struct SoleguardConfig {
   /**
    * What the sensor can measure, and how often it must report.
    */
-  struct SoleguardSensorLimits sensor;
+  struct SoleguardSensorRange sensor;
   /**
    * The time-to-slip forecast.
    */

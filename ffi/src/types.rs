@@ -6,7 +6,7 @@
 //! Outputs use `#[repr(u32)]` enums, which the header declares as `uint32_t` typedefs.
 
 use soleguard::monitor::{
-    ContactThresholds, Debounce, ForecastSettings, SensorLimits, SlipThresholds, TipThresholds,
+    ContactThresholds, Debounce, ForecastSettings, SensorRange, SlipThresholds, TipThresholds,
 };
 use soleguard::{
     ConfigError, Event, Fault, Mounting, MountingError, Sample, SlipKind, Sole, SoleError, State,
@@ -107,7 +107,7 @@ pub struct SoleguardDebounce {
 /// The sensor's measuring range and reporting period.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SoleguardSensorLimits {
+pub struct SoleguardSensorRange {
     /// Full scale of `|F'x|, |F'y|, |F'z|` in sensor axes (N); at or beyond is `SATURATED`.
     pub force_max: [f32; 3],
     /// Full scale of `|M'x|, |M'y|, |M'z|` in sensor axes (N·m).
@@ -155,7 +155,7 @@ pub struct SoleguardConfig {
     /// Durations (µs) that confirm a change of tip or slip level, and the evidence hold time.
     pub debounce: SoleguardDebounce,
     /// What the sensor can measure, and how often it must report.
-    pub sensor: SoleguardSensorLimits,
+    pub sensor: SoleguardSensorRange,
     /// The time-to-slip forecast.
     pub forecast: SoleguardForecast,
 }
@@ -313,7 +313,7 @@ impl SoleguardConfig {
         let tip = TipThresholds::default();
         let slip = SlipThresholds::default();
         let debounce = Debounce::default();
-        let sensor = SensorLimits::default();
+        let sensor = SensorRange::default();
         let forecast = ForecastSettings::default();
         Self {
             sole_shape: SoleguardSoleShape::None as u32,
@@ -343,7 +343,7 @@ impl SoleguardConfig {
                 leave_us: debounce.leave_us,
                 hold_us: debounce.hold_us,
             },
-            sensor: SoleguardSensorLimits {
+            sensor: SoleguardSensorRange {
                 force_max: sensor.force_max,
                 moment_max: sensor.moment_max,
                 max_gap_us: sensor.max_gap_us,
@@ -408,7 +408,7 @@ impl SoleguardConfig {
                 leave_us: self.debounce.leave_us,
                 hold_us: self.debounce.hold_us,
             },
-            sensor: SensorLimits {
+            sensor: SensorRange {
                 force_max: self.sensor.force_max,
                 moment_max: self.sensor.moment_max,
                 max_gap_us: self.sensor.max_gap_us,

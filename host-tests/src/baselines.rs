@@ -1,4 +1,4 @@
-//! The slip tests other people use, side by side with the exact model (issue 4): the contact
+//! The slip tests other people use, side by side with the exact model: the contact
 //! wrench cone of Caron, Pham & Nakamura (ICRA 2015) and the ellipsoid limit surface of
 //! Howe & Cutkosky (1996). Formulas as in `docs/model.md`, "Other models, for comparison".
 

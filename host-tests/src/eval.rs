@@ -1,6 +1,6 @@
 //! The `soleguard-eval` protocol: one JSON request per input line, one JSON answer per line.
 //!
-//! A request names a loaded sole and one question about its friction (issue 2):
+//! A request names a loaded sole and one question about its friction:
 //! ```text
 //! {"sole": {"rect": {"l": 0.104, "w": 0.0708}} | {"circle": {"r": 0.12}}
 //!        | {"polygon": {"v": [[x1, y1], [x2, y2], ...]}},  (3–16 counter-clockwise vertices

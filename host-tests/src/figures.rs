@@ -6,7 +6,7 @@
 //! - Figs. 11–13: the coupled `(|F|, Moz)` curves (circle; rectangle with the CoR on the x axis,
 //!   then on the y axis), with the contact wrench cone (Caron et al. 2015) and the ellipsoid limit
 //!   surface (Howe & Cutkosky 1996) overlaid.
-//! - Polygon soles (issue 14, not in the paper): the limit surface's section `Mz_min(F)`,
+//! - Polygon soles (not in the paper): the limit surface's section `Mz_min(F)`,
 //!   `Mz_max(F)` for `F` along y, ZMP at `o`, of the rectangle beside a chamfered rectangle and a
 //!   shoe-like hexagon whose origin is the ankle's projection.
 

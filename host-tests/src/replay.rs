@@ -16,7 +16,7 @@
 
 use crate::trace::TraceSample;
 use serde::Serialize;
-use soleguard::monitor::{ContactThresholds, SensorLimits};
+use soleguard::monitor::{ContactThresholds, SensorRange};
 use soleguard::{
     Config, ConfigError, Contact, ContactError, Monitor, Mounting, PressureLaw, Sample, SlipLimit,
     Sole, State, Wrench,
@@ -526,13 +526,13 @@ pub fn attach_exact_comparison(replay: &mut Replay, samples: &[TraceSample]) -> 
 /// The monitor configuration the replay uses (see [`attach_monitor`]).
 fn monitor_config<L>(o: &ReplayOptions, limit: L) -> Config<L> {
     let (mounting, sensor) = match &o.frame {
-        InputFrame::Sensor(m) => (*m, SensorLimits::default()),
+        InputFrame::Sensor(m) => (*m, SensorRange::default()),
         InputFrame::Ground { .. } => (
             Mounting::aligned(0.0),
-            SensorLimits {
+            SensorRange {
                 force_max: [1.0e6; 3],
                 moment_max: [1.0e6; 3],
-                ..SensorLimits::default()
+                ..SensorRange::default()
             },
         ),
     };

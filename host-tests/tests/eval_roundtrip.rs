@@ -1,5 +1,5 @@
 //! `soleguard-eval` end to end: the built binary answers a batch of request lines, every error
-//! case of issue 2 included, with exactly one JSON object per line, in order, and its numbers
+//! case of its request format included, with exactly one JSON object per line, in order, and its numbers
 //! are the ones the library gives for the same request.
 
 use serde_json::Value;

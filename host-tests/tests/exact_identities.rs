@@ -1,4 +1,4 @@
-//! Identities and known values the exact model must satisfy (docs/model.md, issue 2): the moment
+//! Identities and known values the exact model must satisfy (docs/model.md): the moment
 //! transfer `Moz = M_CoR + xc Fy − yc Fx`, spin flip and central symmetry, the rectangle's mirror
 //! and the circle's rotational symmetry, limits → pure translation (Eqs. 14–18), the utilization
 //! gauge (`u = 1` on the limit surface, linear in the load), clipped == linear in the kern, the

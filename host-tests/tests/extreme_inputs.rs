@@ -1,4 +1,4 @@
-//! No panic and no hang for any finite input (issue 11, item 5): property tests over extreme
+//! No panic and no hang for any finite input: property tests over extreme
 //! finite values — every float class (zero, −0, subnormal, normal, ±1e-300 .. ±f64::MAX), mixed
 //! with physically plausible ones so that accepted contacts are exercised too — for `Contact`,
 //! `ExactLimit`, the shipped tables' `LimitTable::utilization` and the `soleguard-eval` line

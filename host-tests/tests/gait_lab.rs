@@ -1,4 +1,4 @@
-//! The replay on the files gait labs have (issue 15): delimited text in any layout, OpenSim
+//! The replay on the files gait labs have: delimited text in any layout, OpenSim
 //! storage files, several stances per file, treadmills, the action-force sign; per-stance JSON,
 //! `--samples`, warnings, and an error naming the problem for each bad input.
 //!

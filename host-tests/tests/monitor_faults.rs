@@ -1,4 +1,4 @@
-//! Slip evidence survives isolated faults, and the debounce is in time (issue 11, items 2 and 3).
+//! Slip evidence survives isolated faults, and the debounce is in time.
 //!
 //! The monitor with its default thresholds and debounce (3 ms in, 5 ms out, 20 ms hold), on the
 //! shipped CIRCLE table and on the exact model, for a circular sole R = 0.12 m, μ = 0.6, sensor
@@ -42,7 +42,7 @@ fn reading(t: u32, fz: f32, x: f32, share: f32) -> Sample {
     }
 }
 
-/// The four sample patterns of issue 11 at 1 kHz for 200 ms; `i` is the sample index.
+/// Four fault-and-slip sample patterns at 1 kHz for 200 ms; `i` is the sample index.
 #[derive(Clone, Copy, Debug)]
 enum Pattern {
     Clean,

@@ -1,4 +1,4 @@
-//! The monitor's RAM budget (issue 5: `Monitor` state ≤ 512 B): prints and checks the sizes.
+//! The monitor's RAM budget (`Monitor` state ≤ 512 B): prints and checks the sizes.
 //! Host sizes are an upper bound of the Cortex-M4F ones (`usize` is 8 bytes here, 4 there);
 //! `boards/panic-check` asserts the same budget at compile time for the MCU.
 

@@ -1,4 +1,4 @@
-//! Polygon soles (issue 14): a polygon equal to the rectangle gives the rectangle's answers and
+//! Polygon soles: a polygon equal to the rectangle gives the rectangle's answers and
 //! closed form, fine regular polygons approach the circle, bad vertex lists are refused with the
 //! named error (never a panic), and the monitor takes polygons (exact limit, shipped tables).
 //! The brute-force agreement of friction and pressure is in `exact_vs_bruteforce.rs`.

@@ -1,4 +1,4 @@
-//! Issue 11's reproductions of a missed slip, as regressions: a rotational slip with the ZMP in
+//! Reproductions of missed slips, as regressions: a rotational slip with the ZMP in
 //! the rim band, and a load between check points where the table was below exact.
 
 use soleguard::model::contact::{Contact, PressureLaw};
@@ -68,7 +68,7 @@ fn a_rotational_slip_in_the_rim_band_is_slipping_with_the_tables() {
     assert_eq!(with_table[3].0, slipping, "{with_table:?}");
 }
 
-/// Issue 11 item 4: circle 0.12 m, μ 0.6, a load between check points (clipped pressure) where
+/// Circle 0.12 m, μ 0.6, a load between check points (clipped pressure) where
 /// the table was 8.1e-5 (relative) below exact.
 #[test]
 fn the_load_between_check_points_is_not_below_exact() {

@@ -486,7 +486,7 @@ fn times(n: usize) -> Vec<f64> {
     (0..n).map(|i| i as f64 * 1e-3).collect()
 }
 
-/// The rim-band load of issue 11: ZMP at 96.7 % of a 0.12 m circle's radius (Fz 150 N, My
+/// A rim-band load that once slipped unseen: ZMP at 96.7 % of a 0.12 m circle's radius (Fz 150 N, My
 /// −17.4 N·m), no tangential force, yaw moment 2 N·m: the exact model says it slips
 /// (rotationally). The tables' disagreement count must include the samples they do not cover.
 #[test]
@@ -715,7 +715,7 @@ fn overflowing_row_is_out_of_the_models_range() {
     assert!(r.records[1].model_error.is_some());
 }
 
-/// Issue 11 item 5: the row `0,1e307,0,-1e308,0,0,0.1` (Fz = 1e308 N once the z axis points up)
+/// The row `0,1e307,0,-1e308,0,0,0.1` (Fz = 1e308 N once the z axis points up)
 /// must give a defined per-row result, never a panic: either the exact model judges it or it is
 /// counted out of the model's range.
 #[test]

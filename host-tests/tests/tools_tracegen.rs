@@ -1,7 +1,7 @@
 //! The bundled traces in `traces/` are exactly what the generator writes with the bundled seed,
 //! so they cannot drift from the code that documents them.
 
-use soleguard::monitor::SensorLimits;
+use soleguard::monitor::SensorRange;
 use soleguard::{Config, ExactLimit, Monitor, PolygonMonitor, Sample, SlipKind, State, Wrench};
 use soleguard_host_tests::figures::shoe_hexagon;
 use soleguard_host_tests::mounting_file::{mounting_f32, parse_generator, parse_mounting};
@@ -142,7 +142,7 @@ fn the_shoe_walk_rolls_heel_to_toe_inside_the_sole_and_the_sensor_range() {
         }
     }
     // The sensor readings stay within 90 % of the monitor's default full scales.
-    let limits = SensorLimits::default();
+    let limits = SensorRange::default();
     for x in &g.samples {
         for c in 0..3 {
             let f = x.wrench.force[c].abs() / f64::from(limits.force_max[c]);

@@ -31,7 +31,7 @@ pub struct Config<L> {
     /// long the evidence is held across samples that cannot be judged.
     pub debounce: Debounce,
     /// What the sensor can measure, and how often it must report.
-    pub sensor: SensorLimits,
+    pub sensor: SensorRange,
     /// The time-to-slip forecast: filter time constant, horizon (s).
     pub forecast: ForecastSettings,
 }
@@ -108,7 +108,7 @@ pub struct Debounce {
 /// The sensor's measuring range and reporting period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct SensorLimits {
+pub struct SensorRange {
     /// Per-channel full scale of the force `|F'x|, |F'y|, |F'z|` in sensor axes (N); a reading
     /// at or beyond it is [`super::Fault::Saturated`].
     pub force_max: [f32; 3],
@@ -329,7 +329,7 @@ impl Default for Debounce {
     }
 }
 
-impl Default for SensorLimits {
+impl Default for SensorRange {
     /// The paper's ATI Mini45 (SI-580-20): 580 N in x/y, 1160 N in z, 20 N·m; 100 ms max gap.
     fn default() -> Self {
         Self {
@@ -352,7 +352,7 @@ impl<L> Config<L> {
             tip: TipThresholds::default(),
             slip: SlipThresholds::default(),
             debounce: Debounce::default(),
-            sensor: SensorLimits::default(),
+            sensor: SensorRange::default(),
             forecast: ForecastSettings::default(),
         }
     }
@@ -460,7 +460,7 @@ impl Debounce {
     }
 }
 
-impl SensorLimits {
+impl SensorRange {
     fn validate(&self) -> Result<(), ConfigError> {
         let scales_ok = self
             .force_max

@@ -25,7 +25,7 @@ mod tip;
 pub mod yaw;
 
 pub use config::{
-    Config, ConfigError, ContactThresholds, Debounce, SensorLimits, SlipThresholds, TipThresholds,
+    Config, ConfigError, ContactThresholds, Debounce, SensorRange, SlipThresholds, TipThresholds,
 };
 pub use events::{Event, EventQueue};
 pub use forecast::ForecastSettings;

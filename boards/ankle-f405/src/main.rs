@@ -19,7 +19,7 @@ use embedded_hal::spi::SpiDevice;
 use embedded_hal_bus::spi::ExclusiveDevice;
 use embedded_io::Write;
 use panic_probe as _;
-use soleguard::monitor::{ContactThresholds, SensorLimits};
+use soleguard::monitor::{ContactThresholds, SensorRange};
 use soleguard::status_frame::{Flags, STATUS_FRAME_LEN, StatusFrame, encode, state_code};
 use soleguard::{
     Calibration, Config as MonitorConfig, LimitTable, Monitor, Mounting, Sample, Sole, State, Tare,
@@ -94,7 +94,7 @@ fn main() -> ! {
         fz_leave: FZ_LEAVE_N,
         fz_pull: FZ_PULL_N,
     };
-    monitor_config.sensor = SensorLimits {
+    monitor_config.sensor = SensorRange {
         force_max: FORCE_FULL_SCALE_N,
         moment_max: MOMENT_FULL_SCALE_NM,
         max_gap_us: MAX_SAMPLE_GAP_US,

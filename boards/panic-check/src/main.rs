@@ -22,7 +22,7 @@ use soleguard::{LimitTable, tables};
 /// The monitor as the firmware holds it.
 type FirmwareMonitor = Monitor<LimitTable<'static>, 8>;
 
-// The RAM budget of issue 5, on the MCU itself (the host test prints the host sizes).
+// The monitor's 512 B RAM budget, on the MCU itself (the host test prints the host sizes).
 const _: () = assert!(core::mem::size_of::<FirmwareMonitor>() <= 512);
 
 /// A monitor on the shipped table for `sole`, or a halt (not a panic) if there is none.

@@ -1,4 +1,4 @@
-//! `soleguard-eval`: JSON-lines front end to the exact model (issue 2).
+//! `soleguard-eval`: JSON-lines front end to the exact model.
 //!
 //! Reads one JSON request per line from stdin and writes one JSON answer per line to stdout, in
 //! order, flushed line by line; see `soleguard_host_tests::eval` for the format. Bad lines
