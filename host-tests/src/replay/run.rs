@@ -12,7 +12,7 @@
 use super::stances::Stance;
 use super::{ReplayOptions, Source};
 use serde::Serialize;
-use soleguard::monitor::{ContactThresholds, SensorLimits};
+use soleguard::monitor::{ContactThresholds, SensorRange};
 use soleguard::slip_limit::SlipQuery;
 use soleguard::{
     Config, Contact, ContactError, ExactLimit, Mounting, PolygonMonitor, PressureLaw, Sample,
@@ -235,13 +235,13 @@ pub fn table_for(
 /// contact threshold is `fz_min` to enter and `fz_min / 2` to leave.
 pub(super) fn monitor_config<L>(o: &ReplayOptions, limit: L) -> Config<L> {
     let (mounting, sensor) = match &o.frame {
-        super::InputFrame::Sensor(m) => (*m, SensorLimits::default()),
+        super::InputFrame::Sensor(m) => (*m, SensorRange::default()),
         super::InputFrame::Ground { .. } => (
             Mounting::aligned(0.0),
-            SensorLimits {
+            SensorRange {
                 force_max: [1.0e6; 3],
                 moment_max: [1.0e6; 3],
-                ..SensorLimits::default()
+                ..SensorRange::default()
             },
         ),
     };
