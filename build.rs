@@ -304,7 +304,7 @@ struct Built {
     seconds: f64,
 }
 
-fn run(j: &Job, p: &Part) -> Built {
+fn run(j: &Job, p: &Part, attempt: u32) -> Built {
     let t0 = Instant::now();
     let g = geometry(j, p);
     // Checked before the geometry, whose error would not say which setting is wrong.
@@ -364,6 +364,7 @@ fn run(j: &Job, p: &Part) -> Built {
         accurate_to: b.accurate_to.unwrap_or(1.0),
         beyond_max_error: b.beyond_max_error.unwrap_or(0.0),
     };
+    let budget = limit_table::validate::escalated(&budget, attempt);
     assert!(
         budget.sub >= 4,
         "table spec {}: check_sub must be at least 4",
@@ -729,6 +730,36 @@ fn report(tables: &[String]) -> String {
     s
 }
 
+/// Validates the assembled table of `built` with random loads against the exact model
+/// ([`limit_table::validate`]).
+fn validate_built(j: &Job, built: &[Built]) -> limit_table::validate::Report {
+    let parts: Vec<Table<'_>> = j
+        .parts
+        .iter()
+        .zip(built)
+        .map(|(p, b)| Table {
+            rotation: &b.rotation,
+            value_scale: b.cert.value_scale,
+            values: &b.values,
+            ..geometry(j, p)
+        })
+        .collect();
+    let table = Table {
+        rim: &parts[1..],
+        ..parts[0]
+    };
+    let model = ExactSurface::new(&table).expect("reference sole");
+    let v = limit_table::validate::validate(
+        &table,
+        &model,
+        limit_table::validate::BUILD_LOADS,
+        limit_table::validate::BUILD_SEED,
+        &Threads(2),
+    );
+    eprintln!("table {}: validation {v:?}", j.name);
+    v
+}
+
 /// Checks the rim bound of the assembled table ([`Table::rim_bound`]) against the exact model;
 /// panics (fails the build) where it would under-report.
 fn check_rim_bound(j: &Job, built: &[Built]) -> RimCheck {
@@ -1040,10 +1071,20 @@ fn main() {
                 (Ok(()), Some(c)) if !regenerate => c,
                 (cached, committed) => {
                     let t0 = Instant::now();
-                    let b: Vec<Built> = j.parts.iter().map(|p| run(&j, p)).collect();
+                    let (b, validated) = limit_table::validate::build_validated(
+                        limit_table::validate::MAX_ATTEMPTS,
+                        |attempt| {
+                            let b: Vec<Built> =
+                                j.parts.iter().map(|p| run(&j, p, attempt)).collect();
+                            Ok::<_, std::convert::Infallible>(b)
+                        },
+                        |b| validate_built(&j, b),
+                    )
+                    .unwrap_or_else(|e| panic!("table spec {}: {e}", j.spec_path));
                     for (p, b) in j.parts.iter().zip(&b) {
                         eprintln!("table {}: {:.1} s, {:?}", p.name, b.seconds, b.cert);
                     }
+                    eprintln!("table {}: random loads {validated:?}", j.name);
                     let rc = check_rim_bound(&j, &b);
                     eprintln!("table {}: rim bound {rc:?}", j.name);
                     let body = code(&j, &b, &rc);

@@ -3,23 +3,27 @@
 //! aspect ratio `RECT_PAPER`, the shipped polygons `CHAMFERED_RECT` and `SHOE_HEXAGON`; any
 //! other rectangle or polygon gets a table built and certified at run time (on the shipped
 //! rectangle's grid, or the hexagon's gauge axes with uniform chain cells), cached per aspect
-//! ratio or outline for the life of the process.
+//! ratio or outline for the life of the process. A build that failed is remembered the same
+//! way (its error), so the same sole is not rebuilt on every request.
 //!
 //! The table works in `f32`: a number of the request (or the load normalised by `fz`) that does
 //! not fit `f32` is refused, naming the field, rather than answered from an overflowed value.
 //! Every search below has a fixed iteration bound.
 
 use crate::eval::Query;
-use crate::table_build::{OwnedTable, build_for, shape_of};
+use crate::table_build::{OwnedTable, TableError, build_for, shape_of};
 use serde_json::{Value, json};
 use soleguard::limit_table::{Table, TableShape};
 use soleguard::{LimitTable, Sole};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// Run-time tables by shape (a rectangle's aspect-ratio bits, a polygon's cache name).
-fn cache() -> &'static Mutex<HashMap<String, Arc<OwnedTable>>> {
-    static CACHE: OnceLock<Mutex<HashMap<String, Arc<OwnedTable>>>> = OnceLock::new();
+/// Run-time tables by shape (a rectangle's aspect-ratio bits, a polygon's cache name), or the
+/// error of their failed build.
+type Built = Result<Arc<OwnedTable>, String>;
+
+fn cache() -> &'static Mutex<HashMap<String, Built>> {
+    static CACHE: OnceLock<Mutex<HashMap<String, Built>>> = OnceLock::new();
     CACHE.get_or_init(|| Mutex::new(HashMap::new()))
 }
 
@@ -28,6 +32,18 @@ fn with_table<R>(sole: Sole, f: impl FnOnce(&LimitTable) -> R) -> Result<R, Stri
     if let Some(t) = soleguard::tables::shipped_for(sole) {
         return Ok(f(&t));
     }
+    let owned = run_time_table(sole, || build_for(sole, &crate::replay::runtime_budget()))?;
+    let view: Table = owned.table();
+    let lt = LimitTable::for_sole(&view, sole).map_err(|e| format!("{e:?}"))?;
+    Ok(f(&lt))
+}
+
+/// The run-time table of `sole` from this process's memory, or built by `build` (once: a
+/// failed build is remembered as its error, with the time it ran).
+fn run_time_table(
+    sole: Sole,
+    build: impl FnOnce() -> Result<OwnedTable, TableError>,
+) -> Result<Arc<OwnedTable>, String> {
     // Run-time tables by their shape: a rectangle's aspect ratio, or a polygon's outline.
     let key = match shape_of(sole) {
         Some(TableShape::Rectangle { aspect }) => format!("rect {:08x}", aspect.to_bits()),
@@ -36,23 +52,24 @@ fn with_table<R>(sole: Sole, f: impl FnOnce(&LimitTable) -> R) -> Result<R, Stri
         }
         _ => return Err("no table for this sole (a polygon without a table outline)".into()),
     };
-    let owned = {
-        let mut c = cache().lock().map_err(|_| "table cache poisoned")?;
-        match c.get(&key) {
-            Some(t) => t.clone(),
-            None => {
-                let t = Arc::new(
-                    build_for(sole, &crate::replay::runtime_budget())
-                        .map_err(|e| format!("no certified table for {sole:?}: {e:?}"))?,
-                );
-                c.insert(key, t.clone());
-                t
-            }
+    let mut c = cache().lock().map_err(|_| "table cache poisoned")?;
+    match c.get(&key) {
+        Some(Ok(t)) => Ok(t.clone()),
+        Some(Err(e)) => Err(format!(
+            "{e} (remembered from an earlier request: not rebuilt)"
+        )),
+        None => {
+            let t0 = std::time::Instant::now();
+            let built = build().map(Arc::new).map_err(|e| {
+                format!(
+                    "no certified table for {sole:?} (the build ran {:.1} s): {e}",
+                    t0.elapsed().as_secs_f64()
+                )
+            });
+            c.insert(key, built.clone());
+            built
         }
-    };
-    let view: Table = owned.table();
-    let lt = LimitTable::for_sole(&view, sole).map_err(|e| format!("{e:?}"))?;
-    Ok(f(&lt))
+    }
 }
 
 const RIM: &str = "the table resists no yaw moment here: the ZMP is within f32 rounding of the sole's edge (the table's conservative rim bound); use \"model\": \"exact\"";
@@ -225,5 +242,26 @@ mod tests {
             r#"{{{base}, "zmp": [0, 0], "query": {{"translation": {{"v": [1, 0]}}}}}}"#
         ));
         assert!(v["error"].as_str().unwrap().contains("only"), "{v}");
+    }
+
+    /// A failed build is remembered: the same sole is not built again, and the error says so.
+    #[test]
+    fn a_failed_build_is_remembered() {
+        use soleguard::limit_table::builder::BuildError;
+        use soleguard::limit_table::validate::Refusal;
+        let sole = soleguard::Sole::rectangle(0.1, 0.0321).unwrap();
+        let mut builds = 0;
+        let mut fail = || {
+            builds += 1;
+            Err(Refusal::Build {
+                attempt: 0,
+                error: BuildError::Buffer,
+            })
+        };
+        let first = super::run_time_table(sole, &mut fail).unwrap_err();
+        let second = super::run_time_table(sole, &mut fail).unwrap_err();
+        assert_eq!(builds, 1);
+        assert!(first.contains("the build ran"), "{first}");
+        assert!(second.contains("remembered"), "{second}");
     }
 }

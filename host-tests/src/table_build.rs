@@ -7,6 +7,9 @@ use soleguard::limit_table::builder::{
 };
 use soleguard::limit_table::outline::{Reference, reference};
 use soleguard::limit_table::surface::ExactSurface;
+use soleguard::limit_table::validate::{
+    BUILD_LOADS, BUILD_SEED, MAX_ATTEMPTS, Refusal, Validated, build_validated, escalated, validate,
+};
 use soleguard::limit_table::{Axis, MAX_BINS, Outline, Segment, Table, TableShape};
 use soleguard::{Sole, tables};
 use std::sync::Mutex;
@@ -46,6 +49,43 @@ impl Runner for Threads {
     }
 }
 
+/// A runner that counts its chunks on a progress bar (drawn only where stderr is a terminal).
+struct Shown<'a> {
+    threads: Threads,
+    bar: &'a indicatif::ProgressBar,
+}
+
+impl Runner for Shown<'_> {
+    fn chunks<T: Send, E: Send>(
+        &self,
+        out: &mut [T],
+        chunk: usize,
+        f: &ChunkJob<'_, T, E>,
+    ) -> Result<(), E> {
+        self.bar.inc_length(out.len().div_ceil(chunk.max(1)) as u64);
+        self.threads.chunks(out, chunk, &|i, c: &mut [T]| {
+            let r = f(i, c);
+            self.bar.inc(1);
+            r
+        })
+    }
+}
+
+/// The progress bar of a run-time build: per-ZMP jobs done of those started, elapsed time.
+fn progress_bar() -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{msg}: {pos}/{len} per-ZMP jobs, {elapsed} elapsed",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}
+
 /// A table built at run time, with its certificates.
 #[derive(Clone, Debug)]
 pub struct OwnedTable {
@@ -58,7 +98,13 @@ pub struct OwnedTable {
     pub rim_certificates: Vec<Certificate>,
     /// The rim bound checked against the exact model.
     pub rim_check: RimCheck,
+    /// The random loads it passed before it was returned, and the build attempt.
+    pub validation: Validated,
 }
+
+/// Why a run-time table was not built: a build attempt failed, or every attempt had random
+/// loads below the exact model (the worst one named).
+pub type TableError = Refusal<BuildError>;
 
 impl OwnedTable {
     /// The table, usable with [`soleguard::LimitTable::for_sole`].
@@ -87,6 +133,7 @@ fn build_part(
     template: &Table,
     shape: TableShape,
     budget: &Budget,
+    bar: &indicatif::ProgressBar,
 ) -> Result<(Table<'static>, Certificate), BuildError> {
     let leak = |s: &[Segment]| -> &'static [Segment] { Box::leak(s.to_vec().into_boxed_slice()) };
     let geometry = Table {
@@ -126,7 +173,10 @@ fn build_part(
             errors: &mut errors,
             ranges: &mut ranges,
         },
-        &Threads(threads),
+        &Shown {
+            threads: Threads(threads),
+            bar,
+        },
     )?;
     let table = Table {
         rotation: Box::leak(rotation.into_boxed_slice()),
@@ -140,11 +190,15 @@ fn build_part(
 /// Builds and certifies a table for `shape` on the grid of `template` (e.g. a shipped table),
 /// with rim parts on the grids of the template's rim parts ([`rim_budget`]), and checks its
 /// rim bound against the exact model (`BuildError::Check` where it would under-report).
+///
+/// The table is validated by [`BUILD_LOADS`] random loads against the exact model before it is
+/// returned, and rebuilt with a larger guard band ([`escalated`]) while any is below exact, up
+/// to [`MAX_ATTEMPTS`] builds; then refused ([`Refusal::Below`], naming the worst load).
 pub fn build_like(
     template: &Table,
     shape: TableShape,
     budget: &Budget,
-) -> Result<OwnedTable, BuildError> {
+) -> Result<OwnedTable, TableError> {
     build_like_with(template, shape, budget, &rim_budget(budget))
 }
 
@@ -154,12 +208,52 @@ fn build_like_with(
     shape: TableShape,
     budget: &Budget,
     rb: &Budget,
+) -> Result<OwnedTable, TableError> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let bar = progress_bar();
+    let result = build_validated(
+        MAX_ATTEMPTS,
+        |attempt| {
+            bar.set_message(format!(
+                "building and certifying a table, attempt {}",
+                attempt + 1
+            ));
+            build_once(
+                template,
+                shape,
+                &escalated(budget, attempt),
+                &escalated(rb, attempt),
+                &bar,
+            )
+        },
+        |owned| {
+            let table = owned.table;
+            match ExactSurface::new(&table) {
+                Some(model) => validate(&table, &model, BUILD_LOADS, BUILD_SEED, &Threads(threads)),
+                None => soleguard::limit_table::validate::Report::EMPTY,
+            }
+        },
+    );
+    bar.finish_and_clear();
+    let (mut owned, validated) = result?;
+    owned.validation = validated;
+    Ok(owned)
+}
+
+/// One build of the table of [`build_like_with`], certified and its rim bound checked, not yet
+/// validated.
+fn build_once(
+    template: &Table,
+    shape: TableShape,
+    budget: &Budget,
+    rb: &Budget,
+    bar: &indicatif::ProgressBar,
 ) -> Result<OwnedTable, BuildError> {
-    let (main, certificate) = build_part(template, shape, budget)?;
+    let (main, certificate) = build_part(template, shape, budget, bar)?;
     let mut rim = Vec::new();
     let mut rim_certificates = Vec::new();
     for part in template.rim {
-        let (t, c) = build_part(part, shape, rb)?;
+        let (t, c) = build_part(part, shape, rb, bar)?;
         rim.push(t);
         rim_certificates.push(c);
     }
@@ -186,6 +280,10 @@ fn build_like_with(
         certificate,
         rim_certificates,
         rim_check,
+        validation: Validated {
+            report: soleguard::limit_table::validate::Report::EMPTY,
+            attempt: 0,
+        },
     })
 }
 
@@ -302,13 +400,15 @@ fn polygon_template(r: &Reference) -> &'static Table<'static> {
 
 /// Builds a table for `sole` on the grid of the shipped table of its shape (a polygon: on the
 /// shipped hexagon's gauge and direction axes with uniform chain-position cells, against
-/// [`polygon_budget`]); `BuildError::Buffer` for a polygon without a table outline.
-pub fn build_for(sole: Sole, budget: &Budget) -> Result<OwnedTable, BuildError> {
+/// [`polygon_budget`]), validated as [`build_like`] says; `BuildError::Buffer` for a polygon
+/// without a table outline.
+pub fn build_for(sole: Sole, budget: &Budget) -> Result<OwnedTable, TableError> {
+    let refuse = |error| Refusal::Build { attempt: 0, error };
     let template = match sole {
         Sole::Circle { .. } => &tables::CIRCLE,
         Sole::Rectangle { .. } => &tables::RECT_PAPER,
         Sole::Polygon(ref p) => {
-            let r = reference(p.vertices()).map_err(|_| BuildError::Buffer)?;
+            let r = reference(p.vertices()).map_err(|_| refuse(BuildError::Buffer))?;
             let template = polygon_template(&r);
             return build_like_with(
                 template,
@@ -318,5 +418,52 @@ pub fn build_for(sole: Sole, budget: &Budget) -> Result<OwnedTable, BuildError> 
             );
         }
     };
-    build_like(template, shape_of(sole).ok_or(BuildError::Buffer)?, budget)
+    let shape = shape_of(sole).ok_or(refuse(BuildError::Buffer))?;
+    build_like(template, shape, budget)
+}
+
+/// The grid of a run-time polygon table ([`build_polygon_on`]): for cheaper (coarser) tables
+/// than [`build_for`]'s, e.g. to test the build on many polygons.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PolygonGrid {
+    /// Gauge axis segments, from 0 to below 1.
+    pub gauge: Vec<Segment>,
+    /// In-face direction axis segments, from -1 to 1.
+    pub direction: Vec<Segment>,
+    /// Refinement of the ZMP grid for `1/σ` (not a multiple of the check `sub`).
+    pub rotation_sub: u16,
+    /// Chain-position cells per chain segment (uniform).
+    pub chain_cells: u16,
+}
+
+/// Builds, certifies and validates (as [`build_like`] says) a table for the polygon `sole` on
+/// `grid`, without rim parts (the rim bound answers beyond the gauge axis' end, checked).
+pub fn build_polygon_on(
+    sole: Sole,
+    grid: &PolygonGrid,
+    budget: &Budget,
+) -> Result<OwnedTable, TableError> {
+    let refuse = |error| Refusal::Build { attempt: 0, error };
+    let Sole::Polygon(ref p) = sole else {
+        return Err(refuse(BuildError::Buffer));
+    };
+    let r = reference(p.vertices()).map_err(|_| refuse(BuildError::Buffer))?;
+    let leak = |s: &[Segment]| -> &'static [Segment] { Box::leak(s.to_vec().into_boxed_slice()) };
+    let o = r.outline();
+    let chain = [Segment::new(0.0, r.m as f32, r.m as u16 * grid.chain_cells)];
+    let template = Table {
+        shape: TableShape::Polygon { fold: r.fold },
+        zmp: [Axis::new(leak(&grid.gauge)), Axis::new(leak(&chain))],
+        direction: Axis::new(leak(&grid.direction)),
+        rotation_sub: grid.rotation_sub,
+        rotation: &[],
+        value_scale: 1.0,
+        values: &[],
+        rim: &[],
+        outline: Outline {
+            vertices: Box::leak(o.vertices.to_vec().into_boxed_slice()),
+            chain: Box::leak(o.chain.to_vec().into_boxed_slice()),
+        },
+    };
+    build_like_with(&template, template.shape, budget, budget)
 }

@@ -1,5 +1,6 @@
 //! Run-time tables ([`crate::table_build::build_for`]) cached on disk, so a second replay of the
-//! same non-shipped sole loads its table instead of rebuilding it (20–30 s).
+//! same non-shipped sole loads its table instead of rebuilding it (a rectangle builds in tens
+//! of seconds, a polygon in minutes: the build reports what it measured).
 //!
 //! The key is the table family (circle, or a rectangle's aspect ratio by its exact `f32` bits)
 //! and a generator version: a hash of this crate's version, the library's generator and model
@@ -7,16 +8,33 @@
 //! the shipped template table and the budget. A failed build is cached too (its error), so a
 //! sole with no certifiable table fails at once the second time; delete the file to retry.
 //!
-//! The directory is `$SOLEGUARD_CACHE_DIR`, else `soleguard-table-cache` in the cargo target
-//! directory of the running tool (the folder holding `release/` or `debug/`), else in the
-//! system's temporary folder. Files are written whole to a temporary name and renamed, and end
-//! with a checksum; a file that does not read back (truncated, another version) is rebuilt.
+//! The cache cannot serve a wrong table:
+//! - **A private directory** ([`cache_dir`]): `$SOLEGUARD_CACHE_DIR`, else
+//!   `$XDG_CACHE_HOME/soleguard`, else `~/.cache/soleguard` — never a shared temporary folder.
+//!   It is created `0700`; a directory that is a symlink, not ours, or group/world-writable is
+//!   refused ([`private_dir`]): the table is built in memory and a warning says why.
+//! - **No symlink followed**: a cache file is read only if it is a regular file (not followed:
+//!   `symlink_metadata`), ours and not group/world-writable, and the opened file is that very
+//!   inode. Files are written to a temporary name with an unpredictable part, created
+//!   exclusively (`create_new`, mode `0600`: a pre-placed file or symlink there fails the write),
+//!   then renamed over the target (a rename replaces a symlink, never follows it).
+//! - **A spot check on load** ([`SPOT_LOADS`] seeded random loads against the exact model,
+//!   [`soleguard::limit_table::validate`]): a table that decodes but is not the certified one
+//!   (its scale or values changed and the checksum recomputed, or another family's table) has
+//!   loads below exact and is rebuilt, with a note saying so. The checksum only catches
+//!   truncation.
 
-use crate::table_build::{build_for, shape_of};
+use crate::table_build::{OwnedTable, TableError, Threads, build_for, shape_of};
 use soleguard::Sole;
 use soleguard::limit_table::builder::Budget;
+use soleguard::limit_table::surface::ExactSurface;
+use soleguard::limit_table::validate::{Report, validate};
 use soleguard::limit_table::{Axis, Edge, Outline, Segment, Table, TableShape};
+use std::ffi::OsString;
+use std::io::{Read, Write};
+use std::os::unix::fs::{DirBuilderExt, MetadataExt, OpenOptionsExt};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// The library sources the generator's output depends on (paths relative to this file).
 const SOURCES: &[&str] = &[
@@ -26,9 +44,12 @@ const SOURCES: &[&str] = &[
     include_str!("../../src/limit_table/errors.rs"),
     include_str!("../../src/limit_table/generate.rs"),
     include_str!("../../src/limit_table/grid.rs"),
+    include_str!("../../src/limit_table/interior.rs"),
     include_str!("../../src/limit_table/mod.rs"),
+    include_str!("../../src/limit_table/outline.rs"),
     include_str!("../../src/limit_table/surface.rs"),
     include_str!("../../src/limit_table/table.rs"),
+    include_str!("../../src/limit_table/validate.rs"),
     include_str!("../../src/model/contact.rs"),
     include_str!("../../src/model/elliptic.rs"),
     include_str!("../../src/model/friction.rs"),
@@ -143,23 +164,114 @@ pub fn cache_file_name(sole: Sole, budget: &Budget) -> String {
     }
 }
 
-/// The cache directory (see the module docs).
+/// The cache directory (see the module docs) from the process environment; empty when no
+/// private place is known (no `$SOLEGUARD_CACHE_DIR`, `$XDG_CACHE_HOME` or `$HOME`), and then
+/// [`table_for`] builds in memory and says why.
 pub fn cache_dir() -> PathBuf {
-    if let Some(d) = std::env::var_os("SOLEGUARD_CACHE_DIR").filter(|d| !d.is_empty()) {
-        return PathBuf::from(d);
+    cache_dir_from(|name| std::env::var_os(name)).unwrap_or_default()
+}
+
+/// [`cache_dir`] with the environment read by `var`: `$SOLEGUARD_CACHE_DIR`, else
+/// `$XDG_CACHE_HOME/soleguard`, else `$HOME/.cache/soleguard` (the XDG and home paths only if
+/// absolute, as the XDG base directory specification asks).
+pub fn cache_dir_from(var: impl Fn(&str) -> Option<OsString>) -> Result<PathBuf, String> {
+    let set = |name: &str| var(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    if let Some(d) = set("SOLEGUARD_CACHE_DIR") {
+        return Ok(d);
     }
-    let target = std::env::current_exe().ok().and_then(|exe| {
-        exe.ancestors()
-            .find(|a| {
-                a.file_name()
-                    .is_some_and(|n| n == "release" || n == "debug")
-            })
-            .and_then(Path::parent)
-            .map(Path::to_path_buf)
-    });
-    target
-        .unwrap_or_else(std::env::temp_dir)
-        .join("soleguard-table-cache")
+    if let Some(d) = set("XDG_CACHE_HOME").filter(|d| d.is_absolute()) {
+        return Ok(d.join("soleguard"));
+    }
+    if let Some(h) = set("HOME").filter(|d| d.is_absolute()) {
+        return Ok(h.join(".cache").join("soleguard"));
+    }
+    Err("no private cache directory: set SOLEGUARD_CACHE_DIR, XDG_CACHE_HOME or HOME".into())
+}
+
+/// This process's effective user id (Linux: `/proc/self/status`); `None` where it cannot be
+/// read, and then nothing is cached.
+pub fn effective_uid() -> Option<u32> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("Uid:"))?;
+    line.split_whitespace().nth(2)?.parse().ok()
+}
+
+/// Creates `dir` (mode `0700`, parents as the umask says) if it is missing and checks that it
+/// is private: a real directory (not a symlink), owned by `uid`, not group- or world-writable.
+/// `Err` says which check failed; the cache is then not used.
+pub fn private_dir(dir: &Path, uid: u32) -> Result<(), String> {
+    if dir.as_os_str().is_empty() {
+        return cache_dir_from(|_| None).map(|_| ());
+    }
+    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+    }
+    match std::fs::DirBuilder::new().mode(0o700).create(dir) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(e) => return Err(format!("{}: {e}", dir.display())),
+    }
+    let m = std::fs::symlink_metadata(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    if m.file_type().is_symlink() {
+        return Err(format!("{} is a symlink", dir.display()));
+    }
+    if !m.is_dir() {
+        return Err(format!("{} is not a directory", dir.display()));
+    }
+    if m.uid() != uid {
+        return Err(format!(
+            "{} belongs to user {}, not to us ({uid})",
+            dir.display(),
+            m.uid()
+        ));
+    }
+    if m.mode() & 0o022 != 0 {
+        return Err(format!(
+            "{} is group- or world-writable (mode {:o})",
+            dir.display(),
+            m.mode() & 0o7777
+        ));
+    }
+    Ok(())
+}
+
+/// Seeded random loads a table read from the cache must pass before it is used.
+pub const SPOT_LOADS: u64 = 3_000;
+
+/// The seed of the spot check (not the build's: other loads than those it passed).
+pub const SPOT_SEED: u64 = 0x5eed_cac4e;
+
+/// The spot check of a table read from the cache: it must be the family of `sole` (shape and,
+/// for a polygon, the outline the build gives it) and pass [`SPOT_LOADS`] random loads
+/// against the exact model. `Err` says what failed.
+pub fn spot_check(table: &Table, sole: Sole) -> Result<Report, String> {
+    let family = shape_of(sole);
+    if family != Some(table.shape) {
+        return Err(format!(
+            "it is a table for {:?}, not for {family:?}",
+            table.shape
+        ));
+    }
+    if let Sole::Polygon(ref p) = sole {
+        let r =
+            soleguard::limit_table::outline::reference(p.vertices()).map_err(|e| format!("{e}"))?;
+        if r.outline() != table.outline {
+            return Err("its outline is not this polygon's".into());
+        }
+    }
+    let model = ExactSurface::new(table).ok_or("its reference sole is invalid")?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let v = validate(table, &model, SPOT_LOADS, SPOT_SEED, &Threads(threads));
+    if v.passed() {
+        Ok(v)
+    } else {
+        let w = v.worst;
+        Err(format!(
+            "{} of {} random loads below the exact model, {} unanswered (worst: ZMP {:?}, \
+             u_table {} against u_exact {})",
+            v.below, v.loads, v.unanswered, w.zmp, w.u_table, w.u_exact
+        ))
+    }
 }
 
 /// A run-time table, built now or loaded from the cache.
@@ -176,13 +288,24 @@ pub struct CachedTable {
 }
 
 /// The run-time table for `sole` from the cache in `dir`, or built (and cached) when it is not
-/// there; a failed build is cached as its error text and returned as `Err` (`from_cache` tells
-/// whether the error came from the cache). Cache I/O errors only cost the cache (the table is
-/// still built), and are returned in the `String` warnings.
+/// there or fails its [`spot_check`]; a failed build is cached as its error text and returned as
+/// `Err` (`from_cache` tells whether the error came from the cache). A directory that is not
+/// private ([`private_dir`]) or any other cache I/O error only costs the cache (the table is
+/// still built, in memory), and is returned in the `String` notes, as is the measured build time.
 pub fn table_for(
     sole: Sole,
     budget: &Budget,
     dir: &Path,
+) -> (Result<CachedTable, (String, bool)>, Vec<String>) {
+    table_for_with(sole, budget, dir, || build_for(sole, budget))
+}
+
+/// [`table_for`] with the table built by `build` when the cache has none.
+pub fn table_for_with(
+    sole: Sole,
+    budget: &Budget,
+    dir: &Path,
+    build: impl FnOnce() -> Result<OwnedTable, TableError>,
 ) -> (Result<CachedTable, (String, bool)>, Vec<String>) {
     let path = dir.join(cache_file_name(sole, budget));
     let key = path
@@ -191,52 +314,87 @@ pub fn table_for(
         .to_string_lossy()
         .into_owned();
     let mut notes = Vec::new();
-    match std::fs::read(&path) {
-        Ok(bytes) => match decode(&bytes, &key) {
-            Some(Entry::Built(table, certificate)) => {
-                return (
-                    Ok(CachedTable {
-                        table,
-                        certificate,
-                        from_cache: true,
-                        path,
-                    }),
-                    notes,
-                );
-            }
-            Some(Entry::Failed(e)) => {
-                return (
-                    Err((
-                        format!("{e} (cached in {}; delete it to retry)", path.display()),
-                        true,
+    let private = effective_uid()
+        .ok_or_else(|| "cannot read this process's user id".to_string())
+        .and_then(|uid| private_dir(dir, uid).map(|()| uid));
+    let uid = match private {
+        Ok(uid) => Some(uid),
+        Err(e) => {
+            notes.push(format!(
+                "not a private cache directory, not used ({e}): the table is built in memory"
+            ));
+            None
+        }
+    };
+    if let Some(uid) = uid {
+        match read_private(&path, uid) {
+            Ok(Some(bytes)) => match decode(&bytes, &key) {
+                Some(Entry::Built(table, certificate)) => match spot_check(&table, sole) {
+                    Ok(_) => {
+                        return (
+                            Ok(CachedTable {
+                                table,
+                                certificate,
+                                from_cache: true,
+                                path,
+                            }),
+                            notes,
+                        );
+                    }
+                    Err(e) => notes.push(format!(
+                        "{}: the cached table fails its spot check against the exact model \
+                         ({e}): rebuilding",
+                        path.display()
                     )),
-                    notes,
-                );
-            }
-            None => notes.push(format!(
-                "{}: not a valid cache file (truncated or another version): rebuilding",
-                path.display()
-            )),
-        },
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-        Err(e) => notes.push(format!("{}: {e}: rebuilding", path.display())),
+                },
+                Some(Entry::Failed(e)) => {
+                    return (
+                        Err((
+                            format!("{e} (cached in {}; delete it to retry)", path.display()),
+                            true,
+                        )),
+                        notes,
+                    );
+                }
+                None => notes.push(format!(
+                    "{}: not a valid cache file (truncated or another version): rebuilding",
+                    path.display()
+                )),
+            },
+            Ok(None) => {}
+            Err(e) => notes.push(format!("{}: {e}: rebuilding", path.display())),
+        }
     }
-    let (bytes, result) = match build_for(sole, budget) {
+    let t0 = Instant::now();
+    let (bytes, result) = match build() {
         Ok(owned) => {
+            notes.push(format!(
+                "built and certified in {:.1} s (measured), then passed {} random loads \
+                 against the exact model (build attempt {})",
+                t0.elapsed().as_secs_f64(),
+                owned.validation.report.loads,
+                owned.validation.attempt + 1
+            ));
             let certificate = format!(
-                "{:?}; rim parts {:?}; rim check {:?}",
-                owned.certificate, owned.rim_certificates, owned.rim_check
+                "{:?}; rim parts {:?}; rim check {:?}; validation {:?}",
+                owned.certificate, owned.rim_certificates, owned.rim_check, owned.validation
             );
             let table = leak_owned(owned);
             let bytes = encode(&Entry::Built(table, certificate.clone()), &key);
             (bytes, Ok((table, certificate)))
         }
         Err(e) => {
-            let text = format!("{e:?}");
+            let text = format!("{e}");
+            notes.push(format!(
+                "the build failed after {:.1} s (measured)",
+                t0.elapsed().as_secs_f64()
+            ));
             (encode(&Entry::Failed(text.clone()), &key), Err(text))
         }
     };
-    if let Err(e) = write_atomic(dir, &path, &bytes) {
+    if uid.is_some()
+        && let Err(e) = write_atomic(&path, &bytes)
+    {
         notes.push(format!("{}: {e}: the table is not cached", path.display()));
     }
     let result = result
@@ -250,19 +408,81 @@ pub fn table_for(
     (result, notes)
 }
 
+/// The bytes of the cache file `path` if it is one we may trust: a regular file (a symlink is
+/// not followed), owned by `uid`, not group- or world-writable, and the file opened is the one
+/// checked. `Ok(None)` when there is none; `Err` says why one was not read.
+fn read_private(path: &Path, uid: u32) -> std::io::Result<Option<Vec<u8>>> {
+    let refuse = |why: String| Err(std::io::Error::other(why));
+    let m = match std::fs::symlink_metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(e),
+    };
+    if !m.file_type().is_file() {
+        return refuse("not a regular file (a symlink is not followed)".into());
+    }
+    if m.uid() != uid || m.mode() & 0o022 != 0 {
+        return refuse(format!(
+            "owned by user {} with mode {:o}: only our own, not group/world-writable files \
+             are read",
+            m.uid(),
+            m.mode() & 0o7777
+        ));
+    }
+    let mut f = std::fs::File::open(path)?;
+    let opened = f.metadata()?;
+    if opened.dev() != m.dev() || opened.ino() != m.ino() {
+        return refuse("replaced while it was being opened".into());
+    }
+    let mut bytes = Vec::new();
+    f.read_to_end(&mut bytes)?;
+    Ok(Some(bytes))
+}
+
 /// The built table with its data kept for the rest of the run.
 fn leak_owned(owned: crate::table_build::OwnedTable) -> Table<'static> {
     let owned: &'static crate::table_build::OwnedTable = Box::leak(Box::new(owned));
     owned.table()
 }
 
-fn write_atomic(dir: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    // Unique per process and call: two threads of one tool may build the same table at once.
-    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+/// A file name beside `path` that no one can predict: the process id, a call counter, the
+/// time and the per-process random keys of the standard library's hasher.
+fn temporary_name(path: &Path) -> PathBuf {
+    use std::hash::{BuildHasher, Hasher};
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = path.with_extension(format!("tmp{}-{call}", std::process::id()));
-    std::fs::write(&tmp, bytes)?;
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    h.write_u64(call);
+    h.write_u128(
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos()),
+    );
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    path.with_file_name(format!(
+        ".{name}.{}-{call}-{:016x}.tmp",
+        std::process::id(),
+        h.finish()
+    ))
+}
+
+/// Writes `bytes` to the new file `tmp` (created exclusively, mode `0600`: an existing file or
+/// symlink there is an error, never followed or overwritten).
+fn write_new(tmp: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .mode(0o600)
+        .open(tmp)?;
+    f.write_all(bytes)?;
+    f.sync_all()
+}
+
+/// Writes `bytes` to `path` whole: to an exclusive temporary file beside it, then renamed
+/// over it (a rename replaces a symlink at `path`, it does not follow it).
+fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temporary_name(path);
+    write_new(&tmp, bytes)?;
     std::fs::rename(&tmp, path).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
     })
@@ -558,7 +778,8 @@ mod tests {
         let budget = Budget::default();
         let name = cache_file_name(sole, &budget);
         let bytes = encode(&Entry::Failed("Generate(Stalled)".into()), &name);
-        write_atomic(&dir, &dir.join(&name), &bytes).unwrap();
+        private_dir(&dir, effective_uid().unwrap()).unwrap();
+        write_atomic(&dir.join(&name), &bytes).unwrap();
         let start = std::time::Instant::now();
         let (r, notes) = table_for(sole, &budget, &dir);
         assert!(start.elapsed().as_secs_f64() < 1.0);
@@ -585,5 +806,245 @@ mod tests {
         };
         assert_ne!(a, cache_file_name(Sole::rectangle(0.1, 0.05).unwrap(), &b2));
         assert!(a.starts_with("rect-3f000000-"), "{a}");
+    }
+
+    /// A fresh private directory for one test.
+    fn private(test: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!(
+            "soleguard-cache-{test}-{}-{:x}",
+            std::process::id(),
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .unwrap()
+                .as_nanos()
+        ));
+        private_dir(&dir, effective_uid().unwrap()).unwrap();
+        dir
+    }
+
+    /// The paper's rectangle (its table is the shipped, certified `RECT_PAPER`).
+    fn paper() -> Sole {
+        Sole::rectangle(0.104, 0.0708).unwrap()
+    }
+
+    /// Plants `table` as the cache entry of the paper's rectangle in `dir` (a valid file: the
+    /// right key, the checksum of its bytes), and returns the path.
+    fn plant(dir: &Path, table: Table) -> PathBuf {
+        let name = cache_file_name(paper(), &Budget::default());
+        let path = dir.join(&name);
+        std::fs::write(&path, encode(&Entry::Built(table, "planted".into()), &name)).unwrap();
+        std::fs::set_permissions(&path, std::os::unix::fs::PermissionsExt::from_mode(0o600))
+            .unwrap();
+        path
+    }
+
+    /// `table_for_with` on the paper's rectangle in `dir`, counting the builds (each fails, so
+    /// nothing but a cached table can come back `Ok`).
+    fn lookup(dir: &Path) -> (Result<CachedTable, (String, bool)>, Vec<String>, usize) {
+        let mut builds = 0;
+        let (r, notes) = table_for_with(paper(), &Budget::default(), dir, || {
+            builds += 1;
+            Err(soleguard::limit_table::validate::Refusal::Build {
+                attempt: 0,
+                error: soleguard::limit_table::builder::BuildError::Buffer,
+            })
+        });
+        (r, notes, builds)
+    }
+
+    fn leak(v: Vec<u16>) -> &'static [u16] {
+        Box::leak(v.into_boxed_slice())
+    }
+
+    #[test]
+    fn the_intact_table_is_served_from_the_cache_after_its_spot_check() {
+        let dir = private("intact");
+        plant(&dir, soleguard::tables::RECT_PAPER);
+        let t0 = Instant::now();
+        let (r, notes, builds) = lookup(&dir);
+        let secs = t0.elapsed().as_secs_f64();
+        let c = r.unwrap();
+        assert!(c.from_cache && builds == 0, "{notes:?}");
+        assert_eq!(c.table.values, soleguard::tables::RECT_PAPER.values);
+        println!("load with spot check ({SPOT_LOADS} loads): {secs:.3} s");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_halved_value_scale_with_its_checksum_recomputed_is_rebuilt() {
+        let dir = private("scale");
+        let t = soleguard::tables::RECT_PAPER;
+        plant(
+            &dir,
+            Table {
+                value_scale: t.value_scale * 0.5,
+                ..t
+            },
+        );
+        let (r, notes, builds) = lookup(&dir);
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("fails its spot check"), "{notes:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_table_scaled_by_0_3_is_rebuilt() {
+        let dir = private("values");
+        let t = soleguard::tables::RECT_PAPER;
+        let scaled = leak(t.values.iter().map(|&v| (v as f32 * 0.3) as u16).collect());
+        plant(
+            &dir,
+            Table {
+                values: scaled,
+                ..t
+            },
+        );
+        let (r, notes, builds) = lookup(&dir);
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("below the exact model"), "{notes:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_swapped_table_is_rebuilt() {
+        let dir = private("swap");
+        plant(&dir, soleguard::tables::CIRCLE);
+        let (r, notes, builds) = lookup(&dir);
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("not for"), "{notes:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn there_is_no_shared_temporary_fallback() {
+        let none = |_: &str| None;
+        assert!(cache_dir_from(none).is_err());
+        let env = |pairs: &'static [(&'static str, &'static str)]| {
+            move |k: &str| {
+                pairs
+                    .iter()
+                    .find(|(n, _)| *n == k)
+                    .map(|(_, v)| OsString::from(v))
+            }
+        };
+        assert_eq!(
+            cache_dir_from(env(&[("HOME", "/home/a")])).unwrap(),
+            Path::new("/home/a/.cache/soleguard")
+        );
+        // A relative XDG_CACHE_HOME is ignored, as the specification asks.
+        assert_eq!(
+            cache_dir_from(env(&[("HOME", "/home/a"), ("XDG_CACHE_HOME", "rel")])).unwrap(),
+            Path::new("/home/a/.cache/soleguard")
+        );
+        assert_eq!(
+            cache_dir_from(env(&[("HOME", "/h"), ("XDG_CACHE_HOME", "/x")])).unwrap(),
+            Path::new("/x/soleguard")
+        );
+        assert_eq!(
+            cache_dir_from(env(&[("SOLEGUARD_CACHE_DIR", "/c"), ("HOME", "/h")])).unwrap(),
+            Path::new("/c")
+        );
+        // No place known: built in memory, said so.
+        let (r, notes, builds) = lookup(Path::new(""));
+        assert!(r.is_err() && builds == 1);
+        assert!(
+            notes[0].contains("not a private cache directory"),
+            "{notes:?}"
+        );
+    }
+
+    #[test]
+    fn a_new_directory_is_private() {
+        let dir = private("mode").join("inner");
+        private_dir(&dir, effective_uid().unwrap()).unwrap();
+        let m = std::fs::symlink_metadata(&dir).unwrap();
+        assert_eq!(m.mode() & 0o777, 0o700);
+        let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+    }
+
+    /// A planted table in a shared (world-writable) directory, or one whose owner is not us,
+    /// or a symlinked directory, is never read: the table is built in memory.
+    #[test]
+    fn a_shared_foreign_or_symlinked_directory_is_refused() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = private("shared");
+        plant(&dir, soleguard::tables::RECT_PAPER);
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o1777)).unwrap();
+        let (r, notes, builds) = lookup(&dir);
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("world-writable"), "{notes:?}");
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).unwrap();
+        // A symlink to the (private, valid) directory: not followed.
+        let link = dir.with_extension("link");
+        std::os::unix::fs::symlink(&dir, &link).unwrap();
+        let (r, notes, builds) = lookup(&link);
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("symlink"), "{notes:?}");
+        let _ = std::fs::remove_file(&link);
+        // Another owner (only root can hand a directory to another user).
+        let uid = effective_uid().unwrap();
+        assert!(
+            private_dir(&dir, uid + 1)
+                .unwrap_err()
+                .contains("belongs to user")
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A file in the cache that others may write, or that is not ours, is not read.
+    #[test]
+    fn a_cache_file_others_can_write_is_not_read() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = private("file-mode");
+        let path = plant(&dir, soleguard::tables::RECT_PAPER);
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o666)).unwrap();
+        let (r, notes, builds) = lookup(&dir);
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("mode 666"), "{notes:?}");
+        let uid = effective_uid().unwrap();
+        assert!(read_private(&path, uid + 1).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A symlink pre-placed at the cache file's name is neither read nor written through: the
+    /// file it points to (outside the cache) keeps its bytes, and the name becomes a file.
+    #[test]
+    fn a_symlink_at_the_target_name_is_not_followed() {
+        let dir = private("symlink");
+        let outside = dir.with_extension("outside");
+        let name = cache_file_name(paper(), &Budget::default());
+        let valid = encode(
+            &Entry::Built(soleguard::tables::RECT_PAPER, "c".into()),
+            &name,
+        );
+        std::fs::write(&outside, &valid).unwrap();
+        std::os::unix::fs::symlink(&outside, dir.join(&name)).unwrap();
+        let (r, notes, builds) = lookup(&dir);
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("not a regular file"), "{notes:?}");
+        assert_eq!(std::fs::read(&outside).unwrap(), valid);
+        let m = std::fs::symlink_metadata(dir.join(&name)).unwrap();
+        assert!(m.file_type().is_file());
+        let _ = std::fs::remove_file(&outside);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The temporary file is created exclusively: a symlink (or file) pre-placed at its name
+    /// makes the write fail, and the file it points to is untouched; its name is not
+    /// predictable from one call to the next.
+    #[test]
+    fn a_symlink_at_the_temporary_name_is_not_followed() {
+        let dir = private("tmp");
+        let target = dir.join("t.bin");
+        let (a, b) = (temporary_name(&target), temporary_name(&target));
+        assert_ne!(a, b);
+        let outside = dir.with_extension("victim");
+        std::fs::write(&outside, b"keep").unwrap();
+        std::os::unix::fs::symlink(&outside, &a).unwrap();
+        let e = write_new(&a, b"evil").unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::AlreadyExists);
+        assert_eq!(std::fs::read(&outside).unwrap(), b"keep");
+        let _ = std::fs::remove_file(&outside);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -385,7 +385,10 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
     let dir = std::env::temp_dir().join(format!("soleguard-polygon-rt-{}", std::process::id()));
     let budget = runtime_budget();
     let (built, notes) = table_for(pentagon, &budget, &dir);
-    assert!(notes.is_empty(), "{notes:?}");
+    assert!(
+        notes.len() == 1 && notes[0].starts_with("built and certified in "),
+        "{notes:?}"
+    );
     let built = built.unwrap();
     assert!(!built.from_cache);
     assert!(
@@ -402,7 +405,8 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
         assert_eq!(v.unanswered, 0, "{kind:?}: {v:?}");
         assert!(v.model_unanswered <= n / 50, "{kind:?}: {v:?}");
     }
-    let (again, _) = table_for(pentagon, &budget, &dir);
+    let (again, notes) = table_for(pentagon, &budget, &dir);
+    assert!(notes.is_empty(), "{notes:?}");
     let again = again.unwrap();
     assert!(again.from_cache);
     assert_eq!(format!("{:?}", again.table), format!("{:?}", built.table));

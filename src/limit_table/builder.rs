@@ -278,6 +278,7 @@ pub fn build<S: LimitSurface, R: Runner>(
         values,
     )
     .map_err(|_| BuildError::Overflow)?;
+    super::interior::unify_origin_row(&table, values);
 
     let d = pass(values, errors);
     let (mut within, mut beyond) = (f32::NEG_INFINITY, f32::NEG_INFINITY);

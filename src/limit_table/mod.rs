@@ -73,9 +73,11 @@ mod errors;
 pub mod fastmath;
 pub(crate) mod generate;
 pub(crate) mod grid;
+pub(crate) mod interior;
 pub mod outline;
 pub mod surface;
 pub(crate) mod table;
+pub mod validate;
 
 pub use grid::{Axis, Segment};
 pub use outline::{Edge, Outline};

@@ -24,6 +24,14 @@ pub trait LoadedSurface {
     /// Calls `f` with points `(fx, fy, mz)` of the limit surface spread over all of it, about
     /// `4 n²` of them, each from a cheap forward evaluation.
     fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3]));
+    /// The limit-surface point `(fx, fy, mz)` of sliding about the centre of rotation `cor`
+    /// (counter-clockwise if `ccw`), or of pure translation along `cor` when `translate`;
+    /// `None` where the model gives no finite point, or has no forward evaluation (the
+    /// default: random validation, [`super::validate`], then solves random directions).
+    fn surface_point(&self, cor: [f64; 2], ccw: bool, translate: bool) -> Option<[f64; 3]> {
+        let _ = (cor, ccw, translate);
+        None
+    }
 }
 
 /// The exact model (clipped pressure) on the reference sole of a table shape.
@@ -98,5 +106,16 @@ impl LoadedSurface for Contact {
                 f([w.fx, w.fy, w.mz]);
             }
         }
+    }
+    fn surface_point(&self, cor: [f64; 2], ccw: bool, translate: bool) -> Option<[f64; 3]> {
+        let w = if translate {
+            let t = self.translation(cor).ok()?;
+            [t.fx, t.fy, t.mz]
+        } else {
+            let spin = if ccw { Spin::Ccw } else { Spin::Cw };
+            let c = self.friction_at_cor(cor, spin);
+            [c.fx, c.fy, c.mz]
+        };
+        w.iter().all(|x| x.is_finite()).then_some(w)
     }
 }

@@ -1,0 +1,370 @@
+//! Every table is held to one guarantee before it is used: certified on its check grid, its
+//! polygon origin row one value, and validated by seeded random loads (the origin's
+//! neighbourhood and the rim band included) against the exact model, else rebuilt with a
+//! larger guard or refused (`soleguard::limit_table::validate`).
+//!
+//! `cargo test` runs the issue's pentagon and a few random convex polygons on a coarse grid;
+//! `big_set_of_random_polygons` (ignored) runs as many as asked:
+//! `SOLEGUARD_POLYGONS=100 SOLEGUARD_LOADS=1000000 SOLEGUARD_GRID=coarse|runtime cargo test
+//! --release -p soleguard-host-tests --test table_guarantee -- --ignored --nocapture`.
+
+use soleguard::limit_table::builder::Budget;
+use soleguard::limit_table::surface::ExactSurface;
+use soleguard::limit_table::validate::{ORIGIN_BAND, Region, Report, XorShift, validate};
+use soleguard::limit_table::{Segment, Table, TableShape};
+use soleguard::model::contact::{Contact, PressureLaw, Spin};
+use soleguard::{Sole, tables};
+use soleguard_host_tests::replay::runtime_budget;
+use soleguard_host_tests::table_build::{
+    OwnedTable, PolygonGrid, Threads, build_for, build_polygon_on,
+};
+use std::time::Instant;
+
+/// The pentagon of the issue (m): the origin 6 cm in front of the heel, the toe vertex 18 cm
+/// ahead of it.
+fn pentagon() -> Sole {
+    Sole::polygon(&[
+        [-0.06, -0.04],
+        [0.12, -0.05],
+        [0.18, 0.0],
+        [0.12, 0.055],
+        [-0.06, 0.04],
+    ])
+    .unwrap()
+}
+
+/// A coarse polygon grid (gauge 3 cells to 0.95, 2 direction cells per face axis, one chain
+/// cell per chain segment): cheap to build, far less accurate than the run-time grid, held to
+/// the same guarantee.
+fn coarse() -> PolygonGrid {
+    PolygonGrid {
+        gauge: vec![
+            Segment::new(0.0, 0.5, 1),
+            Segment::new(0.5, 0.8, 1),
+            Segment::new(0.8, 0.95, 1),
+        ],
+        direction: vec![Segment::new(-1.0, 0.0, 1), Segment::new(0.0, 1.0, 1)],
+        rotation_sub: 3,
+        chain_cells: 1,
+    }
+}
+
+/// The coarse grid's budget: conservative at every check point, any accuracy.
+fn coarse_budget() -> Budget {
+    Budget {
+        max_error: 4.0,
+        beyond_max_error: 4.0,
+        guard_fraction: 0.3,
+        guard_relative: 3e-3,
+        ..Budget::default()
+    }
+}
+
+/// A random convex polygon of `n` vertices (m): on an ellipse of semi-axes 5–15 cm and 3–8 cm,
+/// turned by a random angle, at sorted random angles at least 0.15 rad apart, shifted so that
+/// the origin is a random interior point (a random convex combination of the vertices).
+fn random_polygon(rng: &mut XorShift, n: usize) -> Sole {
+    loop {
+        let (a, b, turn) = (
+            rng.range(0.05, 0.15),
+            rng.range(0.03, 0.08),
+            rng.range(0.0, std::f64::consts::TAU),
+        );
+        let mut angles: Vec<f64> = (0..n)
+            .map(|_| rng.range(0.0, std::f64::consts::TAU))
+            .collect();
+        angles.sort_by(f64::total_cmp);
+        let gaps_ok = (0..n).all(|i| {
+            let next = if i + 1 < n {
+                angles[i + 1]
+            } else {
+                angles[0] + std::f64::consts::TAU
+            };
+            next - angles[i] >= 0.15
+        });
+        if !gaps_ok {
+            continue;
+        }
+        let (s, c) = turn.sin_cos();
+        let v: Vec<[f64; 2]> = angles
+            .iter()
+            .map(|t| {
+                let (x, y) = (a * t.cos(), b * t.sin());
+                [c * x - s * y, s * x + c * y]
+            })
+            .collect();
+        let w: Vec<f64> = (0..n).map(|_| rng.unit() + 0.05).collect();
+        let sum: f64 = w.iter().sum();
+        let o = v.iter().zip(&w).fold([0.0, 0.0], |o, (p, wi)| {
+            [o[0] + p[0] * wi / sum, o[1] + p[1] * wi / sum]
+        });
+        let shifted: Vec<[f64; 2]> = v.iter().map(|p| [p[0] - o[0], p[1] - o[1]]).collect();
+        if let Ok(sole) = Sole::polygon(&shifted) {
+            return sole;
+        }
+    }
+}
+
+fn threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// `loads` seeded random loads of the built table against the exact model (other loads than
+/// the build's own validation).
+fn check(owned: &OwnedTable, loads: u64, seed: u64) -> Report {
+    let table = owned.table();
+    let model = ExactSurface::new(&table).unwrap();
+    validate(&table, &model, loads, seed, &Threads(threads()))
+}
+
+/// The cause of the issue's under-report, on the shipped hexagon: the lookup sends the origin
+/// to chain position 0 whatever the chain position of the check point, so the check points at
+/// gauge 0 never read the gauge-0 nodes at other chain positions; a lookup a millimetre from
+/// the origin does. A node there lowered (as node refinement may do) changes nothing the
+/// check grid sees at the origin and lowers every lookup near it along that chain position.
+#[test]
+fn the_check_points_at_the_origin_see_only_chain_position_zero() {
+    let hex = tables::SHOE_HEXAGON;
+    let [_, n1, nd] = hex.dims();
+    let per = 3 * nd * nd;
+    // The chain node at the forefoot vertex (chain position 2).
+    let k = (0..n1).find(|&i| hex.zmp[1].node(i) == 2.0).unwrap();
+    let mut lowered = hex.values.to_vec();
+    for v in &mut lowered[k * per..(k + 1) * per] {
+        *v = (*v as f32 * 0.9) as u16;
+    }
+    let lowered: &'static [u16] = Box::leak(lowered.into_boxed_slice());
+    let low = Table {
+        values: lowered,
+        ..hex
+    };
+    assert_eq!(hex.outline.locate([0.0, 0.0]), [0.0, 0.0]);
+    let vertex = hex.outline.position([1.0, 2.0]);
+    let near = [(1e-3 * vertex[0]) as f32, (1e-3 * vertex[1]) as f32];
+    assert!((hex.outline.locate(near)[1] - 2.0).abs() < 1e-4);
+    let mut rng = XorShift::new(7);
+    for _ in 0..200 {
+        let (th, a) = (rng.range(0.0, 6.3), rng.range(-1.0, 1.0));
+        let s = (1.0 - a * a).sqrt();
+        let (f, mz) = (
+            [(s * th.cos()) as f32, (s * th.sin()) as f32],
+            a as f32 * 0.3,
+        );
+        // At the origin (every gauge-0 check point enters here): the same answer.
+        assert_eq!(
+            hex.utilization([0.0, 0.0], f, mz),
+            low.utilization([0.0, 0.0], f, mz)
+        );
+        // A millimetre from it, towards the vertex: about 10 % lower.
+        let (u, ul) = (
+            hex.utilization(near, f, mz).unwrap(),
+            low.utilization(near, f, mz).unwrap(),
+        );
+        assert!(ul < 0.91 * u && ul > 0.89 * u, "{u} {ul}");
+    }
+}
+
+/// The generator's answer: a polygon table's gauge-0 row is one value per direction node (the
+/// largest of the row), in every shipped polygon table and every table built at run time.
+fn origin_row_is_one_value(t: &Table) -> bool {
+    let [_, n1, nd] = t.dims();
+    let per = 3 * nd * nd;
+    (0..per).all(|d| (0..n1).all(|i| t.values[i * per + d] == t.values[d]))
+}
+
+#[test]
+fn shipped_polygon_tables_have_one_value_at_the_origin() {
+    for t in [tables::SHOE_HEXAGON, tables::CHAMFERED_RECT] {
+        assert!(matches!(t.shape, TableShape::Polygon { .. }));
+        assert!(origin_row_is_one_value(&t));
+    }
+}
+
+/// The exact model's loads within 5 mm of the origin of the issue's pentagon, through the
+/// firmware's lookup bound to the sole (N, N·m, `f32`), as the issue measured them.
+fn below_near_origin(owned: &OwnedTable, sole: Sole, n: usize, seed: u64) -> (usize, f64) {
+    let table = owned.table();
+    let limit = soleguard::LimitTable::for_sole(&table, sole).unwrap();
+    let mut rng = XorShift::new(seed);
+    let (mut below, mut worst) = (0, f64::INFINITY);
+    for _ in 0..n {
+        let (r, th) = (0.005 * rng.unit().sqrt(), rng.range(0.0, 6.3));
+        let z = [(r * th.cos()) as f32, (r * th.sin()) as f32];
+        let zmp = [z[0] as f64, z[1] as f64];
+        let fz = rng.range(50.0, 1000.0) as f32;
+        let c = Contact::new(sole, 1.0, fz as f64, zmp, PressureLaw::Clipped).unwrap();
+        let rho = 0.18 * (std::f64::consts::FRAC_PI_2 * rng.unit()).tan();
+        let a = rng.range(0.0, 6.3);
+        let spin = if rng.unit() < 0.5 {
+            Spin::Ccw
+        } else {
+            Spin::Cw
+        };
+        let w = c.friction_at_cor([zmp[0] + rho * a.cos(), zmp[1] + rho * a.sin()], spin);
+        let m = rng.range(0.5, 1.5);
+        let wf = [(w.fx * m) as f32, (w.fy * m) as f32, (w.mz * m) as f32];
+        let ue = c
+            .utilization([wf[0] as f64, wf[1] as f64], wf[2] as f64)
+            .unwrap();
+        let ut = limit.utilization(z, [wf[0], wf[1]], wf[2], fz).unwrap() as f64;
+        let rel = (ut - ue) / ue;
+        if rel < -1e-6 {
+            below += 1;
+        }
+        worst = worst.min(rel);
+    }
+    (below, worst)
+}
+
+/// The issue's pentagon and random convex polygons (3–16 vertices, origin anywhere inside,
+/// seeded) on the coarse grid: each built table passed its own validation before it was
+/// returned, its origin row is one value, and other seeded loads (a fifth of them within 3 %
+/// of the way to the edge of the origin) and the issue's 5 mm loads find none below exact.
+#[test]
+fn the_issue_pentagon_and_random_polygons_are_never_below_exact() {
+    let mut rng = XorShift::new(20_261_222);
+    let mut soles = vec![pentagon()];
+    for n in [3, 7, 16] {
+        soles.push(random_polygon(&mut rng, n));
+    }
+    for (i, sole) in soles.into_iter().enumerate() {
+        let t0 = Instant::now();
+        let owned = build_polygon_on(sole, &coarse(), &coarse_budget())
+            .unwrap_or_else(|e| panic!("polygon {i} {:?}: {e}", sole.vertices()));
+        let built = t0.elapsed().as_secs_f64();
+        assert!(owned.validation.report.passed());
+        assert!(origin_row_is_one_value(&owned.table()));
+        let t1 = Instant::now();
+        let v = check(&owned, 20_000, 100 + i as u64);
+        println!(
+            "polygon {i} ({} vertices): build {built:.1} s (attempt {}), 20 000 loads {:.1} s: {} below, {} near the origin, {} in the rim band, worst {:+.2e}",
+            sole.vertices().unwrap().len(),
+            owned.validation.attempt + 1,
+            t1.elapsed().as_secs_f64(),
+            v.below,
+            v.origin_loads,
+            v.rim_loads,
+            v.worst.relative
+        );
+        assert!(v.origin_loads >= 3_000 && v.rim_loads >= 6_000, "{v:?}");
+        assert_eq!(v.below, 0, "polygon {i}: {v:?}");
+        assert_eq!(v.unanswered, 0, "polygon {i}: {v:?}");
+        assert!(v.model_unanswered <= v.loads / 50, "{v:?}");
+        if i == 0 {
+            let (below, worst) = below_near_origin(&owned, sole, 10_000, 5);
+            assert_eq!(below, 0, "the issue's loads: worst {worst:e}");
+        }
+    }
+}
+
+/// A table that fails its validation is not returned: a validation that always finds a load
+/// below exact makes the loop build `attempts` times, then refuse, naming the worst load.
+#[test]
+fn a_table_below_exact_is_rebuilt_then_refused() {
+    use soleguard::limit_table::validate::{Load, Refusal, build_validated};
+    let mut builds = Vec::new();
+    let bad = Report {
+        loads: 10,
+        below: 1,
+        worst: Load {
+            zmp: [0.01, 0.0],
+            region: Region::Origin,
+            u_table: 0.99,
+            u_exact: 1.0,
+            relative: -0.01,
+            ..Load::default()
+        },
+        ..Report::EMPTY
+    };
+    let r = build_validated(
+        3,
+        |attempt| {
+            builds.push(attempt);
+            Ok::<u32, std::convert::Infallible>(attempt)
+        },
+        |_| bad,
+    );
+    assert_eq!(builds, [0, 1, 2]);
+    let Err(e @ Refusal::Below { attempts: 3, .. }) = r else {
+        panic!("{r:?}");
+    };
+    let text = e.to_string();
+    assert!(
+        text.contains("1 of 10") && text.contains("ZMP (0.01, 0)"),
+        "{text}"
+    );
+    // The second attempt passes: its table is returned, the attempt noted.
+    let good = Report {
+        loads: 10,
+        ..Report::EMPTY
+    };
+    let (t, v) = build_validated(3, Ok::<u32, std::convert::Infallible>, |&t| {
+        if t == 0 { bad } else { good }
+    })
+    .unwrap();
+    assert_eq!((t, v.attempt), (1, 1));
+}
+
+/// The big set of the issue, as much of it as asked (see the module docs); prints one line per
+/// polygon and fails on any load below exact.
+#[test]
+#[ignore]
+fn big_set_of_random_polygons() {
+    let env = |k: &str, d: u64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(d)
+    };
+    let (polygons, loads) = (
+        env("SOLEGUARD_POLYGONS", 100),
+        env("SOLEGUARD_LOADS", 1_000_000),
+    );
+    let runtime = std::env::var("SOLEGUARD_GRID").is_ok_and(|g| g == "runtime");
+    let mut rng = XorShift::new(env("SOLEGUARD_SEED", 20_261_223));
+    let mut failures = 0;
+    for i in 0..=polygons {
+        let sole = if i == 0 {
+            pentagon()
+        } else {
+            let n = 3 + (rng.next_u64() % 14) as usize;
+            random_polygon(&mut rng, n)
+        };
+        let t0 = Instant::now();
+        let built = if runtime {
+            build_for(sole, &runtime_budget())
+        } else {
+            build_polygon_on(sole, &coarse(), &coarse_budget())
+        };
+        let secs = t0.elapsed().as_secs_f64();
+        let owned = match built {
+            Ok(o) => o,
+            Err(e) => {
+                println!(
+                    "polygon {i} {:?}: refused after {secs:.1} s: {e}",
+                    sole.vertices()
+                );
+                continue;
+            }
+        };
+        let t1 = Instant::now();
+        let v = check(&owned, loads, 1_000 + i);
+        failures += v.below + v.unanswered;
+        println!(
+            "polygon {i} ({} vertices): build {secs:.1} s attempt {}, {} loads in {:.1} s: {} below, {} unanswered, {} model-unanswered, {} near origin, {} rim band, worst {:+.3e} at {:?}",
+            sole.vertices().unwrap().len(),
+            owned.validation.attempt + 1,
+            v.loads,
+            t1.elapsed().as_secs_f64(),
+            v.below,
+            v.unanswered,
+            v.model_unanswered,
+            v.origin_loads,
+            v.rim_loads,
+            v.worst.relative,
+            v.worst.region
+        );
+        let _ = ORIGIN_BAND;
+    }
+    assert_eq!(failures, 0);
+}
