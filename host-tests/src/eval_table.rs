@@ -253,10 +253,10 @@ mod tests {
         let mut builds = 0;
         let mut fail = || {
             builds += 1;
-            Err(Refusal::Build {
+            Err(Box::new(Refusal::Build {
                 attempt: 0,
                 error: BuildError::Buffer,
-            })
+            }))
         };
         let first = super::run_time_table(sole, &mut fail).unwrap_err();
         let second = super::run_time_table(sole, &mut fail).unwrap_err();

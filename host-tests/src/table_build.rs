@@ -103,8 +103,8 @@ pub struct OwnedTable {
 }
 
 /// Why a run-time table was not built: a build attempt failed, or every attempt had random
-/// loads below the exact model (the worst one named).
-pub type TableError = Refusal<BuildError>;
+/// loads below the exact model (the worst one named). Boxed: it carries the worst load.
+pub type TableError = Box<Refusal<BuildError>>;
 
 impl OwnedTable {
     /// The table, usable with [`soleguard::LimitTable::for_sole`].
@@ -235,7 +235,7 @@ fn build_like_with(
         },
     );
     bar.finish_and_clear();
-    let (mut owned, validated) = result?;
+    let (mut owned, validated) = result.map_err(Box::new)?;
     owned.validation = validated;
     Ok(owned)
 }
@@ -403,7 +403,7 @@ fn polygon_template(r: &Reference) -> &'static Table<'static> {
 /// [`polygon_budget`]), validated as [`build_like`] says; `BuildError::Buffer` for a polygon
 /// without a table outline.
 pub fn build_for(sole: Sole, budget: &Budget) -> Result<OwnedTable, TableError> {
-    let refuse = |error| Refusal::Build { attempt: 0, error };
+    let refuse = |error| Box::new(Refusal::Build { attempt: 0, error });
     let template = match sole {
         Sole::Circle { .. } => &tables::CIRCLE,
         Sole::Rectangle { .. } => &tables::RECT_PAPER,
@@ -443,7 +443,7 @@ pub fn build_polygon_on(
     grid: &PolygonGrid,
     budget: &Budget,
 ) -> Result<OwnedTable, TableError> {
-    let refuse = |error| Refusal::Build { attempt: 0, error };
+    let refuse = |error| Box::new(Refusal::Build { attempt: 0, error });
     let Sole::Polygon(ref p) = sole else {
         return Err(refuse(BuildError::Buffer));
     };

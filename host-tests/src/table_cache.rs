@@ -844,10 +844,10 @@ mod tests {
         let mut builds = 0;
         let (r, notes) = table_for_with(paper(), &Budget::default(), dir, || {
             builds += 1;
-            Err(soleguard::limit_table::validate::Refusal::Build {
+            Err(Box::new(soleguard::limit_table::validate::Refusal::Build {
                 attempt: 0,
                 error: soleguard::limit_table::builder::BuildError::Buffer,
-            })
+            }))
         });
         (r, notes, builds)
     }
