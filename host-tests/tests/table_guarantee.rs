@@ -268,6 +268,34 @@ fn the_issue_pentagon_and_random_polygons_are_never_below_exact() {
         if i == 0 {
             let (below, worst) = below_near_origin(&owned, sole, 10_000, 5);
             assert_eq!(below, 0, "the issue's loads: worst {worst:e}");
+            // The issue's replayed sample (ground frame, about the sole centre): the exact
+            // model slips (u 1.0015 at μ 0.6), the run-time table said 0.998.
+            let (f, fz, m) = (
+                [-118.336465, -94.466557],
+                333.030543,
+                [-0.00606833, -0.11390178, 5.35193134],
+            );
+            let zmp = [-m[1] / fz, m[0] / fz];
+            let z = [zmp[0] as f32, zmp[1] as f32];
+            let c = Contact::new(
+                sole,
+                1.0,
+                fz,
+                [z[0] as f64, z[1] as f64],
+                PressureLaw::Clipped,
+            )
+            .unwrap();
+            let wf = [f[0] as f32, f[1] as f32, m[2] as f32];
+            let ue = c
+                .utilization([wf[0] as f64, wf[1] as f64], wf[2] as f64)
+                .unwrap();
+            let table = owned.table();
+            let limit = soleguard::LimitTable::for_sole(&table, sole).unwrap();
+            let ut = limit
+                .utilization(z, [wf[0], wf[1]], wf[2], fz as f32)
+                .unwrap() as f64;
+            println!("the issue's sample: u_table {ut} u_exact {ue} (μ = 1)");
+            assert!(ue / 0.6 > 1.0 && ut >= ue * (1.0 - 1e-6), "{ut} {ue}");
         }
     }
     assert_eq!(refused, 0);
