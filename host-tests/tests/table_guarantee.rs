@@ -230,10 +230,7 @@ fn below_near_origin(owned: &OwnedTable, sole: Sole, n: usize, seed: u64) -> (us
 #[test]
 fn the_issue_pentagon_and_random_polygons_are_never_below_exact() {
     let mut rng = XorShift::new(20_261_222);
-    let mut soles = vec![pentagon()];
-    for n in [4] {
-        soles.push(random_polygon(&mut rng, n));
-    }
+    let soles = [pentagon(), random_polygon(&mut rng, 4)];
     let mut refused = 0;
     for (i, sole) in soles.into_iter().enumerate() {
         let t0 = Instant::now();
