@@ -1,5 +1,7 @@
 //! Friction-limit tables built at run time for any sole, with the library's own generator and
-//! certifier (the code `build.rs` runs), spread over the machine's cores.
+//! certifier (the code `build.rs` runs), spread over the machine's cores, and validated by
+//! random loads before they are returned, as `build.rs` validates its tables
+//! (`soleguard::limit_table::validate`).
 
 use soleguard::limit_table::builder::{
     Budget, Buffers, BuildError, Certificate, ChunkJob, RimCheck, Runner, Sizes, build,
