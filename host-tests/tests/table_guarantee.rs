@@ -392,7 +392,7 @@ fn big_set_of_random_polygons() {
         let v = check(&owned, loads, 1_000 + i);
         failures += v.below + v.unanswered;
         println!(
-            "polygon {i} ({} vertices): build {secs:.1} s attempt {}, {} loads in {:.1} s: {} below, {} unanswered, {} model-unanswered, {} near origin, {} rim band, worst {:+.3e} at {:?}",
+            "polygon {i} ({} vertices): build {secs:.1} s attempt {}, {} loads in {:.1} s: {} below, {} unanswered, {} model-unanswered, {} near origin, {} rim band, worst {:+.3e} at {:?}; vertices {:?}",
             sole.vertices().unwrap().len(),
             owned.validation.attempt + 1,
             v.loads,
@@ -403,7 +403,8 @@ fn big_set_of_random_polygons() {
             v.origin_loads,
             v.rim_loads,
             v.worst.relative,
-            v.worst.region
+            v.worst,
+            sole.vertices().unwrap()
         );
         let _ = ORIGIN_BAND;
     }
