@@ -247,8 +247,8 @@ mod tests {
     /// A failed build is remembered: the same sole is not built again, and the error says so.
     #[test]
     fn a_failed_build_is_remembered() {
-        use soleguard::limit_table::builder::BuildError;
-        use soleguard::limit_table::validate::Refusal;
+        use soleguard_gen::builder::BuildError;
+        use soleguard_gen::validate::Refusal;
         let sole = soleguard::Sole::rectangle(0.1, 0.0321).unwrap();
         let mut builds = 0;
         let mut fail = || {

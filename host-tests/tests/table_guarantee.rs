@@ -1,23 +1,22 @@
 //! Every table is held to one guarantee before it is used: certified on its check grid, its
 //! polygon origin row one value, and validated by seeded random loads (the origin's
 //! neighbourhood and the rim band included) against the exact model, else rebuilt with a
-//! larger guard or refused (`soleguard::limit_table::validate`).
+//! larger guard or refused (`soleguard_gen::validate`).
 //!
 //! `cargo test` runs the issue's pentagon and a few random convex polygons on a coarse grid;
 //! `big_set_of_random_polygons` (ignored) runs as many as asked:
 //! `SOLEGUARD_POLYGONS=100 SOLEGUARD_LOADS=1000000 SOLEGUARD_GRID=coarse|runtime cargo test
 //! --release -p soleguard-host-tests --test table_guarantee -- --ignored --nocapture`.
 
-use soleguard::limit_table::builder::Budget;
-use soleguard::limit_table::surface::ExactSurface;
-use soleguard::limit_table::validate::{ORIGIN_BAND, Region, Report, XorShift, validate};
 use soleguard::limit_table::{Segment, Table, TableShape};
 use soleguard::model::contact::{Contact, PressureLaw, Spin};
 use soleguard::{Sole, tables};
+use soleguard_gen::Threads;
+use soleguard_gen::builder::Budget;
+use soleguard_gen::surface::ExactSurface;
+use soleguard_gen::validate::{ORIGIN_BAND, Region, Report, XorShift, validate};
 use soleguard_host_tests::replay::runtime_budget;
-use soleguard_host_tests::table_build::{
-    OwnedTable, PolygonGrid, Threads, build_for, build_polygon_on,
-};
+use soleguard_host_tests::table_build::{OwnedTable, PolygonGrid, build_for, build_polygon_on};
 use std::time::Instant;
 
 /// The pentagon of the issue (m): the origin 6 cm in front of the heel, the toe vertex 18 cm
@@ -302,7 +301,7 @@ fn the_issue_pentagon_and_random_polygons_are_never_below_exact() {
 /// below exact makes the loop build `attempts` times, then refuse, naming the worst load.
 #[test]
 fn a_table_below_exact_is_rebuilt_then_refused() {
-    use soleguard::limit_table::validate::{Load, Refusal, build_validated};
+    use soleguard_gen::validate::{Load, Refusal, build_validated};
     let mut builds = Vec::new();
     let bad = Report {
         loads: 10,
