@@ -24,7 +24,7 @@ pub(crate) struct BuiltPart {
 }
 
 /// Builds and certifies part `p` of job `j`; panics (fails the build) with the setting to change.
-pub(crate) fn build_part(j: &Job, p: &Part) -> BuiltPart {
+pub(crate) fn build_part(j: &Job, p: &Part, attempt: u32) -> BuiltPart {
     let t0 = Instant::now();
     let g = geometry(j, p);
     // Checked before the geometry, whose error would not say which setting is wrong.
@@ -84,6 +84,7 @@ pub(crate) fn build_part(j: &Job, p: &Part) -> BuiltPart {
         accurate_to: b.accurate_to.unwrap_or(1.0),
         beyond_max_error: b.beyond_max_error.unwrap_or(0.0),
     };
+    let budget = crate::validate::escalated(&budget, attempt);
     assert!(
         budget.sub >= 4,
         "table spec {}: check_sub must be at least 4",
@@ -146,6 +147,36 @@ pub(crate) fn build_part(j: &Job, p: &Part) -> BuiltPart {
         bytes,
         seconds: t0.elapsed().as_secs_f64(),
     }
+}
+
+/// Validates the assembled table of `built` with random loads against the exact model
+/// ([`crate::validate`]).
+pub(crate) fn validate_built(j: &Job, built: &[BuiltPart]) -> crate::validate::Report {
+    let parts: Vec<Table<'_>> = j
+        .parts
+        .iter()
+        .zip(built)
+        .map(|(p, b)| Table {
+            rotation: &b.rotation,
+            value_scale: b.cert.value_scale,
+            values: &b.values,
+            ..geometry(j, p)
+        })
+        .collect();
+    let table = Table {
+        rim: &parts[1..],
+        ..parts[0]
+    };
+    let model = ExactSurface::new(&table).expect("reference sole");
+    let v = crate::validate::validate(
+        &table,
+        &model,
+        crate::validate::BUILD_LOADS,
+        crate::validate::BUILD_SEED,
+        &Threads(2),
+    );
+    eprintln!("table {}: validation {v:?}", j.name);
+    v
 }
 
 /// Checks the rim bound of the assembled table ([`Table::rim_bound`]) against the exact model;
@@ -291,10 +322,20 @@ pub fn run() {
                 (Ok(()), Some(c)) if !regenerate => c,
                 (cached, committed) => {
                     let t0 = Instant::now();
-                    let b: Vec<BuiltPart> = j.parts.iter().map(|p| build_part(&j, p)).collect();
+                    let (b, validated) = crate::validate::build_validated(
+                        crate::validate::MAX_ATTEMPTS,
+                        |attempt| {
+                            let b: Vec<BuiltPart> =
+                                j.parts.iter().map(|p| build_part(&j, p, attempt)).collect();
+                            Ok::<_, std::convert::Infallible>(b)
+                        },
+                        |b| validate_built(&j, b),
+                    )
+                    .unwrap_or_else(|e| panic!("table spec {}: {e}", j.spec_path));
                     for (p, b) in j.parts.iter().zip(&b) {
                         eprintln!("table {}: {:.1} s, {:?}", p.name, b.seconds, b.cert);
                     }
+                    eprintln!("table {}: random loads {validated:?}", j.name);
                     let rc = check_rim_bound(&j, &b);
                     eprintln!("table {}: rim bound {rc:?}", j.name);
                     let body = code(&j, &b, &rc);

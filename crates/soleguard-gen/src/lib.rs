@@ -26,12 +26,14 @@ pub mod certify;
 pub mod codegen;
 mod errors;
 pub mod generate;
+pub(crate) mod interior;
 pub mod key;
 pub mod owned;
 pub mod report;
 pub mod runner;
 pub mod spec;
 pub mod surface;
+pub mod validate;
 
 pub use builder::{Budget, BuildError, Certificate, RimCheck};
 pub use generate::GenError;

@@ -2,7 +2,6 @@
 //! the host tools' run-time tables share.
 
 use crate::builder::{Budget, Buffers, BuildError, Certificate, Sizes, build};
-use crate::runner::Threads;
 use crate::surface::ExactSurface;
 use crate::table::Table;
 
@@ -30,11 +29,11 @@ impl Built {
 }
 
 /// Builds and certifies the table of `geometry` (its axes, shape and outline; data ignored)
-/// against the exact model and `budget`, on `threads`.
-pub fn build_owned(
+/// against the exact model and `budget`, on `threads` (e.g. [`crate::Threads`]).
+pub fn build_owned<R: crate::builder::Runner>(
     geometry: &Table,
     budget: &Budget,
-    threads: Threads,
+    threads: R,
 ) -> Result<Built, BuildError> {
     let model = ExactSurface::new(geometry).ok_or(BuildError::Buffer)?;
     let sz = Sizes::of(geometry, budget.sub);
