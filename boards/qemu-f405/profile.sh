@@ -11,11 +11,13 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 elf="${1:-target/thumbv7em-none-eabihf/release/soleguard-qemu-f405}"
-bin="$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin"
+# llvm-nm of the toolchain's llvm-tools component, else the one on PATH.
+nm="$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin/llvm-nm"
+[ -x "$nm" ] || nm=llvm-nm
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 # Address ranges: update_table and every out-of-line soleguard function.
-ranges="$("$bin/llvm-nm" --print-size --radix=x -C "$elf" | awk -v fn="${PROFILE_FN:-update_table}" '
+ranges="$("$nm" --print-size --radix=x -C "$elf" | awk -v fn="${PROFILE_FN:-update_table}" '
   $3 ~ /[tT]/ && ($0 ~ fn || $4 ~ /^soleguard::/) && $0 !~ /model::|ExactLimit|validate/ {
     printf "%s0x%s+0x%s", sep, $1, $2; sep = "," }')"
 timeout 300 qemu-system-arm -cpu cortex-m4 -machine netduinoplus2 -nographic \

@@ -11,6 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 elf="${1:-target/thumbv7em-none-eabihf/release/soleguard-qemu-f405}"
 nm="$(rustc --print sysroot)/lib/rustlib/x86_64-unknown-linux-gnu/bin/llvm-nm"
+[ -x "$nm" ] || nm=llvm-nm  # llvm-tools component missing: the one on PATH
 # Table names as build.rs derives them from the spec files: tables/rect-paper.toml -> RECT_PAPER.
 names="$(for f in ../../tables/*.toml; do basename "$f" .toml; done | tr 'a-z-' 'A-Z_' | tr '\n' ' ')"
 "$nm" --print-size --size-sort --radix=d -C "$elf" | awk -v names="$names" '
