@@ -76,16 +76,22 @@ pub enum Scenario {
     /// slippery floor, μ = 0.30, ZMP heel to toe in every stance; in the third stance the robot
     /// spins on its forefoot: a yaw moment beyond the friction limit, a rotational slip.
     WalkShoeSpinMu030,
+    /// The paper's foot with 15 mm chamfers ([`crate::figures::chamfered_rectangle`]) walking on
+    /// a slippery floor, μ = 0.30, the ZMP heel to toe as on the rectangle walk with a wider
+    /// sway, so that the ray through it sweeps the ends, the chamfers and a side edge; in the
+    /// third stance a spin on the stance foot: a rotational slip.
+    WalkChamferSpinMu030,
 }
 
 impl Scenario {
     /// All bundled scenarios.
-    pub const ALL: [Scenario; 5] = [
+    pub const ALL: [Scenario; 6] = [
         Scenario::TurnSlowMu060,
         Scenario::TurnFastMu025,
         Scenario::TurnFastMu025Comp,
         Scenario::WalkRect,
         Scenario::WalkShoeSpinMu030,
+        Scenario::WalkChamferSpinMu030,
     ];
 
     /// File stem in `traces/`.
@@ -96,6 +102,7 @@ impl Scenario {
             Scenario::TurnFastMu025Comp => "turn-fast-mu025-comp",
             Scenario::WalkRect => "walk-rect",
             Scenario::WalkShoeSpinMu030 => "walk-shoe-spin-mu030",
+            Scenario::WalkChamferSpinMu030 => "walk-chamfer-spin-mu030",
         }
     }
 
@@ -112,6 +119,7 @@ impl Scenario {
                 w: 0.0708,
             },
             Scenario::WalkShoeSpinMu030 => crate::figures::shoe_hexagon(),
+            Scenario::WalkChamferSpinMu030 => crate::figures::chamfered_rectangle(),
             _ => Sole::Circle { r: 0.12 },
         }
     }
@@ -120,14 +128,17 @@ impl Scenario {
     pub fn mu(self) -> f64 {
         match self {
             Scenario::TurnFastMu025 | Scenario::TurnFastMu025Comp => 0.25,
-            Scenario::WalkShoeSpinMu030 => 0.30,
+            Scenario::WalkShoeSpinMu030 | Scenario::WalkChamferSpinMu030 => 0.30,
             _ => 0.60,
         }
     }
 
     /// `true` iff the exact model should find slip somewhere in the trace.
     pub fn slip_expected(self) -> bool {
-        matches!(self, Scenario::TurnFastMu025 | Scenario::WalkShoeSpinMu030)
+        matches!(
+            self,
+            Scenario::TurnFastMu025 | Scenario::WalkShoeSpinMu030 | Scenario::WalkChamferSpinMu030
+        )
     }
 
     /// The sole as a `--sole` argument.
@@ -247,7 +258,9 @@ impl TurnParams {
                 compensation: Some((0.03, 110.0)),
                 ..fast
             }),
-            Scenario::WalkRect | Scenario::WalkShoeSpinMu030 => None,
+            Scenario::WalkRect | Scenario::WalkShoeSpinMu030 | Scenario::WalkChamferSpinMu030 => {
+                None
+            }
         }
     }
 }
@@ -499,6 +512,22 @@ impl WalkParams {
                     toe: 0.183,
                 },
                 sway: 0.008,
+                spin: Some(Spin {
+                    stance: 2,
+                    window: SPIN_WINDOW,
+                    peak: SPIN_PEAK,
+                }),
+            }),
+            // Chamfered rectangle (l = 0.104, w = 0.0708, 15 mm chamfers): the rectangle walk's
+            // rollover and a 30 mm sway, so that the ray from the origin through the ZMP turns
+            // from the heel edge over the chamfers and the side edge to the toe edge in every
+            // stance (the table's whole chain); a spin on the stance foot in the third stance.
+            Scenario::WalkChamferSpinMu030 => Some(WalkParams {
+                rollover: Rollover::Steady {
+                    heel: -0.085,
+                    travel: 0.175,
+                },
+                sway: 0.03,
                 spin: Some(Spin {
                     stance: 2,
                     window: SPIN_WINDOW,

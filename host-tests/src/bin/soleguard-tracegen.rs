@@ -20,7 +20,7 @@ struct Args {
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scenario", "out"])]
     all: Option<PathBuf>,
     /// Scenario: turn-slow-mu060, turn-fast-mu025, turn-fast-mu025-comp, walk-rect,
-    /// walk-shoe-spin-mu030.
+    /// walk-shoe-spin-mu030, walk-chamfer-spin-mu030.
     #[arg(long, required_unless_present = "all")]
     scenario: Option<String>,
     /// Output CSV path (the mounting goes next to it).
