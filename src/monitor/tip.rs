@@ -92,7 +92,11 @@ impl<const V: usize> SoleGeometry<V> {
     }
 
     /// `(margin (m), normalised margin)` of the ZMP `p` (m): positive inside, 0 on the edge (Eq. 5).
-    #[inline]
+    ///
+    /// Always inlined: LLVM leaves it out of line in the polygon monitor's update, where the
+    /// call and its own register saves cost the shoe hexagon's worst sample 25 instructions
+    /// (emulated board).
+    #[inline(always)]
     pub fn tip_margin(&self, p: [f32; 2]) -> (f32, f32) {
         match *self {
             Self::Rectangle { l, w, inv_l, inv_w } => {
@@ -109,14 +113,16 @@ impl<const V: usize> SoleGeometry<V> {
                 n,
                 inv_inradius,
             } => {
-                let n = n as usize;
-                // Iterators, not indices: no bounds check (and no panic path) per edge.
-                let Some(&last) = v.get(n.wrapping_sub(1)) else {
+                // Slices of the `n` vertices in use: iterators over them, no bounds check (and
+                // no panic path) per edge.
+                let n = (n as usize).min(V);
+                let (v, inv_len) = (&v[..n], &inv_len[..n]);
+                let Some(&last) = v.last() else {
                     return (0.0, 0.0);
                 };
                 let mut prev = last;
                 let mut m = f32::INFINITY;
-                for (q, il) in v.iter().zip(inv_len.iter()).take(n) {
+                for (q, il) in v.iter().zip(inv_len) {
                     let e = [q[0] - prev[0], q[1] - prev[1]];
                     let d = (e[0] * (p[1] - prev[1]) - e[1] * (p[0] - prev[0])) * il;
                     m = min(m, d);
