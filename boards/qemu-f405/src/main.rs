@@ -1,8 +1,13 @@
 //! soleguard on QEMU's netduinoplus2 (STM32F405, Cortex-M4F at 168 MHz): replays the bundled
-//! ankle F/T traces through the monitor sample by sample, logs every state transition with
-//! defmt, checks the transitions against the exact model's (computed on the host by `build.rs`),
-//! measures instructions per sample, flash, RAM and stack, and exits through semihosting with
-//! status 0 when everything matched, 1 otherwise. `cargo run --release` runs it.
+//! ankle F/T traces through the monitor sample by sample and checks the state transitions against
+//! the exact model's (computed on the host by `build.rs`); exits through semihosting with status
+//! 0 when everything matched, 1 otherwise.
+//!
+//! Two modes, chosen on the semihosting command line ([`probe::mode`]):
+//! - **demo** (`cargo run --release`): logs every transition with defmt and one summary line;
+//! - **benchmark** (`cargo run --release -- bench`): the same replay and check without the event
+//!   log, then instructions per sample and per contact sample (each sample timed alone), the
+//!   baselines, the exact model, flash, RAM and stack.
 #![no_std]
 #![no_main]
 #![deny(unsafe_code)]
@@ -150,6 +155,7 @@ fn install_exact<'a, const V: usize>(
 #[derive(Default)]
 struct Tally {
     samples: usize,
+    events: usize,
     slips: u32,
     tips: u32,
     faults: u32,
@@ -173,8 +179,12 @@ fn log_event(trace: &Trace, e: &Event) {
 /// Replays `trace` through `monitor` as the sensor interrupt would, one `update` per sample,
 /// draining and logging the events after each; checks them against the expected events.
 #[inline(never)]
-fn replay<const V: usize>(trace: &Trace, monitor: &mut TableMonitorOf<V>, tally: &mut Tally)
-where
+fn replay<const V: usize>(
+    trace: &Trace,
+    monitor: &mut TableMonitorOf<V>,
+    tally: &mut Tally,
+    log_events: bool,
+) where
     TableMonitorOf<V>: TableUpdate,
 {
     let mut checker = Checker::new(trace.expected);
@@ -183,7 +193,9 @@ where
         let Some(sample) = trace.sample(i) else { break };
         let _: Status = monitor.update_out_of_line(sample);
         while let Some(e) = monitor.pop_event() {
-            log_event(trace, &e);
+            if log_events {
+                log_event(trace, &e);
+            }
             checker.check(&e);
             match e.to {
                 State::Slipping(_) => slips += 1,
@@ -225,6 +237,7 @@ where
         failures
     );
     tally.samples += trace.len();
+    tally.events += events;
     tally.slips += slips;
     tally.failures += failures;
 }
@@ -451,9 +464,46 @@ fn subset(n: usize) -> impl Iterator<Item = usize> + Clone {
     (stride / 2..n).step_by(stride)
 }
 
-/// The measured run: replay and check every trace, time it, log the figures and the summary.
+/// The demo: replays and checks every trace, logging each transition, then one summary line.
 /// `slots` are the statics the firmware's monitors live in.
-fn run(ticks: &Ticks, slots: &mut TableSlots) -> bool {
+fn demo(slots: &mut TableSlots) -> bool {
+    let mut tally = Tally::default();
+    for trace in &TRACES {
+        let installed = by_sole!(trace, &mut *slots.table, &mut *slots.polygon, |slot| {
+            install_table(slot, trace)
+                .map(|m| replay(trace, m, &mut tally, true))
+                .is_some()
+        });
+        if !installed {
+            defmt::error!(
+                "{=str}: no table or invalid config for this sole",
+                trace.name
+            );
+            return false;
+        }
+    }
+    defmt::info!(
+        "summary: traces={=usize} samples={=usize} events={=usize} slips={=u32} tips={=u32} faults={=u32} mismatches={=u32} (instruction counts: cargo run --release -- bench)",
+        TRACES.len(),
+        tally.samples,
+        tally.events,
+        tally.slips,
+        tally.tips,
+        tally.faults,
+        tally.failures
+    );
+    if tally.failures > 0 {
+        defmt::error!(
+            "FAILED: {=u32} mismatches against the exact model",
+            tally.failures
+        );
+    }
+    tally.failures == 0
+}
+
+/// The benchmark: replay and check every trace (no event log), time it, log the figures and
+/// the summary. `slots` are the statics the firmware's monitors live in.
+fn bench(ticks: &Ticks, slots: &mut TableSlots) -> bool {
     let cal = Calibration::measure(ticks);
     defmt::info!(
         "SysTick calibration: {=u64} instructions in {=u64} ticks = {=u64} milli-instructions/tick (168 MHz SysTick, 1 GHz -icount), overhead {=u64} ticks",
@@ -489,7 +539,7 @@ fn run(ticks: &Ticks, slots: &mut TableSlots) -> bool {
                 );
                 return false;
             };
-            replay(trace, m, &mut tally);
+            replay(trace, m, &mut tally, false);
             m.reset();
             time_updates(ticks, trace, 0..trace.len(), |s| {
                 black_box(m.update_out_of_line(s));
@@ -602,10 +652,10 @@ fn main() -> ! {
         exit(false)
     };
     let mut slots = TableSlots { table, polygon };
-    // `cycles.sh` asks for a probe on the semihosting command line; otherwise the measured run.
-    let ok = match probe::run_if_requested(&mut slots) {
-        Some(passed) => passed,
-        None => run(&ticks, &mut slots),
+    let ok = match probe::mode() {
+        probe::Mode::Demo => demo(&mut slots),
+        probe::Mode::Bench => bench(&ticks, &mut slots),
+        probe::Mode::Probe { trace, index } => probe::run(&mut slots, trace, index),
     };
     exit(ok)
 }

@@ -1,3 +1,6 @@
+//! The firmware's mode from the semihosting command line ([`mode`]: the demo, `bench`, or a
+//! probe), and the probe itself.
+//!
 //! Probe mode for `cycles.sh`: with the semihosting command line `… probe TRACE INDEX` (QEMU
 //! `-semihosting-config …,arg=soleguard,arg=probe,arg=TRACE,arg=INDEX`) the firmware replays
 //! `TRACE` up to sample `INDEX` through `update_table` (`update_polygon_table` for a polygon
@@ -36,6 +39,22 @@ fn cmdline(buf: &mut [u8; CMDLINE_MAX]) -> Option<&str> {
     core::str::from_utf8(&buf[..len]).ok()
 }
 
+/// What the firmware runs.
+#[derive(Clone, Copy)]
+pub enum Mode {
+    /// The replay with its event log and a summary line (no command line, or no known word).
+    Demo,
+    /// The benchmark (`bench` on the command line).
+    Bench,
+    /// One sample between the markers (`probe TRACE INDEX`): trace number in `TRACES`, sample.
+    Probe {
+        /// Index of the trace in `TRACES`.
+        trace: usize,
+        /// Sample index in the trace.
+        index: usize,
+    },
+}
+
 /// `(trace, index)` when the command line asks for a probe.
 fn parse(line: &str) -> Option<(&str, usize)> {
     let mut words = line.split_ascii_whitespace();
@@ -45,19 +64,42 @@ fn parse(line: &str) -> Option<(&str, usize)> {
     Some((trace, index))
 }
 
-/// Runs the probe when the command line asks for one: `Some(passed)`, else `None`. Not
-/// inlined: its locals (the command line buffer) stay out of `main`'s frame.
+/// The mode the semihosting command line asks for; a probe of an unknown trace is logged and
+/// probes trace `usize::MAX` (which [`run`] refuses). Not inlined: the command line buffer stays
+/// out of `main`'s frame.
 #[inline(never)]
-pub fn run_if_requested(slots: &mut TableSlots) -> Option<bool> {
+pub fn mode() -> Mode {
     let mut buf = [0u8; CMDLINE_MAX];
-    let (name, index) = parse(cmdline(&mut buf)?)?;
-    let Some(trace) = TRACES.iter().find(|t| t.name == name) else {
-        defmt::error!("probe: no trace {=str}", name);
-        return Some(false);
+    let Some(line) = cmdline(&mut buf) else {
+        return Mode::Demo;
     };
+    if let Some((name, index)) = parse(line) {
+        let trace = TRACES
+            .iter()
+            .position(|t| t.name == name)
+            .unwrap_or_else(|| {
+                defmt::error!("probe: no trace {=str}", name);
+                usize::MAX
+            });
+        return Mode::Probe { trace, index };
+    }
+    if line.split_ascii_whitespace().any(|w| w == "bench") {
+        Mode::Bench
+    } else {
+        Mode::Demo
+    }
+}
+
+/// Runs the probe of sample `index` of trace number `trace`; `true` if it ran.
+#[inline(never)]
+pub fn run(slots: &mut TableSlots, trace: usize, index: usize) -> bool {
+    let Some(trace) = TRACES.get(trace) else {
+        return false;
+    };
+    let name = trace.name;
     let Some(sample) = trace.sample(index) else {
         defmt::error!("probe: {=str} has no sample {=usize}", name, index);
-        return Some(false);
+        return false;
     };
     let status = by_sole!(trace, &mut *slots.table, &mut *slots.polygon, |slot| {
         probe(slot, trace, index, sample)
@@ -67,7 +109,7 @@ pub fn run_if_requested(slots: &mut TableSlots) -> Option<bool> {
             "probe: {=str}: no table or invalid config for this sole",
             name
         );
-        return Some(false);
+        return false;
     };
     defmt::info!(
         "probe: {=str} sample {=usize} t={=u32}us {}",
@@ -76,7 +118,7 @@ pub fn run_if_requested(slots: &mut TableSlots) -> Option<bool> {
         status.t,
         status.state
     );
-    Some(true)
+    true
 }
 
 /// Replays `trace` up to sample `index` on the monitor installed in `slot`, then runs `sample`
