@@ -280,7 +280,10 @@ impl Table<'_> {
     /// that reaches; beyond every part but strictly inside the sole, the conservative
     /// [`Table::rim_bound`]. `None` for non-finite input, a ZMP outside the sole's boundary
     /// (beyond its `f32` rounding, [`RIM_ROUNDING`]), or a result that overflows `f32`.
-    #[inline]
+    ///
+    /// Always inlined: a firmware with two monitor types calls it from two update functions,
+    /// and the out-of-line copy LLVM then keeps costs each sample its call and register saves.
+    #[inline(always)]
     pub fn utilization(&self, zmp: [f32; 2], force: [f32; 2], mz: f32) -> Option<f32> {
         // Non-finite input cannot give a finite result (a NaN or ±∞ ZMP is outside every axis, a
         // non-finite load makes the norm NaN), so one check of the result covers the input.
@@ -404,7 +407,7 @@ impl Table<'_> {
 
     /// The table cell a folded load falls in: ZMP cell and fractions, face, direction cell and
     /// fractions, and `|q|`. `None` outside the table or for a zero or NaN load.
-    #[inline]
+    #[inline(always)]
     pub fn cell_of(&self, l: &Folded) -> Option<CellHit> {
         let dims = self.dims();
         let (i0, w0) = self.zmp[0].locate(l.zmp[0])?;
@@ -429,7 +432,7 @@ impl Table<'_> {
     }
 
     /// [`Table::utilization`] after [`Table::fold`].
-    #[inline]
+    #[inline(always)]
     pub fn utilization_folded(&self, l: &Folded) -> Option<f32> {
         let Some(hit) = self.cell_of(l) else {
             let zero = l.force[0] == 0.0 && l.force[1] == 0.0 && l.tau == 0.0;
@@ -485,9 +488,8 @@ impl Table<'_> {
         let (a1, v1) = fine(i1, w1);
         let m1 = (n1 - 1) * k + 1;
         let b = a0 * m1 + a1;
-        // Two bounds checks for the four nodes.
-        let &[r00, r01] = self.rotation.get(b..)?.first_chunk::<2>()?;
-        let &[r10, r11] = self.rotation.get(b + m1..)?.first_chunk::<2>()?;
+        // One bounds check for the four nodes: a block of `m1 + 2` from the first.
+        let (r00, r01, r10, r11) = square(self.rotation, b, m1)?;
         Some(lerp(lerp(r00, r01, v1), lerp(r10, r11, v1), v0))
     }
 
@@ -551,11 +553,7 @@ struct Cell {
 fn interpolate(values: &[u16], cell: &Cell) -> Option<f32> {
     let [s0, s1, sd] = cell.steps;
     let [w0, w1, v0, v1] = cell.fractions;
-    let corner = |b: usize| -> Option<f32> {
-        let (a0, a1) = pair(values, b)?;
-        let (b0, b1) = pair(values, b + sd)?;
-        Some(lerp(lerp(a0, a1, v1), lerp(b0, b1, v1), v0))
-    };
+    let corner = |b: usize| corner(values, b, sd, [v0, v1]);
     let b = cell.base;
     let (t0, t1) = if s1 == 0 {
         // One ZMP axis (circle): 8 nodes.
@@ -575,11 +573,24 @@ fn interpolate(values: &[u16], cell: &Cell) -> Option<f32> {
     Some(lerp(t0, t1, w0))
 }
 
-/// Nodes `i` and `i + 1` of `values` (one bounds check for both).
+/// Bilinear interpolation on the direction face at one ZMP corner: the nodes `b`, `b + 1`,
+/// `b + sd`, `b + sd + 1` of `values` at fractions `[v0, v1]`. A function, not a closure, so that
+/// it is inlined wherever the interpolation is.
 #[inline(always)]
-fn pair(values: &[u16], i: usize) -> Option<(f32, f32)> {
-    let &[a, b] = values.get(i..)?.first_chunk::<2>()?;
-    Some((a as f32, b as f32))
+fn corner(values: &[u16], b: usize, sd: usize, [v0, v1]: [f32; 2]) -> Option<f32> {
+    let (a0, a1, b0, b1) = square(values, b, sd)?;
+    let [a0, a1, b0, b1] = [a0, a1, b0, b1].map(f32::from);
+    Some(lerp(lerp(a0, a1, v1), lerp(b0, b1, v1), v0))
+}
+
+/// Nodes `i`, `i + 1`, `i + step` and `i + step + 1` of `data` with one bounds check: the block
+/// of `step + 2` from `i`, its first two and its last two.
+#[inline(always)]
+fn square<T: Copy>(data: &[T], i: usize, step: usize) -> Option<(T, T, T, T)> {
+    let block = data.get(i..)?.get(..step.checked_add(2)?)?;
+    let &[a, b] = block.first_chunk::<2>()?;
+    let &[c, d] = block.last_chunk::<2>()?;
+    Some((a, b, c, d))
 }
 
 #[inline(always)]
