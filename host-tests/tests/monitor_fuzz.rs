@@ -134,6 +134,9 @@ fn random_config(rng: &mut Rng, k: usize) -> Config<Unreliable> {
         leave_us: 1 + (rng.next() % 6000) as u32,
         hold_us: 1 + (rng.next() % 30_000) as u32,
     };
+    c.forecast.time_constant_s = rng.range(2.0e-4, 0.05);
+    c.forecast.horizon_s = rng.range(1.0e-3, 0.2);
+    c.forecast.min_utilization = rng.range(0.0, 1.0);
     // Extreme-but-valid corners of the config ranges in one of the monitors.
     if k == 3 {
         c.contact.fz_leave = soleguard::monitor::config::MIN_FZ_LEAVE;
@@ -217,6 +220,7 @@ fn the_shipped_tables_on_the_monitor_path_never_panic_nor_produce_nan() {
             slip: r.slip,
             debounce: r.debounce,
             sensor: r.sensor,
+            forecast: r.forecast,
         };
         (Monitor::new(c).expect("valid config"), c)
     })
@@ -233,6 +237,7 @@ fn fuzz<L: SlipLimit + Copy>(
 ) {
     let mut times = vec![0u32; monitors.len()];
     let (mut faults, mut contact, mut transitions, mut popped) = (0usize, 0usize, 0u64, 0u64);
+    let mut warnings = 0u64;
     let mut histogram = [0usize; 7];
     let mut previous: Vec<State> = vec![State::NoContact; monitors.len()];
 
@@ -290,19 +295,33 @@ fn fuzz<L: SlipLimit + Copy>(
         }] += 1;
         contact += status.state.in_contact() as usize;
         if rng.chance(0.3) {
-            popped += monitor.drain_events().count() as u64;
+            // State transitions (slip warnings, `from == to`, are counted apart).
+            for e in monitor.drain_events() {
+                if e.from == e.to {
+                    warnings += 1;
+                } else {
+                    popped += 1;
+                }
+            }
         }
     }
     let mut dropped = 0u64;
     for (monitor, _) in &mut monitors {
-        popped += monitor.drain_events().count() as u64;
+        for e in monitor.drain_events() {
+            if e.from == e.to {
+                warnings += 1;
+            } else {
+                popped += 1;
+            }
+        }
         dropped += monitor.dropped_events() as u64;
     }
-    // Every transition became an event that was either drained or counted as dropped.
-    assert_eq!(popped + dropped, transitions);
+    // Every transition became an event that was either drained or counted as dropped (dropped
+    // events may be slip warnings too, hence the bounds).
+    assert!(popped <= transitions && transitions <= popped + dropped);
     println!(
         "monitor fuzz ({name}): {samples} samples, {faults} faults, {contact} judged in contact, \
-         {transitions} transitions ({dropped} events dropped)"
+         {transitions} transitions, {warnings} slip warnings drained ({dropped} events dropped)"
     );
     println!(
         "states: NoContact {} Stable {} TipRisk {} Tipping {} SlipRisk {} Slipping {} Fault {}",
