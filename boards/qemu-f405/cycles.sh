@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Cycle estimate of the worst contact samples (issue 13; host tool, needs python3 and
+# Cycle estimate of the worst contact samples (host tool, needs python3 and
 # arm-none-eabi-objdump + arm-none-eabi-addr2line from binutils-arm-none-eabi, `scripts/setup.sh arm`).
 #
 # The measured run (`cargo run --release`, run.sh) logs the worst contact sample per sole shape

@@ -4,6 +4,7 @@
 
 pub mod baselines;
 pub mod eval;
+pub mod eval_request;
 pub mod eval_table;
 pub mod figures;
 pub mod forecast_study;

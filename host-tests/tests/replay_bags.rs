@@ -492,6 +492,19 @@ fn out_mcap_holds_the_run() {
             );
             assert!(close(a, b), "{k}: {a} {b}");
         }
+        // The forecast, columns 13 (time_to_slip_s, empty when none) and 14 (slip_imminent).
+        match monitor["time_to_slip_s"].as_f64() {
+            Some(ts) => assert!(close(ts, r[13].parse::<f64>().unwrap()), "{k}"),
+            None => assert!(
+                r[13].is_empty() && monitor["time_to_slip_s"].is_null(),
+                "{k}"
+            ),
+        }
+        assert_eq!(
+            monitor["slip_imminent"].as_bool().unwrap(),
+            r[14] == "1",
+            "{k}"
+        );
     }
     let input = &by_topic["/soleguard/input"];
     let csv = read_trace(std::fs::read_to_string(&trace).unwrap().as_bytes()).unwrap();

@@ -1,5 +1,5 @@
-//! The slip checks a user would pick instead of soleguard, timed on the same contact samples
-//! (issue 13): the contact wrench cone of Caron, Pham & Nakamura (2015) and the ellipsoid limit
+//! The slip checks a user would pick instead of soleguard, timed on the same contact samples:
+//! the contact wrench cone of Caron, Pham & Nakamura (2015) and the ellipsoid limit
 //! surface of Howe & Cutkosky (1996), each behind the same sensor → sole transform as the monitor.
 //! The formulas are those of `host-tests/src/baselines.rs`; `build.rs` runs that file on the same
 //! samples and the firmware requires the same verdict counts (see `main.rs`).

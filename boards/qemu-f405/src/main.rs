@@ -559,7 +559,7 @@ fn bench(ticks: &Ticks, slots: &mut TableSlots) -> bool {
     // below (constant limit, exact model) are not part of the firmware's path.
     let stack_bytes = footprint::peak_stack_bytes();
 
-    // Each sample alone (issue 13): per contact sample max and mean, and the baselines.
+    // Each sample alone: per contact sample max and mean, and the baselines.
     let Some(contact) = per_sample(ticks, &cal, slots, &mut tally) else {
         return false;
     };

@@ -1,4 +1,4 @@
-//! The cost of each sample on its own (issue 13): the largest per-sample cost, not an average.
+//! The cost of each sample on its own: the largest per-sample cost, not an average.
 //!
 //! Every sample of a trace is timed alone on the monitor state it meets in the replay: the state
 //! before the sample is kept in a second static ([`time_trace`]'s `saved`), and the timed region

@@ -19,8 +19,9 @@ fn opt(out: &mut String, x: Option<f64>) {
     }
 }
 
-/// The `--samples` columns: `state`, `u_monitor` and `mu_required` are the monitor's (with its
-/// slip limit), the rest the exact `f64` model's; numbers in full (shortest round trip).
+/// The `--samples` columns: `state`, `u_monitor`, `mu_required`, `time_to_slip_s` (the
+/// forecast's time until `u` reaches 1 at its trend, empty when none) and `slip_imminent` (0/1)
+/// are the monitor's (with its slip limit), the rest the exact `f64` model's; numbers in full (shortest round trip).
 pub const SAMPLE_COLUMNS: &[(&str, CellWriter)] = &[
     ("t_s", |r, _, o| opt(o, Some(r.record.t))),
     ("stance", |r, _, o| {
@@ -52,6 +53,14 @@ pub const SAMPLE_COLUMNS: &[(&str, CellWriter)] = &[
     }),
     ("mu_required_exact", |r, s, o| {
         opt(o, r.record.u.map(|u| u * s.mu))
+    }),
+    ("time_to_slip_s", |r, _, o| {
+        opt(o, r.monitor.and_then(|m| m.time_to_slip).map(f64::from))
+    }),
+    ("slip_imminent", |r, _, o| {
+        if let Some(m) = &r.monitor {
+            o.push(if m.slip_imminent { '1' } else { '0' });
+        }
     }),
 ];
 

@@ -42,6 +42,8 @@ fn schema(k: usize) -> serde_json::Value {
         "zmp_m": point,
         "tip_margin_m": {"type": "number"},
         "coupled": {"type": "boolean"},
+        "time_to_slip_s": {"type": ["number", "null"]},
+        "slip_imminent": {"type": "boolean"},
         "ground_force_n": vector3(),
         "ground_moment_nm": vector3(),
     });
@@ -143,6 +145,8 @@ fn status_json(stamp: &serde_json::Value, s: &Status) -> serde_json::Value {
         "zmp_m": {"x": s.zmp[0] as f64, "y": s.zmp[1] as f64},
         "tip_margin_m": s.tip_margin as f64,
         "coupled": s.coupled,
+        "time_to_slip_s": s.time_to_slip.map(f64::from),
+        "slip_imminent": s.slip_imminent,
         "ground_force_n": v(s.wrench.force),
         "ground_moment_nm": v(s.wrench.moment),
     })

@@ -213,8 +213,8 @@ pub fn table_for(
     let name = crate::table_cache::cache_file_name(sole, &budget);
     if !dir.join(&name).exists() {
         eprintln!(
-            "no shipped table for {sole:?}: building and certifying one (takes ~30 s; cached \
-             as {})",
+            "no shipped table for {sole:?}: building, certifying and validating one (minutes for a \
+             polygon; the time it took follows; cached as {})",
             dir.join(&name).display()
         );
     }

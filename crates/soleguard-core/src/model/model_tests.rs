@@ -652,7 +652,7 @@ fn limits_and_utilization_near_the_edges_of_their_domain() {
     }
 }
 
-/// Issue 11 item 5: inputs that used to panic in `f64::clamp` (a NaN bound in the utilization
+/// Inputs that once panicked in `f64::clamp` (a NaN bound in the utilization
 /// bracket) are refused up front, naming the input.
 #[test]
 fn extreme_contact_inputs_are_out_of_range() {
@@ -768,7 +768,7 @@ fn friction_at_far_cors() {
     }
 }
 
-/// Issue 11 item 6: a ZMP computed on the kern boundary is a valid linear law.
+/// A ZMP computed on the kern boundary is a valid linear law.
 #[test]
 fn kern_boundary_is_accepted_for_linear_pressure() {
     let n = 20_000;

@@ -539,7 +539,7 @@ impl<T: Real> Sole<T> {
     /// that origin (e.g. the ankle's projection), which need not be the centroid.
     ///
     /// ```
-    /// use soleguard::{Sole, SoleError};
+    /// use soleguard_core::model::sole::{Sole, SoleError};
     /// // A hexagonal shoe: heel 0.07 m wide, forefoot 0.10 m, origin at the ankle (m).
     /// let shoe = Sole::polygon(&[
     ///     [-0.06, -0.035], [0.08, -0.05], [0.19, -0.03],
