@@ -691,7 +691,7 @@ fn run_time_tables_are_cached() {
         (v, err, start.elapsed().as_secs_f64())
     };
     let (first, err1, t1) = run();
-    assert!(err1.contains("building and certifying"), "{err1}");
+    assert!(err1.contains("building, certifying"), "{err1}");
     let files: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
     assert_eq!(files.len(), 1);
     let (second, err2, t2) = run();
