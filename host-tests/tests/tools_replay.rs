@@ -846,3 +846,41 @@ fn a_sole_file_is_the_same_sole_as_its_text() {
         "{err}"
     );
 }
+
+/// An output that names the input (or another output) is refused before anything is written:
+/// the recording is not overwritten.
+#[test]
+fn outputs_never_overwrite_the_input() {
+    let rows: Vec<String> = (0..20)
+        .map(|i| format!("{:.3},1,2,300,0,0,0", i as f64 * 1e-3))
+        .collect();
+    let csv = write_csv("overwrite.csv", &rows);
+    let before = std::fs::read(&csv).unwrap();
+    let other = csv.with_file_name("overwrite-out.csv");
+    let path = csv.to_str().unwrap();
+    for args in [
+        vec!["--samples", path],
+        vec!["--events", path],
+        vec!["--out-mcap", path],
+        vec![
+            "--samples",
+            other.to_str().unwrap(),
+            "--events",
+            other.to_str().unwrap(),
+        ],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_soleguard-replay"))
+            .arg(&csv)
+            .args(["--frame", "ground", "--sole", "circle:0.12", "--mu", "0.6"])
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains("overwritten") || err.contains("another output"),
+            "{err}"
+        );
+        assert_eq!(std::fs::read(&csv).unwrap(), before, "{args:?}");
+    }
+}

@@ -315,6 +315,48 @@ fn create(path: &Path) -> Result<std::io::BufWriter<std::fs::File>, String> {
         .map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// Refuses an output that names an input (or a file inside an input bag folder: it would be
+/// overwritten before it is read) or that another output writes too.
+fn check_outputs(a: &Args) -> Result<(), String> {
+    let canon = |p: &Path| std::fs::canonicalize(p).ok();
+    // An output not written yet: its folder's canonical path and its name.
+    let canon_out = |p: &Path| {
+        canon(p).or_else(|| {
+            let dir = p.parent().filter(|d| !d.as_os_str().is_empty());
+            Some(canon(dir.unwrap_or(Path::new(".")))?.join(p.file_name()?))
+        })
+    };
+    let inputs: Vec<PathBuf> = [Some(&a.trace), a.sole_file.as_ref(), a.mounting.as_ref()]
+        .into_iter()
+        .flatten()
+        .filter_map(|p| canon(p))
+        .collect();
+    let mut outputs: Vec<PathBuf> = Vec::new();
+    for (flag, p) in [
+        ("--samples", &a.samples),
+        ("--events", &a.events),
+        ("--out-mcap", &a.out_mcap),
+    ] {
+        let Some(c) = p.as_deref().and_then(canon_out) else {
+            continue;
+        };
+        let shown = p.as_deref().unwrap_or(Path::new("")).display();
+        if let Some(i) = inputs.iter().find(|i| c.starts_with(i)) {
+            return Err(format!(
+                "{flag} {shown}: that is the input {} (it would be overwritten)",
+                i.display()
+            ));
+        }
+        if outputs.contains(&c) {
+            return Err(format!(
+                "{flag} {shown}: another output is written there too"
+            ));
+        }
+        outputs.push(c);
+    }
+    Ok(())
+}
+
 fn run(a: Args) -> Result<ExitCode, String> {
     let sole = match (&a.sole, &a.sole_file) {
         (Some(text), _) => parse_sole(text)?,
@@ -340,6 +382,7 @@ fn run(a: Args) -> Result<ExitCode, String> {
                 .into(),
         );
     }
+    check_outputs(&a)?;
     let kind = kind_of(&a.trace)?;
     let frame = frame_of(&a, kind == Kind::Storage)?;
     let options = ReplayOptions {

@@ -398,6 +398,9 @@ struct McapMessages {
     done: bool,
 }
 
+/// The record length limit of a small file (bytes): the size of any honest record header.
+const MIN_RECORD_LIMIT: usize = 1 << 20;
+
 /// One step of an MCAP file: a record's opcode and bytes (copied), or the end.
 enum Step {
     Record(u8, Vec<u8>),
@@ -407,11 +410,19 @@ enum Step {
 impl McapMessages {
     fn open(path: &Path, topic: &str) -> Result<Self, String> {
         let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        // No record is longer than the file holding it: a corrupt length field is an error,
+        // not an allocation of what it claims (compressed chunks are buffered up to this too).
+        let len = file.metadata().map_or(0, |m| m.len());
+        let limit = usize::try_from(len)
+            .unwrap_or(usize::MAX)
+            .max(MIN_RECORD_LIMIT);
         Ok(McapMessages {
             path: path.to_path_buf(),
             file,
             reader: mcap::sans_io::LinearReader::new_with_options(
-                mcap::sans_io::LinearReaderOptions::default().with_validate_chunk_crcs(true),
+                mcap::sans_io::LinearReaderOptions::default()
+                    .with_validate_chunk_crcs(true)
+                    .with_record_length_limit(limit),
             ),
             topic: topic.to_string(),
             schemas: HashMap::new(),
