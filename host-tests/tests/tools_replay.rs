@@ -200,7 +200,8 @@ fn bundled_traces_have_the_expected_outcome_under_the_exact_model() {
         if s.slip_expected() {
             // Sect. 4.3: the fast turn on μ = 0.25 exceeds the friction limit, in both the
             // acceleration and the deceleration phase; the shoe walk on μ = 0.3 in its spin on
-            // the ball of the foot (stance 3, 45 % to 80 % of the stance: 2.915 s to 3.16 s).
+            // the ball of the foot (stance 3, 45 % to 80 % of the stance: 2.915 s to 3.16 s), and
+            // the chamfered-rectangle walk likewise.
             assert!(
                 r.max_utilization > 1.2,
                 "{}: u = {}",
@@ -208,7 +209,7 @@ fn bundled_traces_have_the_expected_outcome_under_the_exact_model() {
                 r.max_utilization
             );
             let (window, slipping) = match s {
-                Scenario::WalkShoeSpinMu030 => (2.915..3.16, 50),
+                Scenario::WalkShoeSpinMu030 | Scenario::WalkChamferSpinMu030 => (2.915..3.16, 50),
                 _ => (1.3..1.8, 100),
             };
             let first = r.first_slip_s.unwrap();
