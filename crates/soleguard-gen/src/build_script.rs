@@ -149,9 +149,13 @@ pub(crate) fn build_part(j: &Job, p: &Part, attempt: u32) -> BuiltPart {
     }
 }
 
-/// Validates the assembled table of `built` with random loads against the exact model
-/// ([`crate::validate`]).
-pub(crate) fn validate_built(j: &Job, built: &[BuiltPart]) -> crate::validate::Report {
+/// Runs `f` on the assembled table of job `j` (main part and rim parts of `built`) and the exact
+/// model of its reference sole.
+fn with_assembled<R>(
+    j: &Job,
+    built: &[BuiltPart],
+    f: impl FnOnce(&Table<'_>, &ExactSurface) -> R,
+) -> R {
     let parts: Vec<Table<'_>> = j
         .parts
         .iter()
@@ -168,13 +172,21 @@ pub(crate) fn validate_built(j: &Job, built: &[BuiltPart]) -> crate::validate::R
         ..parts[0]
     };
     let model = ExactSurface::new(&table).expect("reference sole");
-    let v = crate::validate::validate(
-        &table,
-        &model,
-        crate::validate::BUILD_LOADS,
-        crate::validate::BUILD_SEED,
-        &Threads(2),
-    );
+    f(&table, &model)
+}
+
+/// Validates the assembled table of `built` with random loads against the exact model
+/// ([`crate::validate`]).
+pub(crate) fn validate_built(j: &Job, built: &[BuiltPart]) -> crate::validate::Report {
+    let v = with_assembled(j, built, |table, model| {
+        crate::validate::validate(
+            table,
+            model,
+            crate::validate::BUILD_LOADS,
+            crate::validate::BUILD_SEED,
+            &Threads(2),
+        )
+    });
     eprintln!("table {}: validation {v:?}", j.name);
     v
 }
@@ -182,23 +194,7 @@ pub(crate) fn validate_built(j: &Job, built: &[BuiltPart]) -> crate::validate::R
 /// Checks the rim bound of the assembled table ([`Table::rim_bound`]) against the exact model;
 /// panics (fails the build) where it would under-report.
 pub(crate) fn check_rim_bound(j: &Job, built: &[BuiltPart]) -> RimCheck {
-    let parts: Vec<Table<'_>> = j
-        .parts
-        .iter()
-        .zip(built)
-        .map(|(p, b)| Table {
-            rotation: &b.rotation,
-            value_scale: b.cert.value_scale,
-            values: &b.values,
-            ..geometry(j, p)
-        })
-        .collect();
-    let table = Table {
-        rim: &parts[1..],
-        ..parts[0]
-    };
-    let model = ExactSurface::new(&table).expect("reference sole");
-    let rc = check_rim(&table, &model, 12);
+    let rc = with_assembled(j, built, |table, model| check_rim(table, model, 12));
     assert!(
         rc.is_conservative(),
         "table spec {}: the rim bound is not conservative: {rc:?}",
