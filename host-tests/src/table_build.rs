@@ -10,7 +10,7 @@ use soleguard_gen::builder::{Budget, BuildError, Certificate, RimCheck, check_ri
 use soleguard_gen::builder::{ChunkJob, Runner};
 use soleguard_gen::surface::ExactSurface;
 use soleguard_gen::validate::{
-    BUILD_LOADS, BUILD_SEED, MAX_ATTEMPTS, Refusal, Validated, build_validated, escalated, validate,
+    BUILD_LOADS, BUILD_SEED, MAX_ATTEMPTS, Refusal, Validated, build_validated, validate,
 };
 use soleguard_gen::{Threads, build_owned};
 
@@ -87,8 +87,6 @@ pub fn rim_budget(budget: &Budget) -> Budget {
         max_error: budget.max_error.max(0.15 * budget.u_max),
         accurate_to: 0.995,
         beyond_max_error: 0.2 * budget.u_max,
-        guard_fraction: budget.guard_fraction.max(0.3),
-        guard_relative: budget.guard_relative.max(1e-3),
         ..*budget
     }
 }
@@ -140,7 +138,7 @@ fn build_part(
 /// rim bound against the exact model (`BuildError::Check` where it would under-report).
 ///
 /// The table is validated by [`BUILD_LOADS`] random loads against the exact model before it is
-/// returned, and rebuilt with a larger guard band ([`escalated`]) while any is below exact, up
+/// returned, and refused with the worst load named while any is below exact (a failed premise), up
 /// to [`MAX_ATTEMPTS`] builds; then refused ([`Refusal::Below`], naming the worst load).
 pub fn build_like(
     template: &Table,
@@ -166,13 +164,7 @@ fn build_like_with(
                 "building and certifying a table, attempt {}",
                 attempt + 1
             ));
-            build_once(
-                template,
-                shape,
-                &escalated(budget, attempt),
-                &escalated(rb, attempt),
-                &bar,
-            )
+            build_once(template, shape, budget, rb, &bar)
         },
         |owned| {
             let table = owned.table;
@@ -301,8 +293,6 @@ pub fn chain_axis(m: usize, closed: bool) -> Vec<Segment> {
 pub fn polygon_budget(budget: &Budget) -> Budget {
     Budget {
         max_error: budget.max_error.max(0.25 * budget.u_max),
-        guard_fraction: budget.guard_fraction.max(0.3),
-        guard_relative: budget.guard_relative.max(3e-3),
         ..*budget
     }
 }

@@ -1,7 +1,8 @@
-//! Every table is held to one guarantee before it is used: certified on its check grid, its
-//! polygon origin row one value, and validated by seeded random loads (the origin's
-//! neighbourhood and the rim band included) against the exact model, else rebuilt with a
-//! larger guard or refused (`soleguard_gen::validate`).
+//! Every table is conservative by construction (`docs/guarantees.md`): these tests check the
+//! argument's premises on shipped and run-time tables (every node at or above the exact gauge,
+//! the ZMP-cell ratio between its check ZMPs) and its result (seeded random loads, the origin's
+//! neighbourhood and the rim band included, on the issue's polygon kinds); a table below exact
+//! at any load is refused (`soleguard_gen::validate`).
 //!
 //! `cargo test` runs the issue's pentagon and a few random convex polygons on a coarse grid;
 //! `big_set_of_random_polygons` (ignored) runs as many as asked:
@@ -13,8 +14,10 @@ use soleguard::model::contact::{Contact, PressureLaw, Spin};
 use soleguard::{Sole, tables};
 use soleguard_gen::Threads;
 use soleguard_gen::builder::Budget;
+use soleguard_gen::premises::check_nodes;
 use soleguard_gen::surface::ExactSurface;
 use soleguard_gen::validate::{ORIGIN_BAND, Region, Report, XorShift, validate};
+use soleguard_gen::zmp_bound::{self, ZmpBoundGrid};
 use soleguard_host_tests::replay::runtime_budget;
 use soleguard_host_tests::table_build::{OwnedTable, PolygonGrid, build_for, build_polygon_on};
 use std::time::Instant;
@@ -55,14 +58,154 @@ fn coarse(sole: Sole) -> PolygonGrid {
     }
 }
 
-/// The coarse grid's budget: conservative at every check point, any accuracy.
+/// The coarse grid's budget: any accuracy (conservative by construction), a coarser ZMP-cell
+/// check (fewer check ZMPs and twist cells: a looser ratio, still a bound at each check ZMP).
 fn coarse_budget() -> Budget {
     Budget {
         max_error: 4.0,
         beyond_max_error: 4.0,
-        guard_fraction: 0.3,
-        guard_relative: 3e-3,
+        bound: ZmpBoundGrid {
+            zmp_sub: 3,
+            twist_cells: 12,
+            ..ZmpBoundGrid::default()
+        },
         ..Budget::default()
+    }
+}
+
+/// The polygon kinds of the issue that were refused or under-reported before (m, origin at
+/// (0, 0)): a 5:1 triangle, a sliver quadrilateral, a pentagon with the origin beside a vertex, a
+/// 12-gon and a heptagon with one 3 mm edge.
+fn issue_polygons() -> Vec<(&'static str, Sole)> {
+    let regular = |n: usize, r: f64| -> Vec<[f64; 2]> {
+        (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64 + 0.1;
+                [0.01 + r * a.cos(), 0.004 + 0.7 * r * a.sin()]
+            })
+            .collect()
+    };
+    let mut hept = regular(7, 0.08);
+    // Move vertex 1 to 3 mm from vertex 0 along the edge between them.
+    let (a, b) = (hept[0], hept[1]);
+    let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+    hept[1] = [
+        a[0] + 0.003 * (b[0] - a[0]) / d,
+        a[1] + 0.003 * (b[1] - a[1]) / d,
+    ];
+    vec![
+        (
+            "triangle 5:1",
+            Sole::polygon(&[[-0.05, -0.03], [0.20, 0.0], [-0.05, 0.03]]).unwrap(),
+        ),
+        (
+            "sliver quadrilateral",
+            Sole::polygon(&[[-0.1, -0.004], [0.1, -0.006], [0.12, 0.002], [-0.1, 0.004]]).unwrap(),
+        ),
+        (
+            "pentagon, origin beside a vertex",
+            Sole::polygon(&[
+                [-0.004, -0.003],
+                [0.15, -0.05],
+                [0.2, 0.0],
+                [0.15, 0.05],
+                [-0.004, 0.004],
+            ])
+            .unwrap(),
+        ),
+        ("12-gon", Sole::polygon(&regular(12, 0.09)).unwrap()),
+        ("heptagon, one 3 mm edge", Sole::polygon(&hept).unwrap()),
+    ]
+}
+
+/// The issue's polygon kinds get a table (never a refusal) on the coarse grid, every node at or
+/// above the exact gauge, and 20 000 further seeded loads none below exact.
+#[test]
+fn the_issue_polygon_kinds_get_conservative_tables() {
+    for (i, (name, sole)) in issue_polygons().into_iter().enumerate() {
+        let t0 = Instant::now();
+        let owned = build_polygon_on(sole, &coarse(sole), &coarse_budget())
+            .unwrap_or_else(|e| panic!("{name}: refused: {e}"));
+        let built = t0.elapsed().as_secs_f64();
+        let table = owned.table();
+        let model = ExactSurface::new(&table).unwrap();
+        let nodes = check_nodes(&table, &model);
+        assert!(nodes.passed(), "{name}: {nodes:?}");
+        let v = check(&owned, 20_000, 300 + i as u64);
+        println!(
+            "{name}: build {built:.1} s, nodes {} (smallest margin {:.2e}), 20 000 loads: {} below, worst {:+.2e}, largest over-report to 95 % {:.4}",
+            nodes.nodes, nodes.min_margin, v.below, v.worst.relative, v.max_inner
+        );
+        assert_eq!(v.below, 0, "{name}: {v:?}");
+        assert_eq!(v.unanswered, 0, "{name}: {v:?}");
+    }
+}
+
+/// Step 2's premise between its check ZMPs: on random cells of shipped tables, the support
+/// ratio at random ZMPs of the cell (off the check lattice) and random twist directions is at
+/// least the ratio the generator bounded at the check ZMPs.
+#[test]
+fn the_zmp_cell_ratio_holds_between_its_check_zmps() {
+    let mut rng = XorShift::new(20_261_225);
+    for (name, table) in [
+        ("CIRCLE", tables::CIRCLE),
+        ("RECT_PAPER", tables::RECT_PAPER),
+        ("SHOE_HEXAGON", tables::SHOE_HEXAGON),
+    ] {
+        let model = ExactSurface::new(&table).unwrap();
+        let cells = zmp_bound::zmp_cells(&table);
+        let mut worst_gap = f64::INFINITY;
+        for _ in 0..3 {
+            let cell = (rng.next_u64() % cells as u64) as usize;
+            let b = zmp_bound::cell_bound(&table, &model, cell, &ZmpBoundGrid::default()).unwrap();
+            for _ in 0..400 {
+                let w = [rng.unit(), rng.unit()];
+                let v = [
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                ];
+                let r = zmp_bound::support_ratio(&table, &model, cell, w, v).unwrap();
+                worst_gap = worst_gap.min(r - b.ratio);
+                assert!(
+                    r >= b.ratio,
+                    "{name} cell {cell} at {w:?}, twist {v:?}: {r} < {}",
+                    b.ratio
+                );
+            }
+        }
+        println!("{name}: smallest support ratio minus the cell's bound {worst_gap:+.2e}");
+    }
+}
+
+/// Step 1's premise on every shipped table: each stored node, as the lookup reads it, is at or
+/// above the exact face gauge at its node (main grid and rim parts).
+#[test]
+fn every_shipped_node_is_at_or_above_the_exact_gauge() {
+    for (name, table) in [
+        ("CIRCLE", tables::CIRCLE),
+        ("RECT_PAPER", tables::RECT_PAPER),
+        ("CHAMFERED_RECT", tables::CHAMFERED_RECT),
+        ("SHOE_HEXAGON", tables::SHOE_HEXAGON),
+    ] {
+        let model = ExactSurface::new(&table).unwrap();
+        let c = check_nodes(&table, &model);
+        println!(
+            "{name}: {} nodes, smallest margin {:.2e}",
+            c.nodes, c.min_margin
+        );
+        assert!(c.passed(), "{name}: {c:?}");
+        // Scaled down by 0.1 % the table fails: the check sees what the lookup reads.
+        let low: Vec<u16> = table
+            .values
+            .iter()
+            .map(|&v| (v as f32 * 0.999) as u16)
+            .collect();
+        let low = Table {
+            values: &low,
+            ..table
+        };
+        assert!(!check_nodes(&low, &model).passed(), "{name}");
     }
 }
 
@@ -298,7 +441,8 @@ fn the_issue_pentagon_and_random_polygons_are_never_below_exact() {
 }
 
 /// A table that fails its validation is not returned: a validation that always finds a load
-/// below exact makes the loop build `attempts` times, then refuse, naming the worst load.
+/// below exact makes the loop build `attempts` times (the shipped setting is one), then refuse,
+/// naming the worst load.
 #[test]
 fn a_table_below_exact_is_rebuilt_then_refused() {
     use soleguard_gen::validate::{Load, Refusal, build_validated};

@@ -140,7 +140,6 @@ fn run_time_tables_for_random_rectangles() {
     // Other aspect ratios on the shipped rectangle's grid: its budget with 50 % slack.
     let budget = Budget {
         max_error: 1.5 * tables::RECT_PAPER_MAX_ERROR as f64,
-        guard_fraction: 0.3,
         ..Budget::default()
     };
     let mut outer = runner(2);

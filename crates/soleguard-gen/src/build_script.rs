@@ -77,14 +77,20 @@ pub(crate) fn build_part(j: &Job, p: &Part, attempt: u32) -> BuiltPart {
         max_error: b.max_error,
         u_max: b.u_max,
         sub: b.check_sub,
-        refine_passes: b.refine_passes,
         sweep: b.sweep,
-        guard_fraction: b.guard_fraction,
-        guard_relative: b.guard_relative,
         accurate_to: b.accurate_to.unwrap_or(1.0),
         beyond_max_error: b.beyond_max_error.unwrap_or(0.0),
+        bound: crate::zmp_bound::ZmpBoundGrid {
+            zmp_sub: b
+                .zmp_sub
+                .unwrap_or(crate::zmp_bound::ZmpBoundGrid::default().zmp_sub),
+            twist_cells: b
+                .twist_cells
+                .unwrap_or(crate::zmp_bound::ZmpBoundGrid::default().twist_cells),
+            ..crate::zmp_bound::ZmpBoundGrid::default()
+        },
     };
-    let budget = crate::validate::escalated(&budget, attempt);
+    let _ = attempt;
     assert!(
         budget.sub >= 4,
         "table spec {}: check_sub must be at least 4",
@@ -132,8 +138,8 @@ pub(crate) fn build_part(j: &Job, p: &Part, attempt: u32) -> BuiltPart {
             c
         ),
         Err(BuildError::Overflow) => panic!(
-            "table spec {}, {}: {} (the grid is too coarse for its guard band: add cells where \
-             the limit surface changes fastest, or lower guard_fraction / guard_relative)",
+            "table spec {}, {}: {} (a node raised by its ZMP cells' bound does not fit: add ZMP \
+             cells where the limit surface changes fastest)",
             j.spec_path,
             p.name,
             BuildError::Overflow
@@ -188,6 +194,13 @@ pub(crate) fn validate_built(j: &Job, built: &[BuiltPart]) -> crate::validate::R
         )
     });
     eprintln!("table {}: validation {v:?}", j.name);
+    let nodes = with_assembled(j, built, crate::premises::check_nodes);
+    assert!(
+        nodes.passed(),
+        "table spec {}: a node value is below the exact face gauge (a premise of the table's \
+         conservatism): {nodes:?}",
+        j.spec_path
+    );
     v
 }
 

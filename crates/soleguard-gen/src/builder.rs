@@ -1,11 +1,12 @@
-//! The whole table pipeline: model → node values → fixed point → certification → refinement →
-//! guard band → final certification. No allocation: the caller provides every buffer
+//! The whole table pipeline: model → exact node values → ZMP-cell bound → raised, rounded-up
+//! fixed point → error measurement on a check grid. No allocation: the caller provides every buffer
 //! ([`Sizes`]); a [`Runner`] lets a std host spread the per-ZMP work over threads.
 
-use super::certify::{self, CheckGrid, Distribution, Worst};
+use super::certify::{self, CheckGrid, Worst};
 use super::generate::{self, GenError};
 use super::surface::{LimitSurface, LoadedSurface};
 use super::table::Table;
+use super::zmp_bound::{self, CellBound, ZmpBoundGrid};
 
 /// A job over one chunk of an output buffer: `f(chunk index, chunk)`.
 pub type ChunkJob<'f, T, E> = dyn Fn(usize, &mut [T]) -> Result<(), E> + Sync + 'f;
@@ -39,21 +40,15 @@ impl Runner for Sequential {
     }
 }
 
-/// The accuracy a table must reach.
+/// The accuracy a table must reach, and how densely its premises and errors are checked.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Budget {
     /// Largest allowed `u_table − u_exact` at `u_exact = u_max`.
     pub max_error: f64,
     /// Largest utilization the budget is stated for (errors scale linearly with `u`).
     pub u_max: f64,
-    /// Check points per table cell and axis (`≥ 4`).
+    /// Check points per table cell and axis (`≥ 4`) of the error measurement.
     pub sub: usize,
-    /// Node-centring passes before the guard band.
-    pub refine_passes: usize,
-    /// Extra guard for the points between check points, as a fraction of each cell's error band.
-    pub guard_fraction: f32,
-    /// Extra guard as a fraction of each node's value (relative to `u`).
-    pub guard_relative: f32,
     /// Sweep density per check ZMP, in multiples of the fine points per face axis
     /// ([`LoadedSurface::sweep`] gets `n = sweep · that`).
     pub sweep: usize,
@@ -62,6 +57,8 @@ pub struct Budget {
     pub accurate_to: f32,
     /// Largest allowed `u_table − u_exact` at `u_max` beyond `accurate_to` (still `≥ 0`).
     pub beyond_max_error: f64,
+    /// The ZMP-cell bound's check grid ([`zmp_bound`]).
+    pub bound: ZmpBoundGrid,
 }
 
 impl Default for Budget {
@@ -70,14 +67,41 @@ impl Default for Budget {
             max_error: 0.01,
             u_max: 2.0,
             sub: 4,
-            refine_passes: 2,
-            guard_fraction: 0.1,
-            guard_relative: 0.0,
             sweep: 2,
             accurate_to: 1.0,
             beyond_max_error: 0.0,
+            bound: ZmpBoundGrid::default(),
         }
     }
+}
+
+/// Relative slack every node value is raised by for the lookup's `f32` arithmetic: about 30
+/// roundings of at most `2^-24` each on the way from the folded load to `u` (the face point, the
+/// fractions, 9 interpolations, two products), amplified at most 4× by the gauge's relative
+/// slope on a face (the friction set holds the double cone of `|F| ≤ 1` and `±σ`: inner radius
+/// `≥ 1/√2`, outer `≤ √2` in these coordinates), `≤ 7.2e-6`.
+pub const ARITHMETIC_SLACK: f64 = 1e-5;
+
+/// How far the ZMP the lookup evaluates may be from the query's: a folded table coordinate
+/// carries a few ulp of `f32` rounding (a circle's `|p|` from a reciprocal square root), and an
+/// axis accepts [`ROUNDING_SLACK`](soleguard_core::limit_table::ROUNDING_SLACK) beyond its ends,
+/// evaluating its end node there (where two parts meet, and at the last rim node). With the exact
+/// gauge's relative change per unit of ZMP taken as at most `1/(1 − z)` (the pure-rotation limit
+/// falls no faster than linearly into the rim, the rim bound's premise), a table part that
+/// reaches `z_end` raises its nodes by this over `1 − z_end`.
+pub const ZMP_ROUNDING: f64 = soleguard_core::limit_table::ROUNDING_SLACK as f64;
+
+/// The relative slack of a table part's nodes: [`ARITHMETIC_SLACK`] and its ZMP rounding
+/// ([`ZMP_ROUNDING`] over `1 −` the part's farthest rim-axis node).
+pub fn node_slack(table: &Table) -> f64 {
+    let rims = table.rim_axes();
+    let mut end = 0.0f64;
+    for (i, a) in table.zmp.iter().enumerate() {
+        if rims[i] && a.cells() > 0 {
+            end = end.max(a.end() as f64);
+        }
+    }
+    ARITHMETIC_SLACK + ZMP_ROUNDING / (1.0 - end).max(1e-6)
 }
 
 /// Buffer lengths the pipeline needs for a table geometry.
@@ -89,8 +113,8 @@ pub struct Sizes {
     pub values: usize,
     /// `samples` and `errors`: one per check point.
     pub checks: usize,
-    /// `ranges`: one per table cell.
-    pub cells: usize,
+    /// `bounds`: one per ZMP cell ([`zmp_bound::zmp_cells`]).
+    pub zmp_cells: usize,
 }
 
 impl Sizes {
@@ -100,7 +124,7 @@ impl Sizes {
             rotation: geometry.rotation_len(),
             values: geometry.values_len(),
             checks: CheckGrid::new(geometry, sub).len(),
-            cells: certify::cell_count(geometry),
+            zmp_cells: zmp_bound::zmp_cells(geometry),
         }
     }
 }
@@ -117,15 +141,15 @@ pub struct Buffers<'b> {
     pub samples: &'b mut [certify::Sample],
     /// Scratch, `Sizes::checks` long.
     pub errors: &'b mut [f32],
-    /// Scratch, `Sizes::cells` long.
-    pub ranges: &'b mut [(f32, f32)],
+    /// Output: each ZMP cell's bound, `Sizes::zmp_cells` long.
+    pub bounds: &'b mut [CellBound],
 }
 
-/// What the certification measured on the finished table, errors at `u_exact = u_max`.
+/// What the build proved and measured on the finished table, errors at `u_exact = u_max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Certificate {
-    /// Check points.
-    pub points: usize,
+    /// Check points of the error measurement.
+    pub points: u32,
     /// `value_scale` of the table.
     pub value_scale: f32,
     /// Largest `u_table − u_exact` at `u_max` at check ZMPs up to [`Budget::accurate_to`].
@@ -135,12 +159,16 @@ pub struct Certificate {
     pub beyond_max_error: f64,
     /// 99th percentile of `u_table − u_exact` at `u_max`.
     pub p99_error: f64,
-    /// Smallest `u_table − u_exact` at `u_max` (`≥ 0` once certified).
+    /// Smallest `u_table − u_exact` at `u_max` (`≥ 0`: the argument's result, measured).
     pub min_error: f64,
     /// The point of the largest error (its `error` at `u_exact = 1`).
     pub worst: Worst,
-    /// Error band `max − min` at `u_max` of the plain interpolant, before refinement and guard.
-    pub raw_band: f64,
+    /// The smallest ZMP-cell ratio `ρ` (its nodes raised by `1/ρ`).
+    pub zmp_ratio: f64,
+    /// Folded ZMP table coordinates where it is smallest.
+    pub zmp_ratio_at: [f32; 2],
+    /// Check ZMPs and twist cells of the ZMP-cell bound, over all cells.
+    pub bound_checks: [u32; 2],
     /// Check points solved exactly because the sweep left their fine cell empty.
     pub solved: usize,
 }
@@ -148,15 +176,18 @@ pub struct Certificate {
 /// Why a table could not be built or certified.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum BuildError {
-    /// Node generation failed.
+    /// Node generation or the ZMP-cell bound failed.
     Generate(GenError),
     /// The model failed at a check point (`error` is NaN).
     Check(Worst),
     /// A buffer has the wrong length, or the geometry is invalid.
     Buffer,
-    /// The guard band overflowed the 16-bit storage.
+    /// A raised node does not fit the 16-bit storage.
     Overflow,
-    /// The certified table misses its budget.
+    /// A check point is below exact: a premise of the argument failed (the ZMP-cell bound
+    /// between its check ZMPs, or the rounding slack); the point is named.
+    BelowExact(Worst),
+    /// The table misses its accuracy budget.
     Budget(Certificate),
 }
 
@@ -166,8 +197,11 @@ impl From<GenError> for BuildError {
     }
 }
 
-/// Builds and certifies the table of `geometry` (shape and axes; its data slices are ignored)
-/// for `model`, into `buf`. Returns the `value_scale` and the certificate.
+/// Builds the table of `geometry` (shape and axes; its data slices are ignored) for `model`,
+/// into `buf`, conservative by construction: node values are the exact face gauges rounded up,
+/// raised by the bound of the ZMP cells they corner ([`zmp_bound`]) and by [`node_slack`], then
+/// rounded up to fixed point. Then measures its error on the check grid (every point must be at
+/// or above exact) and holds it to `budget`. Returns the certificate.
 pub fn build<S: LimitSurface, R: Runner>(
     geometry: &Table,
     model: &S,
@@ -181,11 +215,11 @@ pub fn build<S: LimitSurface, R: Runner>(
         && buf.nodes.len() == sizes.values
         && buf.samples.len() == sizes.checks
         && buf.errors.len() == sizes.checks
-        && buf.ranges.len() == sizes.cells;
-    // A rectangle's (or polygon's) 1/σ grid must not contain every check point (rotation_sub a multiple of
-    // sub), or its interpolation between 1/σ nodes would never be checked.
+        && buf.bounds.len() == sizes.zmp_cells;
     let rect = !matches!(geometry.shape, super::table::TableShape::Circle);
     let rot = geometry.rotation_sub as usize;
+    // A rectangle's (or polygon's) 1/σ grid must not contain every check point (rotation_sub a
+    // multiple of sub), or the error measurement would never see its interpolation.
     let rot_ok = !rect || (rot >= 1 && !rot.is_multiple_of(budget.sub.max(1)));
     if !ok_len || budget.sub < 1 || sizes.checks == 0 || !rot_ok {
         return Err(BuildError::Buffer);
@@ -196,7 +230,7 @@ pub fn build<S: LimitSurface, R: Runner>(
         nodes,
         samples,
         errors,
-        ranges,
+        bounds,
     } = buf;
 
     runner.chunks(
@@ -213,13 +247,25 @@ pub fn build<S: LimitSurface, R: Runner>(
     };
     table.validate_geometry().map_err(|_| BuildError::Buffer)?;
     let nd = table.direction.nodes();
-    runner.chunks(nodes, 3 * nd * nd, &|k, c: &mut [f32]| {
+    let per_zmp = 3 * nd * nd;
+    runner.chunks(nodes, per_zmp, &|k, c: &mut [f32]| {
         generate::values_at_zmp_node(&table, model, k, c)
     })?;
+    zmp_bound::cell_bounds(&table, model, &budget.bound, runner, bounds)?;
+    let bounds: &[CellBound] = bounds;
+    let slack = 1.0 + node_slack(&table);
+    let n1 = table.zmp[1].nodes();
+    for (k, chunk) in nodes.chunks_mut(per_zmp).enumerate() {
+        let factor = zmp_bound::node_factor(&table, bounds, k / n1, k % n1) * slack;
+        for v in chunk.iter_mut() {
+            *v = generate::round_up(*v as f64 * factor);
+        }
+    }
     let max = nodes.iter().fold(0.0f32, |m, &v| m.max(v));
-    let scale = generate::value_scale(max, 0.25);
+    let scale = generate::value_scale(max, 1e-4);
     generate::quantise(nodes, scale, values)?;
     table.value_scale = scale;
+    super::interior::unify_origin_row(&table, values);
 
     let grid = CheckGrid::new(&table, budget.sub);
     let dn = grid.direction_count();
@@ -233,54 +279,17 @@ pub fn build<S: LimitSurface, R: Runner>(
         })
         .map_err(BuildError::Check)?;
     let samples: &[certify::Sample] = samples;
-
-    let pass = |values: &[u16], errors: &mut [f32]| -> Distribution {
-        let t = Table { values, ..table };
-        let _ = runner.chunks(errors, dn, &|iz, c: &mut [f32]| {
-            let s = &samples[iz * dn..(iz + 1) * dn];
-            certify::errors_at_zmp(&t, &grid, iz, s, c);
-            Ok::<(), ()>(())
-        });
-        certify::distribution(&t, &grid, samples, errors)
+    let t = Table {
+        values: &*values,
+        ..table
     };
-    let band = |d: &Distribution| d.max.error - d.min.error;
+    let _ = runner.chunks(errors, dn, &|iz, c: &mut [f32]| {
+        let s = &samples[iz * dn..(iz + 1) * dn];
+        certify::errors_at_zmp(&t, &grid, iz, s, c);
+        Ok::<(), ()>(())
+    });
+    let d = certify::distribution(&t, &grid, samples, errors);
 
-    // Refinement: centre each cell's error band on zero, keep the best pass.
-    let first = pass(values, errors);
-    let raw_band = band(&first) * budget.u_max;
-    let mut best = band(&first);
-    for (n, v) in nodes.iter_mut().zip(values.iter()) {
-        *n = *v as f32;
-    }
-    for _ in 0..budget.refine_passes {
-        certify::cell_ranges(&Table { values, ..table }, &grid, samples, errors, ranges);
-        certify::centre_nodes(&table, ranges, values);
-        let d = pass(values, errors);
-        if band(&d) < best {
-            best = band(&d);
-            for (n, v) in nodes.iter_mut().zip(values.iter()) {
-                *n = *v as f32;
-            }
-        }
-    }
-    for (v, n) in values.iter_mut().zip(nodes.iter()) {
-        *v = *n as u16;
-    }
-
-    // Guard band: lift every node by its cells' worst under-report.
-    pass(values, errors);
-    certify::cell_ranges(&Table { values, ..table }, &grid, samples, errors, ranges);
-    certify::guard_nodes(
-        &table,
-        ranges,
-        budget.guard_fraction,
-        budget.guard_relative,
-        values,
-    )
-    .map_err(|_| BuildError::Overflow)?;
-    super::interior::unify_origin_row(&table, values);
-
-    let d = pass(values, errors);
     let (mut within, mut beyond) = (f32::NEG_INFINITY, f32::NEG_INFINITY);
     let rims = table.rim_axes();
     for (i, &e) in errors.iter().enumerate() {
@@ -296,19 +305,32 @@ pub fn build<S: LimitSurface, R: Runner>(
             *slot = e;
         }
     }
+    let worst_bound =
+        bounds.iter().copied().fold(
+            CellBound::NONE,
+            |a, b| if b.ratio < a.ratio { b } else { a },
+        );
     let cert = Certificate {
-        points: d.points,
+        points: d.points as u32,
         value_scale: scale,
         max_error: within as f64 * budget.u_max,
         beyond_max_error: beyond as f64 * budget.u_max,
         p99_error: d.p99 * budget.u_max,
         min_error: d.min.error * budget.u_max,
         worst: d.max,
-        raw_band,
+        zmp_ratio: worst_bound.ratio,
+        zmp_ratio_at: [worst_bound.at[0] as f32, worst_bound.at[1] as f32],
+        bound_checks: [
+            bounds.iter().map(|b| b.zmps as u32).sum(),
+            bounds.iter().map(|b| b.twist_cells as u32).sum(),
+        ],
         solved: solved.load(core::sync::atomic::Ordering::Relaxed),
     };
+    if !(d.min.error >= 0.0) {
+        return Err(BuildError::BelowExact(d.min));
+    }
     let beyond_ok = beyond == f32::NEG_INFINITY || cert.beyond_max_error <= budget.beyond_max_error;
-    if !(d.min.error >= 0.0 && cert.max_error <= budget.max_error && beyond_ok) {
+    if !(cert.max_error <= budget.max_error && beyond_ok) {
         return Err(BuildError::Budget(cert));
     }
     Ok(cert)

@@ -1,8 +1,8 @@
-//! Certification of a table against the model on a grid `m ≥ 4` times finer than the table in
-//! every dimension (each cell split `m` ways: the nodes, where a refined or guarded table is
-//! furthest below the model, and `m − 1` off-grid points, the midpoint among them for even `m`,
-//! where the plain interpolant is furthest above it), node refinement, and the guard band that
-//! makes the lookup never under-report utilization at a checked point.
+//! The error measurement of a table against the model on a grid `m ≥ 4` times finer than the
+//! table in every dimension (each cell split `m` ways: the nodes and `m − 1` off-grid points, the
+//! midpoint among them for even `m`, where the interpolation is furthest above the model). The
+//! table is conservative by construction ([`super::builder::build`]); this grid measures how
+//! much it over-reports, and a point below exact fails the build as a broken premise.
 //!
 //! Every check point is a point of the limit surface itself (`u_exact = 1`) at a fine-grid ZMP:
 //! for each fine-grid direction, the nearest point of a dense sweep of forward model evaluations
@@ -308,117 +308,6 @@ pub fn errors_at_zmp(
             .utilization(z, f, m)
             .map_or(f32::INFINITY, |u| u - 1.0);
     }
-}
-
-/// Per-cell error range in raw node units: `(min, max)` of `(u_table − 1) / (|q| · scale)`.
-pub fn cell_ranges(
-    table: &Table,
-    grid: &CheckGrid,
-    samples: &[Sample],
-    errors: &[f32],
-    ranges: &mut [(f32, f32)],
-) {
-    for r in ranges.iter_mut() {
-        *r = (f32::INFINITY, f32::NEG_INFINITY);
-    }
-    let nd = grid.direction_count();
-    let cc1 = table.zmp[1].cells().max(1);
-    let cd = table.direction.cells();
-    for (i, (&e, smp)) in errors.iter().zip(samples).enumerate() {
-        let (iz, id) = (i / nd, i % nd);
-        // The cell the lookup itself used (a face edge belongs to two faces).
-        let (z, f, m) = lookup_input(table, grid, iz, id, smp);
-        let Some(hit) = table.cell_of(&table.fold(z, f, m)) else {
-            continue;
-        };
-        let raw = (e as f64 / (hit.norm as f64 * table.value_scale as f64)) as f32;
-        let cell = (((hit.zmp[0].0 * cc1 + hit.zmp[1].0) * 3 + hit.face) * cd + hit.direction[0].0)
-            * cd
-            + hit.direction[1].0;
-        if let Some(r) = ranges.get_mut(cell) {
-            r.0 = r.0.min(raw);
-            r.1 = r.1.max(raw);
-        }
-    }
-}
-
-/// For every node, the cells it belongs to, as a callback over cell indices.
-fn for_node_cells(table: &Table, node: usize, mut f: impl FnMut(usize)) {
-    let [_, n1, nd] = table.dims();
-    let (c0n, c1n, cd) = (
-        table.zmp[0].cells(),
-        table.zmp[1].cells().max(1),
-        table.direction.cells(),
-    );
-    let j1 = node % nd;
-    let j0 = (node / nd) % nd;
-    let face = (node / (nd * nd)) % 3;
-    let zk = node / (3 * nd * nd);
-    let (i0, i1) = (zk / n1, zk % n1);
-    let adj = |i: usize, n: usize| [i.wrapping_sub(1), i].into_iter().filter(move |&c| c < n);
-    for c0 in adj(i0, c0n) {
-        for c1 in adj(i1, c1n) {
-            for a in adj(j0, cd) {
-                for b in adj(j1, cd) {
-                    f((((c0 * c1n + c1) * 3 + face) * cd + a) * cd + b);
-                }
-            }
-        }
-    }
-}
-
-/// Shifts every node by minus the mean mid-range of its cells' errors (so that each cell's
-/// error band is centred on zero), in raw units; saturates at the storage limits.
-pub fn centre_nodes(table: &Table, ranges: &[(f32, f32)], values: &mut [u16]) {
-    for (node, v) in values.iter_mut().enumerate() {
-        let (mut sum, mut n) = (0.0f32, 0u32);
-        for_node_cells(table, node, |c| {
-            if let Some(&(lo, hi)) = ranges.get(c)
-                && lo.is_finite()
-                && hi.is_finite()
-            {
-                sum += 0.5 * (lo + hi);
-                n += 1;
-            }
-        });
-        if n > 0 {
-            let shifted = *v as f32 - libm::roundf(sum / n as f32);
-            *v = shifted.clamp(0.0, 65535.0) as u16;
-        }
-    }
-}
-
-/// Raises every node by the largest under-report of its cells plus `fraction` of that cell's
-/// error band (rounded up, plus one unit), so that every checked point is lifted to
-/// `u_table ≥ u_exact` and points between check points (where the error can dip below the
-/// checked minimum by a part of the band) keep a margin. `Err(node)` if a value overflows.
-///
-/// `relative` adds that fraction of each node's own value on top (a floor for cells whose
-/// checked band is narrow but whose surface bends between check points).
-pub fn guard_nodes(
-    table: &Table,
-    ranges: &[(f32, f32)],
-    fraction: f32,
-    relative: f32,
-    values: &mut [u16],
-) -> Result<(), usize> {
-    for (node, v) in values.iter_mut().enumerate() {
-        let mut need = 0.0f32;
-        for_node_cells(table, node, |c| {
-            if let Some(&(lo, hi)) = ranges.get(c)
-                && lo.is_finite()
-                && hi.is_finite()
-            {
-                need = need.max(-lo + fraction * (hi - lo));
-            }
-        });
-        let raised = *v as f32 + libm::ceilf(need + relative * *v as f32) + 1.0;
-        if !(raised <= 65535.0) {
-            return Err(node);
-        }
-        *v = raised as u16;
-    }
-    Ok(())
 }
 
 /// The error distribution of `errors` (from [`errors_at_zmp`] over all check ZMPs).

@@ -113,9 +113,9 @@ pub(crate) fn code(j: &Job, built: &[BuiltPart], rc: &RimCheck) -> String {
     let bytes: usize = built.iter().map(|b| b.bytes).sum();
     writeln!(
         s,
-        "/// {} Grid: {}. {} bytes with {} rim part(s); certified on {} points: \
-         `u_table − u_exact ∈ [{:.5}, {:.5}]` at `u = {}` (p99 {:.5}); rim parts in the \
-         `REPORT.md` beside the spec.",
+        "/// {} Grid: {}. {} bytes with {} rim part(s); conservative by construction \
+         (`docs/guarantees.md`), measured on {} points: `u_table − u_exact ∈ [{:.5}, {:.5}]` \
+         at `u = {}` (p99 {:.5}); rim parts in the `REPORT.md` beside the spec.",
         j.description,
         grid_text(j, main),
         bytes,

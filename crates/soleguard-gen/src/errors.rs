@@ -37,9 +37,16 @@ impl fmt::Display for BuildError {
                 "table build: a buffer has the wrong length for the geometry, or the geometry \
                  (axes, shape) is invalid",
             ),
-            BuildError::Overflow => {
-                f.write_str("table build: the guard band overflowed the 16-bit node storage")
-            }
+            BuildError::Overflow => f.write_str(
+                "table build: a node raised by its ZMP cells' bound overflowed the 16-bit storage",
+            ),
+            BuildError::BelowExact(w) => write!(
+                f,
+                "table build: a check point is below the exact model (a premise of the table's \
+                 conservatism failed): ZMP ({}, {}) (table axes), direction ({}, {}, {}), \
+                 u_table − u_exact = {:.3e} at u_exact = 1",
+                w.zmp[0], w.zmp[1], w.direction[0], w.direction[1], w.direction[2], w.error
+            ),
             BuildError::Budget(c) => write!(
                 f,
                 "table budget: the certified error is {:.5} (worst at ZMP ({}, {}), direction \

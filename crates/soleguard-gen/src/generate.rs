@@ -1,5 +1,6 @@
-//! Node values of a table from a limit-surface model: `1/σ` per ZMP node and `1/r` per
-//! (ZMP, direction) node, the latter in `f32` before quantisation.
+//! Node values of a table from a limit-surface model: `1/σ` per ZMP node and the face gauge per
+//! (ZMP, direction) node, the latter rounded up to `f32` and then up to fixed point (a node value
+//! is never below the exact gauge: the premise of the table's conservatism, `docs/guarantees.md`).
 
 use super::direction::from_face;
 use super::surface::{LimitSurface, LoadedSurface};
@@ -97,8 +98,9 @@ pub fn cubic_through_thirds(y: [f64; 4]) -> [f64; 4] {
     ]
 }
 
-/// `1/r` at every direction node of ZMP node `k` into `out` (length `3 · nd²`), using the
-/// table's `rotation[k]` as the moment normalisation (exactly what the lookup will use).
+/// The face gauge `g = γ(from_face(face, a, b))` at every direction node `(a, b)` of ZMP node
+/// `k` into `out` (length `3 · nd²`), rounded up to `f32`, using the table's interpolated `1/σ`
+/// at the node as the moment normalisation (exactly what the lookup will use).
 pub fn values_at_zmp_node<S: LimitSurface>(
     table: &Table,
     model: &S,
@@ -128,7 +130,7 @@ pub fn values_at_zmp_node<S: LimitSurface>(
             .utilization([fx, fy], mz)
             .filter(|u| u.is_finite() && *u > 0.0)
             .ok_or(GenError::Model { zmp, direction: q })?;
-        *slot = (u / norm(q)) as f32;
+        *slot = round_up(u);
     }
     Ok(())
 }
@@ -150,13 +152,23 @@ pub fn value_scale(max: f32, headroom: f32) -> f32 {
     max * (1.0 + headroom) / 65535.0
 }
 
-/// Rounds `nodes` (`1/r`) to the nearest fixed-point value of `scale`.
+/// The smallest `f32` at or above `x` (`x` finite and positive).
+pub fn round_up(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) < x { f.next_up() } else { f }
+}
+
+/// Rounds `nodes` up to fixed point of `scale`: `raw · scale ≥ node` in `f32` arithmetic, the
+/// multiplication the lookup does.
 pub fn quantise(nodes: &[f32], scale: f32, out: &mut [u16]) -> Result<(), GenError> {
     if nodes.len() != out.len() {
         return Err(GenError::Buffer);
     }
     for (o, &v) in out.iter_mut().zip(nodes) {
-        let raw = libm::roundf(v / scale);
+        let mut raw = libm::ceilf(v / scale);
+        while raw <= 65535.0 && raw * scale < v {
+            raw += 1.0;
+        }
         if !(0.0..=65535.0).contains(&raw) {
             return Err(GenError::Overflow);
         }

@@ -1,14 +1,11 @@
-//! What the certification adds for the points between check points of a polygon table: its
-//! gauge `t = 0` nodes are one physical ZMP, the origin, and are made one value.
+//! A polygon table's gauge `t = 0` nodes are one physical ZMP, the origin, and are made one value.
 //!
-//! At the origin every chain position is the same ZMP, and [`super::outline::Outline::locate`]
-//! sends it to chain position 0, so the check points at `t = 0` only ever test the nodes at
-//! `s = 0`. Node refinement and the guard band shift every node by its own cells' errors, which
-//! leaves the `t = 0` nodes at other chain positions at values no check point sees; a lookup
-//! a few millimetres from the origin interpolates towards them and, where one was shifted down,
-//! under-reports. Every interpolation weight is non-negative, so raising a node never lowers a
-//! lookup: giving each `t = 0` node the largest value of its row keeps every certified check
-//! point certified and makes the origin row the certified `s = 0` value or above.
+//! At the origin every chain position is the same ZMP with the same exact node values; the
+//! ZMP-cell bound raises each node by its own cells' factor, so the `t = 0` nodes differ by those
+//! factors. [`super::outline::Outline::locate`] sends the origin itself to chain position 0.
+//! Every interpolation weight is non-negative, so raising a node never lowers a lookup: giving
+//! each `t = 0` node the largest value of its row keeps the table conservative and makes the
+//! origin one value whichever chain position it is looked up at.
 
 use super::table::{Table, TableShape};
 

@@ -4,7 +4,9 @@
 //! tools build tables for any sole at run time with [`builder`] and [`owned`], and key their
 //! cache with [`key`].
 //!
-//! - [`builder`]: the pipeline model → node values → fixed point → certification → guard band.
+//! - [`builder`]: the pipeline model → exact node values → ZMP-cell bound → rounded-up fixed
+//!   point → error measurement.
+//! - [`zmp_bound`]: the ZMP step of the conservatism argument, per ZMP cell.
 //! - [`certify`]: the check grid and the error distribution over it.
 //! - [`surface`]: what the generator asks of a limit-surface model, and the exact model's adapter.
 //! - [`runner`]: the per-ZMP work spread over threads; [`owned`]: a build into owned buffers.
@@ -29,11 +31,13 @@ pub mod generate;
 pub(crate) mod interior;
 pub mod key;
 pub mod owned;
+pub mod premises;
 pub mod report;
 pub mod runner;
 pub mod spec;
 pub mod surface;
 pub mod validate;
+pub mod zmp_bound;
 
 pub use builder::{Budget, BuildError, Certificate, RimCheck};
 pub use generate::GenError;

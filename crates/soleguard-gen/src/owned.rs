@@ -42,7 +42,7 @@ pub fn build_owned<R: crate::builder::Runner>(
     let mut nodes = vec![0.0f32; sz.values];
     let mut samples = vec![[0.0f32; 4]; sz.checks];
     let mut errors = vec![0.0f32; sz.checks];
-    let mut ranges = vec![(0.0f32, 0.0f32); sz.cells];
+    let mut bounds = vec![crate::zmp_bound::CellBound::NONE; sz.zmp_cells];
     let certificate = build(
         geometry,
         &model,
@@ -53,7 +53,7 @@ pub fn build_owned<R: crate::builder::Runner>(
             nodes: &mut nodes,
             samples: &mut samples,
             errors: &mut errors,
-            ranges: &mut ranges,
+            bounds: &mut bounds,
         },
         &threads,
     )?;

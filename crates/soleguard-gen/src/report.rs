@@ -24,7 +24,7 @@ pub(crate) fn report_lines(j: &Job, built: &[BuiltPart], rc: &RimCheck) -> Vec<S
             _ => ("all".to_string(), "–".to_string()),
         };
         v.push(format!(
-            "{REPORT_ROW}| `{}` | `{}` | {} | {} | {} | {:.5} | {:.5} | {:.5} | {} | {} | {:.5} |",
+            "{REPORT_ROW}| `{}` | `{}` | {} | {} | {} | {:.5} | {:.5} | {:.5} | {} | {} | {:.5} at ({:.4}, {:.4}) | {} ZMPs × {} twist cells |",
             p.name,
             Path::new(&j.spec_path)
                 .file_name()
@@ -38,7 +38,11 @@ pub(crate) fn report_lines(j: &Job, built: &[BuiltPart], rc: &RimCheck) -> Vec<S
             c.min_error,
             to,
             beyond,
-            c.raw_band
+            1.0 / c.zmp_ratio - 1.0,
+            c.zmp_ratio_at[0],
+            c.zmp_ratio_at[1],
+            c.bound_checks[0],
+            c.bound_checks[1],
         ));
     }
     for (p, b) in j.parts.iter().zip(built) {
@@ -80,11 +84,14 @@ pub(crate) fn report(tables: &[String]) -> String {
          `check_sub` times finer than the table in every dimension (nodes and off-grid points, \
          all quadrants / ZMP angles). A table's main grid reaches 95 % of the way to the sole's \
          edge; its rim parts reach 99.95 %, with the error stated up to `accurate to` (folded ZMP \
-         coordinate) and, beyond it, in `beyond`. After the guard band every check point has \
-         `u_table ≥ u_exact`. Bytes = node values (`u16`) + `σ` data (`f32`) + axis segments and \
-         their prepared bin maps, in flash.\n\n\
-         | table | spec | grid | bytes | check points | max error | p99 error | min error | accurate to | beyond | band before refinement |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
+         coordinate) and, beyond it, in `beyond`. Node values are the exact face gauges rounded \
+         up, raised by the largest ZMP-cell factor `1/ρ − 1` of the cells they corner (the \
+         ZMP step of the conservatism argument, `docs/guarantees.md`; the largest factor, where, \
+         and the bound's check size: the last two columns) and by the rounding slack; every \
+         check point has `u_table ≥ u_exact`. Bytes = node values (`u16`) + `σ` data (`f32`) + \
+         axis segments and their prepared bin maps, in flash.\n\n\
+         | table | spec | grid | bytes | check points | max error | p99 error | min error | accurate to | beyond | largest ZMP-cell factor | ZMP-cell bound checked |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let lines = |prefix: &str| {
         let mut out = String::new();

@@ -74,15 +74,14 @@ pub(crate) struct BudgetSpec {
     pub(crate) u_max: f64,
     /// Check points per table cell and axis (at least 4).
     pub(crate) check_sub: usize,
-    /// Node-centring passes before the guard band.
-    pub(crate) refine_passes: usize,
     /// Surface sweep density per check ZMP, in multiples of the fine points per face axis.
     pub(crate) sweep: usize,
-    /// Extra guard between check points, as a fraction of each cell's error band.
-    pub(crate) guard_fraction: f32,
-    /// Extra guard as a fraction of each node's value (default 0).
+    /// Check ZMPs per cell and axis of the ZMP-cell bound (default 4).
     #[serde(default)]
-    pub(crate) guard_relative: f32,
+    pub(crate) zmp_sub: Option<usize>,
+    /// Twist cells per face axis of the ZMP-cell bound before refinement (default 24).
+    #[serde(default)]
+    pub(crate) twist_cells: Option<usize>,
     /// Flash budget for the table data (bytes).
     pub(crate) max_bytes: usize,
     /// `max_error` holds for check ZMPs up to this folded coordinate (default: all of them).

@@ -24,6 +24,15 @@ pub trait LoadedSurface {
     /// Calls `f` with points `(fx, fy, mz)` of the limit surface spread over all of it, about
     /// `4 n²` of them, each from a cheap forward evaluation.
     fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3]));
+    /// The friction wrench `w = (fx, fy, mz about o)` that maximises the power `w · t` over the
+    /// friction set for the twist `t = (velocity of o, angular rate)`: the wrench of sliding
+    /// with that twist, with the sign that makes `w · t` (the support function at `t`) positive.
+    /// `None` for a zero or non-finite twist, or where the model gives no finite wrench (the
+    /// default: a model without forward evaluation cannot bound a table's ZMP cells).
+    fn support_point(&self, t: [f64; 3]) -> Option<[f64; 3]> {
+        let _ = t;
+        None
+    }
     /// The limit-surface point `(fx, fy, mz)` of sliding about the centre of rotation `cor`
     /// (counter-clockwise if `ccw`), or of pure translation along `cor` when `translate`;
     /// `None` where the model gives no finite point, or has no forward evaluation (the
@@ -106,6 +115,24 @@ impl LoadedSurface for Contact {
                 f([w.fx, w.fy, w.mz]);
             }
         }
+    }
+    fn support_point(&self, t: [f64; 3]) -> Option<[f64; 3]> {
+        let [vx, vy, omega] = t;
+        let w = if omega == 0.0 {
+            let f = self.translation([vx, vy]).ok()?;
+            [f.fx, f.fy, f.mz]
+        } else {
+            // The point whose velocity `v + ω × r` is zero.
+            let cor = [-vy / omega, vx / omega];
+            let spin = if omega > 0.0 { Spin::Ccw } else { Spin::Cw };
+            let c = self.friction_at_cor(cor, spin);
+            [c.fx, c.fy, c.mz]
+        };
+        let p = w[0] * vx + w[1] * vy + w[2] * omega;
+        if !(p.is_finite() && w.iter().all(|x| x.is_finite())) {
+            return None;
+        }
+        Some(if p < 0.0 { [-w[0], -w[1], -w[2]] } else { w })
     }
     fn surface_point(&self, cor: [f64; 2], ccw: bool, translate: bool) -> Option<[f64; 3]> {
         let w = if translate {

@@ -10,7 +10,49 @@ extern crate std;
 use std::vec;
 use std::vec::Vec;
 
-/// Rectangle stand-in: `g = √(qᵀ A(p) q) + 0.1 √(fx² + c²)`, `c = τ / s(p)`.
+/// The ellipsoid `{w : wᵀ B w ≤ 1}`: its gauge, and its support point (maximiser of `w · t`),
+/// `B⁻¹ t / √(tᵀ B⁻¹ t)`.
+fn ellipsoid_support(b: [[f64; 3]; 3], t: [f64; 3]) -> Option<[f64; 3]> {
+    let det = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(b);
+    // Cramer's rule for B x = t.
+    let mut x = [0.0; 3];
+    for (i, xi) in x.iter_mut().enumerate() {
+        let mut m = b;
+        for r in 0..3 {
+            m[r][i] = t[r];
+        }
+        *xi = det(m) / d;
+    }
+    let n = (x[0] * t[0] + x[1] * t[1] + x[2] * t[2]).sqrt();
+    (n > 0.0 && n.is_finite()).then(|| [x[0] / n, x[1] / n, x[2] / n])
+}
+
+/// `Mᵀ A M` for the map `M` from `(fx, fy, mz about o)` to `q = (fx, fy, τ/s)` at ZMP `p`.
+fn pulled_back(a: [[f64; 3]; 3], p: [f64; 2], s: f64) -> [[f64; 3]; 3] {
+    let m = [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [p[1] / s, -p[0] / s, 1.0 / s],
+    ];
+    let mut out = [[0.0; 3]; 3];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, o) in row.iter_mut().enumerate() {
+            for k in 0..3 {
+                for l in 0..3 {
+                    *o += m[k][i] * a[k][l] * m[l][j];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Rectangle stand-in: the ellipsoid `g = √(qᵀ A(p) q)`, `q = (fx, fy, τ / s(p))`.
 struct RectStandIn {
     aspect: f64,
 }
@@ -29,6 +71,15 @@ impl LimitSurface for RectStandIn {
     }
 }
 impl RectLoaded {
+    fn form(&self) -> [[f64; 3]; 3] {
+        let [px, py] = self.p;
+        let a = 1.0 + 0.2 * px * px;
+        [
+            [1.0, 0.0, 0.15 * py],
+            [0.0, a, 0.15 * px],
+            [0.15 * py, 0.15 * px, 1.0],
+        ]
+    }
     fn gauge(&self, f: [f64; 2], mz: f64) -> f64 {
         let [px, py] = self.p;
         let tau = mz - (px * f[1] - py * f[0]);
@@ -36,12 +87,12 @@ impl RectLoaded {
         let a = 1.0 + 0.2 * px * px;
         let quad =
             f[0] * f[0] + a * f[1] * f[1] + c * c + 0.3 * px * f[1] * c + 0.3 * py * f[0] * c;
-        quad.sqrt() + 0.1 * (f[0] * f[0] + c * c).sqrt()
+        quad.sqrt()
     }
 }
 impl LoadedSurface for RectLoaded {
     fn rotation_moment(&self) -> Option<f64> {
-        Some(self.s / 1.1)
+        Some(self.gauge([0.0, 0.0], 1.0).recip())
     }
     fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64> {
         Some(self.gauge(f, mz))
@@ -49,9 +100,12 @@ impl LoadedSurface for RectLoaded {
     fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3])) {
         sweep_dirs(n, self.p, self.s, &|a, b| self.gauge(a, b), f)
     }
+    fn support_point(&self, t: [f64; 3]) -> Option<[f64; 3]> {
+        ellipsoid_support(pulled_back(self.form(), self.p, self.s), t)
+    }
 }
 
-/// Circle stand-in: rotation invariant, `g = √(|f|² + c² + 0.4 (p×f) c) + 0.1 √((p·f)² + c²)`.
+/// Circle stand-in: rotation invariant, the ellipsoid `g = √(|f|² + c² + 0.4 (p×f) c)`.
 struct CircleStandIn;
 struct CircleLoaded {
     p: [f64; 2],
@@ -71,21 +125,29 @@ impl CircleLoaded {
     fn gauge(&self, f: [f64; 2], mz: f64) -> f64 {
         let [px, py] = self.p;
         let cross = px * f[1] - py * f[0];
-        let dot = px * f[0] + py * f[1];
         let c = (mz - cross) / self.s;
         (f[0] * f[0] + f[1] * f[1] + c * c + 0.4 * cross * c).sqrt()
-            + 0.1 * (dot * dot + c * c).sqrt()
     }
 }
 impl LoadedSurface for CircleLoaded {
     fn rotation_moment(&self) -> Option<f64> {
-        Some(self.s / 1.1)
+        Some(self.gauge([0.0, 0.0], 1.0).recip())
     }
     fn utilization(&self, f: [f64; 2], mz: f64) -> Option<f64> {
         Some(self.gauge(f, mz))
     }
     fn sweep(&self, n: usize, f: &mut dyn FnMut([f64; 3])) {
         sweep_dirs(n, self.p, self.s, &|a, b| self.gauge(a, b), f)
+    }
+    fn support_point(&self, t: [f64; 3]) -> Option<[f64; 3]> {
+        // In (fx, fy, c): |f|² + c² + 0.4 (px fy − py fx) c, then pulled back to (fx, fy, mz).
+        let [px, py] = self.p;
+        let a = [
+            [1.0, 0.0, -0.2 * py],
+            [0.0, 1.0, 0.2 * px],
+            [-0.2 * py, 0.2 * px, 1.0],
+        ];
+        ellipsoid_support(pulled_back(a, self.p, self.s), t)
     }
 }
 
@@ -127,7 +189,7 @@ fn run<S: LimitSurface>(
     let mut nodes = vec![0.0; sz.values];
     let mut samples = vec![[0.0; 4]; sz.checks];
     let mut errors = vec![0.0; sz.checks];
-    let mut ranges = vec![(0.0, 0.0); sz.cells];
+    let mut bounds = vec![crate::zmp_bound::CellBound::NONE; sz.zmp_cells];
     let r = build(
         geometry,
         model,
@@ -138,7 +200,7 @@ fn run<S: LimitSurface>(
             nodes: &mut nodes,
             samples: &mut samples,
             errors: &mut errors,
-            ranges: &mut ranges,
+            bounds: &mut bounds,
         },
         &Sequential,
     );
@@ -165,6 +227,23 @@ const RECT_Y: [Segment; 1] = [Segment::new(0.0, 0.95, 5)];
 const DIR: [Segment; 1] = [Segment::new(-1.0, 1.0, 10)];
 const CIRC_R: [Segment; 1] = [Segment::new(0.0, 0.95, 6)];
 
+/// The stand-ins' budget: 10 direction cells per face axis leave about 2 % at `u = 2` (chords
+/// of the curved gauge on each face).
+const STAND_IN_BUDGET: Budget = Budget {
+    max_error: 0.06,
+    u_max: 2.0,
+    sub: 4,
+    sweep: 2,
+    accurate_to: 1.0,
+    beyond_max_error: 0.0,
+    bound: crate::zmp_bound::ZmpBoundGrid {
+        zmp_sub: 4,
+        twist_cells: 6,
+        max_depth: 4,
+        tolerance: 2e-4,
+    },
+};
+
 #[test]
 fn rectangle_stand_in_certifies_and_never_under_reports() {
     let aspect = 0.68f32;
@@ -182,15 +261,16 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
     let model = RectStandIn {
         aspect: aspect as f64,
     };
-    let budget = Budget::default();
+    let budget = STAND_IN_BUDGET;
     let (o, cert) = run(&geometry, &model, &budget);
     let cert = cert.expect("stand-in table within budget");
     assert!(cert.min_error >= 0.0, "{cert:?}");
     assert!(
-        cert.max_error <= 0.01 && cert.p99_error <= cert.max_error + 1e-4,
+        cert.max_error <= budget.max_error && cert.p99_error <= cert.max_error + 1e-4,
         "{cert:?}"
     );
-    assert!(cert.raw_band > 0.0);
+    // The ZMP cells' bound raised nodes (the stand-in's set is not affine in the ZMP).
+    assert!(cert.zmp_ratio < 1.0 && cert.zmp_ratio > 0.9, "{cert:?}");
     let t = Table {
         rotation: &o.rotation,
         value_scale: cert.value_scale,
@@ -221,9 +301,10 @@ fn rectangle_stand_in_certifies_and_never_under_reports() {
         worst_low = worst_low.min(ut - ue);
         worst_high = worst_high.max(ut - ue);
     }
-    // Certified at the check points; between them the guard band still holds to a small slack.
-    assert!(worst_low > -1e-3, "under-report {worst_low}");
-    assert!(worst_high <= 0.01, "over-report {worst_high}");
+    // Conservative by construction, anywhere (not only at check points); over-report within
+    // the certified error at u = 2.
+    assert!(worst_low >= -1e-6, "under-report {worst_low}");
+    assert!(worst_high <= cert.max_error, "over-report {worst_high}");
     // Beyond the grid but inside the sole (no rim parts here): the rim bound, which is at
     // least the translational utilization and grows as the yaw capacity shrinks to the edge.
     let ut = t.utilization([0.96, 0.0], [0.1, 0.0], 0.0).unwrap();
@@ -254,9 +335,12 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
         rim: &[],
         outline: Outline::NONE,
     };
-    let (o, cert) = run(&geometry, &CircleStandIn, &Budget::default());
+    let (o, cert) = run(&geometry, &CircleStandIn, &STAND_IN_BUDGET);
     let cert = cert.expect("stand-in table within budget");
-    assert!(cert.min_error >= 0.0 && cert.max_error <= 0.01, "{cert:?}");
+    assert!(
+        cert.min_error >= 0.0 && cert.max_error <= STAND_IN_BUDGET.max_error,
+        "{cert:?}"
+    );
     let t = Table {
         rotation: &o.rotation,
         value_scale: cert.value_scale,
@@ -283,7 +367,7 @@ fn circle_stand_in_certifies_and_is_rotation_invariant() {
             .unwrap() as f64;
         worst_low = worst_low.min((ut - ue) / ue);
     }
-    assert!(worst_low > -1e-3, "relative under-report {worst_low}");
+    assert!(worst_low >= -1e-6, "relative under-report {worst_low}");
     // Inside the sole past the grid: the rim bound (a pure translation, moment about the ZMP
     // zero, gives the translational u); on or outside the rim: no answer.
     let diag = t.utilization([0.7, 0.7], [0.1, 0.0], -0.07).unwrap();
@@ -335,7 +419,7 @@ fn lookup_reproduces_node_values() {
         rim: &[],
         outline: Outline::NONE,
     };
-    let (o, cert) = run(&geometry, &CircleStandIn, &Budget::default());
+    let (o, cert) = run(&geometry, &CircleStandIn, &STAND_IN_BUDGET);
     let cert = cert.unwrap();
     let t = Table {
         rotation: &o.rotation,
@@ -343,7 +427,7 @@ fn lookup_reproduces_node_values() {
         values: &o.values,
         ..geometry
     };
-    // At a ZMP node on +x and a direction node on face 0 the lookup returns |q| · raw · scale.
+    // At a ZMP node on +x and a direction node on face 0 the lookup returns |q_0| · raw · scale.
     let (i0, j0, j1) = (2, 1, 4);
     let z = t.zmp[0].node(i0);
     let rot = t.rotation_inv_interp([z, 0.0]).unwrap();
@@ -352,9 +436,7 @@ fn lookup_reproduces_node_values() {
     let tau = y / rot;
     let mz = tau + z * x;
     let u = t.utilization([z, 0.0], [1.0, x], mz).unwrap();
-    let expect = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt()
-        * o.values[t.index(i0, 0, 0, j0, j1)] as f32
-        * cert.value_scale;
+    let expect = q[0] * o.values[t.index(i0, 0, 0, j0, j1)] as f32 * cert.value_scale;
     assert!((u - expect).abs() < 1e-5 * expect, "{u} vs {expect}");
 }
 
@@ -379,4 +461,99 @@ fn rectangle_rotation_grid_holding_every_check_point_is_refused() {
     let budget = Budget::default();
     assert_eq!(budget.sub, 4);
     assert_eq!(run(&geometry, &model, &budget).1, Err(BuildError::Buffer));
+}
+
+/// Builds every part of the spec `$SOLEGUARD_TRIAL_SPEC` with its budget lifted and prints what
+/// each certificate measured: for tuning a spec (`cargo test -p soleguard-gen --release --lib
+/// trial_spec -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn trial_spec() {
+    let Ok(path) = std::env::var("SOLEGUARD_TRIAL_SPEC") else {
+        return;
+    };
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut j = crate::spec::job(std::path::Path::new(&path), &text);
+    for p in j.parts.iter_mut() {
+        p.budget.max_error = 1e9;
+        p.budget.beyond_max_error = p.budget.beyond_max_error.map(|_| 1e9);
+        p.budget.max_bytes = usize::MAX;
+    }
+    let mut built = Vec::new();
+    for p in &j.parts {
+        let b = crate::build_script::build_part(&j, p, 0);
+        std::println!(
+            "{}: {} B, {:.1} s, max {:.4} beyond {:.4} p99 {:.4} min {:.2e} (u = 2); ZMP factor {:.4} at {:?}, checks {:?}",
+            p.name,
+            b.bytes,
+            b.seconds,
+            b.cert.max_error,
+            b.cert.beyond_max_error,
+            b.cert.p99_error,
+            b.cert.min_error,
+            1.0 / b.cert.zmp_ratio - 1.0,
+            b.cert.zmp_ratio_at,
+            b.cert.bound_checks
+        );
+        built.push(b);
+    }
+    let v = crate::build_script::validate_built(&j, &built);
+    std::println!("validation: {v:?}");
+}
+
+/// Times the ZMP-cell bound of the first part of `$SOLEGUARD_TRIAL_SPEC` for a few check grids
+/// (`twist_cells`, `max_depth`, `tolerance` from `$SOLEGUARD_TRIAL_GRIDS`, `;`-separated triples).
+#[test]
+#[ignore]
+fn trial_bound_grids() {
+    let Ok(path) = std::env::var("SOLEGUARD_TRIAL_SPEC") else {
+        return;
+    };
+    let grids = std::env::var("SOLEGUARD_TRIAL_GRIDS").unwrap_or_default();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let j = crate::spec::job(std::path::Path::new(&path), &text);
+    let part: usize = std::env::var("SOLEGUARD_TRIAL_PART")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let p = &j.parts[part];
+    let g = crate::spec::geometry(&j, p);
+    let model = crate::surface::ExactSurface::new(&g).unwrap();
+    let mut rotation = vec![0.0f32; g.rotation_len()];
+    crate::builder::Runner::chunks(
+        &crate::Threads(2),
+        &mut rotation,
+        crate::generate::rotation_chunk(&g),
+        &|k, c: &mut [f32]| crate::generate::rotation_values(&g, &model, k, c),
+    )
+    .unwrap();
+    let t = Table {
+        rotation: &rotation,
+        ..g
+    };
+    for triple in grids.split(';').filter(|s| !s.is_empty()) {
+        let v: Vec<f64> = triple
+            .split(',')
+            .map(|x| x.trim().parse().unwrap())
+            .collect();
+        let grid = crate::zmp_bound::ZmpBoundGrid {
+            zmp_sub: v.get(3).map_or(4, |x| *x as usize),
+            twist_cells: v[0] as usize,
+            max_depth: v[1] as usize,
+            tolerance: v[2],
+        };
+        let mut out = vec![crate::zmp_bound::CellBound::NONE; crate::zmp_bound::zmp_cells(&t)];
+        let t0 = std::time::Instant::now();
+        crate::zmp_bound::cell_bounds(&t, &model, &grid, &crate::Threads(2), &mut out).unwrap();
+        let worst = out.iter().map(|b| b.ratio).fold(1.0f64, f64::min);
+        let mean = out.iter().map(|b| 1.0 / b.ratio - 1.0).sum::<f64>() / out.len() as f64;
+        let cells: usize = out.iter().map(|b| b.twist_cells).sum();
+        std::println!(
+            "{}: grid {grid:?}: largest factor {:.5}, mean {:.5}, {cells} twist cells, {:.1} s",
+            p.name,
+            1.0 / worst - 1.0,
+            mean,
+            t0.elapsed().as_secs_f64()
+        );
+    }
 }

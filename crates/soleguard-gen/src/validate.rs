@@ -33,8 +33,10 @@ pub const BUILD_LOADS: u64 = 20_000;
 /// The seed of the loads of [`BUILD_LOADS`].
 pub const BUILD_SEED: u64 = 20_261_222;
 
-/// Builds a table at most this many times, the guard band larger each time ([`escalated`]).
-pub const MAX_ATTEMPTS: u32 = 3;
+/// Builds a table this many times at most: once. A table is conservative by construction
+/// (`docs/guarantees.md`), so a load below exact is a failed premise, not a margin to widen, and
+/// the table is refused with the load named.
+pub const MAX_ATTEMPTS: u32 = 1;
 
 /// xorshift64*: a small deterministic generator, the same sequence on every machine.
 #[derive(Clone, Copy, Debug)]
@@ -246,8 +248,12 @@ fn reference_zmp(table: &Table, z: [f32; 2]) -> [f64; 2] {
 fn run<S: LimitSurface>(table: &Table, model: &S, n: u64, seed: u64) -> Report {
     let mut rng = XorShift::new(seed);
     let mut r = Report::EMPTY;
-    for i in 0..n {
-        let region = match i % 5 {
+    // Draws until `n` loads are counted: a draw whose `f32` ZMP rounded onto the edge is not a
+    // load (below), and is replaced; the cap only guards against a table no draw is inside.
+    let mut i = 0u64;
+    while r.loads < n && i < 4 * n + 64 {
+        i += 1;
+        let region = match (i - 1) % 5 {
             0 | 1 => Region::Area,
             2 => Region::Origin,
             _ => Region::Rim,
@@ -358,24 +364,10 @@ fn run<S: LimitSurface>(table: &Table, model: &S, n: u64, seed: u64) -> Report {
     r
 }
 
-/// The budget of attempt `attempt` (0: `budget` itself): each further attempt adds 0.2 to the
-/// guard fraction and triples the relative guard (at least `1e-3` from the first escalation).
-pub fn escalated(budget: &super::builder::Budget, attempt: u32) -> super::builder::Budget {
-    if attempt == 0 {
-        return *budget;
-    }
-    let k = attempt as i32;
-    super::builder::Budget {
-        guard_fraction: budget.guard_fraction + 0.2 * k as f32,
-        guard_relative: budget.guard_relative.max(1e-3 / 3.0) * libm::powf(3.0, k as f32),
-        ..*budget
-    }
-}
-
 /// Why [`build_validated`] gave no table.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Refusal<E> {
-    /// Attempt `attempt` failed to build (e.g. the larger guard missed the error budget).
+    /// Attempt `attempt` failed to build (e.g. it missed its error budget).
     Build {
         /// The attempt (0 the first).
         attempt: u32,
@@ -401,8 +393,8 @@ impl<E: core::fmt::Display> core::fmt::Display for Refusal<E> {
                 let w = &report.worst;
                 write!(
                     f,
-                    "table refused: after {attempts} build(s) with growing guard bands, {} of \
-                     {} random loads are below the exact model ({} unanswered); worst: ZMP \
+                    "table refused after {attempts} build(s): {} of {} random loads are below \
+                     the exact model ({} unanswered), a premise of its conservatism failed; worst: ZMP \
                      ({}, {}) (table axes, {:.4} of the way to the edge, {:?}), force ({}, {}) \
                      μFz, moment {} μFz·L about the sole centre: u_table {} against u_exact {} \
                      ({:+.3e} relative)",
@@ -431,13 +423,13 @@ impl<E: core::fmt::Display> core::fmt::Display for Refusal<E> {
 pub struct Validated {
     /// The passing validation.
     pub report: Report,
-    /// The attempt that built the table (0: the spec's own guard band).
+    /// The attempt that built the table (0 the first).
     pub attempt: u32,
 }
 
-/// Builds a table with `build(attempt)` (which builds with [`escalated`] budgets) and
-/// validates it with `check`; a table with any load below exact or unanswered is rebuilt, up to
-/// `attempts` builds in all, then refused. Only a table that passed is returned.
+/// Builds a table with `build(attempt)` and validates it with `check`; a table with any load
+/// below exact or unanswered is rebuilt, up to `attempts` builds in all ([`MAX_ATTEMPTS`]: one),
+/// then refused. Only a table that passed is returned.
 pub fn build_validated<T, E>(
     attempts: u32,
     mut build: impl FnMut(u32) -> Result<T, E>,

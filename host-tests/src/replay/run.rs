@@ -195,7 +195,6 @@ pub enum LimitChoice {
 pub fn runtime_budget() -> Budget {
     Budget {
         max_error: 1.5 * soleguard::tables::RECT_PAPER_MAX_ERROR as f64,
-        guard_fraction: 0.3,
         ..Budget::default()
     }
 }

@@ -7,13 +7,14 @@
 #[inline]
 #[cfg_attr(not(test), allow(dead_code))] // the lookup uses `to_face_parts`; the tests this
 pub fn to_face(q: [f32; 3]) -> Option<(usize, f32, f32)> {
-    to_face_parts(q).map(|(k, u, v, inv)| (k, u * inv, v * inv))
+    to_face_parts(q).map(|(k, _, u, v, inv)| (k, u * inv, v * inv))
 }
 
-/// As [`to_face`] without the final division: face `k`, the two other components `(u, v)` in
-/// cyclic order and `1 / q_k`, so that the in-face coordinates are `(u / q_k, v / q_k)`.
+/// As [`to_face`] without the final division: face `k`, `|q_k|`, the two other components
+/// `(u, v)` in cyclic order and `1 / q_k`, so that the in-face coordinates are `(u / q_k, v / q_k)`
+/// and `q = |q_k| · (±1, u / q_k, v / q_k)` in the face's cyclic order.
 #[inline]
-pub fn to_face_parts(q: [f32; 3]) -> Option<(usize, f32, f32, f32)> {
+pub fn to_face_parts(q: [f32; 3]) -> Option<(usize, f32, f32, f32, f32)> {
     let a = [libm::fabsf(q[0]), libm::fabsf(q[1]), libm::fabsf(q[2])];
     let (k, m, u, v) = if a[0] >= a[1] && a[0] >= a[2] {
         (0, q[0], q[1], q[2])
@@ -25,7 +26,7 @@ pub fn to_face_parts(q: [f32; 3]) -> Option<(usize, f32, f32, f32)> {
     if !(m != 0.0) {
         return None;
     }
-    Some((k, u, v, 1.0 / m))
+    Some((k, libm::fabsf(m), u, v, 1.0 / m))
 }
 
 /// The vector on face `k` at in-face coordinates `(x, y)` (inverse of [`to_face`], `f64`).

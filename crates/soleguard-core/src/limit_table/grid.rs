@@ -230,7 +230,7 @@ impl<'a> Axis<'a> {
     }
 
     /// Cell index and fraction in `[0, 1]` of the coordinate `t`; `None` outside the axis (more
-    /// than [`ROUNDING_SLACK`] beyond an end, where the end cell is extrapolated) or NaN.
+    /// than [`ROUNDING_SLACK`] beyond an end; within it, the end node: fractions are clamped) or NaN.
     #[inline]
     pub fn locate(&self, t: f32) -> Option<(usize, f32)> {
         if self.cells == 0 {
@@ -264,7 +264,7 @@ impl<'a> Axis<'a> {
 
     /// Cell and fraction of the coordinate `u · inv` (a cube-face coordinate from its two
     /// components), for a finite value known to lie in the axis up to rounding: no range check,
-    /// a rounding overshoot extrapolates the end cell by as much. The single-node axis gives
+    /// a rounding overshoot evaluates the end node (the fraction is clamped to `[0, 1]`). The single-node axis gives
     /// `(0, 0)`.
     #[inline]
     pub fn locate_near_ratio(&self, u: f32, inv: f32) -> (usize, f32) {
@@ -291,13 +291,77 @@ impl<'a> Axis<'a> {
         let [slope, intercept] = self.line[k];
         let g = x * slope + intercept;
         let cell = (g as usize).min(self.cells as usize - 1);
-        (cell, g - cell as f32)
+        (cell, unit_clamp(g - cell as f32))
     }
+}
+
+/// `x` clamped to `[0, 1]` (NaN stays NaN): a cell fraction that `f32` rounding pushed past its
+/// cell's end evaluates the end node rather than extrapolating, so every interpolation weight is
+/// in `[0, 1]` and the lookup's interpolation is a convex combination of its nodes (the premise of
+/// the table's conservatism argument, `docs/guarantees.md`).
+#[inline(always)]
+pub fn unit_clamp(x: f32) -> f32 {
+    x.clamp(0.0, 1.0)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The premise of the lookup's conservatism: every fraction in `[0, 1]`, at every cell edge,
+    /// a few ulp either side of it and beyond both ends of the axis (within the accepted slack).
+    #[test]
+    fn fractions_stay_in_the_unit_interval_at_every_cell_edge() {
+        const DIR: [Segment; 3] = [
+            Segment::new(-1.0, -0.4, 2),
+            Segment::new(-0.4, 0.4, 4),
+            Segment::new(0.4, 1.0, 2),
+        ];
+        extern crate std;
+        for segs in [&SEGS[..], &DIR[..]] {
+            let a = Axis::new(segs);
+            let mut probes = std::vec::Vec::new();
+            for c in 0..=a.cells() {
+                let edge = if c == a.cells() {
+                    a.end()
+                } else {
+                    a.cell_bounds(c).0
+                };
+                let mut x = edge;
+                let mut y = edge;
+                for _ in 0..40 {
+                    probes.push(x);
+                    probes.push(y);
+                    x = x.next_up();
+                    y = y.next_down();
+                }
+            }
+            probes.push(a.start() - 0.5 * ROUNDING_SLACK);
+            probes.push(a.end() + 0.5 * ROUNDING_SLACK);
+            for &t in &probes {
+                if let Some((cell, w)) = a.locate(t) {
+                    assert!(
+                        (0.0..=1.0).contains(&w) && cell < a.cells(),
+                        "{t}: {cell} {w}"
+                    );
+                }
+                let (cell, w) = a.locate_near_ratio(t, 1.0);
+                assert!(
+                    (0.0..=1.0).contains(&w) && cell < a.cells(),
+                    "{t}: {cell} {w}"
+                );
+                // As a face coordinate `u / m` from its two parts.
+                for m in [3.0f32, -0.7, 1e-3] {
+                    let (cell, w) = a.locate_near_ratio(t * m, 1.0 / m);
+                    assert!(
+                        (0.0..=1.0).contains(&w) && cell < a.cells(),
+                        "{t} {m}: {cell} {w}"
+                    );
+                }
+            }
+        }
+        assert!(unit_clamp(f32::NAN).is_nan());
+    }
 
     const SEGS: [Segment; 2] = [Segment::new(0.0, 0.6, 3), Segment::new(0.6, 0.95, 7)];
 

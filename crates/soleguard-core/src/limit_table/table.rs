@@ -1,5 +1,7 @@
 //! A friction-limit table and its lookup: the utilization `u` of a tangential wrench by
-//! piecewise-linear interpolation of the inverse radial function of the limit surface, in `f32`.
+//! piecewise-linear interpolation of the limit surface's gauge on the faces of a direction cube,
+//! in `f32`; every interpolation weight is in `[0, 1]`, so the lookup is a convex combination of
+//! node values (why that makes it conservative: `docs/guarantees.md`).
 //!
 //! The firmware and the build script's certification run this very code.
 
@@ -34,9 +36,12 @@ pub enum TableShape {
 /// Tabulated: at ZMP node `z` (rectangle `(px/l, py/w)` folded into the first quadrant by the
 /// mirror symmetries; circle `|p|/R` with the load rotated so that the ZMP lies on `+x`;
 /// polygon the gauge and chain position of [`Outline::locate`] after its mirror folds),
-/// `values = 1 / r(q̂)` on the three cube faces of the direction of
-/// `q = (fx, fy, τ / σ(z))` (`σ` from [`Table::rotation`]), where `τ = Moz − (px Fy − py Fx)` is the moment about the
-/// ZMP and `r` the radial function of the limit surface; `u = |q| / r(q̂)`.
+/// `values` = the face gauge `g_k(a, b) = γ(e_k + a e_u + b e_v)` of the friction set at the
+/// direction nodes `(a, b)` of the three cube faces `k` of `q = (fx, fy, τ / σ(z))` (`σ` from
+/// [`Table::rotation`]), where `τ = Moz − (px Fy − py Fx)` is the moment about the ZMP and `γ`
+/// the gauge (utilization) of the friction set in these coordinates: each node the exact value
+/// rounded up and raised by the bound of the ZMP cells it corners (the generator's `zmp_bound`); `u = |q_k| ·
+/// g_k(q_u / q_k, q_v / q_k)`, `k` the largest component.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Table<'a> {
     /// Sole family.
@@ -55,9 +60,9 @@ pub struct Table<'a> {
     /// `w`, `[c0, c1, c2, c3]`, through `σ` at `w = 0, 1/3, 2/3, 1` (`σ` is smooth in `|p|`
     /// and cubic cells follow it 20× closer than 5 linear pieces: 2e-4 relative at the edge).
     pub rotation: &'a [f32],
-    /// Scale of `values`: `1/r = raw · value_scale`.
+    /// Scale of `values`: face gauge `= raw · value_scale`.
     pub value_scale: f32,
-    /// `1/r` in fixed point, index `[[[[z0] z1] face] d0] d1`.
+    /// The face gauge in fixed point (rounded up), index `[[[[z0] z1] face] d0] d1`.
     pub values: &'a [u16],
     /// Tables of the same shape for the ZMP band between this table's grid and the sole's rim,
     /// tried in order where this one does not reach ([`Table::utilization`]); empty for a part.
@@ -86,7 +91,8 @@ pub struct CellHit {
     pub face: usize,
     /// Direction cell index and fraction per in-face axis.
     pub direction: [(usize, f32); 2],
-    /// `|q|` of the normalised load.
+    /// `|q_k|`, the largest component of the normalised load `q` (its cube face's): the lookup's
+    /// `u` is `|q_k|` times the face gauge interpolated at the face point.
     pub norm: f32,
     /// [`Table::dims`].
     pub dims: [usize; 3],
@@ -414,12 +420,11 @@ impl Table<'_> {
         let (i1, w1) = self.zmp[1].locate(l.zmp[1])?;
         let c = l.tau * self.rotation_inv_at(i0, w0, i1, w1, dims[1])?;
         let q = [l.force[0], l.force[1], c];
-        let n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2];
-        if !(n2 > 1e-30) {
+        let (face, norm, u, v, inv) = to_face_parts(q)?;
+        // A load this small (or NaN) has no direction the table resolves.
+        if !(norm > 1e-15) {
             return None;
         }
-        let norm = n2 * rsqrt(n2);
-        let (face, u, v, inv) = to_face_parts(q)?;
         let (j0, v0) = self.direction.locate_near_ratio(u, inv);
         let (j1, v1) = self.direction.locate_near_ratio(v, inv);
         Some(CellHit {
