@@ -190,11 +190,13 @@ pub enum LimitChoice {
     Exact,
 }
 
-/// The budget of the replay's run-time tables: 1.5× the shipped rectangle's error budget, a
-/// 0.3 guard.
+/// The budget of the replay's run-time tables: no accuracy ceiling. A run-time table is
+/// conservative by construction whatever its accuracy, so a user's sole gets a table rather than
+/// a refusal; its measured error is in the build's certificate and message.
 pub fn runtime_budget() -> Budget {
     Budget {
-        max_error: 1.5 * soleguard::tables::RECT_PAPER_MAX_ERROR as f64,
+        max_error: f64::INFINITY,
+        beyond_max_error: f64::INFINITY,
         ..Budget::default()
     }
 }
