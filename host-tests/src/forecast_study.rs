@@ -60,72 +60,202 @@ pub fn at_slip_risk(status: &Status) -> bool {
 /// Scores one stream of samples `(t in s, monitor status, exact state)`, in time order:
 /// per exact slip onset the lead of `slip_imminent` and of `SlipRisk`, and the warnings of each
 /// that no exact slip followed within `horizon_s` of the rise (or while the warning stood).
+/// The same as feeding the stream to a [`LeadTracker`] one sample at a time.
 pub fn leads(stream: &[(f64, Status, ExactState)], horizon_s: f64) -> LeadReport {
-    let t: Vec<f64> = stream.iter().map(|s| s.0).collect();
-    let slip: Vec<bool> = stream.iter().map(|s| s.2 == ExactState::Slipping).collect();
-    let imminent: Vec<bool> = stream.iter().map(|s| s.1.slip_imminent).collect();
-    let risk: Vec<bool> = stream.iter().map(|s| at_slip_risk(&s.1)).collect();
+    let mut tracker = LeadTracker::new(horizon_s);
+    for (t, status, exact) in stream {
+        tracker.add(*t, status, *exact);
+    }
+    tracker.report()
+}
 
-    let mut onset_idx = Vec::new();
-    let mut last_slip: Option<f64> = None;
-    for i in 0..stream.len() {
-        if slip[i] {
-            if last_slip.is_none_or(|l| t[i] - l > ONSET_SEPARATION_S) {
-                onset_idx.push(i);
+/// The warnings of one flag (`slip_imminent` or the `SlipRisk` threshold), followed sample by
+/// sample: its runs, the ones not yet known to be followed by an exact slip, and the onsets
+/// still waiting for a late rise.
+#[derive(Clone, Debug, Default)]
+struct FlagRuns {
+    /// Rise time of the run that is up (s).
+    up_since: Option<f64>,
+    /// Rises so far.
+    rises: usize,
+    /// Rises no exact slip followed (while up, or within the horizon of the rise).
+    false_rises: usize,
+    /// Runs not yet followed by an exact slip: (latest time a slip still counts, run still up).
+    pending: Vec<(f64, bool)>,
+    /// Onsets (indices into the report's) the flag was not up at, waiting for a rise within
+    /// [`LATE_WINDOW_S`].
+    late: Vec<usize>,
+}
+
+impl FlagRuns {
+    /// One sample at `t` with the flag `up` and the exact model slipping or not; `onsets` are
+    /// the report's so far, `lead` picks this flag's lead in one.
+    fn add(
+        &mut self,
+        t: f64,
+        up: bool,
+        slip: bool,
+        horizon_s: f64,
+        onsets: &mut [OnsetLead],
+        lead: LeadOf,
+    ) {
+        match (up, self.up_since) {
+            (true, None) => {
+                self.up_since = Some(t);
+                self.rises += 1;
+                self.pending.push((t + horizon_s, true));
+                // A late warning: the onsets it comes within the window of.
+                for &k in &self.late {
+                    if let Some(o) = onsets.get_mut(k)
+                        && t - o.t_s <= LATE_WINDOW_S
+                    {
+                        *lead(o) = Some(o.t_s - t);
+                    }
+                }
+                self.late.clear();
             }
-            last_slip = Some(t[i]);
+            (false, Some(_)) => {
+                self.up_since = None;
+                for p in self.pending.iter_mut() {
+                    p.1 = false;
+                }
+            }
+            _ => {}
+        }
+        if up {
+            // The run's window reaches at least to its last sample.
+            for p in self.pending.iter_mut().filter(|p| p.1) {
+                p.0 = p.0.max(t);
+            }
+        }
+        if slip {
+            self.pending.retain(|p| t > p.0);
+        }
+        let expired = self.pending.iter().filter(|p| t > p.0).count();
+        self.false_rises += expired;
+        self.pending.retain(|p| t <= p.0);
+        self.late.retain(|&k| onsets.get(k).is_some_and(|o| t - o.t_s <= LATE_WINDOW_S));
+    }
+
+    /// A new onset at `t` (this sample): its lead if the flag is up, else it waits for a rise.
+    fn onset(&mut self, t: f64, k: usize, o: &mut OnsetLead, lead: LeadOf) {
+        match self.up_since {
+            Some(s) => *lead(o) = Some(t - s),
+            None => self.late.push(k),
         }
     }
-    let runs = |flag: &[bool]| -> Vec<(usize, usize)> {
-        let mut out = Vec::new();
-        let mut start = None;
-        for (i, &f) in flag.iter().enumerate() {
-            match (f, start) {
-                (true, None) => start = Some(i),
-                (false, Some(s)) => {
-                    out.push((s, i));
-                    start = None;
-                }
-                _ => {}
+}
+
+/// One stance of a replay: the warnings of `slip_imminent` (the time-to-slip forecast, OR-ed
+/// with the slip level) and of the `SlipRisk` threshold, and their leads before the exact
+/// model's slip onsets (rules of [`leads`], the monitor's default horizon).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StanceForecast {
+    /// Rises of `slip_imminent`.
+    pub warnings: usize,
+    /// Rises of the `SlipRisk` threshold (entering `SlipRisk` or `Slipping`).
+    pub slip_risk_warnings: usize,
+    /// Rises of `slip_imminent` no exact slip followed (null without the exact model).
+    pub false_warnings: Option<usize>,
+    /// The same for `SlipRisk`.
+    pub slip_risk_false_warnings: Option<usize>,
+    /// The stance's first exact slip onset (s), or null.
+    pub first_onset_s: Option<f64>,
+    /// Lead of `slip_imminent` before that onset (s; negative: raised up to 50 ms after it),
+    /// null when there is no onset or no warning in time.
+    pub lead_s: Option<f64>,
+    /// The same for `SlipRisk`.
+    pub slip_risk_lead_s: Option<f64>,
+    /// Every exact slip onset of the stance with both leads.
+    pub onsets: Vec<OnsetLead>,
+}
+
+/// Which lead of an onset a flag sets.
+type LeadOf = fn(&mut OnsetLead) -> &mut Option<f64>;
+
+fn imminent_lead(o: &mut OnsetLead) -> &mut Option<f64> {
+    &mut o.slip_imminent_lead_s
+}
+
+fn risk_lead(o: &mut OnsetLead) -> &mut Option<f64> {
+    &mut o.slip_risk_lead_s
+}
+
+/// [`leads`] one sample at a time, in memory bounded by the onsets (for a replay's stances).
+#[derive(Clone, Debug, Default)]
+pub struct LeadTracker {
+    horizon_s: f64,
+    last_slip: Option<f64>,
+    onsets: Vec<OnsetLead>,
+    imminent: FlagRuns,
+    risk: FlagRuns,
+}
+
+impl LeadTracker {
+    /// A tracker for warnings scored against `horizon_s` (s).
+    pub fn new(horizon_s: f64) -> Self {
+        Self {
+            horizon_s,
+            ..Self::default()
+        }
+    }
+
+    /// The next sample, at `t` (s, not before the previous one).
+    pub fn add(&mut self, t: f64, status: &Status, exact: ExactState) {
+        let slip = exact == ExactState::Slipping;
+        let h = self.horizon_s;
+        let (imminent, risk) = (imminent_lead as LeadOf, risk_lead as LeadOf);
+        self.imminent
+            .add(t, status.slip_imminent, slip, h, &mut self.onsets, imminent);
+        self.risk
+            .add(t, at_slip_risk(status), slip, h, &mut self.onsets, risk);
+        if slip {
+            if self.last_slip.is_none_or(|l| t - l > ONSET_SEPARATION_S) {
+                let k = self.onsets.len();
+                let mut o = OnsetLead {
+                    t_s: t,
+                    slip_imminent_lead_s: None,
+                    slip_risk_lead_s: None,
+                };
+                self.imminent.onset(t, k, &mut o, imminent);
+                self.risk.onset(t, k, &mut o, risk);
+                self.onsets.push(o);
             }
+            self.last_slip = Some(t);
         }
-        if let Some(s) = start {
-            out.push((s, flag.len()));
+    }
+
+    /// A tracker for a replay's stance: the monitor's default forecast horizon.
+    pub fn for_replay() -> Self {
+        Self::new(f64::from(ForecastSettings::default().horizon_s))
+    }
+
+    /// The stance's figures for the replay's summary; `exact`: the exact model judged the
+    /// samples (else there are no onsets, and no warning can be called false).
+    pub fn stance_forecast(&self, exact: bool) -> StanceForecast {
+        let r = self.report();
+        let first = r.onsets.first();
+        StanceForecast {
+            warnings: r.slip_imminent_warnings,
+            slip_risk_warnings: r.slip_risk_warnings,
+            false_warnings: exact.then_some(r.slip_imminent_false),
+            slip_risk_false_warnings: exact.then_some(r.slip_risk_false),
+            first_onset_s: first.map(|o| o.t_s),
+            lead_s: first.and_then(|o| o.slip_imminent_lead_s),
+            slip_risk_lead_s: first.and_then(|o| o.slip_risk_lead_s),
+            onsets: r.onsets,
         }
-        out
-    };
-    let lead = |runs: &[(usize, usize)], i: usize| -> Option<f64> {
-        if let Some(&(s, _)) = runs.iter().find(|&&(s, e)| s <= i && i < e) {
-            return Some(t[i] - t[s]);
+    }
+
+    /// The report of the samples so far (runs still waiting for a slip count as false).
+    pub fn report(&self) -> LeadReport {
+        LeadReport {
+            onsets: self.onsets.clone(),
+            slip_imminent_warnings: self.imminent.rises,
+            slip_imminent_false: self.imminent.false_rises + self.imminent.pending.len(),
+            slip_risk_warnings: self.risk.rises,
+            slip_risk_false: self.risk.false_rises + self.risk.pending.len(),
         }
-        runs.iter()
-            .find(|&&(s, _)| s > i && t[s] - t[i] <= LATE_WINDOW_S)
-            .map(|&(s, _)| t[i] - t[s])
-    };
-    let false_warnings = |runs: &[(usize, usize)]| -> usize {
-        runs.iter()
-            .filter(|&&(s, e)| {
-                let until = (t[s] + horizon_s).max(t[e - 1]);
-                !(s..stream.len())
-                    .take_while(|&j| t[j] <= until)
-                    .any(|j| slip[j])
-            })
-            .count()
-    };
-    let (imm_runs, risk_runs) = (runs(&imminent), runs(&risk));
-    LeadReport {
-        onsets: onset_idx
-            .iter()
-            .map(|&i| OnsetLead {
-                t_s: t[i],
-                slip_imminent_lead_s: lead(&imm_runs, i),
-                slip_risk_lead_s: lead(&risk_runs, i),
-            })
-            .collect(),
-        slip_imminent_warnings: imm_runs.len(),
-        slip_imminent_false: false_warnings(&imm_runs),
-        slip_risk_warnings: risk_runs.len(),
-        slip_risk_false: false_warnings(&risk_runs),
     }
 }
 
@@ -137,7 +267,13 @@ pub enum RampKind {
     /// `u` rises linearly from [`RAMP_START_U`] to the plateau over the duration, holds 300 ms and
     /// falls back as fast.
     Plateau(f64),
+    /// `u` steady at this level for [`STEADY_LENGTH_S`] (the duration is unused): the load a
+    /// standing or slowly moving foot holds, where only the noise moves `u`.
+    Steady(f64),
 }
+
+/// Length of a steady plateau (s).
+pub const STEADY_LENGTH_S: f64 = 1.0;
 
 /// `u` of the generated loads before and after the ramp.
 pub const RAMP_START_U: f64 = 0.2;
@@ -176,6 +312,7 @@ impl RampCase {
         let slope = match self.kind {
             RampKind::Slip => (1.0 - RAMP_START_U) / self.duration_s,
             RampKind::Plateau(p) => (p - RAMP_START_U) / self.duration_s,
+            RampKind::Steady(p) => return p,
         };
         let x = t - t0;
         match self.kind {
@@ -186,6 +323,7 @@ impl RampCase {
                 let down = p - slope * (x - self.duration_s - hold).max(0.0);
                 up.min(p).min(down).max(RAMP_START_U)
             }
+            RampKind::Steady(p) => p,
         }
     }
 
@@ -194,6 +332,7 @@ impl RampCase {
         match self.kind {
             RampKind::Slip => 0.1 + self.duration_s * 1.25 + 0.05,
             RampKind::Plateau(_) => 0.1 + 2.0 * self.duration_s + 0.3 + 0.1,
+            RampKind::Steady(_) => STEADY_LENGTH_S,
         }
     }
 
@@ -233,7 +372,8 @@ impl RampCase {
 }
 
 /// The generated set: slip ramps over 30–500 ms and plateaus at 0.7–0.95 over the same rise
-/// times, each at noise 0.2, 0.5 and 1 % of `Fz`, at 1 and 2 kHz, two seeds each.
+/// times, each at noise 0.2, 0.5, 1 and 2 % of `Fz`, at 1 and 2 kHz; and steady plateaus at
+/// 0.5–0.9 at noise 0.5 and 2 %, 1 and 2 kHz, two seeds each.
 pub fn ramp_set(seed: u64) -> Vec<RampCase> {
     let durations = [
         0.030, 0.045, 0.060, 0.080, 0.100, 0.130, 0.180, 0.250, 0.350, 0.500,
@@ -243,17 +383,35 @@ pub fn ramp_set(seed: u64) -> Vec<RampCase> {
     kinds.extend(plateaus.iter().map(|&p| RampKind::Plateau(p)));
     let mut out = Vec::new();
     let mut k = 0u64;
+    let mut next_seed = || {
+        k += 1;
+        seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+    };
     for kind in kinds {
         for &duration_s in &durations {
-            for noise in [0.002, 0.005, 0.010] {
+            for noise in [0.002, 0.005, 0.010, 0.020] {
                 for rate_hz in [1000.0, 2000.0] {
-                    k += 1;
                     out.push(RampCase {
                         kind,
                         duration_s,
                         noise,
                         rate_hz,
-                        seed: seed ^ k.wrapping_mul(0x9E37_79B9_7F4A_7C15),
+                        seed: next_seed(),
+                    });
+                }
+            }
+        }
+    }
+    for level in [0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9] {
+        for noise in [0.005, 0.020] {
+            for rate_hz in [1000.0, 2000.0] {
+                for _ in 0..2 {
+                    out.push(RampCase {
+                        kind: RampKind::Steady(level),
+                        duration_s: STEADY_LENGTH_S,
+                        noise,
+                        rate_hz,
+                        seed: next_seed(),
                     });
                 }
             }
@@ -341,6 +499,12 @@ pub fn ramp_recording(case: &RampCase) -> Recording {
             case.duration_s * 1e3,
             case.noise * 100.0,
             case.rate_hz
+        ),
+        RampKind::Steady(p) => format!(
+            "steady {p:.2} noise {:.1} % {} Hz seed {}",
+            case.noise * 100.0,
+            case.rate_hz,
+            case.seed
         ),
     };
     let mut r = recording(&name, &case.samples(), options);

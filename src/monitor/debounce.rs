@@ -84,7 +84,7 @@ impl Debounced {
     /// thresholds; taken as at least `enter`). Returns `true` when the confirmed level changed.
     pub fn update(&mut self, enter: Level, stay: Level, dt_us: u32, d: &Timing) -> bool {
         // The common case on the ground: level 0 and nothing to rise to. Falling evidence only
-        // matters for a level above 0 and rising evidence restarts: the same as the loop below.
+        // matters for a level above 0 and rising evidence restarts: the same as the steps below.
         if (self.level | enter) == 0 {
             self.evidence_us = [0; 2];
             return false;
@@ -95,24 +95,31 @@ impl Debounced {
             credit(dt_us, d.enter_cap) as i32,
             credit(dt_us, d.leave_cap) as i32,
         );
-        let mut up = 0;
-        let mut keep = 0;
-        for k in 1..=2u8 {
-            let e = &mut self.evidence_us[(k - 1) as usize];
-            *e = if enter >= k {
-                (if *e > 0 { *e } else { 0 }).saturating_add(c_in)
+        // Level k's evidence: grows while the enter level reaches k, shrinks while the stay
+        // level is below k, restarts in between.
+        let step = |e: i32, k: Level| {
+            if enter >= k {
+                (if e > 0 { e } else { 0 }).saturating_add(c_in)
             } else if stay < k {
-                (if *e < 0 { *e } else { 0 }).saturating_sub(c_out)
+                (if e < 0 { e } else { 0 }).saturating_sub(c_out)
             } else {
                 0
-            };
-            if *e >= d.enter_us as i32 {
-                up = k;
             }
-            if k <= self.level && -*e < d.leave_us as i32 {
-                keep = k;
-            }
-        }
+        };
+        let [e1, e2] = [step(self.evidence_us[0], 1), step(self.evidence_us[1], 2)];
+        self.evidence_us = [e1, e2];
+        // Level 1's evidence is never below level 2's: both start at 0, a sample that raises
+        // level 2's raises level 1's (its enter level reaches 1 too) from a value at least as
+        // high, and one that lowers level 1's lowers level 2's (its stay level is below 2 too)
+        // from a value at most as high. So the levels whose rising evidence covers `enter_us`
+        // are `1..=up`, and those whose falling evidence does not yet cover `leave_us` are
+        // `1..=down` (`e > −leave_us`: no negation, so no overflow at `i32::MIN`).
+        debug_assert!(e1 >= e2, "{e1} < {e2}");
+        let (enter_us, leave_floor) = (d.enter_us as i32, -(d.leave_us as i32));
+        let up = (e1 >= enter_us) as Level + (e2 >= enter_us) as Level;
+        let down = (e1 > leave_floor) as Level + (e2 > leave_floor) as Level;
+        // Raised to `up`, or kept at the current level as far as `down` allows.
+        let keep = if down < self.level { down } else { self.level };
         let level = if up > keep { up } else { keep };
         let changed = level != self.level;
         self.level = level;

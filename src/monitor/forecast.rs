@@ -86,8 +86,8 @@ pub struct Forecast {
     inv_tau_us: f32,
     /// Horizon over time constant, `H/τ`.
     horizon: f32,
-    /// `min_utilization`.
-    min_level: f32,
+    /// `min_utilization` as an ordered integer key (`debounce::key`).
+    min_level: i32,
     /// [`PRIMED`]: a judged sample started the history; [`RAISED`]: the monitor's
     /// `slip_imminent` of the last judged sample.
     flags: u8,
@@ -115,7 +115,7 @@ impl Forecast {
             trend: 0.0,
             inv_tau_us: 1.0e-6 / settings.time_constant_s,
             horizon: settings.horizon_s / settings.time_constant_s,
-            min_level: settings.min_utilization,
+            min_level: super::debounce::key(settings.min_utilization),
             flags: 0,
         }
     }
@@ -152,21 +152,27 @@ impl Forecast {
         let trend = self.trend + x * residual;
         self.level = level;
         self.trend = trend;
-        // For finite input the state stays finite (the filter is stable), so the quotient below
-        // is finite or +inf and the clamp keeps it finite; NaN is excluded all the same.
-        if trend.is_nan() || trend <= 0.0 {
+        // For finite input the state stays finite (the filter is stable); NaN is excluded all
+        // the same (a NaN trend fails the test).
+        if !(trend > 0.0) {
             return Outlook::default();
         }
         let to_go = 1.0 - level;
-        let slip_imminent = to_go <= self.horizon * trend && level >= self.min_level;
-        // `trend · (1/τ)` is the trend per µs.
-        let us = to_go / (trend * self.inv_tau_us);
-        let time_to_slip = if us <= 0.0 {
-            0.0
-        } else if us < MAX_TIME_TO_SLIP_S * 1.0e6 {
-            us * 1.0e-6
+        // Both tests evaluated (no branch between them).
+        // `L ≥ min_utilization` as one integer compare (`L` is finite here).
+        let slip_imminent =
+            (to_go <= self.horizon * trend) & (super::debounce::key(level) >= self.min_level);
+        // `(1 − L)/b` in µs, `trend · (1/τ)` the trend per µs: finite and positive, or +inf
+        // when the trend is tiny, which the clamp keeps finite.
+        let time_to_slip = if to_go > 0.0 {
+            let us = to_go / (trend * self.inv_tau_us);
+            if us < MAX_TIME_TO_SLIP_S * 1.0e6 {
+                us * 1.0e-6
+            } else {
+                MAX_TIME_TO_SLIP_S
+            }
         } else {
-            MAX_TIME_TO_SLIP_S
+            0.0
         };
         Outlook {
             time_to_slip: Some(time_to_slip),

@@ -65,8 +65,10 @@ pub struct Monitor<L, const Q: usize = DEFAULT_EVENT_CAPACITY, const V: usize = 
     inv_mu: f32,
     /// `-fz_pull` (N).
     fz_pull_limit: f32,
-    /// Contact thresholds as keys: enter, leave.
-    contact_keys: [Threshold; 2],
+    /// The smallest `Fz` key that is contact, by the previous sample's contact: out of contact
+    /// `key(fz_enter) + 1` (contact once above `fz_enter`), in contact `key(fz_leave)` (kept at
+    /// or above `fz_leave`).
+    contact_keys: [i32; 2],
     /// Tip thresholds as keys: risk enter, risk leave, tipping leave.
     tip_keys: [Threshold; 3],
     /// Slip thresholds as keys: risk enter, slipping enter, risk leave, slipping leave.
@@ -109,7 +111,10 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
             mu: config.mu,
             inv_mu: 1.0 / config.mu,
             fz_pull_limit: -config.contact.fz_pull,
-            contact_keys: [config.contact.fz_enter, config.contact.fz_leave].map(Threshold::new),
+            contact_keys: [
+                Threshold::new(config.contact.fz_enter).key().saturating_add(1),
+                Threshold::new(config.contact.fz_leave).key(),
+            ],
             tip_keys: {
                 let t = &config.tip;
                 [t.risk_enter, t.risk_leave, t.tipping_leave].map(Threshold::new)
@@ -202,15 +207,10 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
             status.wrench = wrench;
             return self.fault(status, dt_us);
         }
-        // Hysteresis on integer keys (`fz` is finite here, the thresholds positive).
-        let [enter, leave] = self.contact_keys;
-        let k = debounce::key(fz);
+        // Hysteresis on integer keys (`fz` is finite here, the thresholds positive): one
+        // compare with the threshold of the previous contact state.
         let was_in_contact = self.in_contact;
-        self.in_contact = if was_in_contact {
-            k >= leave.key()
-        } else {
-            k > enter.key()
-        };
+        self.in_contact = debounce::key(fz) >= self.contact_keys[usize::from(was_in_contact)];
         let changed = self.in_contact != was_in_contact;
         // A stale gap or chatter overrides the judged state (the numbers stay valid).
         if !self.in_contact {
@@ -232,10 +232,11 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
 
         let mut status = self.measure(t, wrench);
         self.judge(&mut status, dt_us);
-        // The forecast steps over the unjudged samples since the last judged one.
+        // The forecast steps over the unjudged samples since the last judged one (no
+        // overflow: `unjudged_us ≤ hold_us ≤ 1 s` here, `dt_us ≤ max_gap_us < 2³¹`).
         let outlook = self
             .forecast
-            .update(status.utilization, self.unjudged_us.saturating_add(dt_us));
+            .update(status.utilization, self.unjudged_us.wrapping_add(dt_us));
         status.time_to_slip = outlook.time_to_slip;
         // A raised slip level (`SlipRisk`, `Slipping`) is imminent too: never later than it.
         status.slip_imminent = outlook.slip_imminent | (self.slip.level() != 0);

@@ -34,7 +34,7 @@ use soleguard::{
 
 use check::Checker;
 use cycles::{Calibration, Ticks};
-use persample::{Stats, TraceCosts};
+use persample::{GivenLimit, GivenMonitorOf, Pair, Stats, TraceCosts};
 use trace::{RECT_BASELINE, TRACES, Trace};
 
 /// The firmware's monitor: tables answer the slip question (rectangle and circle soles).
@@ -95,6 +95,9 @@ macro_rules! by_sole {
 }
 pub(crate) use by_sole;
 
+/// Vertex capacity of the polygon monitors.
+const POLYGON_V: usize = soleguard::model::sole::MAX_VERTICES;
+
 /// Samples per trace (evenly spread) on which the exact model is timed: it costs ~2·10⁷
 /// instructions per sample, so 8 per trace keep the QEMU run to a few seconds.
 const EXACT_SUBSET: usize = 8;
@@ -118,6 +121,33 @@ fn update_constant<const V: usize>(
     sample: Sample,
 ) -> Status {
     monitor.update(sample)
+}
+
+/// One update of the monitor on [`GivenLimit`] (the table's answer given), out of line like
+/// [`update_table`].
+#[inline(never)]
+fn update_given<const V: usize>(monitor: &mut GivenMonitorOf<V>, sample: Sample) -> Status {
+    monitor.update(sample)
+}
+
+impl<const V: usize> TableUpdate for GivenMonitorOf<V> {
+    #[inline(always)]
+    fn update_out_of_line(&mut self, sample: Sample) -> Status {
+        update_given(self, sample)
+    }
+}
+
+/// Puts a monitor for `trace` configured like [`install_table`]'s, on [`GivenLimit`], into
+/// `slot`.
+#[inline(never)]
+fn install_given<'a, const V: usize>(
+    slot: &'a mut Option<GivenMonitorOf<V>>,
+    trace: &Trace,
+) -> Option<&'a mut GivenMonitorOf<V>> {
+    let sole = trace.sole()?;
+    let config = Config::new(GivenLimit::default(), sole, trace.mu, trace.mounting);
+    *slot = Monitor::new(config).ok();
+    slot.as_mut()
 }
 
 /// Puts the firmware's monitor for `trace` (the shipped table for its sole) into `slot`.
@@ -329,6 +359,9 @@ struct ContactFigures {
     /// Largest instructions of the contact wrench cone (face form) + transform on the rectangle
     /// trace's contact samples (0 without a rectangle trace).
     cwc_max: u64,
+    /// Largest instructions of one contact sample through the monitor on [`GivenLimit`]
+    /// (everything but the lookup), all traces.
+    monitor_only_max: u64,
 }
 
 /// Times each sample of each trace alone ([`persample::time_trace`]) and logs per trace, per sole
@@ -342,31 +375,65 @@ fn per_sample(
     slots: &mut TableSlots,
     tally: &mut Tally,
 ) -> Option<ContactFigures> {
-    // The state before each sample (statics, as the monitor's).
+    // The state before each sample (statics, as the monitor's), and the monitors on the
+    // table's answer with theirs.
     let saved_slot = cortex_m::singleton!(: Option<TableMonitor> = None)?;
     let saved_polygon_slot = cortex_m::singleton!(: Option<PolygonTableMonitor> = None)?;
+    let given_slot = cortex_m::singleton!(: Option<GivenMonitorOf<0>> = None)?;
+    let given_saved_slot = cortex_m::singleton!(: Option<GivenMonitorOf<0>> = None)?;
+    let given_polygon_slot = cortex_m::singleton!(: Option<GivenMonitorOf<POLYGON_V>> = None)?;
+    let given_polygon_saved_slot =
+        cortex_m::singleton!(: Option<GivenMonitorOf<POLYGON_V>> = None)?;
     // Per contact sample, by sole shape (`persample::SHAPES`); and all shapes.
     let (mut per_shape, mut contact) = (
         [Stats::default(); persample::SHAPES.len()],
         Stats::default(),
     );
+    // Per shipped sole (`persample::SOLES`): the whole update, and without the lookup.
+    let mut per_sole = [(Stats::default(), Stats::default()); persample::SOLES.len()];
+    let mut monitor_only = Stats::default();
     let mut rect_costs = None;
     for (index, trace) in TRACES.iter().enumerate() {
         let costs = by_sole!(
             trace,
-            (&mut *slots.table, &mut *saved_slot),
-            (&mut *slots.polygon, &mut *saved_polygon_slot),
-            |(slot, saved_slot)| {
-                let m = install_table(slot, trace)?;
-                let saved = install_table(saved_slot, trace)?;
-                persample::time_trace(ticks, cal, index, trace, m, saved)
+            (
+                &mut *slots.table,
+                &mut *saved_slot,
+                &mut *given_slot,
+                &mut *given_saved_slot
+            ),
+            (
+                &mut *slots.polygon,
+                &mut *saved_polygon_slot,
+                &mut *given_polygon_slot,
+                &mut *given_polygon_saved_slot
+            ),
+            |(slot, saved_slot, given_slot, given_saved_slot)| {
+                let pair = Pair {
+                    table: install_table(slot, trace)?,
+                    table_saved: install_table(saved_slot, trace)?,
+                    given: install_given(given_slot, trace)?,
+                    given_saved: install_given(given_saved_slot, trace)?,
+                };
+                persample::time_trace(ticks, cal, index, trace, pair)
             }
         );
         tally.failures += log_trace_costs(trace, &costs);
         if let Some(shape) = per_shape.get_mut(persample::shape_index(trace)) {
             shape.merge(&costs.contact);
         }
+        match persample::sole_index(trace).and_then(|k| per_sole.get_mut(k)) {
+            Some((full, own)) => {
+                full.merge(&costs.contact);
+                own.merge(&costs.monitor_only);
+            }
+            None => {
+                defmt::error!("{=str}: its sole has no shipped table", trace.name);
+                tally.failures += 1;
+            }
+        }
         contact.merge(&costs.contact);
+        monitor_only.merge(&costs.monitor_only);
         if let Some(b) = costs.baselines {
             rect_costs = Some((b, costs.contact.n));
         }
@@ -384,7 +451,8 @@ fn per_sample(
         }
     }
     persample::log_worst("contact sample, all traces", &contact);
-    let mut cwc_max = 0;
+    persample::log_worst("monitor only, all traces", &monitor_only);
+    let mut cwc = None;
     if let Some((b, n)) = &rect_costs {
         if !persample::baselines_agree(b, *n) {
             tally.failures += 1;
@@ -417,7 +485,24 @@ fn per_sample(
             b.ellipsoid.max,
             b.ellipsoid.mean()
         );
-        cwc_max = b.cwc.max;
+        cwc = Some(b.cwc);
+    }
+    let cwc_stats = cwc.unwrap_or_default();
+    for ((full, own), name) in per_sole.iter().zip(persample::SOLES) {
+        if full.n > 0 {
+            defmt::info!(
+                "per shipped sole, {=str}: {=u32} contact samples: Monitor::update (tables, forecast on) max {=u64} mean {=u64} instructions; monitor only (the table's answer given, no lookup) max {=u64} mean {=u64}; contact wrench cone (face form) + transform max {=u64} mean {=u64}",
+                name,
+                full.n,
+                full.max,
+                full.mean(),
+                own.max,
+                own.mean(),
+                cwc_stats.max,
+                cwc_stats.mean()
+            );
+            persample::log_worst_monitor_only(name, own);
+        }
     }
     let polygon = &per_shape[persample::POLYGON];
     Some(ContactFigures {
@@ -425,7 +510,8 @@ fn per_sample(
         mean: contact.mean(),
         polygon_max: polygon.max,
         polygon_mean: if polygon.n > 0 { polygon.mean() } else { 0 },
-        cwc_max,
+        cwc_max: cwc_stats.max,
+        monitor_only_max: monitor_only.max,
     })
 }
 
@@ -449,6 +535,21 @@ fn log_trace_costs(trace: &Trace, c: &TraceCosts) -> u32 {
         c.all.max,
         c.all.mean()
     );
+    defmt::info!(
+        "per sample {=str}: monitor only (the table's answer given, no lookup): max {=u64} instructions, mean {=u64} over the contact samples; statuses differing from the table monitor's: {=u32}",
+        trace.name,
+        c.monitor_only.max,
+        c.monitor_only.mean(),
+        c.given_mismatches
+    );
+    if c.given_mismatches > 0 {
+        defmt::error!(
+            "{=str}: the monitor on the given answer differs from the table monitor on {=u32} samples",
+            trace.name,
+            c.given_mismatches
+        );
+        return 1;
+    }
     if c.contact.n == trace.contact_samples {
         0
     } else {
@@ -617,7 +718,7 @@ fn bench(ticks: &Ticks, slots: &mut TableSlots) -> bool {
         footprint::stack_reserved_bytes()
     );
     defmt::info!(
-        "summary: samples={=usize} slips={=u32} tips={=u32} faults={=u32} instructions_per_sample={=u64} exact_instructions_per_sample={=u64} flash_bytes={=usize} ram_bytes={=usize} stack_bytes={=usize} contact_instructions_max={=u64} contact_instructions_mean={=u64} cwc_instructions_per_sample={=u64} polygon_contact_instructions_max={=u64} polygon_contact_instructions_mean={=u64}",
+        "summary: samples={=usize} slips={=u32} tips={=u32} faults={=u32} instructions_per_sample={=u64} exact_instructions_per_sample={=u64} flash_bytes={=usize} ram_bytes={=usize} stack_bytes={=usize} contact_instructions_max={=u64} monitor_only_instructions_max={=u64} contact_instructions_mean={=u64} cwc_instructions_per_sample={=u64} polygon_contact_instructions_max={=u64} polygon_contact_instructions_mean={=u64}",
         tally.samples,
         tally.slips,
         tally.tips,
@@ -628,6 +729,7 @@ fn bench(ticks: &Ticks, slots: &mut TableSlots) -> bool {
         footprint::ram_bytes(),
         stack_bytes,
         contact.max,
+        contact.monitor_only_max,
         contact.mean,
         contact.cwc_max,
         contact.polygon_max,
@@ -659,7 +761,11 @@ fn main() -> ! {
     let ok = match probe::mode() {
         probe::Mode::Demo => demo(&mut slots),
         probe::Mode::Bench => bench(&ticks, &mut slots),
-        probe::Mode::Probe { trace, index } => probe::run(&mut slots, trace, index),
+        probe::Mode::Probe {
+            trace,
+            index,
+            given,
+        } => probe::run(&mut slots, trace, index, given),
     };
     exit(ok)
 }

@@ -14,18 +14,73 @@
 //! tip margin and the slip limit (the table lookup). `build.rs` counts the same samples on the
 //! host and the run fails if the counts differ.
 //!
+//! The monitor's own path (everything but the table lookup) is timed on every sample the same
+//! way, on a second monitor whose slip limit is [`GivenLimit`]: the table's answer for that
+//! sample, set before the update and returned as a constant (one load). It sees the same
+//! samples, takes the same branches and queues the same events as the table monitor (the run
+//! fails on any status that differs), so its worst contact sample is the table monitor's path
+//! without the lookup, state changes and slip events included.
+//!
 //! On the rectangle trace the baselines (`src/baselines.rs`) are timed on each contact sample the
 //! same way (one out-of-line call per repetition, minus the empty loop), from the sensor-frame
 //! sample through the same transform.
 
+use core::cell::Cell;
 use core::hint::black_box;
 
-use soleguard::{Sample, State, Status, Wrench};
+use soleguard::monitor::DEFAULT_EVENT_CAPACITY;
+use soleguard::{LimitTable, Monitor, Sample, SlipLimit, SlipQuery, State, Status, Wrench, tables};
 
 use crate::baselines::{self, CWC_ROWS, Transform};
 use crate::cycles::{Calibration, Ticks};
 use crate::trace::{RECT_BASELINE, RectBaseline, Trace, TraceSole};
 use crate::{TableMonitorOf, TableUpdate};
+
+/// The shipped soles the per-sole figures are kept for, in this order (by the shipped table
+/// the trace's sole binds to).
+pub const SOLES: [&str; 4] = ["circle", "rectangle", "chamfered rectangle", "shoe hexagon"];
+
+/// Index of `trace`'s sole in [`SOLES`]: the shipped table it binds to (`None`: none).
+pub fn sole_index(trace: &Trace) -> Option<usize> {
+    let sole = trace.sole()?;
+    [
+        &tables::CIRCLE,
+        &tables::RECT_PAPER,
+        &tables::CHAMFERED_RECT,
+        &tables::SHOE_HEXAGON,
+    ]
+    .iter()
+    .position(|t| LimitTable::for_sole(t, sole).is_ok())
+}
+
+/// A slip limit whose answer is set from outside before each update: the table's answer for
+/// that sample, so a monitor on it runs the table monitor's path without the lookup.
+#[derive(Clone, Debug, Default)]
+pub struct GivenLimit(Cell<Option<f32>>);
+
+impl GivenLimit {
+    /// The answer the next queries get.
+    pub fn set(&self, answer: Option<f32>) {
+        self.0.set(answer);
+    }
+}
+
+impl SlipLimit for GivenLimit {
+    #[inline]
+    fn mu_required(&self, _: &SlipQuery) -> Option<f32> {
+        self.0.get()
+    }
+}
+
+/// A monitor on [`GivenLimit`] with room for `V` polygon vertices.
+pub type GivenMonitorOf<const V: usize> = Monitor<GivenLimit, DEFAULT_EVENT_CAPACITY, V>;
+
+/// The answer the table gave for the sample whose table-monitor status is `status`, as the
+/// slip limit returns it: `Some(μ_required)` when `u` came from the limit, else `None` (the
+/// limit did not answer, or was not asked). Fed back, it gives the same status.
+pub fn table_answer(status: &Status) -> Option<f32> {
+    status.coupled.then_some(status.mu_required)
+}
 
 /// The sole shapes the per-shape figures are kept for, in this order.
 pub const SHAPES: [&str; 3] = ["circle", "rectangle", "polygon"];
@@ -143,26 +198,34 @@ pub struct TraceCosts {
     pub contact: Stats,
     /// Contact samples that changed no state (no event to queue and drain).
     pub steady: Stats,
+    /// Contact samples through the monitor on [`GivenLimit`]: everything but the lookup.
+    pub monitor_only: Stats,
+    /// Samples whose [`GivenLimit`] monitor status differs from the table monitor's (0, or the
+    /// monitor-only figure is not the table monitor's path).
+    pub given_mismatches: u32,
     /// The baselines, on the rectangle trace.
     pub baselines: Option<BaselineCosts>,
 }
 
 /// Copies the monitor state (out of line: the same code in the timed and the baseline region).
 #[inline(never)]
-fn restore<const V: usize>(dst: &mut TableMonitorOf<V>, src: &TableMonitorOf<V>) {
+fn restore<L: Clone, const V: usize>(
+    dst: &mut Monitor<L, DEFAULT_EVENT_CAPACITY, V>,
+    src: &Monitor<L, DEFAULT_EVENT_CAPACITY, V>,
+) {
     dst.clone_from(src);
 }
 
 /// Ticks of [`REPEAT`] × (restore, update, drain) and of [`REPEAT`] × restore.
 #[inline(never)]
-fn time_update<const V: usize>(
+fn time_update<L: SlipLimit + Clone, const V: usize>(
     ticks: &Ticks,
-    m: &mut TableMonitorOf<V>,
-    saved: &TableMonitorOf<V>,
+    m: &mut Monitor<L, DEFAULT_EVENT_CAPACITY, V>,
+    saved: &Monitor<L, DEFAULT_EVENT_CAPACITY, V>,
     s: &Sample,
 ) -> (u64, u64)
 where
-    TableMonitorOf<V>: TableUpdate,
+    Monitor<L, DEFAULT_EVENT_CAPACITY, V>: TableUpdate,
 {
     let (_, full) = ticks.time(|| {
         for _ in 0..black_box(REPEAT) {
@@ -228,27 +291,46 @@ fn time_check<R>(
     cal.per_repeat(full, base, REPEAT)
 }
 
-/// Times every sample of `trace` (trace number `index`) alone, starting from the fresh monitor
-/// `m`; `saved` is scratch space for the state before each sample. Leaves `m` after the last
+/// A table monitor and its [`GivenLimit`] twin, each with scratch space for its state before a
 /// sample.
+pub struct Pair<'a, const V: usize> {
+    /// The firmware's table monitor, fresh.
+    pub table: &'a mut TableMonitorOf<V>,
+    /// Scratch for the table monitor's state.
+    pub table_saved: &'a mut TableMonitorOf<V>,
+    /// The same monitor configuration on [`GivenLimit`], fresh.
+    pub given: &'a mut GivenMonitorOf<V>,
+    /// Scratch for its state.
+    pub given_saved: &'a mut GivenMonitorOf<V>,
+}
+
+/// Times every sample of `trace` (trace number `index`) alone, starting from the fresh monitors
+/// of `pair`, the table monitor and its [`GivenLimit`] twin. Leaves them after the last sample.
 #[inline(never)]
 pub fn time_trace<const V: usize>(
     ticks: &Ticks,
     cal: &Calibration,
     index: usize,
     trace: &'static Trace,
-    m: &mut TableMonitorOf<V>,
-    saved: &mut TableMonitorOf<V>,
+    pair: Pair<'_, V>,
 ) -> TraceCosts
 where
     TableMonitorOf<V>: TableUpdate,
+    GivenMonitorOf<V>: TableUpdate,
 {
+    let Pair {
+        table: m,
+        table_saved: saved,
+        given,
+        given_saved,
+    } = pair;
     let mut out = TraceCosts::default();
     let rect = (index == RECT.trace).then(|| Transform::new(&trace.mounting));
     let mut base = BaselineCosts::default();
     // The verdict check at the smaller friction coefficient (not timed).
     let u_check = baselines::cwc_face_matrix(RECT.l, RECT.w, RECT.check_mu);
     restore(saved, m);
+    restore(given_saved, given);
     for i in 0..trace.len() {
         let Some(s) = trace.sample(i) else { break };
         let (full, empty) = time_update(ticks, m, saved, &s);
@@ -258,6 +340,15 @@ where
         let status = m.update_out_of_line(s);
         while m.pop_event().is_some() {}
         restore(saved, m);
+        // The same sample without the lookup: the table's answer given.
+        given_saved.limit().set(table_answer(&status));
+        let (full, empty) = time_update(ticks, given, given_saved, &s);
+        let given_cost = cal.per_repeat(full, empty, REPEAT);
+        restore(given, given_saved);
+        let given_status = given.update_out_of_line(s);
+        while given.pop_event().is_some() {}
+        restore(given_saved, given);
+        out.given_mismatches += u32::from(given_status != status);
         let at = || Worst {
             trace: trace.name,
             index: i,
@@ -268,6 +359,7 @@ where
             continue;
         }
         out.contact.add(cost, at);
+        out.monitor_only.add(given_cost, at);
         if status.state == before {
             out.steady.add(cost, at);
         }
@@ -335,6 +427,21 @@ pub fn shape_index(trace: &Trace) -> usize {
 /// `"circle"`, `"rectangle"` or `"polygon"`: `trace`'s entry of [`SHAPES`].
 pub fn shape_name(trace: &Trace) -> &'static str {
     SHAPES.get(shape_index(trace)).copied().unwrap_or("?")
+}
+
+/// Logs the worst sample of `stats`, the monitor-only figures of the sole `name` (a line
+/// `cycles.sh` does not probe: it probes the table monitor's worst samples).
+pub fn log_worst_monitor_only(name: &str, stats: &Stats) {
+    let Some(w) = stats.worst else { return };
+    defmt::info!(
+        "monitor only, {=str}: worst {=str} sample {=usize} t={=u32}us: {=u64} instructions; {}",
+        name,
+        w.trace,
+        w.index,
+        w.status.t,
+        stats.max,
+        w.status.state
+    );
 }
 
 /// Logs the worst sample of `stats` under `label`.

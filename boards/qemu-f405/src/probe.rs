@@ -7,14 +7,17 @@
 //! sole) and then runs that sample's update once between two calls of [`probe_marker`], and
 //! exits. `cycles.sh` logs the executed instructions (QEMU `-d in_asm,exec,nochain`) and takes
 //! the last update call between the markers: the instruction mix the sample actually executes,
-//! in the same ELF as the measured run.
+//! in the same ELF as the measured run. With `probe TRACE INDEX given` the probed update is the
+//! monitor-only one (`persample::GivenLimit`, the table's answer given), replayed beside the
+//! table monitor.
 
 use core::hint::black_box;
 
 use cortex_m_semihosting::{nr, syscall1};
 
+use crate::persample::{GivenMonitorOf, table_answer};
 use crate::trace::{TRACES, Trace};
-use crate::{TableMonitorOf, TableSlots, TableUpdate, by_sole, install_table};
+use crate::{TableMonitorOf, TableSlots, TableUpdate, by_sole, install_given, install_table};
 
 /// Bytes of the command line read.
 const CMDLINE_MAX: usize = 128;
@@ -52,16 +55,18 @@ pub enum Mode {
         trace: usize,
         /// Sample index in the trace.
         index: usize,
+        /// Probe the monitor on the table's answer (no lookup) instead of the table monitor.
+        given: bool,
     },
 }
 
-/// `(trace, index)` when the command line asks for a probe.
-fn parse(line: &str) -> Option<(&str, usize)> {
+/// `(trace, index, given)` when the command line asks for a probe.
+fn parse(line: &str) -> Option<(&str, usize, bool)> {
     let mut words = line.split_ascii_whitespace();
     words.find(|w| *w == "probe")?;
     let trace = words.next()?;
     let index = words.next()?.parse().ok()?;
-    Some((trace, index))
+    Some((trace, index, words.next() == Some("given")))
 }
 
 /// The mode the semihosting command line asks for; a probe of an unknown trace is logged and
@@ -73,7 +78,7 @@ pub fn mode() -> Mode {
     let Some(line) = cmdline(&mut buf) else {
         return Mode::Demo;
     };
-    if let Some((name, index)) = parse(line) {
+    if let Some((name, index, given)) = parse(line) {
         let trace = TRACES
             .iter()
             .position(|t| t.name == name)
@@ -81,7 +86,11 @@ pub fn mode() -> Mode {
                 defmt::error!("probe: no trace {=str}", name);
                 usize::MAX
             });
-        return Mode::Probe { trace, index };
+        return Mode::Probe {
+            trace,
+            index,
+            given,
+        };
     }
     if line.split_ascii_whitespace().any(|w| w == "bench") {
         Mode::Bench
@@ -90,9 +99,10 @@ pub fn mode() -> Mode {
     }
 }
 
-/// Runs the probe of sample `index` of trace number `trace`; `true` if it ran.
+/// Runs the probe of sample `index` of trace number `trace` (on the monitor-only twin when
+/// `given`); `true` if it ran.
 #[inline(never)]
-pub fn run(slots: &mut TableSlots, trace: usize, index: usize) -> bool {
+pub fn run(slots: &mut TableSlots, trace: usize, index: usize, given: bool) -> bool {
     let Some(trace) = TRACES.get(trace) else {
         return false;
     };
@@ -101,9 +111,17 @@ pub fn run(slots: &mut TableSlots, trace: usize, index: usize) -> bool {
         defmt::error!("probe: {=str} has no sample {=usize}", name, index);
         return false;
     };
-    let status = by_sole!(trace, &mut *slots.table, &mut *slots.polygon, |slot| {
-        probe(slot, trace, index, sample)
-    });
+    let status = if given {
+        if trace.is_polygon() {
+            probe_given::<{ crate::POLYGON_V }>(trace, index, sample)
+        } else {
+            probe_given::<0>(trace, index, sample)
+        }
+    } else {
+        by_sole!(trace, &mut *slots.table, &mut *slots.polygon, |slot| {
+            probe(slot, trace, index, sample)
+        })
+    };
     let Some(status) = status else {
         defmt::error!(
             "probe: {=str}: no table or invalid config for this sole",
@@ -142,6 +160,39 @@ where
     // The sample copied into the call, as the timed loop of `persample` passes it.
     let status = m.update_out_of_line(*black_box(&sample));
     while m.pop_event().is_some() {}
+    probe_marker(1);
+    Some(status)
+}
+
+/// [`probe`] on the monitor-only twin: the table monitor and the [`GivenLimit`] monitor replay
+/// `trace` up to sample `index` side by side (the second given the first's answers), then the
+/// twin runs `sample` once between the markers.
+fn probe_given<const V: usize>(
+    trace: &Trace,
+    index: usize,
+    sample: soleguard::Sample,
+) -> Option<soleguard::Status>
+where
+    TableMonitorOf<V>: TableUpdate,
+    GivenMonitorOf<V>: TableUpdate,
+{
+    let (mut table, mut given) = (None, None);
+    let m = install_table::<V>(&mut table, trace)?;
+    let g = install_given::<V>(&mut given, trace)?;
+    for i in 0..=index {
+        let Some(s) = trace.sample(i) else { break };
+        let status = m.update_out_of_line(s);
+        while m.pop_event().is_some() {}
+        g.limit().set(table_answer(&status));
+        if i == index {
+            break;
+        }
+        black_box(g.update_out_of_line(s));
+        while g.pop_event().is_some() {}
+    }
+    probe_marker(0);
+    let status = g.update_out_of_line(*black_box(&sample));
+    while g.pop_event().is_some() {}
     probe_marker(1);
     Some(status)
 }

@@ -51,6 +51,9 @@ struct Group {
     later: usize,
     imminent_false: usize,
     risk_false: usize,
+    /// Rises of `slip_imminent` and of `SlipRisk` (warning episodes).
+    imminent_warnings: usize,
+    risk_warnings: usize,
 }
 
 impl Group {
@@ -75,6 +78,13 @@ impl Group {
         }
         self.imminent_false += r.slip_imminent_false;
         self.risk_false += r.slip_risk_false;
+        self.imminent_warnings += r.slip_imminent_warnings;
+        self.risk_warnings += r.slip_risk_warnings;
+    }
+
+    /// Warning episodes, `slip_imminent` / `SlipRisk`.
+    fn episodes(&self) -> String {
+        format!("{} / {}", self.imminent_warnings, self.risk_warnings)
     }
 
     fn lead_text(&self) -> String {
@@ -135,11 +145,12 @@ fn study(a: &Args) -> Result<(), String> {
     );
     println!(
         "| τ (ms) | horizon (ms) | min u | fast ramps: median lead imminent / SlipRisk (ms) | \
-         ratio | all slip ramps: median lead (ms) | later than SlipRisk | plateaus ≤ 0.9 at \
-         0.5 %: false warnings imminent / SlipRisk | all plateaus: false | traces: onsets, \
-         lead (ms), false | real stances: onsets, lead (ms), false |"
+         ratio | all slip ramps: median lead (ms) | later than SlipRisk | steady plateaus ≤ 0.9 \
+         at 0.5 % / 2 %: warning episodes imminent / SlipRisk | rises to plateaus ≤ 0.9 at \
+         0.5 % / 2 %: episodes imminent / SlipRisk | all rises to plateaus: false | traces: \
+         onsets, lead (ms), false | real stances: onsets, lead (ms), false |"
     );
-    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for &tau in &a.tau_ms {
         for &h in &a.horizon_ms {
             for &min_u in &a.min_u {
@@ -150,8 +161,8 @@ fn study(a: &Args) -> Result<(), String> {
                 };
                 let row = evaluate(&ramps, &traces, &real, settings)?;
                 println!(
-                    "| {tau} | {h} | {min_u} | {} | {} | {} | {} | {} / {} | {} / {} | {}, {}, \
-                     {} / {} | {}, {}, {} / {} |",
+                    "| {tau} | {h} | {min_u} | {} | {} | {} | {} | {}; {} | {}; {} | {} / {} | \
+                     {}, {}, {} / {} | {}, {}, {} / {} |",
                     row.fast.lead_text(),
                     match (
                         median(&row.fast.imminent_leads),
@@ -162,8 +173,10 @@ fn study(a: &Args) -> Result<(), String> {
                     },
                     row.slips.lead_text(),
                     row.slips.later + row.traces.later + row.real.later,
-                    row.quiet_plateaus.imminent_false,
-                    row.quiet_plateaus.risk_false,
+                    row.steady[0].episodes(),
+                    row.steady[1].episodes(),
+                    row.rises[0].episodes(),
+                    row.rises[1].episodes(),
                     row.plateaus.imminent_false,
                     row.plateaus.risk_false,
                     row.traces.onsets,
@@ -187,7 +200,11 @@ fn study(a: &Args) -> Result<(), String> {
 struct Row {
     fast: Group,
     slips: Group,
-    quiet_plateaus: Group,
+    /// Steady plateaus ≤ 0.9 at 0.5 % and at 2 % noise.
+    steady: [Group; 2],
+    /// Rises to plateaus ≤ 0.9 at 0.5 % and at 2 % noise.
+    rises: [Group; 2],
+    /// All rises to plateaus.
     plateaus: Group,
     traces: Group,
     real: Group,
@@ -207,7 +224,8 @@ fn evaluate(
     let mut row = Row {
         fast: Group::default(),
         slips: Group::default(),
-        quiet_plateaus: Group::default(),
+        steady: Default::default(),
+        rises: Default::default(),
         plateaus: Group::default(),
         traces: Group::default(),
         real: Group::default(),
@@ -224,8 +242,17 @@ fn evaluate(
             }
             RampKind::Plateau(p) => {
                 row.plateaus.add(&r);
-                if p <= 0.9 + 1e-9 && (case.noise - 0.005).abs() < 1e-9 {
-                    row.quiet_plateaus.add(&r);
+                if p <= 0.9 + 1e-9
+                    && let Some(k) = noise_group(case.noise)
+                {
+                    row.rises[k].add(&r);
+                }
+            }
+            RampKind::Steady(p) => {
+                if p <= 0.9 + 1e-9
+                    && let Some(k) = noise_group(case.noise)
+                {
+                    row.steady[k].add(&r);
                 }
             }
         }
@@ -237,6 +264,13 @@ fn evaluate(
         row.real.add(&score(rec, s)?);
     }
     Ok(row)
+}
+
+/// 0 for 0.5 % noise, 1 for 2 %, else none (the groups the issue's targets name).
+fn noise_group(noise: f64) -> Option<usize> {
+    [0.005, 0.020]
+        .iter()
+        .position(|n| (noise - n).abs() < 1e-9)
 }
 
 /// Median lead against the ramp's time from `u = 0.3` to slip, default settings and SlipRisk.

@@ -63,6 +63,9 @@ pub struct StanceSummary {
     /// The stance's figures.
     #[serde(flatten)]
     pub figures: Figures,
+    /// The time-to-slip forecast's warnings and leads in this stance, against the `SlipRisk`
+    /// threshold's (null when no monitor ran).
+    pub forecast: Option<crate::forecast_study::StanceForecast>,
 }
 
 /// The summary `--json` prints.
@@ -279,6 +282,7 @@ struct StanceAcc {
     notes: StanceNotes,
     first_heavy_x: Option<f64>,
     last_heavy_x: Option<f64>,
+    forecast: Option<crate::forecast_study::LeadTracker>,
 }
 
 /// Builds the [`JsonSummary`] from the rows of a run.
@@ -362,6 +366,7 @@ impl<'a> Summarizer<'a> {
                 origin_m: st.origin,
                 cop_travel_x_m: acc.first_heavy_x.zip(acc.last_heavy_x).map(|(a, b)| b - a),
                 figures: acc.figures.figures(o.mu, monitor, self.exact),
+                forecast: acc.forecast.as_ref().map(|f| f.stance_forecast(self.exact)),
             })
             .collect();
         let c = self.compared.then_some(self.comparison);
@@ -396,6 +401,12 @@ impl RowSink for Summarizer<'_> {
         if let Some(k) = row.stance {
             let (st, acc) = (&self.stances[k], &mut self.per_stance[k]);
             acc.figures.add(row, o.fz_min);
+            if let Some(m) = &row.monitor {
+                let f = acc
+                    .forecast
+                    .get_or_insert_with(crate::forecast_study::LeadTracker::for_replay);
+                f.add(row.record.t, m, row.record.exact);
+            }
             if st.loaded.contains(&row.index) {
                 acc.loaded += usize::from(fz > o.fz_min);
                 acc.notes.add(o, st, &row.record);

@@ -141,6 +141,9 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
                     m(t(g.first_slip_s)),
                     m(t(g.first_tip_s)),
                 ));
+                if let Some(f) = &st.forecast {
+                    out.push_str(&format!("      {}\n", forecast_text(f)));
+                }
             }
         }
         for w in j.warnings.iter().filter(|w| w.starts_with("GUARANTEE")) {
@@ -148,4 +151,25 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
         }
         out
     }
+}
+
+/// One stance's forecast figures: warnings (false ones), `SlipRisk`'s, the first onset's leads.
+fn forecast_text(f: &crate::forecast_study::StanceForecast) -> String {
+    let false_text = |n: Option<usize>| n.map_or(String::new(), |n| format!(" ({n} false)"));
+    let ms = |x: Option<f64>| x.map_or("-".to_string(), |l| format!("{:.1} ms", l * 1e3));
+    let onset = match f.first_onset_s {
+        Some(t) => format!(
+            "; first exact slip {t:.3} s: lead {} (SlipRisk {})",
+            ms(f.lead_s),
+            ms(f.slip_risk_lead_s)
+        ),
+        None => String::new(),
+    };
+    format!(
+        "slip_imminent: {} warnings{} | SlipRisk: {}{}{onset}",
+        f.warnings,
+        false_text(f.false_warnings),
+        f.slip_risk_warnings,
+        false_text(f.slip_risk_false_warnings),
+    )
 }
