@@ -698,4 +698,119 @@ mod tests {
         let rec = ramp_recording(&plateau);
         assert!(rec.exact.iter().all(|&e| e == ExactState::Stable));
     }
+
+    /// The scoring rule written over the whole stream at once (the rule's first form): the
+    /// streaming [`LeadTracker`] must give the same report.
+    fn leads_batch(stream: &[(f64, Status, ExactState)], horizon_s: f64) -> LeadReport {
+        let t: Vec<f64> = stream.iter().map(|s| s.0).collect();
+        let slip: Vec<bool> = stream.iter().map(|s| s.2 == ExactState::Slipping).collect();
+        let imminent: Vec<bool> = stream.iter().map(|s| s.1.slip_imminent).collect();
+        let risk: Vec<bool> = stream.iter().map(|s| at_slip_risk(&s.1)).collect();
+    
+        let mut onset_idx = Vec::new();
+        let mut last_slip: Option<f64> = None;
+        for i in 0..stream.len() {
+            if slip[i] {
+                if last_slip.is_none_or(|l| t[i] - l > ONSET_SEPARATION_S) {
+                    onset_idx.push(i);
+                }
+                last_slip = Some(t[i]);
+            }
+        }
+        let runs = |flag: &[bool]| -> Vec<(usize, usize)> {
+            let mut out = Vec::new();
+            let mut start = None;
+            for (i, &f) in flag.iter().enumerate() {
+                match (f, start) {
+                    (true, None) => start = Some(i),
+                    (false, Some(s)) => {
+                        out.push((s, i));
+                        start = None;
+                    }
+                    _ => {}
+                }
+            }
+            if let Some(s) = start {
+                out.push((s, flag.len()));
+            }
+            out
+        };
+        let lead = |runs: &[(usize, usize)], i: usize| -> Option<f64> {
+            if let Some(&(s, _)) = runs.iter().find(|&&(s, e)| s <= i && i < e) {
+                return Some(t[i] - t[s]);
+            }
+            runs.iter()
+                .find(|&&(s, _)| s > i && t[s] - t[i] <= LATE_WINDOW_S)
+                .map(|&(s, _)| t[i] - t[s])
+        };
+        let false_warnings = |runs: &[(usize, usize)]| -> usize {
+            runs.iter()
+                .filter(|&&(s, e)| {
+                    let until = (t[s] + horizon_s).max(t[e - 1]);
+                    !(s..stream.len())
+                        .take_while(|&j| t[j] <= until)
+                        .any(|j| slip[j])
+                })
+                .count()
+        };
+        let (imm_runs, risk_runs) = (runs(&imminent), runs(&risk));
+        LeadReport {
+            onsets: onset_idx
+                .iter()
+                .map(|&i| OnsetLead {
+                    t_s: t[i],
+                    slip_imminent_lead_s: lead(&imm_runs, i),
+                    slip_risk_lead_s: lead(&risk_runs, i),
+                })
+                .collect(),
+            slip_imminent_warnings: imm_runs.len(),
+            slip_imminent_false: false_warnings(&imm_runs),
+            slip_risk_warnings: risk_runs.len(),
+            slip_risk_false: false_warnings(&risk_runs),
+        }
+    }
+
+    #[test]
+    fn the_streaming_tracker_gives_the_whole_stream_report() {
+        let mut seed = 0x5eed_1234_abcd_0001u64;
+        let mut next = |n: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % n
+        };
+        let mut nonempty = 0;
+        for _ in 0..400 {
+            // Runs of random length for each flag and the exact slip: 1 ms samples, with gaps.
+            let mut stream = Vec::new();
+            let (mut imminent, mut risk, mut slip) = (false, false, false);
+            let mut t = 0.0;
+            for _ in 0..300 {
+                if next(8) == 0 {
+                    imminent = !imminent;
+                }
+                if next(10) == 0 {
+                    risk = !risk;
+                }
+                if next(25) == 0 {
+                    slip = !slip;
+                }
+                t += if next(50) == 0 { 0.030 } else { 0.001 };
+                let state = if risk { State::SlipRisk } else { State::Stable };
+                let exact = if slip {
+                    ExactState::Slipping
+                } else {
+                    ExactState::Stable
+                };
+                stream.push((t, status(imminent, state), exact));
+            }
+            for horizon in [0.0, 0.004, 0.04] {
+                let (a, b) = (leads(&stream, horizon), leads_batch(&stream, horizon));
+                assert_eq!(a, b, "horizon {horizon}");
+                nonempty += usize::from(!a.onsets.is_empty() && a.slip_imminent_false > 0);
+            }
+        }
+        // The streams exercise onsets and false warnings, not only empty reports.
+        assert!(nonempty > 100, "{nonempty}");
+    }
 }
