@@ -120,13 +120,16 @@ impl<const V: usize> SoleGeometry<V> {
                 let Some(&last) = v.last() else {
                     return (0.0, 0.0);
                 };
-                let mut prev = last;
+                // With `a = p − v[i−1]` and `b = p − v[i]` the edge is `a − b`, and its cross
+                // product with `a` is `a × b`: one difference per vertex, reused by the next
+                // edge.
+                let mut a = [p[0] - last[0], p[1] - last[1]];
                 let mut m = f32::INFINITY;
                 for (q, il) in v.iter().zip(inv_len) {
-                    let e = [q[0] - prev[0], q[1] - prev[1]];
-                    let d = (e[0] * (p[1] - prev[1]) - e[1] * (p[0] - prev[0])) * il;
+                    let b = [p[0] - q[0], p[1] - q[1]];
+                    let d = (a[0] * b[1] - a[1] * b[0]) * il;
                     m = min(m, d);
-                    prev = *q;
+                    a = b;
                 }
                 (m, m * inv_inradius)
             }
