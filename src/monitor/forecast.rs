@@ -158,10 +158,17 @@ impl Forecast {
             return Outlook::default();
         }
         let to_go = 1.0 - level;
-        // Both tests evaluated (no branch between them).
-        // `L ≥ min_utilization` as one integer compare (`L` is finite here).
+        // Hysteresis: a raised flag stays up while the forecast is within twice the horizon,
+        // so noise on a trend near the horizon does not make one warning several.
+        let horizon = if self.flags & RAISED != 0 {
+            self.horizon + self.horizon
+        } else {
+            self.horizon
+        };
+        // Both tests evaluated (no branch between them); `L ≥ min_utilization` as one integer
+        // compare (`L` is finite here).
         let slip_imminent =
-            (to_go <= self.horizon * trend) & (super::debounce::key(level) >= self.min_level);
+            (to_go <= horizon * trend) & (super::debounce::key(level) >= self.min_level);
         // `(1 − L)/b` in µs, `trend · (1/τ)` the trend per µs: finite and positive, or +inf
         // when the trend is tiny, which the clamp keeps finite.
         let time_to_slip = if to_go > 0.0 {
