@@ -39,8 +39,8 @@ pub struct ForecastSettings {
     /// Time constant `τ` of the level-and-trend filter (s, [`MIN_TIME_CONSTANT_S`] to
     /// [`MAX_TIME_CONSTANT_S`]): longer is smoother and slower to see a new trend.
     pub time_constant_s: f32,
-    /// `slip_imminent` is raised while the forecast time to slip is at most this (s, > 0 and at
-    /// most [`MAX_HORIZON_S`]).
+    /// `slip_imminent` is raised once the forecast time to slip is at most this, and stays up
+    /// while it is at most twice this (s, > 0 and at most [`MAX_HORIZON_S`]).
     pub horizon_s: f32,
     /// The forecast raises `slip_imminent` only once the filtered `u` is at least this (0 to 1):
     /// a fast rise that starts far from the limit is not yet a warning.
@@ -103,7 +103,8 @@ const RAISED: u8 = 2;
 pub struct Outlook {
     /// Time until `u` reaches 1 at its current trend (s), `None` when it is not rising.
     pub time_to_slip: Option<f32>,
-    /// The forecast is inside the horizon (and the filtered `u` at least `min_utilization`).
+    /// The forecast is inside the horizon, or inside twice the horizon while the monitor's flag
+    /// is up (and the filtered `u` at least `min_utilization`).
     pub slip_imminent: bool,
 }
 
@@ -244,6 +245,28 @@ mod tests {
             assert!(o.slip_imminent);
             assert!((o.time_to_slip.unwrap() - 0.04).abs() < 2e-4);
         }
+    }
+
+    #[test]
+    fn a_raised_flag_stays_up_within_twice_the_horizon() {
+        // u = 0.2 + 4 t reaches 1 at 0.2 s; horizon 40 ms. At 140 ms the forecast is 60 ms:
+        // beyond the horizon, within twice it.
+        let ramp = |t: f64| 0.2 + 4.0 * t;
+        let (mut up, mut down) = (forecast(0.01, 0.04), forecast(0.01, 0.04));
+        for f in [&mut up, &mut down] {
+            run(f, (0..140_000).step_by(1000), ramp);
+        }
+        assert!(up.record(true));
+        assert!(!down.record(false));
+        let (a, b) = (up.update(ramp(0.14) as f32, 1000), down.update(ramp(0.14) as f32, 1000));
+        assert_eq!(a.time_to_slip, b.time_to_slip);
+        assert!((a.time_to_slip.unwrap() - 0.06).abs() < 2e-4, "{a:?}");
+        assert!(a.slip_imminent && !b.slip_imminent, "{a:?} {b:?}");
+        // At 100 ms (beyond twice the horizon) a raised flag falls too.
+        let mut f = forecast(0.01, 0.04);
+        run(&mut f, (0..100_000).step_by(1000), ramp);
+        f.record(true);
+        assert!(!f.update(ramp(0.1) as f32, 1000).slip_imminent);
     }
 
     #[test]

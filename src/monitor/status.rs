@@ -119,9 +119,9 @@ pub struct Status {
     /// Time until `u` reaches 1 at its current trend (s; 0 once there), from the level-and-trend
     /// filter of `monitor::forecast`; `None` when `u` is not rising or the sample was not judged.
     pub time_to_slip: Option<f32>,
-    /// `time_to_slip` is within the configured horizon (with the filtered `u` at least
-    /// `ForecastSettings::min_utilization`), or the slip level is raised (`SlipRisk`,
-    /// `Slipping`); `false` for a sample that was not judged.
+    /// `time_to_slip` is within the configured horizon, or within twice it while the flag is
+    /// already up (with the filtered `u` at least `ForecastSettings::min_utilization`), or the
+    /// slip level is raised (`SlipRisk`, `Slipping`); `false` for a sample that was not judged.
     pub slip_imminent: bool,
 }
 
