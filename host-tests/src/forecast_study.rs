@@ -134,7 +134,8 @@ impl FlagRuns {
         let expired = self.pending.iter().filter(|p| t > p.0).count();
         self.false_rises += expired;
         self.pending.retain(|p| t <= p.0);
-        self.late.retain(|&k| onsets.get(k).is_some_and(|o| t - o.t_s <= LATE_WINDOW_S));
+        self.late
+            .retain(|&k| onsets.get(k).is_some_and(|o| t - o.t_s <= LATE_WINDOW_S));
     }
 
     /// A new onset at `t` (this sample): its lead if the flag is up, else it waits for a rise.
@@ -706,7 +707,7 @@ mod tests {
         let slip: Vec<bool> = stream.iter().map(|s| s.2 == ExactState::Slipping).collect();
         let imminent: Vec<bool> = stream.iter().map(|s| s.1.slip_imminent).collect();
         let risk: Vec<bool> = stream.iter().map(|s| at_slip_risk(&s.1)).collect();
-    
+
         let mut onset_idx = Vec::new();
         let mut last_slip: Option<f64> = None;
         for i in 0..stream.len() {

@@ -60,7 +60,10 @@ fn fast_ramps_are_warned_twice_as_early_and_never_later() {
     );
     assert!(onsets >= cases.len(), "every slip ramp slips: {onsets}");
     assert_eq!(later, 0);
-    assert!(mi >= 2.0 * mr, "median lead {mi} s against SlipRisk's {mr} s");
+    assert!(
+        mi >= 2.0 * mr,
+        "median lead {mi} s against SlipRisk's {mr} s"
+    );
 }
 
 #[test]
@@ -120,7 +123,11 @@ fn the_replay_reports_each_stances_forecast() {
                 c.arg("--json");
             }
             let out = c.output().unwrap();
-            assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
             String::from_utf8(out.stdout).unwrap()
         };
         let v: serde_json::Value = serde_json::from_str(&run(true)).unwrap();
@@ -148,7 +155,9 @@ fn the_replay_reports_each_stances_forecast() {
         assert_eq!(slipped, s.slip_expected(), "{}", s.name());
         let text = run(false);
         assert_eq!(
-            text.lines().filter(|l| l.trim_start().starts_with("slip_imminent:")).count(),
+            text.lines()
+                .filter(|l| l.trim_start().starts_with("slip_imminent:"))
+                .count(),
             stances.len(),
             "{}: {text}",
             s.name()

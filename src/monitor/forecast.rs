@@ -154,8 +154,8 @@ impl Forecast {
         self.level = level;
         self.trend = trend;
         // For finite input the state stays finite (the filter is stable); NaN is excluded all
-        // the same (a NaN trend fails the test).
-        if !(trend > 0.0) {
+        // the same (one unordered compare after optimisation).
+        if trend.is_nan() || trend <= 0.0 {
             return Outlook::default();
         }
         let to_go = 1.0 - level;
@@ -258,7 +258,10 @@ mod tests {
         }
         assert!(up.record(true));
         assert!(!down.record(false));
-        let (a, b) = (up.update(ramp(0.14) as f32, 1000), down.update(ramp(0.14) as f32, 1000));
+        let (a, b) = (
+            up.update(ramp(0.14) as f32, 1000),
+            down.update(ramp(0.14) as f32, 1000),
+        );
         assert_eq!(a.time_to_slip, b.time_to_slip);
         assert!((a.time_to_slip.unwrap() - 0.06).abs() < 2e-4, "{a:?}");
         assert!(a.slip_imminent && !b.slip_imminent, "{a:?} {b:?}");

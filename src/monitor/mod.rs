@@ -112,7 +112,9 @@ impl<L: SlipLimit, const Q: usize, const V: usize> Monitor<L, Q, V> {
             inv_mu: 1.0 / config.mu,
             fz_pull_limit: -config.contact.fz_pull,
             contact_keys: [
-                Threshold::new(config.contact.fz_enter).key().saturating_add(1),
+                Threshold::new(config.contact.fz_enter)
+                    .key()
+                    .saturating_add(1),
                 Threshold::new(config.contact.fz_leave).key(),
             ],
             tip_keys: {

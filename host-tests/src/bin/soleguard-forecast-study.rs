@@ -268,9 +268,7 @@ fn evaluate(
 
 /// 0 for 0.5 % noise, 1 for 2 %, else none (the groups the targets name).
 fn noise_group(noise: f64) -> Option<usize> {
-    [0.005, 0.020]
-        .iter()
-        .position(|n| (noise - n).abs() < 1e-9)
+    [0.005, 0.020].iter().position(|n| (noise - n).abs() < 1e-9)
 }
 
 /// Median lead against the ramp's time from `u = 0.3` to slip, default settings and SlipRisk.
