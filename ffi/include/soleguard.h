@@ -667,8 +667,9 @@ typedef struct SoleguardStatus {
    */
   uint8_t coupled;
   /**
-   * 1 when the forecast time to slip is within the horizon or the slip level is raised
-   * (`SLIP_RISK`, `SLIPPING`); 0 otherwise and for a sample that was not judged.
+   * 1 when the forecast time to slip is within the horizon (within twice it while the flag is
+   * up) or the slip level is raised (`SLIP_RISK`, `SLIPPING`); 0 otherwise and for a sample
+   * that was not judged.
    */
   uint8_t slip_imminent;
   /**

@@ -592,8 +592,9 @@ pub struct SoleguardStatus {
     /// 1 when `utilization` came from the friction-limit table; 0 when it is the translational
     /// utilization (ZMP on or beyond the edge, or outside the table's range).
     pub coupled: u8,
-    /// 1 when the forecast time to slip is within the horizon or the slip level is raised
-    /// (`SLIP_RISK`, `SLIPPING`); 0 otherwise and for a sample that was not judged.
+    /// 1 when the forecast time to slip is within the horizon (within twice it while the flag is
+    /// up) or the slip level is raised (`SLIP_RISK`, `SLIPPING`); 0 otherwise and for a sample
+    /// that was not judged.
     pub slip_imminent: u8,
     /// Time until `u` reaches 1 at its current trend (s, 0 once there);
     /// `SOLEGUARD_NO_FORECAST` (-1) when `u` is not rising or the sample was not judged.
