@@ -41,45 +41,9 @@ while read -r shape trace index instructions; do
   python3 - "$tmp" "$elf" "$shape" "$trace" "$index" "$instructions" <<'PY'
 import collections, re, subprocess, sys
 tmp, elf, shape, trace, index, measured = sys.argv[1:]
-# Disassembly: address -> (mnemonic, operands); function symbol ranges.
-insns, funcs, cur = {}, [], None
-for line in open(f"{tmp}/dis.txt"):
-    if m := re.match(r"^([0-9a-f]{8}) <(.*)>:$", line):
-        funcs.append((int(m.group(1), 16), m.group(2)))
-    elif m := re.match(r"^\s*([0-9a-f]+):\t(\S+)\s*(.*)$", line):
-        insns[int(m.group(1), 16)] = (m.group(2), m.group(3))
-marker = [a for a, n in funcs if n.endswith("probe_marker")]
-if len(marker) != 1:
-    sys.exit(f"cycles.sh: expected one probe_marker symbol, found {len(marker)}")
-funcs.sort()
-mstart = marker[0]
-mend = next(a for a, _ in funcs if a > mstart)
-# Translation blocks (pc -> instruction addresses) and the executed sequence.
-blocks, seq, cur = {}, [], None
-addr = re.compile(r"^0x([0-9a-f]{8}):")
-for line in open(f"{tmp}/qemu.log"):
-    if line.startswith("IN:"):
-        cur = []
-    elif (m := addr.match(line)) and cur is not None:
-        cur.append(int(m.group(1), 16))
-    elif line.startswith("Trace"):
-        if cur:
-            blocks[cur[0]], cur = cur, None
-        seq.append(int(line.split("[")[1].split("/")[1], 16))
-inside = [i for i, pc in enumerate(seq) if mstart <= pc < mend]
-# The two marker calls: the last two runs of consecutive marker blocks.
-runs = []
-for i in inside:
-    if runs and runs[-1][1] == i - 1:
-        runs[-1][1] = i
-    else:
-        runs.append([i, i])
-if len(runs) < 2:
-    sys.exit("cycles.sh: the probe markers were not executed")
-window = seq[runs[-2][1] + 1 : runs[-1][0]]
-executed = [a for pc in window for a in blocks.get(pc, [])]
-if not executed:
-    sys.exit("cycles.sh: no instructions between the probe markers")
+sys.path.insert(0, ".")  # the board folder: cycles.sh runs from it
+from probelog import inline_chains, read
+insns, funcs, blocks, window, executed = read("cycles.sh", f"{tmp}/dis.txt", f"{tmp}/qemu.log")
 count = collections.Counter()
 def regs(ops):
     """Registers in a register list `{r4, r5-r7}` (1 for a single-register access)."""
@@ -139,17 +103,7 @@ if ut:
           f"{body.count('vdiv')} vdiv.f32 and {body.count('vsqrt')} vsqrt.f32 in it; "
           f"this sample executed {len(set(a for a in executed if ut[0] <= a < end))} of them")
 # The functions the path went through (inline frames included), instructions per function.
-out = subprocess.run(["arm-none-eabi-addr2line", "-a", "-i", "-f", "-C", "-e", elf],
-                     input="\n".join(f"0x{a:x}" for a in sorted(set(executed))),
-                     capture_output=True, text=True).stdout.split("\n")
-chains, a, i = {}, None, 0
-while i < len(out):
-    if out[i].startswith("0x"):
-        a = int(out[i], 16); chains[a] = []; i += 1
-    elif a is not None and i + 1 < len(out):
-        chains[a].append(re.sub(r"::h[0-9a-f]{16}$", "", out[i])); i += 2
-    else:
-        i += 1
+chains = inline_chains(elf, executed)
 per = collections.Counter()
 for x in executed:
     for f in dict.fromkeys(chains.get(x, [])):

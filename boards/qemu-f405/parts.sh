@@ -26,50 +26,13 @@ timeout 300 qemu-system-arm -cpu cortex-m4 -machine netduinoplus2 -nographic \
   -semihosting-config "$semi" -icount shift=0 -kernel "$elf" \
   -d in_asm,exec,nochain -D "$tmp/qemu.log" </dev/null >/dev/null \
   || { echo "parts.sh: probe run of $trace sample $index failed" >&2; exit 1; }
-python3 - "$tmp" "$elf" "$trace" "$index" "$extra" <<'PY'
-import collections, re, subprocess, sys
-tmp, elf, trace, index, extra = sys.argv[1:]
-funcs = []
-for line in open(f"{tmp}/dis.txt"):
-    if m := re.match(r"^([0-9a-f]{8}) <(.*)>:$", line):
-        funcs.append((int(m.group(1), 16), m.group(2)))
-funcs.sort()
-marker = [a for a, n in funcs if n.endswith("probe_marker")]
-if len(marker) != 1:
-    sys.exit(f"parts.sh: expected one probe_marker symbol, found {len(marker)}")
-mstart = marker[0]
-mend = next(a for a, _ in funcs if a > mstart)
-blocks, seq, cur = {}, [], None
-addr = re.compile(r"^0x([0-9a-f]{8}):")
-for line in open(f"{tmp}/qemu.log"):
-    if line.startswith("IN:"):
-        cur = []
-    elif (m := addr.match(line)) and cur is not None:
-        cur.append(int(m.group(1), 16))
-    elif line.startswith("Trace"):
-        if cur:
-            blocks[cur[0]], cur = cur, None
-        seq.append(int(line.split("[")[1].split("/")[1], 16))
-runs = []
-for i in (i for i, pc in enumerate(seq) if mstart <= pc < mend):
-    if runs and runs[-1][1] == i - 1:
-        runs[-1][1] = i
-    else:
-        runs.append([i, i])
-if len(runs) < 2:
-    sys.exit("parts.sh: the probe markers were not executed")
-executed = [a for pc in seq[runs[-2][1] + 1 : runs[-1][0]] for a in blocks.get(pc, [])]
-out = subprocess.run(["arm-none-eabi-addr2line", "-a", "-i", "-f", "-C", "-e", elf],
-                     input="\n".join(f"0x{a:x}" for a in sorted(set(executed))),
-                     capture_output=True, text=True).stdout.split("\n")
-chains, a, i = {}, None, 0
-while i < len(out):
-    if out[i].startswith("0x"):
-        a = int(out[i], 16); chains[a] = []; i += 1
-    elif a is not None and i + 1 < len(out):
-        chains[a].append(out[i]); i += 2
-    else:
-        i += 1
+python3 - "$tmp" "$elf" "$trace" "$index" "$extra" "$(dirname "$0")" <<'PY'
+import collections, re, sys
+tmp, elf, trace, index, extra, here = sys.argv[1:]
+sys.path.insert(0, here)
+from probelog import inline_chains, read
+_, _, _, _, executed = read("parts.sh", f"{tmp}/dis.txt", f"{tmp}/qemu.log")
+chains = inline_chains(elf, executed)
 # First match wins, in this order (a tip margin inlined into `measure` is the tip margin).
 parts = [
     ("transform (sensor -> sole)", r"SensorToSole|wrench::rotate|wrench::cross"),

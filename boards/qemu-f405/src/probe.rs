@@ -164,7 +164,7 @@ where
     Some(status)
 }
 
-/// [`probe`] on the monitor-only twin: the table monitor and the [`GivenLimit`] monitor replay
+/// [`probe`] on the monitor-only twin: the table monitor and the `GivenLimit` monitor replay
 /// `trace` up to sample `index` side by side (the second given the first's answers), then the
 /// twin runs `sample` once between the markers.
 fn probe_given<const V: usize>(
