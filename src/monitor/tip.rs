@@ -125,11 +125,19 @@ impl<const V: usize> SoleGeometry<V> {
                 // edge.
                 let mut a = [p[0] - last[0], p[1] - last[1]];
                 let mut m = f32::INFINITY;
-                for (q, il) in v.iter().zip(inv_len) {
+                let mut edge = |q: &[f32; 2], il: f32| {
                     let b = [p[0] - q[0], p[1] - q[1]];
-                    let d = (a[0] * b[1] - a[1] * b[0]) * il;
-                    m = min(m, d);
+                    m = min(m, (a[0] * b[1] - a[1] * b[0]) * il);
                     a = b;
+                };
+                // Two edges a step, then the odd one: a short loop with no remainder to sort.
+                let ((v2, v1), (l2, l1)) = (v.as_chunks::<2>(), inv_len.as_chunks::<2>());
+                for (q, il) in v2.iter().zip(l2) {
+                    edge(&q[0], il[0]);
+                    edge(&q[1], il[1]);
+                }
+                for (q, il) in v1.iter().zip(l1) {
+                    edge(q, *il);
                 }
                 (m, m * inv_inradius)
             }
