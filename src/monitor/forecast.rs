@@ -39,8 +39,8 @@ pub struct ForecastSettings {
     /// Time constant `τ` of the level-and-trend filter (s, [`MIN_TIME_CONSTANT_S`] to
     /// [`MAX_TIME_CONSTANT_S`]): longer is smoother and slower to see a new trend.
     pub time_constant_s: f32,
-    /// `slip_imminent` is raised while the forecast time to slip is at most this (s, > 0 and at
-    /// most [`MAX_HORIZON_S`]).
+    /// `slip_imminent` is raised once the forecast time to slip is at most this, and stays up
+    /// while it is at most twice this (s, > 0 and at most [`MAX_HORIZON_S`]).
     pub horizon_s: f32,
     /// The forecast raises `slip_imminent` only once the filtered `u` is at least this (0 to 1):
     /// a fast rise that starts far from the limit is not yet a warning.
@@ -86,8 +86,8 @@ pub struct Forecast {
     inv_tau_us: f32,
     /// Horizon over time constant, `H/τ`.
     horizon: f32,
-    /// `min_utilization`.
-    min_level: f32,
+    /// `min_utilization` as an ordered integer key (`debounce::key`).
+    min_level: i32,
     /// [`PRIMED`]: a judged sample started the history; [`RAISED`]: the monitor's
     /// `slip_imminent` of the last judged sample.
     flags: u8,
@@ -103,7 +103,8 @@ const RAISED: u8 = 2;
 pub struct Outlook {
     /// Time until `u` reaches 1 at its current trend (s), `None` when it is not rising.
     pub time_to_slip: Option<f32>,
-    /// The forecast is inside the horizon (and the filtered `u` at least `min_utilization`).
+    /// The forecast is inside the horizon, or inside twice the horizon while the monitor's flag
+    /// is up (and the filtered `u` at least `min_utilization`).
     pub slip_imminent: bool,
 }
 
@@ -115,7 +116,7 @@ impl Forecast {
             trend: 0.0,
             inv_tau_us: 1.0e-6 / settings.time_constant_s,
             horizon: settings.horizon_s / settings.time_constant_s,
-            min_level: settings.min_utilization,
+            min_level: super::debounce::key(settings.min_utilization),
             flags: 0,
         }
     }
@@ -152,21 +153,34 @@ impl Forecast {
         let trend = self.trend + x * residual;
         self.level = level;
         self.trend = trend;
-        // For finite input the state stays finite (the filter is stable), so the quotient below
-        // is finite or +inf and the clamp keeps it finite; NaN is excluded all the same.
+        // For finite input the state stays finite (the filter is stable); NaN is excluded all
+        // the same (one unordered compare after optimisation).
         if trend.is_nan() || trend <= 0.0 {
             return Outlook::default();
         }
         let to_go = 1.0 - level;
-        let slip_imminent = to_go <= self.horizon * trend && level >= self.min_level;
-        // `trend · (1/τ)` is the trend per µs.
-        let us = to_go / (trend * self.inv_tau_us);
-        let time_to_slip = if us <= 0.0 {
-            0.0
-        } else if us < MAX_TIME_TO_SLIP_S * 1.0e6 {
-            us * 1.0e-6
+        // Hysteresis: a raised flag stays up while the forecast is within twice the horizon,
+        // so noise on a trend near the horizon does not make one warning several.
+        let horizon = if self.flags & RAISED != 0 {
+            self.horizon + self.horizon
         } else {
-            MAX_TIME_TO_SLIP_S
+            self.horizon
+        };
+        // Both tests evaluated (no branch between them); `L ≥ min_utilization` as one integer
+        // compare (`L` is finite here).
+        let slip_imminent =
+            (to_go <= horizon * trend) & (super::debounce::key(level) >= self.min_level);
+        // `(1 − L)/b` in µs, `trend · (1/τ)` the trend per µs: finite and positive, or +inf
+        // when the trend is tiny, which the clamp keeps finite.
+        let time_to_slip = if to_go > 0.0 {
+            let us = to_go / (trend * self.inv_tau_us);
+            if us < MAX_TIME_TO_SLIP_S * 1.0e6 {
+                us * 1.0e-6
+            } else {
+                MAX_TIME_TO_SLIP_S
+            }
+        } else {
+            0.0
         };
         Outlook {
             time_to_slip: Some(time_to_slip),
@@ -231,6 +245,31 @@ mod tests {
             assert!(o.slip_imminent);
             assert!((o.time_to_slip.unwrap() - 0.04).abs() < 2e-4);
         }
+    }
+
+    #[test]
+    fn a_raised_flag_stays_up_within_twice_the_horizon() {
+        // u = 0.2 + 4 t reaches 1 at 0.2 s; horizon 40 ms. At 140 ms the forecast is 60 ms:
+        // beyond the horizon, within twice it.
+        let ramp = |t: f64| 0.2 + 4.0 * t;
+        let (mut up, mut down) = (forecast(0.01, 0.04), forecast(0.01, 0.04));
+        for f in [&mut up, &mut down] {
+            run(f, (0..140_000).step_by(1000), ramp);
+        }
+        assert!(up.record(true));
+        assert!(!down.record(false));
+        let (a, b) = (
+            up.update(ramp(0.14) as f32, 1000),
+            down.update(ramp(0.14) as f32, 1000),
+        );
+        assert_eq!(a.time_to_slip, b.time_to_slip);
+        assert!((a.time_to_slip.unwrap() - 0.06).abs() < 2e-4, "{a:?}");
+        assert!(a.slip_imminent && !b.slip_imminent, "{a:?} {b:?}");
+        // At 100 ms (beyond twice the horizon) a raised flag falls too.
+        let mut f = forecast(0.01, 0.04);
+        run(&mut f, (0..100_000).step_by(1000), ramp);
+        f.record(true);
+        assert!(!f.update(ramp(0.1) as f32, 1000).slip_imminent);
     }
 
     #[test]

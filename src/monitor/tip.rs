@@ -120,13 +120,24 @@ impl<const V: usize> SoleGeometry<V> {
                 let Some(&last) = v.last() else {
                     return (0.0, 0.0);
                 };
-                let mut prev = last;
+                // With `a = p − v[i−1]` and `b = p − v[i]` the edge is `a − b`, and its cross
+                // product with `a` is `a × b`: one difference per vertex, reused by the next
+                // edge.
+                let mut a = [p[0] - last[0], p[1] - last[1]];
                 let mut m = f32::INFINITY;
-                for (q, il) in v.iter().zip(inv_len) {
-                    let e = [q[0] - prev[0], q[1] - prev[1]];
-                    let d = (e[0] * (p[1] - prev[1]) - e[1] * (p[0] - prev[0])) * il;
-                    m = min(m, d);
-                    prev = *q;
+                let mut edge = |q: &[f32; 2], il: f32| {
+                    let b = [p[0] - q[0], p[1] - q[1]];
+                    m = min(m, (a[0] * b[1] - a[1] * b[0]) * il);
+                    a = b;
+                };
+                // Two edges a step, then the odd one: a short loop with no remainder to sort.
+                let ((v2, v1), (l2, l1)) = (v.as_chunks::<2>(), inv_len.as_chunks::<2>());
+                for (q, il) in v2.iter().zip(l2) {
+                    edge(&q[0], il[0]);
+                    edge(&q[1], il[1]);
+                }
+                for (q, il) in v1.iter().zip(l1) {
+                    edge(q, *il);
                 }
                 (m, m * inv_inradius)
             }
