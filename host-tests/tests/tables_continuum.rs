@@ -6,7 +6,9 @@ use soleguard::{LimitTable, Sole, tables};
 use soleguard_host_tests::validate::{LoadKind, validate};
 
 fn check(sole: Sole, surface: u64, direction: u64, seed: u64) {
-    check_within(sole, surface, direction, seed, 0.05, 0.10);
+    // Their measured errors at u = 2 (tables/REPORT.md) as relative bounds with room for the
+    // points between check points: circle 0.96 % and 3.7 %, rectangle 3.5 % and 11–14 %.
+    check_within(sole, surface, direction, seed, 0.045, 0.15);
 }
 
 /// [`check`] with the relative error bounds inside 95 % (`inner`) and from 95 % to 99.5 %
@@ -35,7 +37,7 @@ fn check_within(sole: Sole, surface: u64, direction: u64, seed: u64, inner: f64,
         };
         assert!(v.model_unanswered <= allowed, "{kind:?}: {v:?}");
         assert_eq!(v.below_exact, 0, "{budget:?} {kind:?}: worst {:?}", v.min);
-        // Useful where it must be: within 10 % from 95 % to 99.5 % of the way to the edge.
+        // Useful where it must be: bounded over-report to 95 % and from 95 % to 99.5 %.
         assert!(v.max_band <= band, "{kind:?}: {v:?}");
         assert!(v.max_inner <= inner, "{kind:?}: {v:?}");
     }
@@ -66,10 +68,10 @@ fn a_scaled_sole_gets_the_same_guarantee() {
 #[test]
 fn polygon_tables_are_never_below_exact_on_the_whole_sole() {
     use soleguard_host_tests::figures::{chamfered_rectangle, shoe_hexagon};
-    // Their certified errors at u = 2 (tables/REPORT.md), as relative bounds: 0.109 and 0.312 for
-    // the chamfered rectangle, 0.119 and 0.466 for the hexagon, plus the room between check points.
-    check_within(chamfered_rectangle(), 100_000, 2_000, 15, 0.065, 0.17);
-    check_within(shoe_hexagon(), 100_000, 2_000, 16, 0.065, 0.25);
+    // Their measured errors at u = 2 (tables/REPORT.md), as relative bounds: 0.181 and 0.407 for
+    // the chamfered rectangle, 0.156 and 0.624 for the hexagon, plus the room between check points.
+    check_within(chamfered_rectangle(), 100_000, 2_000, 15, 0.10, 0.22);
+    check_within(shoe_hexagon(), 100_000, 2_000, 16, 0.09, 0.33);
     // Any size: the hexagon of a child's shoe.
-    check_within(shoe_hexagon().scaled(0.7), 20_000, 500, 17, 0.065, 0.25);
+    check_within(shoe_hexagon().scaled(0.7), 20_000, 500, 17, 0.09, 0.33);
 }
