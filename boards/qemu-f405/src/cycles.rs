@@ -42,20 +42,27 @@ impl Ticks {
         Self { syst }
     }
 
-    /// Ticks since [`Self::start`].
+    /// Ticks since [`Self::start`], monotone. The counter runs `…, 1, 0, RELOAD, …` and the
+    /// wrap interrupt is raised on `1 → 0`, one tick before the reload: a count that has seen
+    /// that wrap but still reads 0 is the last tick of the old period, not a full period on.
     #[inline(never)]
     pub fn now(&self) -> u64 {
         let _ = &self.syst;
         cortex_m::interrupt::free(|_| {
             let wraps = u64::from(WRAPS.load(Ordering::Relaxed));
-            let current = SYST::get_current();
+            let before = SYST::get_current();
             // A wrap that happened inside this critical section is pending, not yet counted:
-            // re-read the counter after it and count the wrap here.
-            if SCB::is_pendst_pending() {
-                let current = SYST::get_current();
-                (wraps + 1) * u64::from(RELOAD + 1) + u64::from(RELOAD - current)
+            // then the counter is read again after it and the wrap counted here.
+            let (wraps, current) = if SCB::is_pendst_pending() {
+                (wraps + 1, SYST::get_current())
             } else {
-                wraps * u64::from(RELOAD + 1) + u64::from(RELOAD - current)
+                (wraps, before)
+            };
+            let period = u64::from(RELOAD + 1);
+            if current == 0 {
+                (wraps * period).saturating_sub(1)
+            } else {
+                wraps * period + u64::from(RELOAD - current)
             }
         })
     }
