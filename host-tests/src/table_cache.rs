@@ -10,20 +10,29 @@
 //! sole with no certifiable table fails at once the second time; delete the file to retry.
 //!
 //! The cache cannot serve a wrong table:
-//! - **A private directory** ([`cache_dir`]): `$SOLEGUARD_CACHE_DIR`, else
-//!   `$XDG_CACHE_HOME/soleguard`, else `~/.cache/soleguard` — never a shared temporary folder.
-//!   It is created `0700`; a directory that is a symlink, not ours, or group/world-writable is
-//!   refused ([`private_dir`]): the table is built in memory and a warning says why.
-//! - **No symlink followed**: a cache file is read only if it is a regular file (not followed:
-//!   `symlink_metadata`), ours and not group/world-writable, and the opened file is that very
-//!   inode. Files are written to a temporary name with an unpredictable part, created
-//!   exclusively (`create_new`, mode `0600`: a pre-placed file or symlink there fails the write),
-//!   then renamed over the target (a rename replaces a symlink, never follows it).
-//! - **A spot check on load** ([`SPOT_LOADS`] seeded random loads against the exact model,
-//!   [`soleguard_gen::validate`]): a table that decodes but is not the certified one
-//!   (its scale or values changed and the checksum recomputed, or another family's table) has
-//!   loads below exact and is rebuilt, with a note saying so. The checksum only catches
-//!   truncation.
+//! - **A private directory** ([`cache_dir`]): an absolute `$SOLEGUARD_CACHE_DIR` (a relative one
+//!   is refused), else `$XDG_CACHE_HOME/soleguard`, else `~/.cache/soleguard` (both only if
+//!   absolute) — never a shared temporary folder. It is opened component by component from `/`
+//!   without following a symlink ([`private_dir`]); every parent must be ours or root's and not
+//!   group/world-writable (sticky `1777` folders included), the directory itself ours, not
+//!   group/world-writable, created `0700` if missing. Otherwise the table is built in memory
+//!   and a note says why (nothing claims it was cached).
+//! - **One handle, no path resolved twice** ([`CacheDir`]): reads and writes go through the
+//!   handle on the directory that was checked (`openat`, `renameat`), so swapping the directory
+//!   for a symlink during a build writes nowhere else (and a note says the path moved). A cache
+//!   file is read only if it is a regular file (`O_NOFOLLOW`: a symlink is not followed), ours,
+//!   not group/world-writable and at most [`MAX_CACHE_BYTES`] (checked on the opened file before
+//!   a byte is read). Files are written to a temporary name with an unpredictable part, created
+//!   exclusively (mode `0600`: a pre-placed file or symlink there fails the write), then renamed
+//!   over the target (a rename replaces a symlink, never follows it).
+//! - **A hash bound to the key**: the file holds its key (the name, with the generator version)
+//!   and a hash of the key and body; damage, truncation or a file of another generator fails it.
+//! - **Checked on load**: the family and a spot check of [`SPOT_LOADS`] seeded random loads
+//!   against the exact model ([`spot_check`]), then [`check_node_premises`] (today a rebuild
+//!   compared bit for bit; the node check once issue 27's tables store rounded-up node values): a
+//!   table that decodes but is not the certified one (its scale or values changed and the hash
+//!   recomputed, or another family's table) is rebuilt, with a note saying so. The user's own
+//!   directory is no reason to trust a file.
 
 use crate::table_build::{OwnedTable, TableError, build_for, shape_of};
 use soleguard::Sole;
@@ -35,7 +44,7 @@ use soleguard_gen::surface::ExactSurface;
 use soleguard_gen::validate::{Report, validate};
 use std::ffi::OsString;
 use std::io::{Read, Write};
-use std::os::unix::fs::{DirBuilderExt, MetadataExt, OpenOptionsExt};
+use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -114,19 +123,26 @@ pub fn cache_file_name(sole: Sole, budget: &Budget) -> String {
     }
 }
 
-/// The cache directory (see the module docs) from the process environment; empty when no
-/// private place is known (no `$SOLEGUARD_CACHE_DIR`, `$XDG_CACHE_HOME` or `$HOME`), and then
-/// [`table_for`] builds in memory and says why.
-pub fn cache_dir() -> PathBuf {
-    cache_dir_from(|name| std::env::var_os(name)).unwrap_or_default()
+/// The cache directory (see the module docs) from the process environment, or why there is
+/// none (no absolute `$SOLEGUARD_CACHE_DIR`, `$XDG_CACHE_HOME` or `$HOME`): then [`table_for`]
+/// builds in memory and says why.
+pub fn cache_dir() -> Result<PathBuf, String> {
+    cache_dir_from(|name| std::env::var_os(name))
 }
 
 /// [`cache_dir`] with the environment read by `var`: `$SOLEGUARD_CACHE_DIR`, else
 /// `$XDG_CACHE_HOME/soleguard`, else `$HOME/.cache/soleguard` (the XDG and home paths only if
-/// absolute, as the XDG base directory specification asks).
+/// absolute, as the XDG base directory specification asks). A relative `$SOLEGUARD_CACHE_DIR`
+/// is refused (it would resolve from wherever the tool is started).
 pub fn cache_dir_from(var: impl Fn(&str) -> Option<OsString>) -> Result<PathBuf, String> {
     let set = |name: &str| var(name).filter(|v| !v.is_empty()).map(PathBuf::from);
     if let Some(d) = set("SOLEGUARD_CACHE_DIR") {
+        if !d.is_absolute() {
+            return Err(format!(
+                "SOLEGUARD_CACHE_DIR `{}` is a relative path: give an absolute one",
+                soleguard_logs::excerpt::excerpt(&d.to_string_lossy())
+            ));
+        }
         return Ok(d);
     }
     if let Some(d) = set("XDG_CACHE_HOME").filter(|d| d.is_absolute()) {
@@ -138,51 +154,221 @@ pub fn cache_dir_from(var: impl Fn(&str) -> Option<OsString>) -> Result<PathBuf,
     Err("no private cache directory: set SOLEGUARD_CACHE_DIR, XDG_CACHE_HOME or HOME".into())
 }
 
-/// This process's effective user id (Linux: `/proc/self/status`); `None` where it cannot be
-/// read, and then nothing is cached.
-pub fn effective_uid() -> Option<u32> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("Uid:"))?;
-    line.split_whitespace().nth(2)?.parse().ok()
+/// This process's effective user id.
+pub fn effective_uid() -> u32 {
+    rustix::process::geteuid().as_raw()
 }
 
-/// Creates `dir` (mode `0700`, parents as the umask says) if it is missing and checks that it
-/// is private: a real directory (not a symlink), owned by `uid`, not group- or world-writable.
-/// `Err` says which check failed; the cache is then not used.
-pub fn private_dir(dir: &Path, uid: u32) -> Result<(), String> {
-    if dir.as_os_str().is_empty() {
-        return cache_dir_from(|_| None).map(|_| ());
-    }
-    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
-    }
-    match std::fs::DirBuilder::new().mode(0o700).create(dir) {
-        Ok(()) => {}
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-        Err(e) => return Err(format!("{}: {e}", dir.display())),
-    }
-    let m = std::fs::symlink_metadata(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    if m.file_type().is_symlink() {
-        return Err(format!("{} is a symlink", dir.display()));
-    }
-    if !m.is_dir() {
-        return Err(format!("{} is not a directory", dir.display()));
-    }
-    if m.uid() != uid {
+/// The most bytes a cache file may have: far more than any table (the shipped polygon tables
+/// with their rim parts are below 1 MB). A larger file is refused before it is read.
+pub const MAX_CACHE_BYTES: u64 = 64 << 20;
+
+/// A private cache directory, opened: every read and write goes through this handle on the
+/// directory that was checked, so no path is resolved again between the check and the write
+/// (swapping the directory for a symlink during a build changes nothing).
+#[derive(Debug)]
+pub struct CacheDir {
+    fd: rustix::fd::OwnedFd,
+    path: PathBuf,
+    uid: u32,
+}
+
+/// `true` for a mode others may write: group or world write permission.
+fn shared_mode(mode: u32) -> bool {
+    mode & 0o022 != 0
+}
+
+/// Opens (creating missing parts, mode `0700`) the absolute directory `dir` component by
+/// component from `/`, each opened relative to its parent's handle without following a
+/// symlink, and checks each: every parent owned by `uid` or root and not group- or
+/// world-writable (a sticky `1777` folder such as `/tmp` included), the directory itself a real
+/// directory owned by `uid`, not group- or world-writable. `Err` says which check failed; the
+/// cache is then not used.
+pub fn private_dir(dir: &Path, uid: u32) -> Result<CacheDir, String> {
+    use rustix::fs::{Mode, OFlags};
+    use std::path::Component;
+    if !dir.is_absolute() {
         return Err(format!(
-            "{} belongs to user {}, not to us ({uid})",
-            dir.display(),
-            m.uid()
+            "{} is a relative path",
+            soleguard_logs::excerpt::excerpt(&dir.to_string_lossy())
         ));
     }
-    if m.mode() & 0o022 != 0 {
-        return Err(format!(
-            "{} is group- or world-writable (mode {:o})",
-            dir.display(),
-            m.mode() & 0o7777
-        ));
+    let flags = OFlags::RDONLY | OFlags::DIRECTORY | OFlags::NOFOLLOW | OFlags::CLOEXEC;
+    let at = |p: &Path, e: rustix::io::Errno| format!("{}: {}", p.display(), std::io::Error::from(e));
+    let mut fd = rustix::fs::open("/", flags, Mode::empty()).map_err(|e| at(Path::new("/"), e))?;
+    let mut here = PathBuf::from("/");
+    let parts: Vec<Component> = dir.components().collect();
+    for (k, c) in parts.iter().enumerate() {
+        let name = match c {
+            Component::RootDir => continue,
+            Component::Normal(n) => *n,
+            _ => {
+                return Err(format!(
+                    "{} has a `..` or `.` component: give a plain absolute path",
+                    dir.display()
+                ));
+            }
+        };
+        here.push(name);
+        let last = k + 1 == parts.len();
+        let next = match rustix::fs::openat(&fd, name, flags, Mode::empty()) {
+            Err(rustix::io::Errno::NOENT) => {
+                match rustix::fs::mkdirat(&fd, name, Mode::from_raw_mode(0o700)) {
+                    Ok(()) | Err(rustix::io::Errno::EXIST) => {}
+                    Err(e) => return Err(at(&here, e)),
+                }
+                rustix::fs::openat(&fd, name, flags, Mode::empty())
+            }
+            r => r,
+        };
+        let next = match next {
+            Ok(f) => f,
+            Err(rustix::io::Errno::LOOP) => {
+                return Err(format!("{} is a symlink (not followed)", here.display()));
+            }
+            Err(rustix::io::Errno::NOTDIR) => {
+                let link = rustix::fs::statat(&fd, name, rustix::fs::AtFlags::SYMLINK_NOFOLLOW)
+                    .is_ok_and(|st| {
+                        rustix::fs::FileType::from_raw_mode(st.st_mode)
+                            == rustix::fs::FileType::Symlink
+                    });
+                return Err(if link {
+                    format!("{} is a symlink (not followed)", here.display())
+                } else {
+                    format!("{} is not a directory", here.display())
+                });
+            }
+            Err(e) => return Err(at(&here, e)),
+        };
+        let st = rustix::fs::fstat(&next).map_err(|e| at(&here, e))?;
+        let mode = st.st_mode as u32;
+        let owner = st.st_uid as u32;
+        if last && owner != uid {
+            return Err(format!(
+                "{} belongs to user {owner}, not to us ({uid})",
+                here.display()
+            ));
+        }
+        if !last && owner != uid && owner != 0 {
+            return Err(format!(
+                "its parent {} belongs to user {owner}, neither us ({uid}) nor root: that user \
+                 could replace the cache",
+                here.display()
+            ));
+        }
+        if shared_mode(mode) {
+            let what = if last { "" } else { "its parent " };
+            return Err(format!(
+                "{what}{} is group- or world-writable (mode {:o}): others could replace the \
+                 cache",
+                here.display(),
+                mode & 0o7777
+            ));
+        }
+        fd = next;
     }
-    Ok(())
+    Ok(CacheDir {
+        fd,
+        path: dir.to_path_buf(),
+        uid,
+    })
+}
+
+impl CacheDir {
+    /// The directory's path as given.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// `Some(note)` when the path no longer names the directory this handle holds (it was
+    /// moved or swapped for a symlink since it was checked).
+    fn moved(&self) -> Option<String> {
+        let now = std::fs::symlink_metadata(&self.path).ok();
+        let held = rustix::fs::fstat(&self.fd).ok()?;
+        let same = now.is_some_and(|m| {
+            m.is_dir() && m.dev() == held.st_dev as u64 && m.ino() == held.st_ino as u64
+        });
+        (!same).then(|| {
+            format!(
+                "{} no longer names the cache directory that was checked (moved, or replaced \
+                 by a symlink, since): the table was written into the directory checked, not \
+                 where that path leads now",
+                self.path.display()
+            )
+        })
+    }
+
+    /// The bytes of the cache file `name` if it is one we may trust: a regular file (a symlink
+    /// is not followed, a FIFO or device is not read), owned by us, not group- or
+    /// world-writable, at most [`MAX_CACHE_BYTES`] (checked before reading; reading stops there
+    /// too). `Ok(None)` when there is none; `Err` says why one was not read.
+    fn read(&self, name: &str) -> std::io::Result<Option<Vec<u8>>> {
+        use rustix::fs::{FileType, Mode, OFlags};
+        let refuse = |why: String| Err(std::io::Error::other(why));
+        let flags = OFlags::RDONLY | OFlags::NOFOLLOW | OFlags::NONBLOCK | OFlags::CLOEXEC;
+        let fd = match rustix::fs::openat(&self.fd, name, flags, Mode::empty()) {
+            Ok(fd) => fd,
+            Err(rustix::io::Errno::NOENT) => return Ok(None),
+            Err(rustix::io::Errno::LOOP) => {
+                return refuse("not a regular file (a symlink is not followed)".into());
+            }
+            Err(e) => return Err(e.into()),
+        };
+        let st = rustix::fs::fstat(&fd)?;
+        if FileType::from_raw_mode(st.st_mode) != FileType::RegularFile {
+            return refuse("not a regular file (a symlink is not followed)".into());
+        }
+        let (owner, mode) = (st.st_uid as u32, st.st_mode as u32);
+        if owner != self.uid || shared_mode(mode) {
+            return refuse(format!(
+                "owned by user {owner} with mode {:o}: only our own, not group/world-writable \
+                 files are read",
+                mode & 0o7777
+            ));
+        }
+        let size = st.st_size.max(0) as u64;
+        if size > MAX_CACHE_BYTES {
+            return refuse(format!(
+                "{size} bytes, more than any table ({MAX_CACHE_BYTES}): not read"
+            ));
+        }
+        let mut bytes = Vec::with_capacity(size as usize);
+        std::fs::File::from(fd)
+            .take(MAX_CACHE_BYTES + 1)
+            .read_to_end(&mut bytes)?;
+        if bytes.len() as u64 > MAX_CACHE_BYTES {
+            return refuse(format!("grew beyond {MAX_CACHE_BYTES} bytes while read"));
+        }
+        Ok(Some(bytes))
+    }
+
+    /// Writes `bytes` to the new file `tmp` in the directory (created exclusively, mode
+    /// `0600`, never following a symlink: an existing file or symlink there is an error).
+    fn write_new(&self, tmp: &str, bytes: &[u8]) -> std::io::Result<()> {
+        use rustix::fs::{Mode, OFlags};
+        let flags = OFlags::WRONLY | OFlags::CREATE | OFlags::EXCL | OFlags::NOFOLLOW;
+        let fd = rustix::fs::openat(
+            &self.fd,
+            tmp,
+            flags | OFlags::CLOEXEC,
+            Mode::from_raw_mode(0o600),
+        )?;
+        let mut f = std::fs::File::from(fd);
+        f.write_all(bytes)?;
+        f.sync_all()
+    }
+
+    /// Writes `bytes` as `name` whole: to an exclusive temporary file in the directory, then
+    /// renamed over `name` (a rename replaces a symlink there, it does not follow it).
+    fn write_atomic(&self, name: &str, bytes: &[u8]) -> std::io::Result<()> {
+        let tmp = temporary_name(name);
+        self.write_new(&tmp, bytes)?;
+        rustix::fs::renameat(&self.fd, &tmp, &self.fd, name)
+            .map_err(std::io::Error::from)
+            .inspect_err(|_| {
+                let _ = rustix::fs::unlinkat(&self.fd, &tmp, rustix::fs::AtFlags::empty());
+            })
+    }
 }
 
 /// Seeded random loads a table read from the cache must pass before it is used.
@@ -224,6 +410,97 @@ pub fn spot_check(table: &Table, sole: Sole) -> Result<Report, String> {
     }
 }
 
+/// What [`check_node_premises`] found.
+pub enum NodeCheck {
+    /// The table's values are the generator's; how long the check took (s, measured).
+    Passed(f64),
+    /// They are not (or could not be checked): why, and the table built for the check, if one
+    /// was (today's check builds one: it is used instead of the cached one).
+    Failed(String, Option<Result<OwnedTable, TableError>>),
+}
+
+/// Checks a cached table's stored values against what the generator gives at its nodes.
+///
+/// **The place of the node-premise check (issue 27).** Once every stored node value is the
+/// exact model's value at that node rounded up (plus the stated inflation), this function is to
+/// recompute every node's premise with the exact model and refuse a table where any stored
+/// value differs: a complete check (a table scaled by 0.999, or one value changed, fails it) in
+/// a fraction of a build's time. That replaces the body below and the `build` argument.
+///
+/// **TODAY (before issue 27): rebuild and compare.** Today's node values are not guaranteed to
+/// be at or above the exact model at the nodes (the generator centres each cell's error band,
+/// then lifts the nodes by a guard), so there is nothing exact to compare a node with; and no
+/// denser spot check catches a scaled table (measured on `RECT_PAPER`: 3 000, 30 000 and
+/// 300 000 seeded random loads, 0.1 s, 1.2 s and 13 s, pass it scaled by 0.999 and 0.9999, its
+/// tightest loads being rim-bound ones the scale does not touch). So the table is built again
+/// (`build`, deterministic: the same bits on any number of threads) and compared bit for bit
+/// ([`same_table`]): sound, and as slow as a build (45–52 s measured for `rect:0.1x0.045` on the
+/// shared 2-core machine), so until issue 27 a cache hit saves no time; a cached failure still
+/// does.
+pub fn check_node_premises(
+    table: &Table,
+    sole: Sole,
+    build: impl FnOnce() -> Result<OwnedTable, TableError>,
+) -> NodeCheck {
+    let _ = sole;
+    let t0 = Instant::now();
+    match build() {
+        Ok(fresh) => match same_table(table, &fresh.table()) {
+            Ok(()) => NodeCheck::Passed(t0.elapsed().as_secs_f64()),
+            Err(e) => NodeCheck::Failed(
+                format!("it differs from a fresh build: {e}"),
+                Some(Ok(fresh)),
+            ),
+        },
+        Err(e) => NodeCheck::Failed(
+            format!("it could not be checked: the build to compare with failed ({e})"),
+            Some(Err(e)),
+        ),
+    }
+}
+
+/// `Ok` when two tables are the same bit for bit (every part, rim parts included); `Err` names
+/// the first difference.
+pub fn same_table(a: &Table, b: &Table) -> Result<(), String> {
+    fn parts<'t>(t: &Table<'t>) -> Vec<Table<'t>> {
+        std::iter::once(Table { rim: &[], ..*t })
+            .chain(t.rim.iter().copied())
+            .collect()
+    }
+    let (pa, pb) = (parts(a), parts(b));
+    if pa.len() != pb.len() {
+        return Err(format!("{} parts against {}", pa.len(), pb.len()));
+    }
+    for (k, (x, y)) in pa.iter().zip(&pb).enumerate() {
+        let what = if k == 0 {
+            "the main grid".to_string()
+        } else {
+            format!("rim part {k}")
+        };
+        if x.value_scale.to_bits() != y.value_scale.to_bits() {
+            return Err(format!(
+                "{what}: value scale {:e} against {:e} (ratio {})",
+                x.value_scale,
+                y.value_scale,
+                x.value_scale / y.value_scale
+            ));
+        }
+        if let Some(i) = (0..x.values.len().max(y.values.len()))
+            .find(|&i| x.values.get(i) != y.values.get(i))
+        {
+            return Err(format!("{what}: value {i} differs"));
+        }
+        let bits = |v: &[f32]| v.iter().map(|r| r.to_bits()).collect::<Vec<_>>();
+        if bits(x.rotation) != bits(y.rotation) {
+            return Err(format!("{what}: its rotation limits differ"));
+        }
+        if format!("{x:?}") != format!("{y:?}") {
+            return Err(format!("{what}: its grid or outline differs"));
+        }
+    }
+    Ok(())
+}
+
 /// A run-time table, built now or loaded from the cache.
 #[derive(Debug)]
 pub struct CachedTable {
@@ -238,14 +515,15 @@ pub struct CachedTable {
 }
 
 /// The run-time table for `sole` from the cache in `dir`, or built (and cached) when it is not
-/// there or fails its [`spot_check`]; a failed build is cached as its error text and returned as
+/// there or fails [`spot_check`] or [`check_node_premises`]; a failed build is cached as its error text and returned as
 /// `Err` (`from_cache` tells whether the error came from the cache). A directory that is not
 /// private ([`private_dir`]) or any other cache I/O error only costs the cache (the table is
-/// still built, in memory), and is returned in the `String` notes, as is the measured build time.
+/// still built, in memory), and is returned in the `String` notes, as are the measured build
+/// time and where the table was cached.
 pub fn table_for(
     sole: Sole,
     budget: &Budget,
-    dir: &Path,
+    dir: &Result<PathBuf, String>,
 ) -> (Result<CachedTable, (String, bool)>, Vec<String>) {
     table_for_with(sole, budget, dir, || build_for(sole, budget))
 }
@@ -254,48 +532,70 @@ pub fn table_for(
 pub fn table_for_with(
     sole: Sole,
     budget: &Budget,
-    dir: &Path,
+    dir: &Result<PathBuf, String>,
     build: impl FnOnce() -> Result<OwnedTable, TableError>,
 ) -> (Result<CachedTable, (String, bool)>, Vec<String>) {
-    let path = dir.join(cache_file_name(sole, budget));
-    let key = path
-        .file_name()
-        .unwrap_or_default()
-        .to_string_lossy()
-        .into_owned();
+    let name = cache_file_name(sole, budget);
     let mut notes = Vec::new();
-    let private = effective_uid()
-        .ok_or_else(|| "cannot read this process's user id".to_string())
-        .and_then(|uid| private_dir(dir, uid).map(|()| uid));
-    let uid = match private {
-        Ok(uid) => Some(uid),
+    let opened = dir
+        .as_ref()
+        .map_err(Clone::clone)
+        .and_then(|d| private_dir(d, effective_uid()));
+    let cache = match opened {
+        Ok(c) => Some(c),
         Err(e) => {
             notes.push(format!(
-                "not a private cache directory, not used ({e}): the table is built in memory"
+                "not a private cache directory, not used ({e}): the table is built in memory \
+                 and not cached"
             ));
             None
         }
     };
-    if let Some(uid) = uid {
-        match read_private(&path, uid) {
-            Ok(Some(bytes)) => match decode(&bytes, &key) {
+    let path = cache
+        .as_ref()
+        .map_or_else(|| PathBuf::from(&name), |c| c.path().join(&name));
+    let mut build = Some(build);
+    let mut built = None;
+    if let Some(c) = &cache {
+        match c.read(&name) {
+            Ok(Some(bytes)) => match decode(&bytes, &name) {
                 Some(Entry::Built(table, certificate)) => match spot_check(&table, sole) {
-                    Ok(_) => {
-                        return (
-                            Ok(CachedTable {
-                                table,
-                                certificate,
-                                from_cache: true,
-                                path,
-                            }),
-                            notes,
-                        );
-                    }
                     Err(e) => notes.push(format!(
                         "{}: the cached table fails its spot check against the exact model \
                          ({e}): rebuilding",
                         path.display()
                     )),
+                    Ok(_) => {
+                        let rebuild = || match build.take() {
+                            Some(b) => b(),
+                            None => build_for(sole, budget),
+                        };
+                        match check_node_premises(&table, sole, rebuild) {
+                            NodeCheck::Passed(secs) => {
+                                notes.push(format!(
+                                    "{}: the cached table passed its checks ({secs:.1} s, \
+                                     measured)",
+                                    path.display()
+                                ));
+                                return (
+                                    Ok(CachedTable {
+                                        table,
+                                        certificate,
+                                        from_cache: true,
+                                        path,
+                                    }),
+                                    notes,
+                                );
+                            }
+                            NodeCheck::Failed(e, fresh) => {
+                                notes.push(format!(
+                                    "{}: the cached table is not used: {e}",
+                                    path.display()
+                                ));
+                                built = fresh;
+                            }
+                        }
+                    }
                 },
                 Some(Entry::Failed(e)) => {
                     return (
@@ -307,7 +607,8 @@ pub fn table_for_with(
                     );
                 }
                 None => notes.push(format!(
-                    "{}: not a valid cache file (truncated or another version): rebuilding",
+                    "{}: not a valid cache file (damaged, truncated or another version: its \
+                     hash does not match its body and key): rebuilding",
                     path.display()
                 )),
             },
@@ -316,13 +617,23 @@ pub fn table_for_with(
         }
     }
     let t0 = Instant::now();
-    let (bytes, result) = match build() {
+    let built = match (built, build.take()) {
+        (Some(b), _) => b,
+        (None, Some(build)) => build(),
+        (None, None) => build_for(sole, budget),
+    };
+    let (bytes, result) = match built {
         Ok(owned) => {
+            let r = owned.validation.report;
             notes.push(format!(
-                "built and certified in {:.1} s (measured), then passed {} random loads \
-                 against the exact model (build attempt {})",
+                "built and certified in {:.1} s (measured), then passed {} random loads against \
+                 the exact model ({} drawn: {} fell on the sole's edge by f32 rounding, no load \
+                 a table must answer; {} the model could not judge; build attempt {})",
                 t0.elapsed().as_secs_f64(),
-                owned.validation.report.loads,
+                r.loads - r.model_unanswered,
+                soleguard_gen::validate::BUILD_LOADS,
+                soleguard_gen::validate::BUILD_LOADS.saturating_sub(r.loads),
+                r.model_unanswered,
                 owned.validation.attempt + 1
             ));
             let certificate = format!(
@@ -330,7 +641,7 @@ pub fn table_for_with(
                 owned.certificate, owned.rim_certificates, owned.rim_check, owned.validation
             );
             let table = leak_owned(owned);
-            let bytes = encode(&Entry::Built(table, certificate.clone()), &key);
+            let bytes = encode(&Entry::Built(table, certificate.clone()), &name);
             (bytes, Ok((table, certificate)))
         }
         Err(e) => {
@@ -339,13 +650,17 @@ pub fn table_for_with(
                 "the build failed after {:.1} s (measured)",
                 t0.elapsed().as_secs_f64()
             ));
-            (encode(&Entry::Failed(text.clone()), &key), Err(text))
+            (encode(&Entry::Failed(text.clone()), &name), Err(text))
         }
     };
-    if uid.is_some()
-        && let Err(e) = write_atomic(&path, &bytes)
-    {
-        notes.push(format!("{}: {e}: the table is not cached", path.display()));
+    if let Some(c) = &cache {
+        match c.write_atomic(&name, &bytes) {
+            Ok(()) => {
+                notes.push(format!("cached as {}", path.display()));
+                notes.extend(c.moved());
+            }
+            Err(e) => notes.push(format!("{}: {e}: the table is not cached", path.display())),
+        }
     }
     let result = result
         .map(|(table, certificate)| CachedTable {
@@ -358,46 +673,15 @@ pub fn table_for_with(
     (result, notes)
 }
 
-/// The bytes of the cache file `path` if it is one we may trust: a regular file (a symlink is
-/// not followed), owned by `uid`, not group- or world-writable, and the file opened is the one
-/// checked. `Ok(None)` when there is none; `Err` says why one was not read.
-fn read_private(path: &Path, uid: u32) -> std::io::Result<Option<Vec<u8>>> {
-    let refuse = |why: String| Err(std::io::Error::other(why));
-    let m = match std::fs::symlink_metadata(path) {
-        Ok(m) => m,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(e),
-    };
-    if !m.file_type().is_file() {
-        return refuse("not a regular file (a symlink is not followed)".into());
-    }
-    if m.uid() != uid || m.mode() & 0o022 != 0 {
-        return refuse(format!(
-            "owned by user {} with mode {:o}: only our own, not group/world-writable files \
-             are read",
-            m.uid(),
-            m.mode() & 0o7777
-        ));
-    }
-    let mut f = std::fs::File::open(path)?;
-    let opened = f.metadata()?;
-    if opened.dev() != m.dev() || opened.ino() != m.ino() {
-        return refuse("replaced while it was being opened".into());
-    }
-    let mut bytes = Vec::new();
-    f.read_to_end(&mut bytes)?;
-    Ok(Some(bytes))
-}
-
 /// The built table with its data kept for the rest of the run.
 fn leak_owned(owned: crate::table_build::OwnedTable) -> Table<'static> {
     let owned: &'static crate::table_build::OwnedTable = Box::leak(Box::new(owned));
     owned.table()
 }
 
-/// A file name beside `path` that no one can predict: the process id, a call counter, the
+/// A file name beside `name` that no one can predict: the process id, a call counter, the
 /// time and the per-process random keys of the standard library's hasher.
-fn temporary_name(path: &Path) -> PathBuf {
+fn temporary_name(name: &str) -> String {
     use std::hash::{BuildHasher, Hasher};
     static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -408,34 +692,11 @@ fn temporary_name(path: &Path) -> PathBuf {
             .duration_since(std::time::UNIX_EPOCH)
             .map_or(0, |d| d.as_nanos()),
     );
-    let name = path.file_name().unwrap_or_default().to_string_lossy();
-    path.with_file_name(format!(
+    format!(
         ".{name}.{}-{call}-{:016x}.tmp",
         std::process::id(),
         h.finish()
-    ))
-}
-
-/// Writes `bytes` to the new file `tmp` (created exclusively, mode `0600`: an existing file or
-/// symlink there is an error, never followed or overwritten).
-fn write_new(tmp: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut f = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .mode(0o600)
-        .open(tmp)?;
-    f.write_all(bytes)?;
-    f.sync_all()
-}
-
-/// Writes `bytes` to `path` whole: to an exclusive temporary file beside it, then renamed
-/// over it (a rename replaces a symlink at `path`, it does not follow it).
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = temporary_name(path);
-    write_new(&tmp, bytes)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    )
 }
 
 #[allow(clippy::large_enum_variant)] // one at a time, never stored in bulk
@@ -720,27 +981,6 @@ mod tests {
         assert_ne!(hex, cache_file_name(Sole::polygon(&moved).unwrap(), &b));
     }
 
-    /// A cached failure comes back as the error, without a build.
-    #[test]
-    fn a_cached_failure_is_returned() {
-        let dir = std::env::temp_dir().join(format!("soleguard-cache-unit-{}", std::process::id()));
-        let sole = Sole::rectangle(0.1, 0.0123).unwrap();
-        let budget = Budget::default();
-        let name = cache_file_name(sole, &budget);
-        let bytes = encode(&Entry::Failed("Generate(Stalled)".into()), &name);
-        private_dir(&dir, effective_uid().unwrap()).unwrap();
-        write_atomic(&dir.join(&name), &bytes).unwrap();
-        let start = std::time::Instant::now();
-        let (r, notes) = table_for(sole, &budget, &dir);
-        assert!(start.elapsed().as_secs_f64() < 1.0);
-        assert!(notes.is_empty(), "{notes:?}");
-        let (e, cached) = r.unwrap_err();
-        assert!(cached);
-        assert!(e.starts_with("Generate(Stalled) (cached in "), "{e}");
-        assert!(e.contains("delete it to retry"), "{e}");
-        let _ = std::fs::remove_dir_all(&dir);
-    }
-
     #[test]
     fn keys_differ_by_aspect_bits_and_budget() {
         let b = Budget::default();
@@ -758,9 +998,11 @@ mod tests {
         assert!(a.starts_with("rect-3f000000-"), "{a}");
     }
 
-    /// A fresh private directory for one test.
+    /// A fresh private directory for one test, beside the test binary (the system's temporary
+    /// folder is world-writable, so the cache refuses anything under it).
     fn private(test: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!(
+        let exe = std::env::current_exe().unwrap();
+        let dir = exe.parent().unwrap().join(format!(
             "soleguard-cache-{test}-{}-{:x}",
             std::process::id(),
             std::time::SystemTime::now()
@@ -768,8 +1010,32 @@ mod tests {
                 .unwrap()
                 .as_nanos()
         ));
-        private_dir(&dir, effective_uid().unwrap()).unwrap();
+        private_dir(&dir, effective_uid()).unwrap();
         dir
+    }
+
+    /// A cached failure comes back as the error, without a build.
+    #[test]
+    fn a_cached_failure_is_returned() {
+        let dir = private("failure");
+        let sole = Sole::rectangle(0.1, 0.0123).unwrap();
+        let budget = Budget::default();
+        let name = cache_file_name(sole, &budget);
+        let bytes = encode(&Entry::Failed("Generate(Stalled)".into()), &name);
+        let c = private_dir(&dir, effective_uid()).unwrap();
+        c.write_atomic(&name, &bytes).unwrap();
+        let mut builds = 0;
+        let (r, notes) = table_for_with(sole, &budget, &Ok(dir.clone()), || {
+            builds += 1;
+            build_for(sole, &budget)
+        });
+        assert_eq!(builds, 0);
+        assert!(notes.is_empty(), "{notes:?}");
+        let (e, cached) = r.unwrap_err();
+        assert!(cached);
+        assert!(e.starts_with("Generate(Stalled) (cached in "), "{e}");
+        assert!(e.contains("delete it to retry"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     /// The paper's rectangle (its table is the shipped, certified `RECT_PAPER`).
@@ -778,7 +1044,7 @@ mod tests {
     }
 
     /// Plants `table` as the cache entry of the paper's rectangle in `dir` (a valid file: the
-    /// right key, the checksum of its bytes), and returns the path.
+    /// right key, the hash of its bytes), and returns the path.
     fn plant(dir: &Path, table: Table) -> PathBuf {
         let name = cache_file_name(paper(), &Budget::default());
         let path = dir.join(&name);
@@ -792,7 +1058,7 @@ mod tests {
     /// nothing but a cached table can come back `Ok`).
     fn lookup(dir: &Path) -> (Result<CachedTable, (String, bool)>, Vec<String>, usize) {
         let mut builds = 0;
-        let (r, notes) = table_for_with(paper(), &Budget::default(), dir, || {
+        let (r, notes) = table_for_with(paper(), &Budget::default(), &Ok(dir.into()), || {
             builds += 1;
             Err(Box::new(soleguard_gen::validate::Refusal::Build {
                 attempt: 0,
@@ -806,22 +1072,20 @@ mod tests {
         Box::leak(v.into_boxed_slice())
     }
 
+    /// Today's node check builds the table again: a planted table, even the intact one, is not
+    /// used when that build fails (it cannot be checked).
     #[test]
-    fn the_intact_table_is_served_from_the_cache_after_its_spot_check() {
+    fn a_table_that_cannot_be_checked_is_not_used() {
         let dir = private("intact");
         plant(&dir, soleguard::tables::RECT_PAPER);
-        let t0 = Instant::now();
         let (r, notes, builds) = lookup(&dir);
-        let secs = t0.elapsed().as_secs_f64();
-        let c = r.unwrap();
-        assert!(c.from_cache && builds == 0, "{notes:?}");
-        assert_eq!(c.table.values, soleguard::tables::RECT_PAPER.values);
-        println!("load with spot check ({SPOT_LOADS} loads): {secs:.3} s");
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("could not be checked"), "{notes:?}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
-    fn a_halved_value_scale_with_its_checksum_recomputed_is_rebuilt() {
+    fn a_halved_value_scale_with_its_hash_recomputed_is_rebuilt() {
         let dir = private("scale");
         let t = soleguard::tables::RECT_PAPER;
         plant(
@@ -837,10 +1101,37 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    /// The comparison with a fresh build catches a table scaled by a factor just below 1 (the
+    /// spot check does not), one changed value, a changed rim part.
     #[test]
-    fn a_table_scaled_by_0_3_is_rebuilt() {
-        let dir = private("values");
+    fn slightly_changed_tables_differ_from_the_generator_s() {
         let t = soleguard::tables::RECT_PAPER;
+        assert_eq!(same_table(&t, &t), Ok(()));
+        for factor in [0.999f32, 0.9999] {
+            let scaled = Table {
+                value_scale: t.value_scale * factor,
+                ..t
+            };
+            assert!(spot_check(&scaled, paper()).is_ok(), "{factor}");
+            let e = same_table(&scaled, &t).unwrap_err();
+            assert!(e.contains("value scale"), "{e}");
+        }
+        let mut values = t.values.to_vec();
+        values[17] -= 1;
+        let one = Table {
+            values: leak(values),
+            ..t
+        };
+        assert!(same_table(&one, &t).unwrap_err().contains("value 17"));
+        let mut rim = t.rim.to_vec();
+        rim[1].value_scale *= 0.999;
+        let rim = Table {
+            rim: Box::leak(rim.into_boxed_slice()),
+            ..t
+        };
+        assert!(same_table(&rim, &t).unwrap_err().contains("rim part 2"));
+        // A cached table scaled by 0.3 fails the spot check already.
+        let dir = private("values16");
         let scaled = leak(t.values.iter().map(|&v| (v as f32 * 0.3) as u16).collect());
         plant(
             &dir,
@@ -865,6 +1156,28 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    /// A damaged file (one byte flipped), and one far larger than any table, are not used; the
+    /// large one is refused before it is read.
+    #[test]
+    fn damaged_and_oversized_files_are_not_used() {
+        let dir = private("damaged");
+        let path = plant(&dir, soleguard::tables::RECT_PAPER);
+        let mut bytes = std::fs::read(&path).unwrap();
+        let mid = bytes.len() / 2;
+        bytes[mid] ^= 0x10;
+        std::fs::write(&path, &bytes).unwrap();
+        let (r, notes, builds) = lookup(&dir);
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("not a valid cache file"), "{notes:?}");
+        // Sparse: MAX_CACHE_BYTES + 1 bytes without writing them.
+        let big = std::fs::File::create(&path).unwrap();
+        big.set_len(MAX_CACHE_BYTES + 1).unwrap();
+        let (r, notes, builds) = lookup(&dir);
+        assert!(r.is_err() && builds == 1, "{notes:?}");
+        assert!(notes[0].contains("more than any table"), "{notes:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn there_is_no_shared_temporary_fallback() {
         let none = |_: &str| None;
@@ -881,11 +1194,12 @@ mod tests {
             cache_dir_from(env(&[("HOME", "/home/a")])).unwrap(),
             Path::new("/home/a/.cache/soleguard")
         );
-        // A relative XDG_CACHE_HOME is ignored, as the specification asks.
+        // A relative XDG_CACHE_HOME is ignored, as the specification asks; a relative HOME too.
         assert_eq!(
             cache_dir_from(env(&[("HOME", "/home/a"), ("XDG_CACHE_HOME", "rel")])).unwrap(),
             Path::new("/home/a/.cache/soleguard")
         );
+        assert!(cache_dir_from(env(&[("HOME", "rel")])).is_err());
         assert_eq!(
             cache_dir_from(env(&[("HOME", "/h"), ("XDG_CACHE_HOME", "/x")])).unwrap(),
             Path::new("/x/soleguard")
@@ -894,35 +1208,52 @@ mod tests {
             cache_dir_from(env(&[("SOLEGUARD_CACHE_DIR", "/c"), ("HOME", "/h")])).unwrap(),
             Path::new("/c")
         );
-        // No place known: built in memory, said so.
-        let (r, notes, builds) = lookup(Path::new(""));
-        assert!(r.is_err() && builds == 1);
-        assert!(
-            notes[0].contains("not a private cache directory"),
-            "{notes:?}"
+        // A relative SOLEGUARD_CACHE_DIR is refused, not resolved from the current directory.
+        let e = cache_dir_from(env(&[("SOLEGUARD_CACHE_DIR", "cache"), ("HOME", "/h")]));
+        assert!(e.unwrap_err().contains("relative"));
+        // No place known: built in memory, said so, and nothing claims it was cached.
+        let mut builds = 0;
+        let (r, notes) = table_for_with(
+            paper(),
+            &Budget::default(),
+            &Err("no place".into()),
+            || {
+                builds += 1;
+                Err(Box::new(soleguard_gen::validate::Refusal::Build {
+                    attempt: 0,
+                    error: soleguard_gen::builder::BuildError::Buffer,
+                }))
+            },
         );
+        assert!(r.is_err() && builds == 1);
+        assert!(notes[0].contains("not a private cache directory"), "{notes:?}");
+        assert!(!notes.iter().any(|n| n.contains("cached as")), "{notes:?}");
+        assert!(private_dir(Path::new("relative/dir"), effective_uid()).is_err());
     }
 
     #[test]
     fn a_new_directory_is_private() {
         let dir = private("mode").join("inner");
-        private_dir(&dir, effective_uid().unwrap()).unwrap();
+        private_dir(&dir, effective_uid()).unwrap();
         let m = std::fs::symlink_metadata(&dir).unwrap();
         assert_eq!(m.mode() & 0o777, 0o700);
         let _ = std::fs::remove_dir_all(dir.parent().unwrap());
     }
 
     /// A planted table in a shared (world-writable) directory, or one whose owner is not us,
-    /// or a symlinked directory, is never read: the table is built in memory.
+    /// or a symlinked directory, is never read: the table is built in memory. The same for a
+    /// directory whose parent is world-writable (sticky or not) or a symlink.
     #[test]
-    fn a_shared_foreign_or_symlinked_directory_is_refused() {
+    fn a_shared_foreign_or_symlinked_directory_or_parent_is_refused() {
         use std::os::unix::fs::PermissionsExt;
         let dir = private("shared");
         plant(&dir, soleguard::tables::RECT_PAPER);
-        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o1777)).unwrap();
-        let (r, notes, builds) = lookup(&dir);
-        assert!(r.is_err() && builds == 1, "{notes:?}");
-        assert!(notes[0].contains("world-writable"), "{notes:?}");
+        for mode in [0o1777, 0o777, 0o770] {
+            std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(mode)).unwrap();
+            let (r, notes, builds) = lookup(&dir);
+            assert!(r.is_err() && builds == 1, "{notes:?}");
+            assert!(notes[0].contains("world-writable"), "{notes:?}");
+        }
         std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).unwrap();
         // A symlink to the (private, valid) directory: not followed.
         let link = dir.with_extension("link");
@@ -930,9 +1261,19 @@ mod tests {
         let (r, notes, builds) = lookup(&link);
         assert!(r.is_err() && builds == 1, "{notes:?}");
         assert!(notes[0].contains("symlink"), "{notes:?}");
+        // A cache directory below a symlinked parent, or below a world-writable parent.
+        let inner = link.join("inner");
+        let e = private_dir(&inner, effective_uid()).unwrap_err();
+        assert!(e.contains("is a symlink"), "{e}");
+        for mode in [0o1777, 0o777] {
+            std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(mode)).unwrap();
+            let e = private_dir(&dir.join("inner"), effective_uid()).unwrap_err();
+            assert!(e.contains("its parent") && e.contains("world-writable"), "{e}");
+        }
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).unwrap();
         let _ = std::fs::remove_file(&link);
         // Another owner (only root can hand a directory to another user).
-        let uid = effective_uid().unwrap();
+        let uid = effective_uid();
         assert!(
             private_dir(&dir, uid + 1)
                 .unwrap_err()
@@ -951,8 +1292,6 @@ mod tests {
         let (r, notes, builds) = lookup(&dir);
         assert!(r.is_err() && builds == 1, "{notes:?}");
         assert!(notes[0].contains("mode 666"), "{notes:?}");
-        let uid = effective_uid().unwrap();
-        assert!(read_private(&path, uid + 1).is_err());
         let _ = std::fs::remove_dir_all(&dir);
     }
 
@@ -979,19 +1318,52 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    /// The directory is swapped for a symlink to another directory while the table is built:
+    /// the table goes into the directory that was checked (through its handle), never into the
+    /// symlink's target, and a note says the path moved.
+    #[test]
+    fn a_directory_swapped_during_the_build_is_not_written_through() {
+        let dir = private("swap-mid");
+        let elsewhere = dir.with_extension("elsewhere");
+        std::fs::create_dir_all(&elsewhere).unwrap();
+        let moved = dir.with_extension("moved");
+        let name = cache_file_name(paper(), &Budget::default());
+        let (r, notes) = table_for_with(paper(), &Budget::default(), &Ok(dir.clone()), || {
+            std::fs::rename(&dir, &moved).unwrap();
+            std::os::unix::fs::symlink(&elsewhere, &dir).unwrap();
+            Err(Box::new(soleguard_gen::validate::Refusal::Build {
+                attempt: 0,
+                error: soleguard_gen::builder::BuildError::Buffer,
+            }))
+        });
+        assert!(r.is_err());
+        assert!(
+            std::fs::read_dir(&elsewhere).unwrap().next().is_none(),
+            "written through the symlink"
+        );
+        assert!(moved.join(&name).is_file(), "{notes:?}");
+        assert!(
+            notes.iter().any(|n| n.contains("no longer names the cache directory")),
+            "{notes:?}"
+        );
+        let _ = std::fs::remove_file(&dir);
+        let _ = std::fs::remove_dir_all(&moved);
+        let _ = std::fs::remove_dir_all(&elsewhere);
+    }
+
     /// The temporary file is created exclusively: a symlink (or file) pre-placed at its name
     /// makes the write fail, and the file it points to is untouched; its name is not
     /// predictable from one call to the next.
     #[test]
     fn a_symlink_at_the_temporary_name_is_not_followed() {
         let dir = private("tmp");
-        let target = dir.join("t.bin");
-        let (a, b) = (temporary_name(&target), temporary_name(&target));
+        let c = private_dir(&dir, effective_uid()).unwrap();
+        let (a, b) = (temporary_name("t.bin"), temporary_name("t.bin"));
         assert_ne!(a, b);
         let outside = dir.with_extension("victim");
         std::fs::write(&outside, b"keep").unwrap();
-        std::os::unix::fs::symlink(&outside, &a).unwrap();
-        let e = write_new(&a, b"evil").unwrap_err();
+        std::os::unix::fs::symlink(&outside, dir.join(&a)).unwrap();
+        let e = c.write_new(&a, b"evil").unwrap_err();
         assert_eq!(e.kind(), std::io::ErrorKind::AlreadyExists);
         assert_eq!(std::fs::read(&outside).unwrap(), b"keep");
         let _ = std::fs::remove_file(&outside);

@@ -382,11 +382,16 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
     ])
     .unwrap();
     assert!(tables::shipped_for(pentagon).is_none());
-    let dir = std::env::temp_dir().join(format!("soleguard-polygon-rt-{}", std::process::id()));
+    // Not the system's temporary folder: it is world-writable, and the cache refuses it.
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("soleguard-polygon-rt-{}", std::process::id()));
+    let dir = Ok(dir);
     let budget = runtime_budget();
     let (built, notes) = table_for(pentagon, &budget, &dir);
     assert!(
-        notes.len() == 1 && notes[0].starts_with("built and certified in "),
+        notes.len() == 2
+            && notes[0].starts_with("built and certified in ")
+            && notes[1].starts_with("cached as "),
         "{notes:?}"
     );
     let built = built.unwrap();
@@ -410,5 +415,5 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
     let again = again.unwrap();
     assert!(again.from_cache);
     assert_eq!(format!("{:?}", again.table), format!("{:?}", built.table));
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(dir.unwrap());
 }

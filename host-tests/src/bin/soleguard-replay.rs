@@ -8,9 +8,9 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use soleguard_host_tests::mounting_file::{mounting_path, parse_mounting};
 use soleguard_host_tests::replay::{
-    Bag, EventsCsv, Fan, InputFrame, Kind, McapOut, MonitorLimit, Origin, PlotPoints,
+    Bag, DEFAULT_MAX_FAULT_SHARE, EventsCsv, Fan, InputFrame, Kind, McapOut, MonitorLimit, Origin, PlotPoints,
     ReplayOptions, RowSink, RunSpec, SamplesCsv, Source, Summarizer, exit_status, kind_of,
-    parse_axes, parse_sole, scan_and_spill, summary_table, table_for,
+    parse_axes, parse_sole, scan, summary_table, table_for,
 };
 use soleguard_host_tests::trace::Columns;
 use soleguard_logs::mot::SOLE_AXES;
@@ -40,7 +40,9 @@ enum Limit {
     after_help = "Exit status: 0 done; 1 an error (bad input or options, named in the message); \
                   3 the tables' guarantee failed on this recording: on some sample the table \
                   monitor's utilization is below the exact-limit monitor's (a GUARANTEE VIOLATED \
-                  warning says where; --allow-under-exact exits 0 instead)."
+                  warning says where; --allow-under-exact exits 0 instead); 4 more than \
+                  --max-fault-percent (default 1 %) of the loaded samples could not be judged \
+                  (a TOO MANY FAULTS warning counts them by kind; status 3 wins over 4)."
 )]
 struct Args {
     /// The recording: a CSV trace (comma, tab or semicolon; columns by header name, default
@@ -141,6 +143,10 @@ struct Args {
     /// sample (the warning is still printed).
     #[arg(long)]
     allow_under_exact: bool,
+    /// The most loaded samples, in percent, that may be faults (the monitor's Fault(..) or out
+    /// of the exact model's range) before the replay warns loudly and exits with status 4.
+    #[arg(long, default_value_t = 100.0 * DEFAULT_MAX_FAULT_SHARE)]
+    max_fault_percent: f64,
 }
 
 /// The recording as a source the replay reads twice: a CSV trace or one foot of an OpenSim
@@ -394,13 +400,16 @@ fn run(a: Args) -> Result<ExitCode, String> {
     options.validate()?;
     let source = source_of(&a, kind)?;
 
+    if !(a.max_fault_percent.is_finite() && (0.0..=100.0).contains(&a.max_fault_percent)) {
+        return Err(format!(
+            "--max-fault-percent {}: must be a percentage from 0 to 100",
+            a.max_fault_percent
+        ));
+    }
+
+    let start = source.start()?;
     let bar = progress_bar(&a, None);
-    let (stances, spill) = scan_and_spill(&source, &options, &|k| bar.inc(k))?;
-    let bag_note = match &source {
-        Source::Bag(b) => b.note(),
-        _ => None,
-    };
-    let source = Source::Spilled(&spill);
+    let stances = scan(&source, &options, &|k| bar.inc(k))?;
     let samples = bar.position();
     bar.finish_and_clear();
 
@@ -417,7 +426,9 @@ fn run(a: Args) -> Result<ExitCode, String> {
         monitor: Some((monitor, name.to_string())),
         exact,
     };
-    let mut summary = Summarizer::new(&options, &stances, Some(name.to_string()), exact, compared);
+    let mut summary = Summarizer::new(&options, &stances, Some(name.to_string()), exact, compared)
+        .with_max_fault_share(a.max_fault_percent / 100.0)
+        .with_start(start);
     let name_of = |p: &Path| p.display().to_string();
     let mut samples_csv = match &a.samples {
         Some(p) => Some(SamplesCsv::new(create(p)?, &options, &name_of(p))?),
@@ -430,7 +441,11 @@ fn run(a: Args) -> Result<ExitCode, String> {
     let mut mcap_out = match &a.out_mcap {
         Some(p) => {
             let file = std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            Some(McapOut::new(file, &options, &name_of(p))?)
+            let start_ns = start.map_or(0, |s| {
+                s.epoch_ns
+                    .unwrap_or_else(|| (s.t_s * 1e9).round().clamp(0.0, i64::MAX as f64) as i64)
+            });
+            Some(McapOut::new(file, &options, &name_of(p))?.starting_at(start_ns.max(0) as u64))
         }
         None => None,
     };
@@ -466,6 +481,10 @@ fn run(a: Args) -> Result<ExitCode, String> {
         s.finish()?;
     }
 
+    let bag_note = match &source {
+        Source::Bag(b) => b.note(),
+        _ => None,
+    };
     let mut summary = summary.summary();
     summary.warnings.extend(bag_note);
     for w in &summary.warnings {

@@ -5,16 +5,21 @@
 //!
 //! Messages are CDR (either byte order), decoded by [`decode_wrench`]: the two message layouts
 //! are fixed (a time, a string, six doubles), so a short reader of our own does it without a
-//! ROS or DDS dependency. Times: `header.stamp` of a `WrenchStamped`, the receive (log) time
-//! where a stamp is zero or not after the previous sample's time (counted, and warned about);
-//! the receive time for a `Wrench`.
+//! ROS or DDS dependency. Times: `header.stamp` of a `WrenchStamped` ([`Clock`]: a stamp that is
+//! zero, not after the previous sample's time or more than [`MAX_STAMP_LEAD_S`] ahead of its
+//! receive time is replaced, that one stamp only, counted and warned about); the receive time
+//! for a `Wrench`.
+//!
+//! A damaged or foreign bag is an error naming the file and the record: a message on a channel
+//! (MCAP) or topic id (`.db3`) that nothing declares, a storage file `metadata.yaml` names
+//! outside the bag folder (`..`, an absolute path, a symlink out) or that is not a regular file.
 
 use crate::trace::{TraceSample, check_time};
+use soleguard_logs::excerpt::excerpt;
 use std::collections::{BTreeMap, HashMap};
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// The two message types read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -129,9 +134,112 @@ pub struct Bag {
     /// The topic read.
     pub topic: String,
     kind: WrenchType,
-    /// Samples of the last pass timed by their receive time because the header stamp was zero
-    /// or not after the previous sample.
-    pub receive_timed: Arc<AtomicUsize>,
+    /// What the last pass replaced of the header stamps ([`Clock`]).
+    pub stamps: Arc<Mutex<StampCounts>>,
+}
+
+/// How far a header stamp may be ahead of its receive time on the stamps' own clock (s): the
+/// previous sample's time plus the receive-time step since it (for the first message, its
+/// receive time plus the median stamp − receive offset of the first [`LOOK_AHEAD`]
+/// messages). A stamp farther ahead is a glitch and is replaced like a backward one.
+pub const MAX_STAMP_LEAD_S: f64 = 1.0;
+
+/// Messages read ahead at the start of a pass to find the stamps' offset from the receive times.
+const LOOK_AHEAD: usize = 32;
+
+/// The header stamps a pass replaced, by reason.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StampCounts {
+    /// Messages read.
+    pub messages: usize,
+    /// Stamps that were zero.
+    pub zero: usize,
+    /// Stamps not after the previous sample's time (by at least 1 µs).
+    pub backward: usize,
+    /// Stamps more than [`MAX_STAMP_LEAD_S`] ahead of their receive time.
+    pub ahead: usize,
+    /// The first replaced message (1-based).
+    pub first: Option<usize>,
+    /// The first sample's time (ns since the Unix epoch).
+    pub first_ns: Option<i64>,
+}
+
+impl StampCounts {
+    /// Stamps replaced.
+    pub fn replaced(&self) -> usize {
+        self.zero + self.backward + self.ahead
+    }
+}
+
+/// Why a header stamp was not used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Replaced {
+    Zero,
+    Backward,
+    Ahead,
+}
+
+/// The times of a stamped topic: each message keeps its header stamp unless that stamp is zero,
+/// not after the previous sample's time, or more than [`MAX_STAMP_LEAD_S`] ahead of its receive
+/// time; such a stamp alone is replaced, by the previous sample's time plus the last good stamp
+/// step (the receive-time step before there is one), so one bad stamp costs one sample's time
+/// and never the rest of the bag.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Clock {
+    /// The previous sample's time and receive time (s).
+    previous: Option<(f64, f64)>,
+    /// The last step between two kept stamps (s).
+    step: Option<f64>,
+    /// The median `stamp − receive` of the first messages (s).
+    offset: Option<f64>,
+}
+
+/// `t` in whole microseconds, as the replay resolves times.
+fn micros(t: f64) -> f64 {
+    (t * 1e6).round()
+}
+
+impl Clock {
+    /// A clock whose first message is judged against `offset` (`stamp − receive`, s).
+    pub fn new(offset: Option<f64>) -> Self {
+        Clock {
+            offset,
+            ..Clock::default()
+        }
+    }
+
+    /// The time of a message with header stamp `stamp` (`(sec, nanosec)`, `None` for a type
+    /// without a header) received at `received` (s), and why its stamp was replaced.
+    fn time(&mut self, stamp: Option<(i32, u32)>, received: f64) -> (f64, Option<Replaced>) {
+        let Some((sec, nanosec)) = stamp else {
+            self.previous = Some((received, received));
+            return (received, None);
+        };
+        let s = sec as f64 + nanosec as f64 * 1e-9;
+        let predicted = match self.previous {
+            Some((t, r)) => Some(t + (received - r)),
+            None => self.offset.map(|o| received + o),
+        };
+        let why = if (sec, nanosec) == (0, 0) {
+            Some(Replaced::Zero)
+        } else if self.previous.is_some_and(|(t, _)| micros(s) <= micros(t)) {
+            Some(Replaced::Backward)
+        } else if predicted.is_some_and(|p| s - p > MAX_STAMP_LEAD_S) {
+            Some(Replaced::Ahead)
+        } else {
+            None
+        };
+        let t = match (why, self.previous) {
+            (None, previous) => {
+                self.step = previous.map(|(t, _)| s - t).or(self.step);
+                s
+            }
+            (Some(_), Some((t, r))) => t + self.step.unwrap_or(received - r).max(1e-6),
+            (Some(_), None) => received + self.offset.unwrap_or(0.0),
+        };
+        self.previous = Some((t, received));
+        (t, why)
+    }
 }
 
 /// `true` for what [`Bag::open`] reads: a folder with `metadata.yaml`, a `.mcap` or a `.db3`.
@@ -143,16 +251,31 @@ pub fn is_bag(path: &Path) -> bool {
         )
 }
 
+/// The most bytes of a `metadata.yaml` read (rosbag2 writes a few kB).
+const MAX_METADATA_BYTES: u64 = 1 << 20;
+
 /// The storage files a `metadata.yaml` names (`relative_file_paths`, block or flow list) and its
-/// `storage_identifier`.
+/// `storage_identifier`. Each must be a plain name or relative path inside the bag folder (no
+/// `..`, not absolute, no symlink leading out) naming a regular file.
 fn read_metadata(dir: &Path) -> Result<(Vec<PathBuf>, Option<String>), String> {
     let meta = dir.join("metadata.yaml");
-    let text = std::fs::read_to_string(&meta).map_err(|e| format!("{}: {e}", meta.display()))?;
+    let mut bytes = Vec::new();
+    std::fs::File::open(&meta)
+        .and_then(|f| f.take(MAX_METADATA_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| format!("{}: {e}", meta.display()))?;
+    if bytes.len() as u64 > MAX_METADATA_BYTES {
+        return Err(format!(
+            "{}: longer than {MAX_METADATA_BYTES} bytes: not a rosbag2 metadata file",
+            meta.display()
+        ));
+    }
+    let text = String::from_utf8(bytes)
+        .map_err(|_| format!("{}: not UTF-8: not a rosbag2 metadata file", meta.display()))?;
     let unquote = |s: &str| s.trim().trim_matches(|c| c == '"' || c == '\'').to_string();
     let mut files = Vec::new();
     let mut storage = None;
-    let mut lines = text.lines().peekable();
-    while let Some(line) = lines.next() {
+    let mut lines = text.lines().enumerate().peekable();
+    while let Some((n, line)) = lines.next() {
         let t = line.trim();
         if let Some(v) = t.strip_prefix("storage_identifier:") {
             storage = Some(unquote(v));
@@ -160,8 +283,16 @@ fn read_metadata(dir: &Path) -> Result<(Vec<PathBuf>, Option<String>), String> {
             let v = v.trim();
             if let Some(list) = v.strip_prefix('[').and_then(|v| v.strip_suffix(']')) {
                 files.extend(list.split(',').map(unquote).filter(|s| !s.is_empty()));
+            } else if !v.is_empty() {
+                return Err(format!(
+                    "{}: line {}: `relative_file_paths` is `{}`, not a list of the bag's \
+                     storage files",
+                    meta.display(),
+                    n + 1,
+                    excerpt(v)
+                ));
             } else {
-                while let Some(item) = lines.peek().and_then(|l| l.trim().strip_prefix("- ")) {
+                while let Some(item) = lines.peek().and_then(|(_, l)| l.trim().strip_prefix("- ")) {
                     files.push(unquote(item));
                     lines.next();
                 }
@@ -174,21 +305,54 @@ fn read_metadata(dir: &Path) -> Result<(Vec<PathBuf>, Option<String>), String> {
             meta.display()
         ));
     }
+    let canonical_dir =
+        std::fs::canonicalize(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut paths = Vec::new();
     for f in files {
-        let p = dir.join(&f);
-        if !p.is_file() {
+        let shown = excerpt(&f);
+        let rel = Path::new(&f);
+        let plain = rel
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+        if !plain {
             return Err(format!(
-                "{}: names the storage file `{}`, which is not in {}",
+                "{}: names the storage file `{shown}`, which is not a path inside the bag \
+                 folder (absolute, or with `..`): refused",
+                meta.display()
+            ));
+        }
+        let p = dir.join(rel);
+        let real = match std::fs::canonicalize(&p) {
+            Ok(real) => real,
+            Err(_) => {
+                return Err(format!(
+                    "{}: names the storage file `{shown}`, which is not in {}",
+                    meta.display(),
+                    dir.display()
+                ));
+            }
+        };
+        if !real.starts_with(&canonical_dir) {
+            return Err(format!(
+                "{}: names the storage file `{shown}`, a symlink leading out of the bag folder \
+                 {}: refused",
                 meta.display(),
-                soleguard_logs::excerpt::excerpt(&f),
                 dir.display()
+            ));
+        }
+        if !real.is_file() {
+            return Err(format!(
+                "{}: names the storage file `{shown}`, which is not a regular file",
+                meta.display()
             ));
         }
         paths.push(p);
     }
     Ok((paths, storage))
 }
+
+/// At most this many topics are listed in an error.
+const LISTED_TOPICS: usize = 20;
 
 impl Bag {
     /// Opens the bag at `path` (folder, `.mcap` or `.db3`) and chooses `topic`; without it the
@@ -208,7 +372,7 @@ impl Bag {
                 return Err(format!(
                     "{}: storage `{}` is not read (mcap or sqlite3)",
                     path.display(),
-                    soleguard_logs::excerpt::excerpt(other)
+                    excerpt(other)
                 ));
             }
             (None, _) => Storage::Mcap,
@@ -230,10 +394,21 @@ impl Bag {
             if topics.is_empty() {
                 "the bag has no topics".to_string()
             } else {
-                let rows: Vec<String> = topics
+                let mut rows: Vec<String> = topics
                     .values()
-                    .map(|t| format!("  {} ({}, {} messages)", t.name, t.type_name, t.count))
+                    .take(LISTED_TOPICS)
+                    .map(|t| {
+                        format!(
+                            "  {} ({}, {} messages)",
+                            excerpt(&t.name),
+                            excerpt(&t.type_name),
+                            t.count
+                        )
+                    })
                     .collect();
+                if topics.len() > LISTED_TOPICS {
+                    rows.push(format!("  … and {} more", topics.len() - LISTED_TOPICS));
+                }
                 format!("the bag's topics:\n{}", rows.join("\n"))
             }
         };
@@ -242,7 +417,7 @@ impl Bag {
             Some(name) => topics.get(name).ok_or_else(|| {
                 format!(
                     "{at}: no topic `{}`; {}",
-                    soleguard_logs::excerpt::excerpt(name),
+                    excerpt(name),
                     list()
                 )
             })?,
@@ -258,15 +433,15 @@ impl Bag {
             format!(
                 "{at}: topic {} has type {}: the replay reads geometry_msgs/msg/WrenchStamped or \
                  geometry_msgs/msg/Wrench; {}",
-                chosen.name,
-                chosen.type_name,
+                excerpt(&chosen.name),
+                excerpt(&chosen.type_name),
                 list()
             )
         })?;
         if chosen.count == 0 {
             return Err(format!(
                 "{at}: topic {} has no messages (an empty bag)",
-                chosen.name
+                excerpt(&chosen.name)
             ));
         }
         Ok(Bag {
@@ -275,30 +450,29 @@ impl Bag {
             storage,
             topic: chosen.name.clone(),
             kind,
-            receive_timed: Arc::new(AtomicUsize::new(0)),
+            stamps: Arc::new(Mutex::new(StampCounts::default())),
         })
     }
 
-    /// The topic's samples, in order, as one stream over the storage files.
-    pub fn samples(&self) -> Result<super::Samples<'_>, String> {
-        self.receive_timed.store(0, Ordering::Relaxed);
-        let mut files = self.files.iter();
+    /// The topic's raw messages, in order, as one stream over the storage files.
+    fn messages(&self) -> Messages {
+        let mut files = self.files.clone().into_iter();
+        let topic = self.topic.clone();
+        let storage = self.storage;
         let mut current: Option<Messages> = None;
-        let mut previous: Option<(f64, usize)> = None;
-        let mut index = 0usize;
         let mut failed = false;
-        Ok(Box::new(std::iter::from_fn(move || {
+        Box::new(std::iter::from_fn(move || {
             loop {
                 if failed {
                     return None;
                 }
                 if current.is_none() {
                     let f = files.next()?;
-                    let opened = match self.storage {
+                    let opened = match storage {
                         Storage::Mcap => {
-                            McapMessages::open(f, &self.topic).map(|m| Box::new(m) as Messages)
+                            McapMessages::open(&f, &topic).map(|m| Box::new(m) as Messages)
                         }
-                        Storage::Sqlite => sqlite_messages(f, &self.topic),
+                        Storage::Sqlite => sqlite_messages(&f, &topic),
                     };
                     match opened {
                         Ok(m) => current = Some(m),
@@ -308,18 +482,58 @@ impl Bag {
                         }
                     }
                 }
-                let Some(next) = current.as_mut().and_then(Iterator::next) else {
-                    current = None;
-                    continue;
-                };
-                index += 1;
-                let sample = next.and_then(|(log_time, data)| {
-                    self.sample(index, log_time, &data, &mut previous)
-                });
-                failed = sample.is_err();
-                return Some(sample);
+                match current.as_mut().and_then(Iterator::next) {
+                    None => current = None,
+                    Some(m) => {
+                        failed = m.is_err();
+                        return Some(m);
+                    }
+                }
             }
+        }))
+    }
+
+    /// The topic's samples, in order, as one stream over the storage files (times as the bag
+    /// gives them, s; [`Clock`]).
+    pub fn samples(&self) -> Result<super::Samples<'_>, String> {
+        let mut messages = self.messages();
+        // The first messages, read ahead: their median stamp − receive offset judges the first
+        // stamp (a first stamp far ahead is replaced like any other).
+        let ahead: Vec<_> = messages.by_ref().take(LOOK_AHEAD).collect();
+        let mut offsets: Vec<f64> = ahead
+            .iter()
+            .filter_map(|m| {
+                let (log_time, data) = m.as_ref().ok()?;
+                let ((sec, nanosec), _) = match decode_wrench(self.kind, data).ok()? {
+                    (Some(st), v) if st != (0, 0) => (st, v),
+                    _ => return None,
+                };
+                Some(sec as f64 + nanosec as f64 * 1e-9 - *log_time as f64 * 1e-9)
+            })
+            .collect();
+        offsets.sort_by(f64::total_cmp);
+        let mut clock = Clock::new(offsets.get(offsets.len() / 2).copied());
+        *self.lock_stamps() = StampCounts::default();
+        let mut previous: Option<(f64, usize)> = None;
+        let mut index = 0usize;
+        let mut failed = false;
+        let mut messages = ahead.into_iter().chain(messages);
+        Ok(Box::new(std::iter::from_fn(move || {
+            if failed {
+                return None;
+            }
+            let next = messages.next()?;
+            index += 1;
+            let sample = next.and_then(|(log_time, data)| {
+                self.sample(index, log_time, &data, &mut clock, &mut previous)
+            });
+            failed = sample.is_err();
+            Some(sample)
         })))
+    }
+
+    fn lock_stamps(&self) -> std::sync::MutexGuard<'_, StampCounts> {
+        self.stamps.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// Message `index` (1-based) received at `log_time` (ns) as a sample.
@@ -328,25 +542,36 @@ impl Bag {
         index: usize,
         log_time: u64,
         data: &[u8],
+        clock: &mut Clock,
         previous: &mut Option<(f64, usize)>,
     ) -> Result<TraceSample, String> {
         let at = || {
             format!(
                 "{}: topic {}, message {index} (received at {log_time} ns)",
                 self.given.display(),
-                self.topic
+                excerpt(&self.topic)
             )
         };
         let (stamp, v) = decode_wrench(self.kind, data).map_err(|e| format!("{}: {e}", at()))?;
-        let received = log_time as f64 * 1e-9;
-        let mut t = received;
-        if let Some((sec, nanosec)) = stamp {
-            let s = sec as f64 + nanosec as f64 * 1e-9;
-            let usable = (sec, nanosec) != (0, 0) && previous.is_none_or(|(p, _)| s > p);
-            if usable {
-                t = s;
-            } else {
-                self.receive_timed.fetch_add(1, Ordering::Relaxed);
+        let (t, why) = clock.time(stamp, log_time as f64 * 1e-9);
+        {
+            let mut c = self.lock_stamps();
+            c.messages += 1;
+            match why {
+                Some(Replaced::Zero) => c.zero += 1,
+                Some(Replaced::Backward) => c.backward += 1,
+                Some(Replaced::Ahead) => c.ahead += 1,
+                None => {}
+            }
+            if why.is_some() {
+                c.first.get_or_insert(index);
+            }
+            if index == 1 {
+                c.first_ns = Some(match (stamp, why) {
+                    (Some((sec, nanosec)), None) => sec as i64 * 1_000_000_000 + nanosec as i64,
+                    (None, _) => log_time.min(i64::MAX as u64) as i64,
+                    (Some(_), Some(_)) => (t * 1e9).round() as i64,
+                });
             }
         }
         if let Some(x) = v.iter().find(|x| !x.is_finite()) {
@@ -361,14 +586,28 @@ impl Bag {
         })
     }
 
-    /// The warning about receive-timed samples of the last pass, if any.
+    /// The first sample's time of the last pass (ns since the Unix epoch).
+    pub fn first_ns(&self) -> Option<i64> {
+        self.lock_stamps().first_ns
+    }
+
+    /// The warning about replaced header stamps of the last pass, if any.
     pub fn note(&self) -> Option<String> {
-        let n = self.receive_timed.load(Ordering::Relaxed);
+        let c = *self.lock_stamps();
+        let n = c.replaced();
         (n > 0).then(|| {
             format!(
-                "{n} messages on {} had a zero header stamp or one not after the previous \
-                 sample: their receive time was used instead",
-                self.topic
+                "{n} of {} messages on {} had a header stamp that was zero ({}), not after the \
+                 previous sample's time ({}) or more than {MAX_STAMP_LEAD_S} s ahead of its \
+                 receive time ({}), the first message {}: each of these samples was timed by \
+                 the previous sample's time plus the stamp step; the other messages keep their \
+                 stamps",
+                c.messages,
+                excerpt(&self.topic),
+                c.zero,
+                c.backward,
+                c.ahead,
+                c.first.unwrap_or(0)
             )
         })
     }
@@ -378,7 +617,11 @@ impl Bag {
 fn mcap_error(path: &Path, records: usize, e: mcap::McapError) -> String {
     let what = match e {
         mcap::McapError::UnexpectedEof => "truncated: the file ends inside a record".to_string(),
-        e => e.to_string(),
+        // The crate's text for these hides the cause ("I/O error from writing, or reading a
+        // compression stream"): name it.
+        mcap::McapError::Io(e) => format!("a chunk does not decompress ({e})"),
+        mcap::McapError::Parse(e) => format!("a record does not parse ({})", excerpt(&e.to_string())),
+        e => excerpt(&e.to_string()),
     };
     format!(
         "{}: corrupt or truncated MCAP after {records} records: {what}",
@@ -394,6 +637,8 @@ struct McapMessages {
     topic: String,
     schemas: HashMap<u16, String>,
     wanted: HashMap<u16, ()>,
+    /// Every channel id declared so far.
+    declared: std::collections::HashSet<u16>,
     records: usize,
     done: bool,
 }
@@ -427,6 +672,7 @@ impl McapMessages {
             topic: topic.to_string(),
             schemas: HashMap::new(),
             wanted: HashMap::new(),
+            declared: std::collections::HashSet::new(),
             records: 0,
             done: false,
         })
@@ -465,14 +711,18 @@ impl McapMessages {
                 mcap::records::Record::Schema { header, .. } => {
                     self.schemas.insert(header.id, header.name);
                 }
-                mcap::records::Record::Channel(c) if c.topic == self.topic => {
+                mcap::records::Record::Channel(c) if c.topic != self.topic => {
+                    self.declared.insert(c.id);
+                }
+                mcap::records::Record::Channel(c) => {
+                    self.declared.insert(c.id);
                     if c.message_encoding != "cdr" {
                         return Err(format!(
                             "{}: record {}: topic {} is encoded as `{}`: the replay reads CDR",
                             self.path.display(),
                             self.records,
-                            c.topic,
-                            soleguard_logs::excerpt::excerpt(&c.message_encoding)
+                            excerpt(&c.topic),
+                            excerpt(&c.message_encoding)
                         ));
                     }
                     match self
@@ -489,11 +739,11 @@ impl McapMessages {
                                  reads geometry_msgs/msg/WrenchStamped or geometry_msgs/msg/Wrench",
                                 self.path.display(),
                                 self.records,
-                                c.topic,
+                                excerpt(&c.topic),
                                 c.schema_id,
                                 self.schemas
                                     .get(&c.schema_id)
-                                    .map_or("not in the file", String::as_str)
+                                    .map_or("not in the file".to_string(), |s| excerpt(s))
                             ));
                         }
                     }
@@ -503,10 +753,24 @@ impl McapMessages {
                 {
                     return Ok(Some((header.log_time, data.into_owned())));
                 }
+                mcap::records::Record::Message { header, .. }
+                    if !self.declared.contains(&header.channel_id) =>
+                {
+                    return Err(unknown_channel(&self.path, self.records, header.channel_id));
+                }
                 _ => {}
             }
         }
     }
+}
+
+/// The error of a message whose channel id no channel record declared before it.
+fn unknown_channel(path: &Path, record: usize, id: u16) -> String {
+    format!(
+        "{}: record {record}: a message on channel id {id}, which no channel record before it \
+         declares: a damaged or foreign MCAP (its messages cannot be attributed to a topic)",
+        path.display()
+    )
 }
 
 impl Iterator for McapMessages {
@@ -542,6 +806,9 @@ fn mcap_topics(path: &Path) -> Result<Vec<Topic>, String> {
                 channels.insert(c.id, (c.topic, c.schema_id));
             }
             mcap::records::Record::Message { header, .. } => {
+                if !channels.contains_key(&header.channel_id) {
+                    return Err(unknown_channel(path, m.records, header.channel_id));
+                }
                 *counts.entry(header.channel_id).or_insert(0) += 1;
             }
             _ => {}
@@ -588,8 +855,27 @@ fn sqlite_topics(path: &Path) -> Result<Vec<Topic>, String> {
             })
         })
         .map_err(|e| sqlite_error(path, e))?;
-    rows.collect::<Result<Vec<_>, _>>()
-        .map_err(|e| sqlite_error(path, e))
+    let topics = rows
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| sqlite_error(path, e))?;
+    // Rows whose topic id names no topic would be dropped without a word by the join below.
+    let (orphans, first): (i64, Option<i64>) = db
+        .query_row(
+            "SELECT COUNT(*), MIN(id) FROM messages WHERE topic_id IS NULL OR topic_id NOT IN \
+             (SELECT id FROM topics)",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?)),
+        )
+        .map_err(|e| sqlite_error(path, e))?;
+    if orphans > 0 {
+        return Err(format!(
+            "{}: {orphans} rows of `messages` (the first: id {}) have a topic_id that names no \
+             topic of the `topics` table: a damaged bag (their messages cannot be attributed)",
+            path.display(),
+            first.unwrap_or(0)
+        ));
+    }
+    Ok(topics)
 }
 
 /// The messages of one topic of a sqlite3 bag in time order, streamed from a reader thread
@@ -601,14 +887,28 @@ fn sqlite_messages(path: &Path, topic: &str) -> Result<Messages, String> {
     std::thread::spawn(move || {
         let run = || -> Result<(), rusqlite::Error> {
             let mut q = db.prepare(
-                "SELECT m.timestamp, m.data FROM messages m JOIN topics t ON m.topic_id = t.id \
-                 WHERE t.name = ?1 ORDER BY m.timestamp, m.id",
+                "SELECT m.id, m.timestamp, m.data FROM messages m JOIN topics t ON \
+                 m.topic_id = t.id WHERE t.name = ?1 ORDER BY m.timestamp, m.id",
             )?;
             let mut rows = q.query([&topic])?;
             while let Some(r) = rows.next()? {
-                let t: i64 = r.get(0)?;
-                let data: Vec<u8> = r.get(1)?;
-                if tx.send(Ok((t.max(0) as u64, data))).is_err() {
+                let id: Option<i64> = r.get(0).ok();
+                let row = || match id {
+                    Some(id) => format!("row id {id} of `messages`"),
+                    None => "a row of `messages`".to_string(),
+                };
+                let cell = |e: rusqlite::Error| format!("{}: {}: {e}", path.display(), row());
+                let message = match (r.get::<_, i64>(1), r.get::<_, Vec<u8>>(2)) {
+                    (Ok(t), Ok(data)) if t >= 0 => Ok((t as u64, data)),
+                    (Ok(t), Ok(_)) => Err(format!(
+                        "{}: {}: timestamp {t} ns is before 1970 (negative)",
+                        path.display(),
+                        row()
+                    )),
+                    (Err(e), _) | (_, Err(e)) => Err(cell(e)),
+                };
+                let stop = message.is_err();
+                if tx.send(message).is_err() || stop {
                     return Ok(());
                 }
             }

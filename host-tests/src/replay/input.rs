@@ -1,6 +1,7 @@
 //! Where the samples come from: a CSV trace, one foot of an OpenSim storage file, a topic of a
-//! ROS 2 bag, or samples in memory. Every source can be read twice (the stance pass and the run), each time as a stream
-//! in constant memory; errors name the file and the line.
+//! ROS 2 bag, or samples in memory. Every source can be read again and again (the stance pass
+//! and the run each open it: nothing is copied to a temporary file), each time as a stream in
+//! constant memory, times from the first sample; errors name the file and the line.
 
 use crate::trace::{Columns, TraceReader, TraceSample};
 use soleguard_logs::mot::{ExternalLoad, FootLoad, StorageReader};
@@ -24,8 +25,6 @@ pub enum Source<'a> {
     },
     /// One wrench topic of a ROS 2 bag.
     Bag(super::bag::Bag),
-    /// Samples spilled by the first pass ([`Spill`]).
-    Spilled(&'a Spill),
     /// One foot of an OpenSim storage file (`.mot`, `.sto`).
     Storage {
         /// The file.
@@ -33,6 +32,16 @@ pub enum Source<'a> {
         /// The foot's identifiers.
         load: ExternalLoad,
     },
+}
+
+/// When a recording starts: its first sample's time as recorded. Every time the replay reports
+/// is seconds from it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Start {
+    /// The first sample's time as the recording gives it (s; a bag's stamp as a Unix time).
+    pub t_s: f64,
+    /// A bag's first sample time in nanoseconds since the Unix epoch (exact).
+    pub epoch_ns: Option<i64>,
 }
 
 /// The kind of a recording, by its name and first lines.
@@ -135,17 +144,44 @@ impl<'a> Source<'a> {
     /// The file read, if any.
     pub fn path(&self) -> Option<&Path> {
         match self {
-            Source::Memory(_) | Source::Spilled(_) => None,
+            Source::Memory(_) => None,
             Source::Bag(b) => Some(&b.given),
             Source::Csv { path, .. } | Source::Storage { path, .. } => Some(path),
         }
     }
 
-    /// Opens the recording for one pass.
+    /// Opens the recording for one pass; times are seconds from its first sample
+    /// ([`Self::start`] gives that sample's own time).
     pub fn open(&self) -> Result<Samples<'_>, String> {
+        let mut t0 = None;
+        Ok(Box::new(self.open_as_recorded()?.map(move |s| {
+            s.map(|s| TraceSample {
+                t: s.t - *t0.get_or_insert(s.t),
+                ..s
+            })
+        })))
+    }
+
+    /// The first sample's time as the recording gives it, `None` for an empty one (the first
+    /// sample is read for it).
+    pub fn start(&self) -> Result<Option<Start>, String> {
+        let Some(first) = self.open_as_recorded()?.next().transpose()? else {
+            return Ok(None);
+        };
+        let epoch_ns = match self {
+            Source::Bag(b) => b.first_ns(),
+            _ => None,
+        };
+        Ok(Some(Start {
+            t_s: first.t,
+            epoch_ns,
+        }))
+    }
+
+    /// Opens the recording for one pass, times as recorded.
+    fn open_as_recorded(&self) -> Result<Samples<'_>, String> {
         match self {
             Source::Memory(s) => Ok(Box::new(s.iter().map(|s| Ok(*s)))),
-            Source::Spilled(s) => s.open(),
             Source::Bag(b) => b.samples(),
             Source::Csv { path, columns } => {
                 let at = move |e: String| format!("{}: {e}", path.display());
@@ -165,109 +201,5 @@ impl<'a> Source<'a> {
                 })))
             }
         }
-    }
-}
-
-/// Bytes per spilled sample: the time and the six wrench components, `f64` little-endian.
-const SPILL_BYTES: usize = 56;
-
-/// A recording's samples as the first pass read them, kept in a temporary file (created new,
-/// owner-only, removed on drop) so the second pass reads them back without parsing text again.
-#[derive(Debug)]
-pub struct Spill {
-    path: PathBuf,
-    samples: usize,
-}
-
-impl Spill {
-    /// Samples in the file.
-    pub fn samples(&self) -> usize {
-        self.samples
-    }
-
-    fn open(&self) -> Result<Samples<'_>, String> {
-        let name = self.path.display().to_string();
-        let mut file = BufReader::with_capacity(1 << 16, open_file(&self.path)?);
-        let mut left = self.samples;
-        Ok(Box::new(std::iter::from_fn(move || {
-            if left == 0 {
-                return None;
-            }
-            left -= 1;
-            let mut b = [0u8; SPILL_BYTES];
-            if let Err(e) = file.read_exact(&mut b) {
-                left = 0;
-                return Some(Err(format!("{name} (the replay's temporary copy): {e}")));
-            }
-            let x = |k: usize| f64::from_le_bytes(b[8 * k..8 * k + 8].try_into().unwrap_or([0; 8]));
-            Some(Ok(TraceSample {
-                t: x(0),
-                wrench: soleguard::Wrench::new([x(1), x(2), x(3)], [x(4), x(5), x(6)]),
-            }))
-        })))
-    }
-}
-
-impl Drop for Spill {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.path);
-    }
-}
-
-/// Writes samples into a new [`Spill`] in the system's temporary folder.
-pub struct SpillWriter {
-    out: std::io::BufWriter<std::fs::File>,
-    spill: Spill,
-}
-
-impl SpillWriter {
-    /// Creates the file (never an existing one: no symlink is followed).
-    pub fn new() -> Result<Self, String> {
-        let nanos = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.subsec_nanos());
-        let path = std::env::temp_dir().join(format!(
-            "soleguard-replay-{}-{nanos:09}.samples",
-            std::process::id()
-        ));
-        let mut options = std::fs::OpenOptions::new();
-        options.write(true).create_new(true);
-        #[cfg(unix)]
-        std::os::unix::fs::OpenOptionsExt::mode(&mut options, 0o600);
-        let file = options
-            .open(&path)
-            .map_err(|e| format!("{} (a temporary copy of the samples): {e}", path.display()))?;
-        Ok(SpillWriter {
-            out: std::io::BufWriter::with_capacity(1 << 16, file),
-            spill: Spill { path, samples: 0 },
-        })
-    }
-
-    /// Appends one sample.
-    pub fn push(&mut self, s: &TraceSample) -> Result<(), String> {
-        let mut b = [0u8; SPILL_BYTES];
-        let values = [
-            s.t,
-            s.wrench.force[0],
-            s.wrench.force[1],
-            s.wrench.force[2],
-            s.wrench.moment[0],
-            s.wrench.moment[1],
-            s.wrench.moment[2],
-        ];
-        for (k, v) in values.iter().enumerate() {
-            b[8 * k..8 * k + 8].copy_from_slice(&v.to_le_bytes());
-        }
-        std::io::Write::write_all(&mut self.out, &b)
-            .map_err(|e| format!("{}: {e}", self.spill.path.display()))?;
-        self.spill.samples += 1;
-        Ok(())
-    }
-
-    /// The finished spill.
-    pub fn finish(mut self) -> Result<Spill, String> {
-        std::io::Write::flush(&mut self.out)
-            .map_err(|e| format!("{}: {e}", self.spill.path.display()))?;
-        Ok(self.spill)
     }
 }

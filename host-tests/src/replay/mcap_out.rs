@@ -1,7 +1,9 @@
 //! `--out-mcap`: the replay as an MCAP recording Foxglove opens, streamed row by row. JSON
 //! messages on JSON-schema channels ([`TOPICS`]): the wrench as read, the monitor's status, the
-//! exact-limit monitor's (with tables), the exact model's verdict, and the state changes. Log
-//! and publish times are the sample times in nanoseconds (times before 0 s are written as 0).
+//! exact-limit monitor's (with tables), the exact model's verdict, and the state changes; a
+//! channel is declared with its first message, so the file lists only the channels it has
+//! messages on. Log and publish times are the sample times in nanoseconds on the recording's
+//! own clock ([`McapOut::starting_at`]: a bag's epoch time; times before 0 s are written as 0).
 
 use super::ReplayOptions;
 use super::run::{ExactState, Row, RowSink};
@@ -73,7 +75,8 @@ fn schema(k: usize) -> serde_json::Value {
 /// Writes `--out-mcap`.
 pub struct McapOut<'a, W: Write + Seek> {
     writer: mcap::Writer<BufWriter<W>>,
-    channels: [u16; 5],
+    channels: [Option<u16>; 5],
+    start_ns: u64,
     options: &'a ReplayOptions,
     sequence: u32,
     prev_monitor: Option<soleguard::State>,
@@ -85,22 +88,15 @@ impl<'a, W: Write + Seek> McapOut<'a, W> {
     /// Starts the recording in `out` (`name` names it in errors); zstd-compressed chunks.
     pub fn new(out: W, options: &'a ReplayOptions, name: &str) -> Result<Self, String> {
         let err = |e: mcap::McapError| format!("{name}: {e}");
-        let mut writer = mcap::WriteOptions::new()
+        let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
             .create(BufWriter::new(out))
             .map_err(err)?;
-        let mut channels = [0u16; 5];
-        for (k, (topic, title)) in TOPICS.iter().enumerate() {
-            let s = serde_json::to_vec(&schema(k)).map_err(|e| e.to_string())?;
-            let id = writer.add_schema(title, "jsonschema", &s).map_err(err)?;
-            channels[k] = writer
-                .add_channel(id, topic, "json", &BTreeMap::new())
-                .map_err(err)?;
-        }
         Ok(McapOut {
             writer,
-            channels,
+            channels: [None; 5],
+            start_ns: 0,
             options,
             sequence: 0,
             prev_monitor: None,
@@ -109,10 +105,36 @@ impl<'a, W: Write + Seek> McapOut<'a, W> {
         })
     }
 
+    /// Log times from `start_ns` (the first sample's time on the recording's clock, ns).
+    pub fn starting_at(mut self, start_ns: u64) -> Self {
+        self.start_ns = start_ns;
+        self
+    }
+
+    /// The channel of topic `k`, declared (with its schema) on its first message.
+    fn channel(&mut self, k: usize) -> Result<u16, String> {
+        if let Some(id) = self.channels[k] {
+            return Ok(id);
+        }
+        let err = |e: mcap::McapError| format!("{}: {e}", self.name);
+        let (topic, title) = TOPICS[k];
+        let s = serde_json::to_vec(&schema(k)).map_err(|e| e.to_string())?;
+        let schema = self
+            .writer
+            .add_schema(title, "jsonschema", &s)
+            .map_err(err)?;
+        let id = self
+            .writer
+            .add_channel(schema, topic, "json", &BTreeMap::new())
+            .map_err(err)?;
+        self.channels[k] = Some(id);
+        Ok(id)
+    }
+
     fn put(&mut self, k: usize, t_ns: u64, v: &serde_json::Value) -> Result<(), String> {
         let data = serde_json::to_vec(v).map_err(|e| e.to_string())?;
         let header = mcap::records::MessageHeader {
-            channel_id: self.channels[k],
+            channel_id: self.channel(k)?,
             sequence: self.sequence,
             log_time: t_ns,
             publish_time: t_ns,
@@ -155,7 +177,9 @@ fn status_json(stamp: &serde_json::Value, s: &Status) -> serde_json::Value {
 impl<W: Write + Seek> RowSink for McapOut<'_, W> {
     fn row(&mut self, row: &Row) -> Result<(), String> {
         let r = &row.record;
-        let t_ns = (r.t * 1e9).round().max(0.0) as u64;
+        let t_ns = self
+            .start_ns
+            .saturating_add((r.t * 1e9).round().max(0.0) as u64);
         let stamp = json!({"sec": t_ns / 1_000_000_000, "nsec": t_ns % 1_000_000_000});
         let (f, m) = (row.input.force, row.input.moment);
         self.put(

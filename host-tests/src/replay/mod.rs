@@ -2,7 +2,9 @@
 //! with its tables) and summarises what happened: states over time, first slip and tip, peak
 //! utilization, per stance and overall.
 //!
-//! A recording ([`Source`]) is read twice, each time as a stream: once to split it into stances
+//! A recording ([`Source`]) is read twice, each time as a stream from the file itself (no
+//! temporary copy is made, so nothing is left behind however the tool ends): once to split it
+//! into stances
 //! (runs of samples loaded above `fz_min / 2` that reach `fz_min`, [`StanceScanner`]) and place
 //! the sole of each for ground-frame data (a force plate, a treadmill: [`Origin`], with the belt
 //! in [`InputFrame::Ground`]'s `belt_speed`), then to judge every sample ([`run`]), the exact
@@ -32,7 +34,7 @@ mod warnings;
 pub use bag::{Bag, Topic, WrenchType, decode_wrench, is_bag};
 pub use csv_out::{CellWriter, EventsCsv, SAMPLE_COLUMNS, SamplesCsv};
 pub use frame::{InputFrame, Origin, parse_axes, to_ground};
-pub use input::{Kind, Samples, Source, Spill, SpillWriter, kind_of};
+pub use input::{Kind, Samples, Source, Start, kind_of};
 pub use mcap_out::{McapOut, TOPICS};
 pub use plots::{PlotPoints, yaw_limits};
 pub use run::{
@@ -42,7 +44,8 @@ pub use run::{
 };
 pub use stances::{CopSamples, MAX_KEPT, Stance, StanceScanner, TRIM, find_stances};
 pub use summary::{
-    ExactSummary, Figures, JsonSummary, StanceSummary, Summarizer, sample_durations,
+    DEFAULT_MAX_FAULT_SHARE, ExactSummary, Faults, Figures, JsonSummary, StanceSummary,
+    Summarizer, sample_durations,
 };
 pub use text::summary_table;
 
@@ -137,36 +140,19 @@ pub fn scan(
     options: &ReplayOptions,
     progress: &dyn Fn(u64),
 ) -> Result<Vec<Stance>, String> {
-    scan_into(source, options, progress, None)
-}
-
-/// [`scan`], also copying the samples into a [`Spill`] for the second pass (a text recording
-/// is then parsed once).
-pub fn scan_and_spill(
-    source: &Source,
-    options: &ReplayOptions,
-    progress: &dyn Fn(u64),
-) -> Result<(Vec<Stance>, Spill), String> {
-    let mut spill = SpillWriter::new()?;
-    let stances = scan_into(source, options, progress, Some(&mut spill))?;
-    Ok((stances, spill.finish()?))
+    scan_into(source, options, progress)
 }
 
 fn scan_into(
     source: &Source,
     options: &ReplayOptions,
     progress: &dyn Fn(u64),
-    mut spill: Option<&mut SpillWriter>,
 ) -> Result<Vec<Stance>, String> {
     let mut scanner = StanceScanner::new(options.frame, options.fz_min);
-    let mut samples = source.open()?;
     let mut k = 0;
-    for s in samples.by_ref() {
+    for s in source.open()? {
         let s = s?;
         scanner.push(s.t, &options.frame.unplaced(&s.wrench));
-        if let Some(w) = spill.as_mut() {
-            w.push(&s)?;
-        }
         k += 1;
         if k == 4096 {
             progress(k);
@@ -289,11 +275,18 @@ impl Replay {
 /// `u` was below the exact-limit monitor's.
 pub const GUARANTEE_VIOLATED: u8 = 3;
 
+/// The exit status of a run where more than the allowed share of the loaded samples could not
+/// be judged (`--max-fault-percent`, default 1 %).
+pub const TOO_MANY_FAULTS: u8 = 4;
+
 /// The exit status `soleguard-replay` ends a completed run with: [`GUARANTEE_VIOLATED`] when the
-/// guarantee failed and `allow_under_exact` (`--allow-under-exact`) is not given, else 0.
+/// guarantee failed and `allow_under_exact` (`--allow-under-exact`) is not given, else
+/// [`TOO_MANY_FAULTS`] when more than the allowed share of loaded samples are faults, else 0.
 pub fn exit_status(summary: &JsonSummary, allow_under_exact: bool) -> u8 {
     if summary.guarantee_violated() && !allow_under_exact {
         GUARANTEE_VIOLATED
+    } else if summary.too_many_faults() {
+        TOO_MANY_FAULTS
     } else {
         0
     }

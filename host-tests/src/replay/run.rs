@@ -211,11 +211,10 @@ pub fn table_for(
     let budget = runtime_budget();
     let dir = crate::table_cache::cache_dir();
     let name = crate::table_cache::cache_file_name(sole, &budget);
-    if !dir.join(&name).exists() {
+    if !dir.as_ref().is_ok_and(|d| d.join(&name).exists()) {
         eprintln!(
             "no shipped table for {sole:?}: building, certifying and validating one (minutes for a \
-             polygon; the time it took follows; cached as {})",
-            dir.join(&name).display()
+             polygon; the time it took and where it is cached follow)"
         );
     }
     let (built, notes) = crate::table_cache::table_for(sole, &budget, &dir);

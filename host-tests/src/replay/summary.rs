@@ -65,6 +65,37 @@ pub struct StanceSummary {
     pub figures: Figures,
 }
 
+/// Loaded samples that could not be judged, by why: the monitor's faults and the exact model's
+/// out-of-range samples.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Faults {
+    /// Loaded samples: `Fz` above the contact threshold, or a wrench that is not finite after
+    /// the frame transform (its `Fz` unknown), or a monitor fault on input it cannot take in
+    /// (`NonFinite`, `Saturated`).
+    pub loaded_samples: usize,
+    /// Loaded samples the monitor reports as a fault or the exact model cannot judge.
+    pub fault_samples: usize,
+    /// `fault_samples / loaded_samples` (0 without loaded samples).
+    pub fault_share: f64,
+    /// The share above which the replay warns and exits with status 4 (`--max-fault-percent`).
+    pub max_fault_share: f64,
+    /// Loaded samples per monitor fault (`Fault(NonFinite)`, …) and `exact OutOfRange`.
+    pub by_kind: BTreeMap<String, usize>,
+    /// Samples (loaded or not) with a finite input value beyond `f32`'s range (±3.4e38): the
+    /// monitor's number type cannot hold it (its verdict is `Fault(NonFinite)`).
+    pub beyond_f32_samples: usize,
+}
+
+impl Faults {
+    /// `true` when more than the allowed share of loaded samples are faults.
+    pub fn exceeded(&self) -> bool {
+        self.fault_samples > 0 && self.fault_share > self.max_fault_share
+    }
+}
+
+/// The default of `--max-fault-percent`, as a share: 1 %.
+pub const DEFAULT_MAX_FAULT_SHARE: f64 = 0.01;
+
 /// The summary `--json` prints.
 ///
 /// The monitor figures (`first_slip_s`, …) describe the monitor with the chosen slip limit
@@ -85,6 +116,12 @@ pub struct JsonSummary {
     pub origin: String,
     /// The treadmill belt speed used (m/s; 0 for a fixed floor), null for sensor-frame data.
     pub belt_speed_m_s: Option<f64>,
+    /// The first sample's time as the recording gives it (s): every other time here is seconds
+    /// from it. Null for an empty recording.
+    pub start_time_s: Option<f64>,
+    /// A ROS 2 bag's first sample time, nanoseconds since the Unix epoch (exact); null for
+    /// other recordings.
+    pub start_time_epoch_ns: Option<i64>,
     /// The whole recording's figures.
     #[serde(flatten)]
     pub overall: Figures,
@@ -100,6 +137,8 @@ pub struct JsonSummary {
     /// below the exact one, `false` when some has (a warning says so and `soleguard-replay`
     /// exits with status 3), null when nothing was compared.
     pub table_guarantee_held: Option<bool>,
+    /// Loaded samples that could not be judged ([`Faults`]).
+    pub faults: Faults,
     /// Per stance ([`super::find_stances`]).
     pub stances: Vec<StanceSummary>,
     /// What looks wrong with the data or the options (also printed to stderr).
@@ -110,6 +149,11 @@ impl JsonSummary {
     /// `true` when the table monitor's `u` was below the exact-limit monitor's on some sample.
     pub fn guarantee_violated(&self) -> bool {
         self.table_guarantee_held == Some(false)
+    }
+
+    /// `true` when more than the allowed share of loaded samples could not be judged.
+    pub fn too_many_faults(&self) -> bool {
+        self.faults.exceeded()
     }
 }
 
@@ -207,7 +251,7 @@ impl FigAcc {
             if m.state == State::Tipping {
                 self.first_tip.get_or_insert(r.t);
             }
-            if loaded {
+            if loaded && !matches!(m.state, State::Fault(_)) {
                 let u = m.utilization as f64;
                 if self.max_u_t.is_none() || u > self.max_u {
                     self.max_u = u;
@@ -293,6 +337,8 @@ pub struct Summarizer<'a> {
     per_stance: Vec<StanceAcc>,
     tally: Tally,
     comparison: Comparison,
+    faults: Faults,
+    start: Option<super::Start>,
 }
 
 impl<'a> Summarizer<'a> {
@@ -317,7 +363,24 @@ impl<'a> Summarizer<'a> {
             per_stance: vec![StanceAcc::default(); stances.len()],
             tally: Tally::default(),
             comparison: Comparison::default(),
+            faults: Faults {
+                max_fault_share: DEFAULT_MAX_FAULT_SHARE,
+                ..Faults::default()
+            },
+            start: None,
         }
+    }
+
+    /// Warns and fails the run (exit status 4) above this share of faulty loaded samples.
+    pub fn with_max_fault_share(mut self, share: f64) -> Self {
+        self.faults.max_fault_share = share;
+        self
+    }
+
+    /// The recording's first sample time as recorded ([`JsonSummary::start_time_s`]).
+    pub fn with_start(mut self, start: Option<super::Start>) -> Self {
+        self.start = start;
+        self
     }
 
     /// The exact model's figures over the whole recording so far.
@@ -366,20 +429,82 @@ impl<'a> Summarizer<'a> {
             .collect();
         let c = self.compared.then_some(self.comparison);
         let notes: Vec<&StanceNotes> = self.per_stance.iter().map(|a| &a.notes).collect();
+        let mut faults = self.faults.clone();
+        if faults.loaded_samples > 0 {
+            faults.fault_share = faults.fault_samples as f64 / faults.loaded_samples as f64;
+        }
         JsonSummary {
             samples: self.samples,
             monitor_limit: self.monitor_limit.clone().unwrap_or("none".into()),
             loaded_above_fz_n: o.fz_min,
             origin: origin.to_string(),
             belt_speed_m_s: belt,
+            start_time_s: self.start.map(|s| s.t_s),
+            start_time_epoch_ns: self.start.and_then(|s| s.epoch_ns),
             overall: self.overall.figures(o.mu, monitor, self.exact),
             table_exact_disagreements: c.map(|c| c.disagreements),
             table_under_exact_samples: c.map(|c| c.under_exact),
             table_missed_slip_samples: c.map(|c| c.missed_slip),
             table_guarantee_held: c.map(|c| c.under_exact == 0),
-            warnings: warnings(o, self.stances, &stances, &notes, &self.tally, c.as_ref()),
+            warnings: warnings(
+                o,
+                self.stances,
+                &stances,
+                &notes,
+                &self.tally,
+                c.as_ref(),
+                &faults,
+            ),
+            faults,
             stances,
         }
+    }
+}
+
+impl Summarizer<'_> {
+    /// Counts `row` into [`Faults`].
+    fn count_faults(&mut self, row: &Row) {
+        let r = &row.record;
+        let g = &r.ground;
+        let input = [row.input.force, row.input.moment];
+        let beyond = input
+            .iter()
+            .flatten()
+            .any(|x| x.is_finite() && x.abs() > f32::MAX as f64);
+        self.faults.beyond_f32_samples += usize::from(beyond);
+        let faults = [&row.monitor, &row.exact_monitor]
+            .into_iter()
+            .flatten()
+            .filter_map(|s| match s.state {
+                State::Fault(f) => Some(f),
+                _ => None,
+            })
+            .next();
+        let unreadable = matches!(
+            faults,
+            Some(soleguard::Fault::NonFinite | soleguard::Fault::Saturated)
+        );
+        let loaded = g.force[2] > self.options.fz_min || !g.is_finite() || unreadable;
+        if !loaded {
+            return;
+        }
+        self.faults.loaded_samples += 1;
+        let out_of_range = r.exact == ExactState::OutOfRange;
+        if let Some(f) = faults {
+            *self
+                .faults
+                .by_kind
+                .entry(format!("Fault({f:?})"))
+                .or_insert(0) += 1;
+        }
+        if out_of_range {
+            *self
+                .faults
+                .by_kind
+                .entry("exact OutOfRange".into())
+                .or_insert(0) += 1;
+        }
+        self.faults.fault_samples += usize::from(faults.is_some() || out_of_range);
     }
 }
 
@@ -393,6 +518,7 @@ impl RowSink for Summarizer<'_> {
         if let (Some(t), Some(e)) = (&row.monitor, &row.exact_monitor) {
             self.comparison.add(row.record.t, t, e);
         }
+        self.count_faults(row);
         if let Some(k) = row.stance {
             let (st, acc) = (&self.stances[k], &mut self.per_stance[k]);
             acc.figures.add(row, o.fz_min);

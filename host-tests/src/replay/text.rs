@@ -28,6 +28,14 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
             "sole {:?}, mu = {}, Fz_min = {} N (maxima over Fz > {} N){placement}\n",
             o.sole, o.mu, o.fz_min, j.loaded_above_fz_n
         ));
+        if let Some(t0) = j.start_time_s.filter(|t| *t != 0.0) {
+            let epoch = j
+                .start_time_epoch_ns
+                .map_or(String::new(), |ns| format!(", {ns} ns since the Unix epoch"));
+            out.push_str(&format!(
+                "times are seconds from the first sample (recorded at {t0} s{epoch})\n"
+            ));
+        }
         let mon = j.monitor_limit != "none";
         let monitor_head = if mon {
             format!("monitor ({})", j.monitor_limit)
@@ -93,6 +101,17 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
                 .map_or("-".to_string(), |n| n.to_string()),
             String::new(),
         );
+        row(
+            &mut out,
+            "loaded, not judged",
+            String::new(),
+            format!(
+                "{} of {} ({:.2} %)",
+                j.faults.fault_samples,
+                j.faults.loaded_samples,
+                100.0 * j.faults.fault_share
+            ),
+        );
         let count = |c: Option<usize>| c.map_or("-".to_string(), |c| c.to_string());
         for (name, c) in [
             ("table/exact disagreements", j.table_exact_disagreements),
@@ -143,7 +162,11 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
                 ));
             }
         }
-        for w in j.warnings.iter().filter(|w| w.starts_with("GUARANTEE")) {
+        for w in j
+            .warnings
+            .iter()
+            .filter(|w| w.starts_with("GUARANTEE") || w.starts_with("TOO MANY FAULTS"))
+        {
             out.push_str(&format!("\n!!! {w}\n"));
         }
         out

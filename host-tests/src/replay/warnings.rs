@@ -3,7 +3,7 @@
 
 use super::run::{Comparison, ExactState, Record};
 use super::stances::Stance;
-use super::summary::StanceSummary;
+use super::summary::{Faults, StanceSummary};
 use super::{InputFrame, Origin, ReplayOptions, point_text};
 use soleguard::Sole;
 
@@ -86,9 +86,11 @@ pub(super) fn warnings(
     notes: &[&StanceNotes],
     tally: &Tally,
     comparison: Option<&Comparison>,
+    faults: &Faults,
 ) -> Vec<String> {
     let ground = matches!(o.frame, InputFrame::Ground { .. });
     let mut out = Vec::new();
+    let fault_note = fault_warning(faults);
     if let Some(c) = comparison
         && let Some((t, ut, ue)) = c.first_under
     {
@@ -101,6 +103,7 @@ pub(super) fn warnings(
             c.under_exact, c.missed_slip
         ));
     }
+    out.extend(fault_note);
     let (pushing, pulling) = (tally.pushing, tally.pulling);
     if pulling > pushing {
         out.push(if ground {
@@ -243,4 +246,40 @@ pub(super) fn warnings(
         }
     }
     out
+}
+
+/// The warning about loaded samples that could not be judged, loud (`TOO MANY FAULTS`, exit
+/// status 4) above the allowed share; `None` when every loaded sample was judged.
+fn fault_warning(f: &Faults) -> Option<String> {
+    let beyond = (f.beyond_f32_samples > 0).then(|| {
+        format!(
+            "; {} samples have an input value beyond f32's range (±3.4e38), the monitor's \
+             number type: a unit or decoding error? (a Wrench topic carrying WrenchStamped \
+             bytes reads as such numbers)",
+            f.beyond_f32_samples
+        )
+    });
+    if f.fault_samples == 0 {
+        return beyond.map(|b| b.trim_start_matches("; ").to_string());
+    }
+    let kinds: Vec<String> = f.by_kind.iter().map(|(k, n)| format!("{k} {n}")).collect();
+    let share = 100.0 * f.fault_share;
+    let head = if f.exceeded() {
+        format!(
+            "TOO MANY FAULTS: {share:.2} % of the loaded samples could not be judged, more than \
+             the {} % allowed (--max-fault-percent): the figures below describe the rest only. \
+             Exit status 4. ",
+            100.0 * f.max_fault_share
+        )
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "{head}{} of {} loaded samples ({share:.2} %) could not be judged ({}): they are in no \
+         maximum and no first slip or tip{}",
+        f.fault_samples,
+        f.loaded_samples,
+        kinds.join(", "),
+        beyond.unwrap_or_default()
+    ))
 }
