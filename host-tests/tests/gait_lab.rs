@@ -368,6 +368,7 @@ fn bundled_mot_matches_the_csv_stances() {
     );
     let stances = v["stances"].as_array().unwrap();
     assert_eq!(stances.len(), 2, "{v}");
+    let mot_start = v["start_time_s"].as_f64().unwrap();
     // Nexus time of each file's first row, and its plate centre in the lab (m): README table.
     for (st, (file, t0, plate)) in stances.iter().zip([
         ("walk_fp4_right_stance.csv", 1.611, [0.0, -0.259]),
@@ -395,7 +396,11 @@ fn bundled_mot_matches_the_csv_stances() {
             ("exact_first_slip_s", 6e-4),
             ("exact_first_tip_s", 6e-4),
         ] {
-            let (a, b) = (st[k].as_f64(), cs[k].as_f64().map(|x| x + t0));
+            // Reported times are from each file's first sample: back to each file's clock.
+            let (a, b) = (
+                st[k].as_f64().map(|x| x + mot_start),
+                cs[k].as_f64().map(|x| x + c["start_time_s"].as_f64().unwrap() + t0),
+            );
             match (a, b) {
                 (Some(a), Some(b)) => assert!((a - b).abs() < tol, "{file} {k}: {a} {b}"),
                 _ => assert_eq!(a, b, "{file} {k}"),
@@ -671,33 +676,73 @@ fn bad_inputs_name_the_problem() {
     );
 }
 
-/// A non-shipped rectangle: the first run builds and caches its table, the second loads it.
+/// The value scale of the main grid in a rectangle's cache file scaled by `factor`, with the
+/// file's hash recomputed: a valid file holding a table the generator does not build.
+fn scale_cached_table(path: &Path, factor: f32) {
+    let mut b = std::fs::read(path).unwrap();
+    let len = |b: &[u8], at: usize| u64::from_le_bytes(b[at..at + 8].try_into().unwrap()) as usize;
+    // Magic (8), key (u64 length + text), kind (1), certificate (u64 length + text), then the
+    // main part: shape (1), aspect (f32), rotation_sub (u16), value scale (f32).
+    let mut at = 8;
+    at += 8 + len(&b, at);
+    at += 1;
+    at += 8 + len(&b, at);
+    assert_eq!(b[at], 1, "a rectangle");
+    at += 1 + 4 + 2;
+    let scale = f32::from_le_bytes(b[at..at + 4].try_into().unwrap());
+    b[at..at + 4].copy_from_slice(&(scale * factor).to_le_bytes());
+    let body = b.len() - 8;
+    let sum = soleguard_gen::key::Fnv::new().bytes(&b[..body]).0;
+    b[body..].copy_from_slice(&sum.to_le_bytes());
+    std::fs::write(path, b).unwrap();
+}
+
+/// A non-shipped rectangle: the first run builds and caches its table; a table planted in its
+/// place scaled by 0.999 (hash recomputed) is caught and rebuilt; the intact one is used again
+/// after its checks. A relative cache directory is refused (built in memory, nothing claims it
+/// was cached).
 #[test]
 fn run_time_tables_are_cached() {
-    let dir = tmp_dir().join("cache");
+    // Not the system's temporary folder: it is world-writable, and the cache refuses it.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("gait-cache-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let p = write("cache.mot", mot_text(&["r"], &hand_rows(false)));
-    let run = || {
-        let start = std::time::Instant::now();
+    let run = |dir: &Path| {
         let out = Command::new(env!("CARGO_BIN_EXE_soleguard-replay"))
             .arg(&p)
             .args(["--sole", "rect:0.1x0.045", "--mu", "0.5", "--json"])
-            .env("SOLEGUARD_CACHE_DIR", &dir)
+            .env("SOLEGUARD_CACHE_DIR", dir)
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr).into_owned();
         assert!(out.status.success(), "{err}");
         let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-        (v, err, start.elapsed().as_secs_f64())
+        (v, err)
     };
-    let (first, err1, t1) = run();
+    let (first, err1) = run(&dir);
     assert!(err1.contains("building, certifying"), "{err1}");
-    let files: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert!(err1.contains("cached as "), "{err1}");
+    let files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|f| f.unwrap().path())
+        .collect();
     assert_eq!(files.len(), 1);
-    let (second, err2, t2) = run();
-    assert!(!err2.contains("building"), "{err2}");
+    let intact = std::fs::read(&files[0]).unwrap();
+    scale_cached_table(&files[0], 0.999);
+    let (second, err2) = run(&dir);
+    assert!(err2.contains("is not used: it differs from a fresh build"), "{err2}");
+    assert!(err2.contains("value scale"), "{err2}");
     assert_eq!(first, second);
-    assert_eq!(second["monitor_limit"], "run-time table");
-    println!("run-time table rect 0.1 x 0.045: first run {t1:.2} s, second {t2:.2} s");
-    assert!(t2 < 5.0 && t2 < t1 / 3.0, "{t1} {t2}");
+    assert_eq!(std::fs::read(&files[0]).unwrap(), intact, "rebuilt and cached again");
+    let (third, err3) = run(&dir);
+    assert!(err3.contains("the cached table passed its checks"), "{err3}");
+    assert!(!err3.contains("building"), "{err3}");
+    assert_eq!(first, third);
+    assert_eq!(third["monitor_limit"], "run-time table");
+    // A relative SOLEGUARD_CACHE_DIR: refused, built in memory, not "cached as".
+    let (rel, err4) = run(Path::new("relative-cache"));
+    assert!(err4.contains("relative path"), "{err4}");
+    assert!(!err4.contains("cached as"), "{err4}");
+    assert_eq!(first, rel);
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -247,8 +247,19 @@ fn bags_and_csv_give_the_same_numbers() {
     )
     .unwrap();
     bags.push(folder);
+    // The same numbers; times from the first sample in both, its Unix time given once.
+    assert_eq!(want["start_time_s"], 1000.0);
+    assert!(want["start_time_epoch_ns"].is_null());
+    assert_eq!(want["stances"][0]["start_s"].as_f64(), Some(0.207));
     for bag in &bags {
-        let got = json(bag, &a);
+        let mut got = json(bag, &a);
+        assert_eq!(
+            got["start_time_epoch_ns"].as_i64(),
+            Some(1_000_000_000_000),
+            "{}",
+            bag.display()
+        );
+        got["start_time_epoch_ns"] = Value::Null;
         assert_eq!(got, want, "{}", bag.display());
     }
     // Receive time is used without a header: the same samples 0.3 ms later.
@@ -263,73 +274,284 @@ fn bags_and_csv_give_the_same_numbers() {
     ] {
         assert_eq!(got[k], want[k], "{k}");
     }
+    // Reported times are from the first sample: the same; the first sample 0.3 ms later.
+    assert_eq!(got["stances"][0]["start_s"], want["stances"][0]["start_s"]);
     let (s0, s1) = (
-        got["stances"][0]["start_s"].as_f64().unwrap(),
-        want["stances"][0]["start_s"].as_f64().unwrap(),
+        got["start_time_s"].as_f64().unwrap(),
+        want["start_time_s"].as_f64().unwrap(),
     );
     assert!((s0 - s1 - 3e-4).abs() < 1e-6, "{s0} {s1}");
+    assert_eq!(got["start_time_epoch_ns"].as_i64(), Some(1_000_000_300_000));
 }
 
-#[test]
-fn zero_or_backward_stamps_fall_back_to_receive_time() {
-    let d = dir();
-    let p = d.join("stamps.mcap");
-    let file = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+/// Writes an MCAP with one stamped wrench topic `/ft`: message `k` has header stamp
+/// `stamp(k)` and receive time `log(k)` (ns), the walk trace's samples.
+fn write_stamped(path: &Path, n: usize, stamp: impl Fn(usize) -> u64, log: impl Fn(usize) -> u64) {
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
     let mut w = mcap::Writer::new(file).unwrap();
     let schema = w.add_schema(STAMPED, "ros2msg", b"").unwrap();
     let ch = w
         .add_channel(schema, "/ft", "cdr", &BTreeMap::new())
         .unwrap();
-    let all = samples();
-    for (k, s) in all.iter().take(200).enumerate() {
-        let log_time = stamp_ns(k);
-        // Every 50th stamp is zero, every 70th goes back a second.
-        let stamp = match k {
-            _ if k % 50 == 7 => 0,
-            _ if k % 70 == 9 => stamp_ns(k) - 1_000_000_000,
-            _ => stamp_ns(k),
-        };
+    for (k, s) in samples().iter().take(n).enumerate() {
         let header = MessageHeader {
             channel_id: ch,
             sequence: k as u32,
-            log_time,
-            publish_time: log_time,
+            log_time: log(k),
+            publish_time: log(k),
         };
-        w.write_to_known_channel(&header, &cdr(s, true, true, stamp))
+        w.write_to_known_channel(&header, &cdr(s, true, true, stamp(k)))
             .unwrap();
     }
     w.finish().unwrap();
-    let out = replay(
-        &p,
-        &[
-            "--frame",
-            "ground",
-            "--sole",
-            "circle:0.12",
-            "--mu",
-            "0.6",
-            "--json",
-        ],
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["samples"], 200);
-    let w: Vec<&str> = v["warnings"]
+}
+
+fn warnings(v: &Value) -> Vec<String> {
+    v["warnings"]
         .as_array()
         .unwrap()
         .iter()
-        .filter_map(Value::as_str)
-        .collect();
-    // 4 zero stamps (k = 7, 57, 107, 157) and 3 backward ones (k = 9, 79, 149).
+        .filter_map(|w| w.as_str().map(String::from))
+        .collect()
+}
+
+/// The `t_s` column of a `--samples` file.
+fn sample_times(path: &Path) -> Vec<f64> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect()
+}
+
+/// A zero stamp, a backward one, one 10 s in the future (the first message's too): each is
+/// replaced alone, by the previous time plus the stamp step, although every message is
+/// received 5 ms (five sample periods) after its stamp; the rest keep their stamps.
+#[test]
+fn only_the_offending_stamp_is_replaced() {
+    let d = dir();
+    let p = d.join("stamps.mcap");
+    let stamp = |k: usize| match k {
+        0 | 120 => stamp_ns(k) + 10_000_000_000,
+        _ if k % 50 == 7 => 0,
+        _ if k % 70 == 9 => stamp_ns(k) - 1_000_000_000,
+        _ => stamp_ns(k),
+    };
+    write_stamped(&p, 200, stamp, |k| stamp_ns(k) + 5_000_000);
+    let samples = d.join("stamps.csv");
+    let args = [
+        "--frame",
+        "ground",
+        "--sole",
+        "circle:0.12",
+        "--mu",
+        "0.6",
+        "--samples",
+        samples.to_str().unwrap(),
+    ];
+    let v = json(&p, &args);
+    assert_eq!(v["samples"], 200);
+    // 4 zero stamps (k = 7, 57, 107, 157), 3 backward (k = 9, 79, 149), 2 ahead (k = 0, 120).
+    let w = warnings(&v);
     assert!(
-        w.iter()
-            .any(|w| w.starts_with("7 messages on /ft had a zero header stamp")),
+        w.iter().any(|w| w.starts_with(
+            "9 of 200 messages on /ft had a header stamp that was zero (4), not after the \
+             previous sample's time (3) or more than 1 s ahead of its receive time (2), the \
+             first message 1"
+        )),
         "{w:?}"
     );
+    let t = sample_times(&samples);
+    for (k, t) in t.iter().enumerate() {
+        assert!((t - k as f64 * 1e-3).abs() < 1e-9, "sample {k}: {t}");
+    }
+    assert_eq!(v["start_time_epoch_ns"].as_i64(), Some(stamp_ns(0) as i64));
+}
+
+/// A message on a channel id no channel record declares, a `.db3` row whose topic id names no
+/// topic or whose cell is NULL, a `Wrench` topic carrying `WrenchStamped` bytes: each an error
+/// naming the file and the record or row, none silently dropped.
+#[test]
+fn foreign_records_and_rows_are_errors() {
+    let d = dir();
+    let a = ["--frame", "ground", "--sole", "circle:0.12", "--mu", "0.6"];
+    // MCAP, unchunked: the channel id of message 100 patched to 99 (its log time is unique).
+    let p = d.join("unknown-channel.mcap");
+    {
+        let file = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+        let mut w = mcap::WriteOptions::new()
+            .use_chunks(false)
+            .create(file)
+            .unwrap();
+        let schema = w.add_schema(STAMPED, "ros2msg", b"").unwrap();
+        let ch = w
+            .add_channel(schema, "/ft", "cdr", &BTreeMap::new())
+            .unwrap();
+        for (k, s) in samples().iter().take(200).enumerate() {
+            let header = MessageHeader {
+                channel_id: ch,
+                sequence: k as u32,
+                log_time: stamp_ns(k) + 123,
+                publish_time: 0,
+            };
+            w.write_to_known_channel(&header, &cdr(s, true, true, stamp_ns(k)))
+                .unwrap();
+        }
+        w.finish().unwrap();
+    }
+    let mut bytes = std::fs::read(&p).unwrap();
+    let key = (stamp_ns(100) + 123).to_le_bytes();
+    let at = bytes.windows(8).position(|w| w == key).unwrap();
+    bytes[at - 6..at - 4].copy_from_slice(&99u16.to_le_bytes());
+    std::fs::write(&p, &bytes).unwrap();
+    let e = fails(&p, &a);
+    assert!(
+        e.contains("unknown-channel.mcap") && e.contains("channel id 99") && e.contains("record"),
+        "{e}"
+    );
+    // sqlite3: a row on topic id 9 (no such topic), then a NULL timestamp.
+    for (name, row, want) in [
+        ("orphan.db3", "(9, 5, x'00010000')", "names no topic"),
+        ("null.db3", "(1, NULL, x'00010000')", "row id 6"),
+    ] {
+        let db3 = d.join(name);
+        let _ = std::fs::remove_file(&db3);
+        let db = rusqlite::Connection::open(&db3).unwrap();
+        db.execute_batch(
+            "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, \
+             serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);
+             CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER, timestamp INTEGER, \
+             data BLOB);
+             INSERT INTO topics VALUES (1, '/ft', 'geometry_msgs/msg/WrenchStamped', 'cdr', '');",
+        )
+        .unwrap();
+        for (k, s) in samples().iter().take(5).enumerate() {
+            db.execute(
+                "INSERT INTO messages(topic_id, timestamp, data) VALUES (1, ?1, ?2)",
+                rusqlite::params![stamp_ns(k) as i64, cdr(s, true, true, stamp_ns(k))],
+            )
+            .unwrap();
+        }
+        db.execute_batch(&format!(
+            "INSERT INTO messages(topic_id, timestamp, data) VALUES {row};"
+        ))
+        .unwrap();
+        drop(db);
+        let e = fails(&db3, &a);
+        assert!(e.contains(name) && e.contains(want), "{e}");
+    }
+    // A Wrench topic whose messages are WrenchStamped bytes: too long for a Wrench.
+    let p = d.join("mistyped.mcap");
+    {
+        let file = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+        let mut w = mcap::Writer::new(file).unwrap();
+        let schema = w
+            .add_schema("geometry_msgs/msg/Wrench", "ros2msg", b"")
+            .unwrap();
+        let ch = w
+            .add_channel(schema, "/ft", "cdr", &BTreeMap::new())
+            .unwrap();
+        for (k, s) in samples().iter().take(20).enumerate() {
+            let header = MessageHeader {
+                channel_id: ch,
+                sequence: k as u32,
+                log_time: stamp_ns(k),
+                publish_time: stamp_ns(k),
+            };
+            w.write_to_known_channel(&header, &cdr(s, true, true, stamp_ns(k)))
+                .unwrap();
+        }
+        w.finish().unwrap();
+    }
+    let e = fails(&p, &a);
+    assert!(
+        e.contains("mistyped.mcap") && e.contains("message 1") && e.contains("longer than"),
+        "{e}"
+    );
+}
+
+/// `metadata.yaml` naming a file outside the bag folder (`..`, an absolute path, a symlink out),
+/// something that is not a regular file, or a scalar instead of a list: refused, named.
+#[test]
+fn metadata_paths_stay_inside_the_bag_folder() {
+    let d = dir();
+    let a = ["--frame", "ground", "--sole", "circle:0.12", "--mu", "0.6"];
+    let outside = d.join("outside.mcap");
+    write_stamped(&outside, 50, stamp_ns, stamp_ns);
+    let folder = d.join("escape_bag");
+    let _ = std::fs::remove_dir_all(&folder);
+    std::fs::create_dir_all(&folder).unwrap();
+    std::os::unix::fs::symlink(&outside, folder.join("link.mcap")).unwrap();
+    let abs = outside.to_str().unwrap().to_string();
+    for (entry, want) in [
+        ("- ../outside.mcap".to_string(), "not a path inside the bag folder"),
+        (format!("- {abs}"), "not a path inside the bag folder"),
+        ("- /dev/zero".to_string(), "not a path inside the bag folder"),
+        ("- link.mcap".to_string(), "symlink leading out"),
+    ] {
+        std::fs::write(
+            folder.join("metadata.yaml"),
+            format!(
+                "rosbag2_bagfile_information:\n  storage_identifier: mcap\n  \
+                 relative_file_paths:\n    {entry}\n"
+            ),
+        )
+        .unwrap();
+        let e = fails(&folder, &a);
+        assert!(e.contains("metadata.yaml") && e.contains(want), "{entry}: {e}");
+    }
+    std::fs::create_dir_all(folder.join("sub.mcap")).unwrap();
+    std::fs::write(
+        folder.join("metadata.yaml"),
+        "relative_file_paths:\n  - sub.mcap\n",
+    )
+    .unwrap();
+    let e = fails(&folder, &a);
+    assert!(e.contains("not a regular file"), "{e}");
+    std::fs::write(
+        folder.join("metadata.yaml"),
+        "relative_file_paths: garbage\n",
+    )
+    .unwrap();
+    let e = fails(&folder, &a);
+    assert!(e.contains("`garbage`, not a list"), "{e}");
+}
+
+/// A 1 MB topic name or type is quoted by at most 40 characters in the error.
+#[test]
+fn huge_topic_names_are_quoted_short() {
+    let d = dir();
+    let p = d.join("long-name.mcap");
+    let long = format!("/{}", "n".repeat(1 << 20));
+    {
+        let file = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+        let mut w = mcap::Writer::new(file).unwrap();
+        let schema = w.add_schema(&long, "ros2msg", b"").unwrap();
+        for topic in [long.as_str(), "/other"] {
+            let ch = w
+                .add_channel(schema, topic, "cdr", &BTreeMap::new())
+                .unwrap();
+            let header = MessageHeader {
+                channel_id: ch,
+                sequence: 0,
+                log_time: 1,
+                publish_time: 1,
+            };
+            w.write_to_known_channel(&header, &[0, 1, 0, 0]).unwrap();
+        }
+        w.finish().unwrap();
+    }
+    // (A command line holds at most 128 kB: a 100 kB name that is not in the bag.)
+    let asked = "x".repeat(100_000);
+    for args in [vec![], vec!["--topic", asked.as_str()], vec!["--topic", "/other"]] {
+        let e = fails(
+            &p,
+            &[&args[..], &["--frame", "ground", "--sole", "circle:0.12", "--mu", "0.6"]].concat(),
+        );
+        assert!(e.len() < 1000, "{} bytes: {}", e.len(), &e[..200]);
+        assert!(e.contains(&format!("({} bytes)", long.len())), "{e}");
+    }
 }
 
 #[test]

@@ -24,7 +24,7 @@ fn repo() -> PathBuf {
 }
 
 /// The `--json` keys, exactly.
-const JSON_KEYS: [&str; 24] = [
+const JSON_KEYS: [&str; 27] = [
     "samples",
     "monitor_limit",
     "loaded_above_fz_n",
@@ -47,18 +47,27 @@ const JSON_KEYS: [&str; 24] = [
     "table_under_exact_samples",
     "table_missed_slip_samples",
     "table_guarantee_held",
+    "faults",
+    "start_time_s",
+    "start_time_epoch_ns",
     "stances",
     "warnings",
 ];
 
 fn replay_json(args: &[&str]) -> Value {
+    replay_json_exit(args, 0)
+}
+
+/// [`replay_json`] of a run that must end with exit status `code` (4: too many faults).
+fn replay_json_exit(args: &[&str], code: i32) -> Value {
     let out = Command::new(env!("CARGO_BIN_EXE_soleguard-replay"))
         .args(args)
         .arg("--json")
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
+    assert_eq!(
+        out.status.code(),
+        Some(code),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
@@ -682,16 +691,30 @@ fn overflowing_row_is_out_of_the_models_range() {
         ),
     )
     .unwrap();
-    let v = replay_json(&[
-        csv.to_str().unwrap(),
-        "--sole",
-        "circle:0.12",
-        "--mu",
-        "0.6",
-        "--mounting",
-        toml.to_str().unwrap(),
-    ]);
+    // One of three loaded samples is a fault: more than the 1 % allowed (exit status 4).
+    let v = replay_json_exit(
+        &[
+            csv.to_str().unwrap(),
+            "--sole",
+            "circle:0.12",
+            "--mu",
+            "0.6",
+            "--mounting",
+            toml.to_str().unwrap(),
+        ],
+        4,
+    );
     assert_eq!(count(&v, "exact_out_of_range_samples"), 1, "{v}");
+    assert_eq!(v["faults"]["fault_samples"], 1, "{v}");
+    assert_eq!(v["faults"]["loaded_samples"], 3, "{v}");
+    assert_eq!(v["faults"]["beyond_f32_samples"], 1, "{v}");
+    assert!(
+        v["warnings"][0]
+            .as_str()
+            .unwrap()
+            .starts_with("TOO MANY FAULTS: 33.33 %"),
+        "{v}"
+    );
     assert!(
         v["seconds_in_state"]["Fault(NonFinite)"].as_f64().is_some(),
         "{v}"
@@ -739,8 +762,10 @@ fn extreme_row_gives_a_defined_result() {
         ] {
             let mut args = vec![path, "--sole", sole_arg, "--mu", "0.6"];
             args.extend(&frame);
-            let v = replay_json(&args);
+            // Beyond f32: the monitor's fault, the recording's only loaded sample (exit 4).
+            let v = replay_json_exit(&args, 4);
             assert_eq!(count(&v, "samples"), 1);
+            assert_eq!(v["faults"]["by_kind"]["Fault(NonFinite)"], 1, "{v}");
             // The ground reaction about the centre: F = (1e307, 0, 1e308) with axes x,−y,−z,
             // F = (−1e307, 0, 1e308) with the identity mounting (the sensor reads the leg on the
             // foot), Mz = −0.1 in both, ZMP at the centre. Both have the u of F = (−1e307, 0),

@@ -103,6 +103,19 @@ pub fn decode_wrench(kind: WrenchType, data: &[u8]) -> Result<Decoded, String> {
             f64::from_be_bytes(a)
         };
     }
+    // CDR may pad a message to its alignment, never by more: longer bytes are another type
+    // (a `WrenchStamped` read as a `Wrench` would give numbers from its header).
+    if body.len() - pos.min(body.len()) > 7 {
+        let name = match kind {
+            WrenchType::Stamped => "geometry_msgs/msg/WrenchStamped",
+            WrenchType::Plain => "geometry_msgs/msg/Wrench",
+        };
+        return Err(format!(
+            "{} bytes: longer than a {name} ({} bytes): a message of another type?",
+            data.len(),
+            pos + 4
+        ));
+    }
     Ok((stamp, v))
 }
 

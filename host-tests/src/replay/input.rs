@@ -154,9 +154,11 @@ impl<'a> Source<'a> {
     /// ([`Self::start`] gives that sample's own time).
     pub fn open(&self) -> Result<Samples<'_>, String> {
         let mut t0 = None;
+        // Rounded to whole nanoseconds (times are resolved to microseconds): a bag at Unix time
+        // 1766394000.05 reports 0.05 s, as the same data in a CSV from 0 does.
         Ok(Box::new(self.open_as_recorded()?.map(move |s| {
             s.map(|s| TraceSample {
-                t: s.t - *t0.get_or_insert(s.t),
+                t: ((s.t - *t0.get_or_insert(s.t)) * 1e9).round() / 1e9,
                 ..s
             })
         })))
