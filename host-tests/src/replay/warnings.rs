@@ -14,10 +14,13 @@ pub(super) struct Tally {
     pushing: usize,
     /// Samples with `Fz` below minus the contact threshold.
     pulling: usize,
+    /// Samples.
+    samples: usize,
 }
 
 impl Tally {
     pub(super) fn add(&mut self, fz: f64, fz_min: f64) {
+        self.samples += 1;
         self.pushing += usize::from(fz > fz_min);
         self.pulling += usize::from(fz < -fz_min);
     }
@@ -105,6 +108,13 @@ pub(super) fn warnings(
     }
     out.extend(fault_note);
     let (pushing, pulling) = (tally.pushing, tally.pulling);
+    if tally.samples > 0 && pushing == 0 && pulling == 0 && faults.loaded_samples == 0 {
+        out.push(format!(
+            "none of the {} samples has |Fz| above {} N: nothing was judged. Check the units \
+             (newtons), the frame (--frame, the mounting's rotation or --axes) and --fz-min",
+            tally.samples, o.fz_min
+        ));
+    }
     if pulling > pushing {
         out.push(if ground {
             format!(
