@@ -132,8 +132,31 @@ fn answer_str(line: &str) -> Result<Value, String> {
     if line.trim().is_empty() {
         return Err("empty line".into());
     }
-    let req: Request = serde_json::from_str(line).map_err(|e| format!("bad request: {e}"))?;
+    let req: Request =
+        serde_json::from_str(line).map_err(|e| format!("bad request: {}", bounded(&e.to_string())))?;
     answer(&req)
+}
+
+/// An error text with every backtick-quoted piece of the input longer than
+/// [`soleguard_logs::excerpt::MAX_CHARS`] cut to an escaped excerpt naming its size, and the
+/// whole cut beyond 400 characters: a 50 MB sole string makes a short error line.
+pub fn bounded(text: &str) -> String {
+    let mut out = String::new();
+    for (k, piece) in text.split('`').enumerate() {
+        if k > 0 {
+            out.push('`');
+        }
+        if k % 2 == 1 && piece.chars().count() > soleguard_logs::excerpt::MAX_CHARS {
+            out.push_str(&soleguard_logs::excerpt::excerpt(piece));
+        } else {
+            out.push_str(piece);
+        }
+    }
+    if out.chars().count() > 400 {
+        let head: String = out.chars().take(400).collect();
+        return format!("{head}… ({} bytes)", text.len());
+    }
+    out
 }
 
 /// Answers a parsed request, or says why it cannot be answered.
@@ -142,7 +165,10 @@ pub fn answer(req: &Request) -> Result<Value, String> {
     let sole = match req.sole {
         SoleSpec::Rect(RectSpec { l, w }) => Sole::rectangle(l, w),
         SoleSpec::Circle(CircleSpec { r }) => Sole::circle(r),
-        SoleSpec::Polygon(ref p) => Sole::polygon(&p.v),
+        SoleSpec::Polygon(ref p) => {
+            soleguard_logs::sole::check_vertices(&p.v).map_err(|e| format!("sole.polygon.v: {e}"))?;
+            Sole::polygon(&p.v)
+        }
     }
     .map_err(sole_error)?;
     let law = match req.pressure {

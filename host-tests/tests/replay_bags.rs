@@ -606,6 +606,21 @@ fn bad_bags_name_the_file_and_the_record() {
         e.contains("corrupt.mcap") && e.contains("corrupt or truncated MCAP after"),
         "{e}"
     );
+    // Corrupt lz4 chunks: the cause is named, not "I/O error from writing, or reading a
+    // compression stream".
+    let lz4 = d.join("lz4.mcap");
+    write_mcap(&lz4, Some(mcap::Compression::Lz4), true, STAMPED);
+    let mut bad = std::fs::read(&lz4).unwrap();
+    let mid = bad.len() / 3;
+    for b in &mut bad[mid..mid + 64] {
+        *b = 0xff;
+    }
+    std::fs::write(&lz4, bad).unwrap();
+    let e = fails(&lz4, &a);
+    assert!(
+        e.contains("lz4.mcap") && !e.contains("I/O error from writing"),
+        "{e}"
+    );
     // An unknown schema on the chosen topic.
     let odd = d.join("odd.mcap");
     write_mcap(&odd, None, true, "my_msgs/msg/Force");

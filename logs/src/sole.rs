@@ -2,25 +2,49 @@
 //! table stores it: `circle:R` (radius), `rect:LxW` (half-length × half-width) or
 //! `polygon:x1,y1;x2,y2;...` (convex, counter-clockwise vertices about the origin), metres.
 
+use crate::excerpt::excerpt;
 use soleguard::Sole;
+
+/// The largest vertex coordinate a polygon sole may have (m): far beyond any foot, and small
+/// enough that the polygon's checks (cross products of vertex differences) cannot overflow.
+pub const MAX_VERTEX_M: f64 = 1.0e3;
+
+/// Checks polygon vertices before they are judged as a polygon: each coordinate within
+/// ±[`MAX_VERTEX_M`] (a vertex of `1e300` is a unit error, not a collinear vertex).
+pub fn check_vertices(v: &[[f64; 2]]) -> Result<(), String> {
+    match v
+        .iter()
+        .position(|p| p.iter().any(|x| !(x.abs() <= MAX_VERTEX_M)))
+    {
+        Some(i) => Err(format!(
+            "vertex {} ({:e}, {:e}) is beyond ±{MAX_VERTEX_M} m: not a sole (metres?)",
+            i + 1,
+            v[i][0],
+            v[i][1]
+        )),
+        None => Ok(()),
+    }
+}
 
 /// Parses sole text: `circle:R`, `rect:LxW` (half-length × half-width) or
 /// `polygon:x1,y1;x2,y2;...` (3 to 16 counter-clockwise vertices), metres. The error
 /// quotes the text as `--sole TEXT`, the command-line option it usually comes from.
 pub fn parse_sole(s: &str) -> Result<Sole, String> {
+    let full = s;
+    let s = &excerpt(s);
     let num = |t: &str| {
         t.trim()
             .parse::<f64>()
-            .map_err(|_| format!("`{t}` in `--sole {s}` is not a number"))
+            .map_err(|_| format!("`{}` in `--sole {s}` is not a number", excerpt(t)))
     };
-    let sole = if let Some(r) = s.strip_prefix("circle:") {
+    let sole = if let Some(r) = full.strip_prefix("circle:") {
         Sole::circle(num(r)?)
-    } else if let Some(lw) = s.strip_prefix("rect:") {
+    } else if let Some(lw) = full.strip_prefix("rect:") {
         let (l, w) = lw
             .split_once('x')
             .ok_or_else(|| format!("`--sole {s}`: expected rect:LxW, e.g. rect:0.104x0.0708"))?;
         Sole::rectangle(num(l)?, num(w)?)
-    } else if let Some(vs) = s.strip_prefix("polygon:") {
+    } else if let Some(vs) = full.strip_prefix("polygon:") {
         let mut v = Vec::new();
         // One trailing `;` is allowed; an empty vertex between others is a typo, not skipped.
         let cells: Vec<&str> = vs.strip_suffix(';').unwrap_or(vs).split(';').collect();
@@ -37,11 +61,13 @@ pub fn parse_sole(s: &str) -> Result<Sole, String> {
             }
             let (x, y) = xy.split_once(',').ok_or_else(|| {
                 format!(
-                    "`--sole {s}`: expected polygon:x1,y1;x2,y2;... (vertex `{xy}` has no comma)"
+                    "`--sole {s}`: expected polygon:x1,y1;x2,y2;... (vertex `{}` has no comma)",
+                    excerpt(xy)
                 )
             })?;
             v.push([num(x)?, num(y)?]);
         }
+        check_vertices(&v).map_err(|e| format!("`--sole {s}`: {e}"))?;
         Sole::polygon(&v)
     } else {
         return Err(format!(
@@ -51,6 +77,12 @@ pub fn parse_sole(s: &str) -> Result<Sole, String> {
     };
     sole.map_err(|e| format!("`--sole {s}`: {e}"))
 }
+
+/// Vertex lines read from a sole file before it is refused (a polygon has at most 16).
+const MAX_FILE_VERTICES: usize = 64;
+
+/// The most bytes of a sole file read: a polygon of 16 vertices with comments fits many times.
+pub const MAX_SOLE_FILE_BYTES: u64 = 64 << 10;
 
 /// Parses a sole file (`soleguard-replay --sole-file`; `name` names it in errors): blank lines
 /// and `#` comments are skipped; what is left is either one line of sole text ([`parse_sole`]),
@@ -71,7 +103,8 @@ pub fn parse_sole_file(text: &str, name: &str) -> Result<Sole, String> {
     if first.contains(':') {
         if let Some((no, _)) = lines.get(1) {
             return Err(format!(
-                "{name}:{no}: a sole text (`{first}`, line {first_no}) must be the file's only line"
+                "{name}:{no}: a sole text (`{}`, line {first_no}) must be the file's only line",
+                excerpt(first)
             ));
         }
         return parse_sole(first).map_err(|e| format!("{name}:{first_no}: {e}"));
@@ -84,17 +117,25 @@ pub fn parse_sole_file(text: &str, name: &str) -> Result<Sole, String> {
             .collect();
         let [x, y] = cells[..] else {
             return Err(format!(
-                "{name}:{no}: expected one vertex `x, y` (metres) per line, found `{l}`"
+                "{name}:{no}: expected one vertex `x, y` (metres) per line, found `{}`",
+                excerpt(l)
             ));
         };
         let num = |t: &str| {
             t.parse::<f64>()
                 .ok()
                 .filter(|x| x.is_finite())
-                .ok_or_else(|| format!("{name}:{no}: `{t}` is not a finite number"))
+                .ok_or_else(|| format!("{name}:{no}: `{}` is not a finite number", excerpt(t)))
         };
         v.push([num(x)?, num(y)?]);
+        if v.len() > MAX_FILE_VERTICES {
+            return Err(format!(
+                "{name}:{no}: more than {MAX_FILE_VERTICES} vertices: a polygon sole has at most \
+                 16"
+            ));
+        }
     }
+    check_vertices(&v).map_err(|e| format!("{name}: the polygon is refused: {e}"))?;
     Sole::polygon(&v).map_err(|e| format!("{name}: the polygon is refused: {e}"))
 }
 

@@ -214,6 +214,23 @@ fn source_of(a: &Args, kind: Kind) -> Result<Source<'static>, String> {
     )
 }
 
+/// A small text file (a sole or mounting file) read whole, refused beyond `limit` bytes without
+/// being read further, and when not UTF-8.
+fn read_small(path: &Path, limit: u64, what: &str) -> Result<String, String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(limit + 1).read_to_end(&mut bytes))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    if bytes.len() as u64 > limit {
+        return Err(format!(
+            "{}: longer than {limit} bytes: not a {what}",
+            path.display()
+        ));
+    }
+    String::from_utf8(bytes).map_err(|_| format!("{}: not UTF-8: not a {what}", path.display()))
+}
+
 fn parse_origin(text: &str) -> Result<Origin, String> {
     if text.trim() == "auto" {
         return Ok(Origin::Auto);
@@ -260,11 +277,8 @@ fn frame_of(a: &Args, storage: bool) -> Result<InputFrame, String> {
                 .mounting
                 .clone()
                 .unwrap_or_else(|| mounting_path(&a.trace));
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                format!(
-                    "{}: {e} (give the sensor mounting with --mounting FILE, or use --frame ground)",
-                    path.display()
-                )
+            let text = read_small(&path, 1 << 20, "mounting file").map_err(|e| {
+                format!("{e} (give the sensor mounting with --mounting FILE, or use --frame ground)")
             })?;
             Ok(InputFrame::Sensor(
                 parse_mounting(&text).map_err(|e| format!("{}: {e}", path.display()))?,
@@ -367,8 +381,7 @@ fn run(a: Args) -> Result<ExitCode, String> {
     let sole = match (&a.sole, &a.sole_file) {
         (Some(text), _) => parse_sole(text)?,
         (None, Some(path)) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let text = read_small(path, soleguard_logs::sole::MAX_SOLE_FILE_BYTES, "sole file")?;
             soleguard_logs::sole::parse_sole_file(&text, &path.display().to_string())?
         }
         (None, None) => return Err("--sole or --sole-file is required".into()),

@@ -84,9 +84,10 @@ impl ReplayOptions {
             .validate()
             .map_err(|e| match e {
                 ConfigError::Mu => format!(
-                    "--mu {:?}: out of the monitor's range (f32, at least {})",
+                    "--mu {:?}: out of the monitor's range (f32, from {} to {})",
                     self.mu,
-                    soleguard::monitor::config::MIN_MU
+                    soleguard::monitor::config::MIN_MU,
+                    soleguard::monitor::config::MAX_MU
                 ),
                 ConfigError::Contact => format!(
                     "--fz-min {:?}: out of the monitor's range for a contact threshold",
