@@ -147,6 +147,10 @@ struct Args {
     /// of the exact model's range) before the replay warns loudly and exits with status 4.
     #[arg(long, default_value_t = 100.0 * DEFAULT_MAX_FAULT_SHARE)]
     max_fault_percent: f64,
+    /// Compute the exact model's utilization on every sample even when no per-sample output
+    /// needs it (the summary is the same; for checking that it is).
+    #[arg(long)]
+    exact_every_sample: bool,
 }
 
 /// The recording as a source the replay reads twice: a CSV trace or one foot of an OpenSim
@@ -435,9 +439,17 @@ fn run(a: Args) -> Result<ExitCode, String> {
         }
     };
     let compared = matches!(monitor, MonitorLimit::Table(_)) && exact;
+    // Without per-sample outputs, the exact model's u is computed only where it can change the
+    // summary (the rest decided by bounds): the same summary, bit for bit.
+    let summary_only = a.samples.is_none()
+        && a.events.is_none()
+        && a.out_mcap.is_none()
+        && a.plots.is_none()
+        && !a.exact_every_sample;
     let spec = RunSpec {
         monitor: Some((monitor, name.to_string())),
         exact,
+        summary_only,
     };
     let mut summary = Summarizer::new(&options, &stances, Some(name.to_string()), exact, compared)
         .with_max_fault_share(a.max_fault_percent / 100.0)

@@ -39,7 +39,7 @@ pub use mcap_out::{McapOut, TOPICS};
 pub use plots::{PlotPoints, yaw_limits};
 pub use run::{
     Comparison, ExactState, Fan, LimitChoice, MonitorLimit, MonitorRecord, Record, Row, RowSink,
-    RunSpec, RunStats, UNDER_EXACT_SLACK, compare, judge_exact, judge_geometry, run,
+    RunSpec, RunStats, UNDER_EXACT_SLACK, compare, exact_bounds, judge_exact, judge_geometry, run,
     runtime_budget, table_for,
 };
 pub use stances::{CopSamples, MAX_KEPT, Stance, StanceScanner, TRIM, find_stances};
@@ -191,6 +191,7 @@ impl Replay {
         let spec = RunSpec::<soleguard::ExactLimit> {
             monitor: None,
             exact: true,
+            summary_only: false,
         };
         Self::collect(samples, options, spec)
     }
@@ -305,6 +306,7 @@ pub fn attach_monitor_with(
             let spec = RunSpec::<soleguard::ExactLimit> {
                 monitor: Some((MonitorLimit::Exact, "exact limit".into())),
                 exact: true,
+                summary_only: false,
             };
             *replay = Replay::collect(samples, replay.options, spec);
             Ok(())
@@ -327,6 +329,7 @@ pub fn attach_monitor<L: SlipLimit>(
     let spec = RunSpec {
         monitor: Some((MonitorLimit::Table(limit), limit_name.to_string())),
         exact: true,
+        summary_only: false,
     };
     *replay = Replay::collect(samples, replay.options, spec);
     match replay.summary.warnings.first() {

@@ -180,6 +180,30 @@ pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
     rec
 }
 
+/// Bounds `[lo, hi]` of the exact model's `u` for the ground wrench `g` on `contact`, from two
+/// facts of the limit set (the friction wrenches the sole can give, of which `u` is the gauge):
+/// it lies in the cylinder `|F| ≤ μ Fz` (so `u ≥ |F| / (μ Fz)`), and it is convex and holds the
+/// pure translations (`|F| = μ Fz`, no moment about the ZMP) and the pure rotations about the
+/// ZMP (`±A`, from [`Contact::friction_at_cor`]), so it holds their convex hull, whose gauge
+/// `|k| + |F − k F_A| / (μ Fz)` with `k = τ / τ_A` is `hi ≥ u` (`τ` the moment about the ZMP).
+/// Both are widened by 1e-9 relative (the model's own rounding). `None` where the rotation's
+/// moment is not a usable number. Costs a fraction of `u` itself (one friction integral, no
+/// root finding: 0.4 µs against 25 µs measured).
+pub fn exact_bounds(contact: &Contact, g: &Wrench, zmp: [f64; 2]) -> Option<(f64, f64)> {
+    let (f, mz) = ([g.force[0], g.force[1]], g.moment[2]);
+    let mufz = contact.mu() * contact.fz();
+    let about_zmp = |fx: f64, fy: f64, mz: f64| mz - (zmp[0] * fy - zmp[1] * fx);
+    let a = contact.friction_at_cor(zmp, soleguard::Spin::Ccw);
+    let tau_a = about_zmp(a.fx, a.fy, a.mz);
+    if !(tau_a.is_finite() && tau_a.abs() > 0.0 && mufz > 0.0) {
+        return None;
+    }
+    let k = about_zmp(f[0], f[1], mz) / tau_a;
+    let hi = k.abs() + libm::hypot(f[0] - k * a.fx, f[1] - k * a.fy) / mufz;
+    let lo = libm::hypot(f[0], f[1]) / mufz;
+    (hi.is_finite() && lo.is_finite()).then_some((lo * (1.0 - 1e-9), hi * (1.0 + 1e-9) + 1e-300))
+}
+
 /// Which slip limit the monitor runs with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LimitChoice {
@@ -358,6 +382,10 @@ pub struct RunSpec<L> {
     pub monitor: Option<(MonitorLimit<L>, String)>,
     /// Judge every sample with the exact model (and, with tables, run the exact-limit monitor).
     pub exact: bool,
+    /// Only the summary takes the rows (no per-sample output): the exact model's `u` is then
+    /// computed only where it can change the summary ([`judge_decisive`]); elsewhere the sample's
+    /// exact state is decided by bounds ([`exact_bounds`]) and its `u` left out (`None`).
+    pub summary_only: bool,
 }
 
 /// The slip limit of the run's monitor.
@@ -453,7 +481,7 @@ fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: Syn
 /// Judges a batch with the exact model and records the exact-limit monitor's queries. The
 /// worker's monitor starts fresh per batch and enters contact at the leave threshold, so it asks
 /// at every sample the run's monitor can ask at.
-fn judge_batch(o: &ReplayOptions, items: &mut [Item], record_queries: bool) {
+fn judge_batch(o: &ReplayOptions, items: &mut [Item], record_queries: bool, summary_only: bool) {
     let mut monitor = record_queries.then(|| {
         let mut config = monitor_config(
             o,
@@ -465,12 +493,89 @@ fn judge_batch(o: &ReplayOptions, items: &mut [Item], record_queries: bool) {
         config.contact.fz_enter = config.contact.fz_leave;
         PolygonMonitor::<RecordingLimit>::new(config).ok()
     });
+    if summary_only {
+        judge_decisive(o, items);
+    }
     for it in items.iter_mut() {
-        it.record = judge_exact(o, it.record.t, &it.record.ground);
+        if !summary_only {
+            it.record = judge_exact(o, it.record.t, &it.record.ground);
+        }
         if let Some(Some(m)) = monitor.as_mut() {
             m.update(it.sample);
             m.drain_events().for_each(drop);
             it.answer = m.limit().last.borrow_mut().take();
+        }
+    }
+}
+
+/// The exact model's verdicts on a batch for a summary: every sample gets its exact state, and
+/// its `u` wherever it can be a maximum. Misses nothing the summary reports:
+/// - a sample whose bounds ([`exact_bounds`]) have `hi ≤ 1` is `Stable`, `lo > 1` `Slipping`;
+///   the others are judged by the exact model;
+/// - within the batch, per stance (and for the samples of no stance), the samples are taken
+///   by decreasing `hi` and judged while `hi` is at least the largest exact `u` found so far:
+///   a sample left out has `u ≤ hi <` a judged sample's `u` of the same stance, so it is no
+///   maximum of its stance nor of the recording (maxima are strict: the first largest wins).
+fn judge_decisive(o: &ReplayOptions, items: &mut [Item]) {
+    struct Open {
+        k: usize,
+        contact: Contact,
+        hi: f64,
+    }
+    let mut open: Vec<Open> = Vec::new();
+    for (k, it) in items.iter_mut().enumerate() {
+        let rec = &mut it.record;
+        let Some(zmp) = rec.zmp.filter(|_| rec.exact == ExactState::NotJudged) else {
+            continue;
+        };
+        let g = rec.ground;
+        let contact = match Contact::new(o.sole, o.mu, g.force[2], zmp, PressureLaw::Clipped) {
+            Ok(c) => c,
+            Err(_) => {
+                *rec = judge_exact(o, rec.t, &g);
+                continue;
+            }
+        };
+        match exact_bounds(&contact, &g, zmp) {
+            Some((lo, hi)) if hi <= 1.0 || lo > 1.0 => {
+                rec.exact = if lo > 1.0 {
+                    ExactState::Slipping
+                } else {
+                    ExactState::Stable
+                };
+                open.push(Open { k, contact, hi });
+            }
+            _ => *rec = judge_exact(o, rec.t, &g),
+        }
+    }
+    // Per stance: the largest exact u already known, then the open samples by decreasing hi.
+    let mut best: BTreeMap<Option<usize>, f64> = BTreeMap::new();
+    for it in items.iter() {
+        if let Some(u) = it.record.u {
+            let b = best.entry(it.stance).or_insert(f64::NEG_INFINITY);
+            *b = b.max(u);
+        }
+    }
+    open.sort_by(|a, b| b.hi.total_cmp(&a.hi));
+    for x in open {
+        let it = &mut items[x.k];
+        let b = best.entry(it.stance).or_insert(f64::NEG_INFINITY);
+        if x.hi < *b {
+            continue;
+        }
+        let g = it.record.ground;
+        let u = x.contact.utilization([g.force[0], g.force[1]], g.moment[2]);
+        match u {
+            Ok(u) if u.is_finite() => {
+                it.record.u = Some(u);
+                it.record.exact = if u > 1.0 {
+                    ExactState::Slipping
+                } else {
+                    ExactState::Stable
+                };
+                *b = b.max(u);
+            }
+            _ => it.record = judge_exact(o, it.record.t, &g),
         }
     }
 }
@@ -507,6 +612,7 @@ pub fn run<L: SlipLimit>(
         }
     }
     let record_queries = exact_monitor.is_some();
+    let summary_only = spec.summary_only;
     let workers = if spec.exact {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
@@ -531,7 +637,7 @@ pub fn run<L: SlipLimit>(
                         };
                         let Ok((number, batch)) = next else { return };
                         let batch = batch.map(|mut items| {
-                            judge_batch(o, &mut items, record_queries);
+                            judge_batch(o, &mut items, record_queries, summary_only);
                             items
                         });
                         if tx.send((number, batch)).is_err() {
@@ -696,6 +802,7 @@ mod tests {
         let spec = RunSpec::<ExactLimit> {
             monitor: Some((MonitorLimit::Exact, "exact limit".into())),
             exact: true,
+            summary_only: false,
         };
         let stats = run(&source, &o, &stances, spec, &mut kept, &|_| {}).unwrap();
         let mut m =
