@@ -759,4 +759,28 @@ fn out_mcap_holds_the_run() {
     let changes = std::fs::read_to_string(&events).unwrap().lines().count() - 1;
     assert_eq!(by_topic["/soleguard/events"].len(), changes);
     assert!(changes >= 4, "the fast turn slips twice: {changes}");
+    // With the exact limit there is no exact-limit monitor: its channel is not declared.
+    let exact_out = d.join("run-exact.mcap");
+    let run = replay(
+        &trace,
+        &["--sole", "circle:0.12", "--mu", "0.25", "--limit", "exact", "--out-mcap"]
+            .iter()
+            .copied()
+            .chain([exact_out.to_str().unwrap()])
+            .collect::<Vec<_>>(),
+    );
+    assert!(run.status.success());
+    let bytes = std::fs::read(&exact_out).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let mut declared: Vec<String> = summary.channels.values().map(|c| c.topic.clone()).collect();
+    declared.sort();
+    let mut written: Vec<String> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap().channel.topic.clone())
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    written.sort();
+    assert_eq!(declared, written);
+    assert!(!declared.iter().any(|t| t == "/soleguard/exact_limit_monitor"), "{declared:?}");
 }
