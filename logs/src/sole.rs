@@ -7,7 +7,7 @@ use soleguard::Sole;
 
 /// The largest vertex coordinate a polygon sole may have (m): far beyond any foot, and small
 /// enough that the polygon's checks (cross products of vertex differences) cannot overflow.
-pub const MAX_VERTEX_M: f64 = 1.0e3;
+pub const MAX_VERTEX_M: f64 = 1.0e100;
 
 /// Checks polygon vertices before they are judged as a polygon: each coordinate within
 /// ±[`MAX_VERTEX_M`] (a vertex of `1e300` is a unit error, not a collinear vertex).

@@ -10,7 +10,7 @@ use soleguard_host_tests::mounting_file::{mounting_path, parse_mounting};
 use soleguard_host_tests::replay::{
     Bag, DEFAULT_MAX_FAULT_SHARE, EventsCsv, Fan, InputFrame, Kind, McapOut, MonitorLimit, Origin, PlotPoints,
     ReplayOptions, RowSink, RunSpec, SamplesCsv, Source, Summarizer, exit_status, kind_of,
-    parse_axes, parse_sole, scan, summary_table, table_for,
+    parse_axes, parse_sole, summary_table, table_for,
 };
 use soleguard_host_tests::trace::Columns;
 use soleguard_logs::mot::SOLE_AXES;
@@ -324,7 +324,7 @@ fn progress_bar(a: &Args, total: Option<u64>) -> ProgressBar {
         Some(n) => (ProgressBar::new(n), "{bar:40} {pos}/{len} samples {eta}"),
         None => (
             ProgressBar::no_length(),
-            "{spinner} {pos} samples read (stances)",
+            "{spinner} {pos} samples",
         ),
     };
     if let Ok(style) = ProgressStyle::with_template(template) {
@@ -381,6 +381,45 @@ fn check_outputs(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
+/// Stances the text summary lists (all of them are in --json).
+const TEXT_STANCES: usize = 1000;
+
+/// Writes one stance summary of the --json object to stdout: the object's start before the
+/// first, a comma before the others.
+fn write_json_stance(
+    written: &std::cell::Cell<usize>,
+    st: &soleguard_host_tests::replay::StanceSummary,
+) -> Result<(), String> {
+    use std::io::Write;
+    let text = serde_json::to_string(st).map_err(|e| e.to_string())?;
+    let head = if written.get() == 0 { "{\"stances\":[" } else { "," };
+    written.set(written.get() + 1);
+    let mut out = std::io::stdout().lock();
+    write!(out, "{head}{text}").map_err(|e| format!("stdout: {e}"))
+}
+
+/// Ends the --json object: the stances' list, then every other key of `summary`.
+fn finish_json(
+    written: usize,
+    summary: &soleguard_host_tests::replay::JsonSummary,
+) -> Result<(), String> {
+    use std::io::Write;
+    let serde_json::Value::Object(mut rest) =
+        serde_json::to_value(summary).map_err(|e| e.to_string())?
+    else {
+        return Err("internal: the summary is not a JSON object".into());
+    };
+    rest.remove("stances");
+    let mut out = std::io::stdout().lock();
+    let head = if written == 0 { "{\"stances\":[" } else { "" };
+    write!(out, "{head}]").map_err(|e| format!("stdout: {e}"))?;
+    for (k, v) in rest {
+        let k = serde_json::to_string(&k).map_err(|e| e.to_string())?;
+        write!(out, ",{k}:{v}").map_err(|e| format!("stdout: {e}"))?;
+    }
+    writeln!(out, "}}").map_err(|e| format!("stdout: {e}"))
+}
+
 fn run(a: Args) -> Result<ExitCode, String> {
     let sole = match (&a.sole, &a.sole_file) {
         (Some(text), _) => parse_sole(text)?,
@@ -425,10 +464,6 @@ fn run(a: Args) -> Result<ExitCode, String> {
     }
 
     let start = source.start()?;
-    let bar = progress_bar(&a, None);
-    let stances = scan(&source, &options, &|k| bar.inc(k))?;
-    let samples = bar.position();
-    bar.finish_and_clear();
 
     let exact = !a.no_exact;
     let (monitor, name) = match a.limit {
@@ -451,7 +486,23 @@ fn run(a: Args) -> Result<ExitCode, String> {
         exact,
         summary_only,
     };
-    let mut summary = Summarizer::new(&options, &stances, Some(name.to_string()), exact, compared)
+    // Stance summaries leave memory as they finish: --json writes them out at once (the object's
+    // other keys follow at the end), the text keeps the first TEXT_STANCES for its table.
+    let json_stances = std::cell::Cell::new(0usize);
+    let text_stances = std::cell::RefCell::new(Vec::new());
+    let stream: soleguard_host_tests::replay::StanceOut = if a.json {
+        Box::new(|st| write_json_stance(&json_stances, st))
+    } else {
+        Box::new(|st| {
+            let mut kept = text_stances.borrow_mut();
+            if kept.len() < TEXT_STANCES {
+                kept.push(st.clone());
+            }
+            Ok(())
+        })
+    };
+    let mut summary = Summarizer::new(&options, Some(name.to_string()), exact, compared)
+        .streaming(stream)
         .with_max_fault_share(a.max_fault_percent / 100.0)
         .with_start(start);
     let name_of = |p: &Path| p.display().to_string();
@@ -474,10 +525,7 @@ fn run(a: Args) -> Result<ExitCode, String> {
         }
         None => None,
     };
-    let mut plots = a
-        .plots
-        .as_ref()
-        .map(|_| PlotPoints::new(&options, samples as usize));
+    let mut plots = a.plots.as_ref().map(|_| PlotPoints::new(&options));
     let mut sinks: Vec<&mut dyn RowSink> = vec![&mut summary];
     if let Some(s) = samples_csv.as_mut() {
         sinks.push(s);
@@ -491,10 +539,8 @@ fn run(a: Args) -> Result<ExitCode, String> {
     if let Some(s) = mcap_out.as_mut() {
         sinks.push(s);
     }
-    let bar = progress_bar(&a, Some(samples));
-    soleguard_host_tests::replay::run(&source, &options, &stances, spec, &mut Fan(sinks), &|k| {
-        bar.inc(k)
-    })?;
+    let bar = progress_bar(&a, None);
+    soleguard_host_tests::replay::run(&source, &options, spec, &mut Fan(sinks), &|k| bar.inc(k))?;
     bar.finish_and_clear();
     if let Some(s) = samples_csv {
         s.finish()?;
@@ -516,11 +562,15 @@ fn run(a: Args) -> Result<ExitCode, String> {
         eprintln!("warning: {w}");
     }
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string(&summary).map_err(|e| e.to_string())?
-        );
+        for st in &summary.stances {
+            write_json_stance(&json_stances, st)?;
+        }
+        finish_json(json_stances.get(), &summary)?;
     } else {
+        let mut kept = text_stances.take();
+        let room = TEXT_STANCES.saturating_sub(kept.len());
+        kept.extend(summary.stances.iter().take(room).cloned());
+        summary.stances = kept;
         print!("{}", summary_table(&summary, &options));
     }
     if let (Some(dir), Some(p)) = (&a.plots, &plots) {

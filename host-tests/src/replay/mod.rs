@@ -44,7 +44,7 @@ pub use run::{
 };
 pub use stances::{CopSamples, MAX_KEPT, Stance, StanceScanner, TRIM, find_stances};
 pub use summary::{
-    DEFAULT_MAX_FAULT_SHARE, ExactSummary, Faults, Figures, JsonSummary, StanceSummary,
+    DEFAULT_MAX_FAULT_SHARE, ExactSummary, Faults, Figures, JsonSummary, StanceOut, StanceSummary,
     Summarizer, sample_durations,
 };
 pub use text::summary_table;
@@ -213,11 +213,10 @@ impl Replay {
             monitor: Vec::new(),
             exact_monitor: Vec::new(),
         };
-        let mut summary = Summarizer::new(&options, &stances, limit_name.clone(), exact, compared);
+        let mut summary = Summarizer::new(&options, limit_name.clone(), exact, compared);
         let ran = run(
             &source,
             &options,
-            &stances,
             spec,
             &mut Fan(vec![&mut all, &mut summary]),
             &|_| {},

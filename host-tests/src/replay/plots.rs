@@ -1,5 +1,5 @@
 //! The replay's PNG plots: ZMP in the sole, yaw moment against its friction limits, utilization,
-//! from every `step`-th row ([`PlotPoints`], about 3000 points whatever the length).
+//! from every `step`-th row ([`PlotPoints`], 3000 to 6000 points whatever the length).
 
 use super::ReplayOptions;
 use super::run::{ExactState, Record, Row, RowSink};
@@ -25,12 +25,16 @@ pub struct PlotPoints<'a> {
     rows: Vec<(Record, Option<f64>)>,
 }
 
+/// The most rows [`PlotPoints`] keeps: beyond it every other one is dropped and the step doubles.
+const MAX_PLOT_ROWS: usize = 6000;
+
 impl<'a> PlotPoints<'a> {
-    /// Keeps about 3000 of `samples` rows.
-    pub fn new(options: &'a ReplayOptions, samples: usize) -> Self {
+    /// Keeps every `step`-th row, the step doubling whenever [`MAX_PLOT_ROWS`] are kept: 3000 to
+    /// 6000 rows whatever the recording's length (known or not).
+    pub fn new(options: &'a ReplayOptions) -> Self {
         PlotPoints {
             options,
-            step: (samples / 3000).max(1),
+            step: 1,
             rows: Vec::new(),
         }
     }
@@ -126,6 +130,14 @@ impl RowSink for PlotPoints<'_> {
         if row.index.is_multiple_of(self.step) {
             self.rows
                 .push((row.record, row.monitor.map(|m| m.utilization as f64)));
+            if self.rows.len() >= MAX_PLOT_ROWS {
+                let mut k = 0;
+                self.rows.retain(|_| {
+                    k += 1;
+                    k % 2 == 1
+                });
+                self.step *= 2;
+            }
         }
         Ok(())
     }

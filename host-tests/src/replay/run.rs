@@ -9,7 +9,7 @@
 //! answer; any other is computed on the spot). The results equal a sequential run's; memory is
 //! a few batches, whatever the recording's length.
 
-use super::stances::Stance;
+use super::stances::{Stance, StanceScanner};
 use super::{ReplayOptions, Source};
 use serde::Serialize;
 use soleguard::monitor::{ContactThresholds, SensorRange};
@@ -362,6 +362,11 @@ pub struct Row {
 pub trait RowSink {
     /// Takes the next row.
     fn row(&mut self, row: &Row) -> Result<(), String>;
+
+    /// Takes the next stance, just before its first row.
+    fn stance(&mut self, _stance: &Stance) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// Hands each row to every sink in turn.
@@ -371,6 +376,13 @@ impl RowSink for Fan<'_> {
     fn row(&mut self, row: &Row) -> Result<(), String> {
         for s in self.0.iter_mut() {
             s.row(row)?;
+        }
+        Ok(())
+    }
+
+    fn stance(&mut self, stance: &Stance) -> Result<(), String> {
+        for s in self.0.iter_mut() {
+            s.stance(stance)?;
         }
         Ok(())
     }
@@ -400,9 +412,11 @@ pub enum MonitorLimit<L> {
 const BATCH: usize = 2048;
 
 /// One sample on its way: read and placed by the reader, judged by a worker.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 struct Item {
     stance: Option<usize>,
+    /// The stance, on the first sample of it.
+    starts: Option<Arc<Stance>>,
     input: Wrench,
     sample: Sample,
     record: Record,
@@ -426,8 +440,38 @@ fn monitor_sample(o: &ReplayOptions, t: f64, input: &Wrench, ground: &Wrench) ->
     }
 }
 
-/// Reads `source` (pass 2), places each sample's sole by its stance and sends batches.
-fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: SyncSender<Batch>) {
+/// Reads `source` once to find its stances ([`StanceScanner`]) and sends each as soon as it is
+/// settled; stops early when the run no longer takes them. A read error ends the stream (the
+/// run's own reading meets the same error).
+fn scan_stances(source: &Source, o: &ReplayOptions, out: SyncSender<Stance>) {
+    let Ok(samples) = source.open() else {
+        return;
+    };
+    let mut scanner = StanceScanner::new(o.frame, o.fz_min);
+    for s in samples {
+        let Ok(s) = s else { return };
+        scanner.push(s.t, &o.frame.unplaced(&s.wrench));
+        for st in scanner.settled() {
+            if out.send(st).is_err() {
+                return;
+            }
+        }
+    }
+    for st in scanner.finish() {
+        if out.send(st).is_err() {
+            return;
+        }
+    }
+}
+
+/// Reads `source`, places each sample's sole by its stance (from `stances`, the concurrent
+/// stance scan, in order) and sends batches.
+fn read_batches(
+    source: &Source,
+    o: &ReplayOptions,
+    stances: Receiver<Stance>,
+    out: SyncSender<Batch>,
+) {
     let mut samples = match source.open() {
         Ok(s) => s,
         Err(e) => {
@@ -435,7 +479,8 @@ fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: Syn
             return;
         }
     };
-    let mut k = 0;
+    let mut current: Option<Arc<Stance>> = None;
+    let mut no_more = false;
     let mut i = 0;
     let mut number = 0;
     loop {
@@ -449,13 +494,25 @@ fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: Syn
                     break;
                 }
             };
-            while k + 1 < stances.len() && i >= stances[k].samples.end {
-                k += 1;
+            let mut starts = None;
+            while !no_more && current.as_ref().is_none_or(|st| i >= st.samples.end) {
+                match stances.recv() {
+                    Ok(st) => {
+                        let st = Arc::new(st);
+                        starts = Some(Arc::clone(&st));
+                        current = Some(st);
+                    }
+                    Err(_) => {
+                        no_more = true;
+                        current = None;
+                    }
+                }
             }
-            let stance = stances.get(k).filter(|st| st.samples.contains(&i));
+            let stance = current.as_deref().filter(|st| st.samples.contains(&i));
             let ground = o.frame.place(&o.frame.unplaced(&s.wrench), s.t, stance);
             batch.push(Item {
                 stance: stance.map(|st| st.index),
+                starts: starts.filter(|st| st.samples.contains(&i)),
                 input: s.wrench,
                 sample: monitor_sample(o, s.t, &s.wrench, &ground),
                 record: judge_geometry(o, s.t, &ground),
@@ -580,12 +637,12 @@ fn judge_decisive(o: &ReplayOptions, items: &mut [Item]) {
     }
 }
 
-/// Runs the replay over `source` (read a second time; `stances` from the first pass), handing
-/// every row in order to `sink`; `progress(k)` is called after every `k` samples.
+/// Runs the replay over `source` (read twice at once: by a stance scan running ahead, and by the
+/// run itself), handing every stance and row in order to `sink`; `progress(k)` is called after
+/// every `k` samples. Memory stays flat in the recording's length and its number of stances.
 pub fn run<L: SlipLimit>(
     source: &Source,
     o: &ReplayOptions,
-    stances: &[Stance],
     spec: RunSpec<L>,
     sink: &mut dyn RowSink,
     progress: &dyn Fn(u64),
@@ -621,7 +678,9 @@ pub fn run<L: SlipLimit>(
     let mut stats = RunStats::default();
     std::thread::scope(|scope| -> Result<(), String> {
         let (read_tx, read_rx) = sync_channel::<Batch>(2 * workers.max(1));
-        scope.spawn(move || read_batches(source, o, stances, read_tx));
+        let (stance_tx, stance_rx) = sync_channel::<Stance>(64);
+        scope.spawn(move || scan_stances(source, o, stance_tx));
+        scope.spawn(move || read_batches(source, o, stance_rx, read_tx));
         let judged: Receiver<Batch> = if workers == 0 {
             read_rx
         } else {
@@ -652,7 +711,7 @@ pub fn run<L: SlipLimit>(
         // Batches back in order; the previous row waits for the next sample's time (its dt).
         let mut waiting: BTreeMap<usize, Result<Vec<Item>, String>> = BTreeMap::new();
         let mut expected = 0;
-        let mut previous: Option<Row> = None;
+        let mut previous: Option<(Row, Option<Arc<Stance>>)> = None;
         let mut index = 0;
         for (number, batch) in judged.iter() {
             waiting.insert(number, batch);
@@ -686,17 +745,23 @@ pub fn run<L: SlipLimit>(
                         exact_monitor,
                     };
                     index += 1;
-                    if let Some(mut p) = previous.take() {
+                    if let Some((mut p, starts)) = previous.take() {
                         p.dt = (row.record.t - p.record.t).max(0.0);
+                        if let Some(st) = starts {
+                            sink.stance(&st)?;
+                        }
                         sink.row(&p)?;
                         stats.last_dt = p.dt;
                     }
-                    previous = Some(row);
+                    previous = Some((row, it.starts));
                 }
             }
         }
-        if let Some(mut p) = previous.take() {
+        if let Some((mut p, starts)) = previous.take() {
             p.dt = stats.last_dt;
+            if let Some(st) = starts {
+                sink.stance(&st)?;
+            }
             sink.row(&p)?;
         }
         stats.samples = index;
@@ -766,7 +831,7 @@ pub fn compare(table: &[MonitorRecord], exact: &[MonitorRecord]) -> Comparison {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::replay::{InputFrame, StanceScanner};
+    use crate::replay::InputFrame;
     use crate::trace::read_trace;
 
     /// The batched run with recorded exact-limit answers gives the sequential exact-limit
@@ -786,11 +851,6 @@ mod tests {
             fz_min: 20.0,
         };
         let source = Source::Memory(&samples);
-        let mut scan = StanceScanner::new(o.frame, o.fz_min);
-        for s in &samples {
-            scan.push(s.t, &o.frame.unplaced(&s.wrench));
-        }
-        let stances = scan.finish();
         struct Keep(Vec<Status>);
         impl RowSink for Keep {
             fn row(&mut self, row: &Row) -> Result<(), String> {
@@ -804,7 +864,7 @@ mod tests {
             exact: true,
             summary_only: false,
         };
-        let stats = run(&source, &o, &stances, spec, &mut kept, &|_| {}).unwrap();
+        let stats = run(&source, &o, spec, &mut kept, &|_| {}).unwrap();
         let mut m =
             PolygonMonitor::<ExactLimit>::new(monitor_config(&o, ExactLimit::new(o.sole))).unwrap();
         let sequential: Vec<Status> = samples

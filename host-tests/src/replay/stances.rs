@@ -140,15 +140,21 @@ struct OpenRun {
     cop: CopSamples,
 }
 
-/// Finds the stances of a recording read once, sample by sample, in memory bounded by the
-/// number of stances ([`MAX_KEPT`] samples of the current one at most).
+/// Finds the stances of a recording read once, sample by sample, in bounded memory: a stance is
+/// settled ([`Self::settled`]) as soon as the next one's loaded run is found, so at most two are
+/// held, and [`MAX_KEPT`] samples of the current one at most.
 #[derive(Debug)]
 pub struct StanceScanner {
     frame: InputFrame,
     fz_min: f64,
     n: usize,
     open: Option<OpenRun>,
-    stances: Vec<Stance>,
+    /// Closed stances not yet settled (their `samples` end not known yet).
+    stances: std::collections::VecDeque<Stance>,
+    /// Stances settled so far.
+    settled: usize,
+    /// Where the next settled stance's samples start.
+    next_start: usize,
 }
 
 impl StanceScanner {
@@ -159,7 +165,9 @@ impl StanceScanner {
             fz_min,
             n: 0,
             open: None,
-            stances: Vec::new(),
+            stances: std::collections::VecDeque::new(),
+            settled: 0,
+            next_start: 0,
         }
     }
 
@@ -229,8 +237,8 @@ impl StanceScanner {
                 ..
             } => Some(run.cop.centre()),
         };
-        self.stances.push(Stance {
-            index: self.stances.len(),
+        self.stances.push_back(Stance {
+            index: self.settled + self.stances.len(),
             loaded: run.start..end,
             samples: 0..0,
             origin,
@@ -246,26 +254,37 @@ impl StanceScanner {
         self.n
     }
 
-    /// The stances, each claiming the samples up to half-way to its neighbours.
+    /// The stances settled since the last call, in order: each claims the samples up to
+    /// half-way to its neighbours, and is settled once its next neighbour's run is found.
+    pub fn settled(&mut self) -> Vec<Stance> {
+        let mut out = Vec::new();
+        while self.stances.len() >= 2 {
+            let next = self.stances[1].loaded.start;
+            if let Some(st) = self.settle(Some(next)) {
+                out.push(st);
+            }
+        }
+        out
+    }
+
+    /// Settles the first pending stance, its samples ending half-way to `next` (the next
+    /// stance's first loaded sample), or at the end of the recording.
+    fn settle(&mut self, next: Option<usize>) -> Option<Stance> {
+        let mut st = self.stances.pop_front()?;
+        let end = next.map_or(self.n, |s| (st.loaded.end + s) / 2);
+        st.samples = self.next_start..end;
+        self.next_start = end;
+        self.settled += 1;
+        Some(st)
+    }
+
+    /// The stances not returned by [`Self::settled`] yet, the recording having ended: each
+    /// claiming the samples up to half-way to its neighbours.
     pub fn finish(mut self) -> Vec<Stance> {
         self.close(self.n);
-        let n = self.stances.len();
-        let ends: Vec<std::ops::Range<usize>> =
-            self.stances.iter().map(|s| s.loaded.clone()).collect();
-        for (k, st) in self.stances.iter_mut().enumerate() {
-            let from = if k == 0 {
-                0
-            } else {
-                (ends[k - 1].end + ends[k].start) / 2
-            };
-            let to = if k + 1 == n {
-                self.n
-            } else {
-                (ends[k].end + ends[k + 1].start) / 2
-            };
-            st.samples = from..to;
-        }
-        self.stances
+        let mut out = self.settled();
+        out.extend(self.settle(None));
+        out
     }
 }
 

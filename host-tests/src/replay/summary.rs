@@ -1,9 +1,10 @@
 //! The figures of a replay, per stance and overall, and the `--json` summary, accumulated row by
-//! row ([`Summarizer`]) in memory bounded by the number of stances.
+//! row ([`Summarizer`]), one stance at a time: streamed, memory stays flat in the number of
+//! stances too.
 
 use super::run::{Comparison, ExactState, Row, RowSink};
 use super::stances::Stance;
-use super::warnings::{StanceNotes, Tally, warnings};
+use super::warnings::{StanceNotes, StanceWarnings, Tally, warnings};
 use super::{InputFrame, Origin, ReplayOptions};
 use serde::Serialize;
 use soleguard::State;
@@ -139,8 +140,12 @@ pub struct JsonSummary {
     pub table_guarantee_held: Option<bool>,
     /// Loaded samples that could not be judged ([`Faults`]).
     pub faults: Faults,
-    /// Per stance ([`super::find_stances`]).
+    /// Per stance ([`super::find_stances`]); when the summary streams them
+    /// ([`Summarizer::streaming`]), only the stance still open.
     pub stances: Vec<StanceSummary>,
+    /// Stances in the recording (so far).
+    #[serde(skip)]
+    pub stance_count: usize,
     /// What looks wrong with the data or the options (also printed to stderr).
     pub warnings: Vec<String>,
 }
@@ -325,16 +330,26 @@ struct StanceAcc {
     last_heavy_x: Option<f64>,
 }
 
-/// Builds the [`JsonSummary`] from the rows of a run.
+/// Where finished stance summaries go when they are streamed ([`Summarizer::streaming`]).
+pub type StanceOut<'a> = Box<dyn FnMut(&StanceSummary) -> Result<(), String> + 'a>;
+
+/// Builds the [`JsonSummary`] from the rows of a run, one stance at a time: a stance's summary is
+/// finished when the next stance starts and then kept (or streamed out), so memory is flat in
+/// the number of stances when streamed.
 pub struct Summarizer<'a> {
     options: &'a ReplayOptions,
-    stances: &'a [Stance],
     monitor_limit: Option<String>,
     exact: bool,
     compared: bool,
     samples: usize,
     overall: FigAcc,
-    per_stance: Vec<StanceAcc>,
+    /// The stance being read and its figures so far.
+    current: Option<(Stance, StanceAcc)>,
+    /// Finished stance summaries, when not streamed.
+    kept: Vec<StanceSummary>,
+    stream: Option<StanceOut<'a>>,
+    stance_warnings: StanceWarnings,
+    stance_count: usize,
     tally: Tally,
     comparison: Comparison,
     faults: Faults,
@@ -342,25 +357,28 @@ pub struct Summarizer<'a> {
 }
 
 impl<'a> Summarizer<'a> {
-    /// A summary of a run over `stances` (the first pass's) with options `options`; the
-    /// monitor's slip limit name when a monitor runs, `exact` when the exact model judges every
-    /// sample, `compared` when the table monitor is compared with the exact-limit monitor.
+    /// A summary of a run with options `options`; the monitor's slip limit name when a monitor
+    /// runs, `exact` when the exact model judges every sample, `compared` when the table
+    /// monitor is compared with the exact-limit monitor. The stances come with the rows
+    /// ([`RowSink::stance`]).
     pub fn new(
         options: &'a ReplayOptions,
-        stances: &'a [Stance],
         monitor_limit: Option<String>,
         exact: bool,
         compared: bool,
     ) -> Self {
         Summarizer {
             options,
-            stances,
             monitor_limit,
             exact,
             compared,
             samples: 0,
             overall: FigAcc::default(),
-            per_stance: vec![StanceAcc::default(); stances.len()],
+            current: None,
+            kept: Vec::new(),
+            stream: None,
+            stance_warnings: StanceWarnings::default(),
+            stance_count: 0,
             tally: Tally::default(),
             comparison: Comparison::default(),
             faults: Faults {
@@ -369,6 +387,13 @@ impl<'a> Summarizer<'a> {
             },
             start: None,
         }
+    }
+
+    /// Hands each finished stance's summary to `out` instead of keeping it: the
+    /// [`JsonSummary::stances`] of [`Self::summary`] then holds only the stance still open.
+    pub fn streaming(mut self, out: StanceOut<'a>) -> Self {
+        self.stream = Some(out);
+        self
     }
 
     /// Warns and fails the run (exit status 4) above this share of faulty loaded samples.
@@ -397,7 +422,40 @@ impl<'a> Summarizer<'a> {
         }
     }
 
-    /// The summary of the rows so far.
+    /// The summary of one stance's rows.
+    fn stance_summary(&self, st: &Stance, acc: &StanceAcc) -> StanceSummary {
+        StanceSummary {
+            index: st.index,
+            start_s: st.start_s,
+            end_s: st.end_s,
+            loaded_samples: acc.loaded,
+            origin_m: st.origin,
+            cop_travel_x_m: acc.first_heavy_x.zip(acc.last_heavy_x).map(|(a, b)| b - a),
+            figures: acc
+                .figures
+                .figures(self.options.mu, self.monitor_limit.is_some(), self.exact),
+        }
+    }
+
+    /// Finishes the open stance: its summary kept or streamed, its warnings counted.
+    fn close_stance(&mut self) -> Result<(), String> {
+        let Some((st, acc)) = self.current.take() else {
+            return Ok(());
+        };
+        let summary = self.stance_summary(&st, &acc);
+        self.stance_warnings
+            .add(self.options, &st, &acc.notes, &summary);
+        self.stance_count += 1;
+        match self.stream.as_mut() {
+            Some(out) => out(&summary),
+            None => {
+                self.kept.push(summary);
+                Ok(())
+            }
+        }
+    }
+
+    /// The summary of the rows so far (the open stance included).
     pub fn summary(&self) -> JsonSummary {
         let o = self.options;
         let monitor = self.monitor_limit.is_some();
@@ -413,22 +471,16 @@ impl<'a> Summarizer<'a> {
                 Some(belt_speed),
             ),
         };
-        let stances: Vec<StanceSummary> = self
-            .stances
-            .iter()
-            .zip(&self.per_stance)
-            .map(|(st, acc)| StanceSummary {
-                index: st.index,
-                start_s: st.start_s,
-                end_s: st.end_s,
-                loaded_samples: acc.loaded,
-                origin_m: st.origin,
-                cop_travel_x_m: acc.first_heavy_x.zip(acc.last_heavy_x).map(|(a, b)| b - a),
-                figures: acc.figures.figures(o.mu, monitor, self.exact),
-            })
-            .collect();
+        let mut stances = self.kept.clone();
+        let mut sw = self.stance_warnings;
+        let mut count = self.stance_count;
+        if let Some((st, acc)) = &self.current {
+            let summary = self.stance_summary(st, acc);
+            sw.add(o, st, &acc.notes, &summary);
+            count += 1;
+            stances.push(summary);
+        }
         let c = self.compared.then_some(self.comparison);
-        let notes: Vec<&StanceNotes> = self.per_stance.iter().map(|a| &a.notes).collect();
         let mut faults = self.faults.clone();
         if faults.loaded_samples > 0 {
             faults.fault_share = faults.fault_samples as f64 / faults.loaded_samples as f64;
@@ -446,16 +498,9 @@ impl<'a> Summarizer<'a> {
             table_under_exact_samples: c.map(|c| c.under_exact),
             table_missed_slip_samples: c.map(|c| c.missed_slip),
             table_guarantee_held: c.map(|c| c.under_exact == 0),
-            warnings: warnings(
-                o,
-                self.stances,
-                &stances,
-                &notes,
-                &self.tally,
-                c.as_ref(),
-                &faults,
-            ),
+            warnings: warnings(o, &sw, &self.tally, c.as_ref(), &faults),
             faults,
+            stance_count: count,
             stances,
         }
     }
@@ -509,6 +554,12 @@ impl Summarizer<'_> {
 }
 
 impl RowSink for Summarizer<'_> {
+    fn stance(&mut self, stance: &Stance) -> Result<(), String> {
+        self.close_stance()?;
+        self.current = Some((stance.clone(), StanceAcc::default()));
+        Ok(())
+    }
+
     fn row(&mut self, row: &Row) -> Result<(), String> {
         let o = self.options;
         self.samples += 1;
@@ -519,8 +570,9 @@ impl RowSink for Summarizer<'_> {
             self.comparison.add(row.record.t, t, e);
         }
         self.count_faults(row);
-        if let Some(k) = row.stance {
-            let (st, acc) = (&self.stances[k], &mut self.per_stance[k]);
+        if let Some((st, acc)) = self.current.as_mut()
+            && row.stance == Some(st.index)
+        {
             acc.figures.add(row, o.fz_min);
             if st.loaded.contains(&row.index) {
                 acc.loaded += usize::from(fz > o.fz_min);

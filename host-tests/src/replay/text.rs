@@ -59,7 +59,7 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
         row(
             &mut out,
             "stances",
-            j.stances.len().to_string(),
+            j.stance_count.to_string(),
             String::new(),
         );
         row(
@@ -159,6 +159,12 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
                         .map_or("-".to_string(), |_| format!("{:.3}", g.max_utilization))),
                     m(t(g.first_slip_s)),
                     m(t(g.first_tip_s)),
+                ));
+            }
+            if j.stance_count > j.stances.len() {
+                out.push_str(&format!(
+                    "  … and {} more stances (all of them in --json)\n",
+                    j.stance_count - j.stances.len()
                 ));
             }
         }

@@ -76,17 +76,88 @@ fn sole_length(sole: &Sole) -> f64 {
     }
 }
 
+/// A stance a warning names as its example.
+#[derive(Clone, Copy, Debug)]
+struct Example {
+    index: usize,
+    start_s: f64,
+    end_s: f64,
+    origin: Option<[f64; 2]>,
+}
+
+impl Example {
+    fn of(st: &Stance) -> Self {
+        Example {
+            index: st.index,
+            start_s: st.start_s,
+            end_s: st.end_s,
+            origin: st.origin,
+        }
+    }
+}
+
+/// The per-stance warnings' counts over the stances so far, each with its first example (the
+/// stances themselves are not kept: memory stays flat in their number).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct StanceWarnings {
+    /// Stances seen.
+    stances: usize,
+    /// Mostly tipping: how many, the first and its (tipping, judged) samples.
+    tipping: usize,
+    first_tipping: Option<(Example, usize, usize)>,
+    /// With outliers far from the automatic sole centre: how many, the first and its notes.
+    far: usize,
+    first_far: Option<(Example, StanceNotes)>,
+    /// With an `Fz` spike: how many, the first and its (largest, peak) `Fz`.
+    spikes: usize,
+    first_spike: Option<(Example, f64, f64)>,
+    /// With the centre of pressure running backwards by more than the sole's length.
+    back: usize,
+    first_back: Option<(Example, f64)>,
+}
+
+impl StanceWarnings {
+    /// Adds one finished stance: its notes and its summary.
+    pub(super) fn add(
+        &mut self,
+        o: &ReplayOptions,
+        st: &Stance,
+        n: &StanceNotes,
+        summary: &StanceSummary,
+    ) {
+        self.stances += 1;
+        let ex = Example::of(st);
+        if 2 * n.tipping > n.judged {
+            self.tipping += 1;
+            self.first_tipping.get_or_insert((ex, n.tipping, n.judged));
+        }
+        if n.outliers > 0 {
+            self.far += 1;
+            self.first_far.get_or_insert((ex, *n));
+        }
+        if st.max_fz > 2.0 * st.peak_fz {
+            self.spikes += 1;
+            self.first_spike.get_or_insert((ex, st.max_fz, st.peak_fz));
+        }
+        if let Some(d) = summary.cop_travel_x_m
+            && d < -sole_length(&o.sole)
+        {
+            self.back += 1;
+            self.first_back.get_or_insert((ex, d));
+        }
+    }
+}
+
 /// What looks wrong, as sentences with the option that fixes it: the table's `u` below the exact
-/// model's (the guarantee broken: first and loud); most loaded samples pulling (`Fz < 0`: the
-/// action-force sign, `--negate`); most loaded samples of a stance tipping (the sole misplaced:
-/// `--origin`, `--axes`, `--sole`); samples far from a stance's automatic sole centre or `Fz`
-/// spikes (outliers the trimmed estimate left out); the centre of pressure running backwards by
-/// more than the sole's length within a stance (a treadmill: `--belt-speed`).
+/// model's (the guarantee broken: first and loud); loaded samples that could not be judged (loud
+/// above the allowed share); most loaded samples pulling (`Fz < 0`: the action-force sign,
+/// `--negate`); most loaded samples of a stance tipping (the sole misplaced: `--origin`,
+/// `--axes`, `--sole`); samples far from a stance's automatic sole centre or `Fz` spikes
+/// (outliers the trimmed estimate left out); the centre of pressure running backwards by more
+/// than the sole's length within a stance (a treadmill: `--belt-speed`).
 pub(super) fn warnings(
     o: &ReplayOptions,
-    stances: &[Stance],
-    summaries: &[StanceSummary],
-    notes: &[&StanceNotes],
+    sw: &StanceWarnings,
     tally: &Tally,
     comparison: Option<&Comparison>,
     faults: &Faults,
@@ -135,14 +206,8 @@ pub(super) fn warnings(
             )
         });
     }
-    // Per stance: a sole misplaced in one stance of several is a majority there only.
-    let tipping: Vec<(&Stance, (usize, usize))> = stances
-        .iter()
-        .zip(notes)
-        .map(|(st, n)| (st, (n.tipping, n.judged)))
-        .filter(|(_, (t, n))| 2 * t > *n)
-        .collect();
-    if let Some((st, (t, n))) = tipping.first() {
+    let count = sw.stances;
+    if let Some((st, t, n)) = sw.first_tipping {
         let hint = match o.frame {
             InputFrame::Sensor(_) => {
                 "check the mounting (offset_m: the sensor origin in the sole frame; rotation) \
@@ -169,32 +234,22 @@ pub(super) fn warnings(
             format!(", sole centre {} m", point_text(c))
         });
         out.push(format!(
-            "{} of {} stances are mostly Tipping (the ZMP off the sole), e.g. stance {} \
+            "{} of {count} stances are mostly Tipping (the ZMP off the sole), e.g. stance {} \
              ({:.3}-{:.3} s{centre}: {t} of {n} loaded samples): {hint}",
-            tipping.len(),
-            stances.len(),
-            st.index,
-            st.start_s,
-            st.end_s,
+            sw.tipping, st.index, st.start_s, st.end_s,
         ));
     }
     let length = sole_length(&o.sole);
-    let far: Vec<(&Stance, &&StanceNotes)> = stances
-        .iter()
-        .zip(notes)
-        .filter(|(_, n)| n.outliers > 0)
-        .collect();
-    if let Some((st, n)) = far.first()
+    if let Some((st, n)) = sw.first_far
         && let Some((t, d)) = n.first_outlier
     {
         out.push(format!(
-            "{} of {} stances have samples far from their automatic sole centre, e.g. stance {} \
+            "{} of {count} stances have samples far from their automatic sole centre, e.g. stance {} \
              ({:.3}-{:.3} s, sole centre {} m): {} samples above a quarter of its peak Fz have \
              the centre of pressure more than the sole's length ({length} m) away, the first at \
              {t:.4} s ({d:.3} m): outliers (a spike, a second foot on the plate?), left out of \
              --origin auto's trimmed estimate; check them, or give --origin X,Y",
-            far.len(),
-            stances.len(),
+            sw.far,
             st.index,
             st.start_s,
             st.end_s,
@@ -202,58 +257,37 @@ pub(super) fn warnings(
             n.outliers,
         ));
     }
-    let spikes: Vec<&Stance> = stances
-        .iter()
-        .filter(|st| st.max_fz > 2.0 * st.peak_fz)
-        .collect();
-    if let Some(st) = spikes.first() {
+    if let Some((st, max_fz, peak_fz)) = sw.first_spike {
         out.push(format!(
-            "{} of {} stances have a Fz spike, e.g. stance {} ({:.3}-{:.3} s): {:.1} N, more \
+            "{} of {count} stances have a Fz spike, e.g. stance {} ({:.3}-{:.3} s): {:.1} N, more \
              than twice the stance's peak {:.1} N (its 98th percentile): a sensor glitch? The \
              spike is judged like any sample, but --origin auto and the stance's figures leave \
              it out of the peak",
-            spikes.len(),
-            stances.len(),
-            st.index,
-            st.start_s,
-            st.end_s,
-            st.max_fz,
-            st.peak_fz,
+            sw.spikes, st.index, st.start_s, st.end_s, max_fz, peak_fz,
         ));
     }
-    if ground {
-        let back: Vec<(&Stance, f64)> = stances
-            .iter()
-            .zip(summaries)
-            .filter_map(|(st, s)| Some((st, s.cop_travel_x_m?)))
-            .filter(|(_, d)| *d < -length)
-            .collect();
-        if let Some((st, d)) = back.first() {
-            let (t0, t1) = (st.start_s, st.end_s);
-            let belt = match o.frame {
-                InputFrame::Ground { belt_speed, .. } => belt_speed,
-                InputFrame::Sensor(_) => 0.0,
-            };
-            let fix = if belt == 0.0 {
-                "a treadmill? give the belt speed with --belt-speed M/S (the belt moving \
-                     along sole -x); or the walking direction is -x: check --axes"
-                    .to_string()
-            } else {
-                format!(
-                    "with --belt-speed {belt} the belt's frame still runs backwards: the \
-                         belt may be faster, or the walking direction is -x (check --axes)"
-                )
-            };
-            out.push(format!(
-                "{} of {} stances have the centre of pressure running backwards by more \
-                     than the sole's length ({length} m), e.g. stance {} ({t0:.3}-{t1:.3} s): \
-                     {:.3} m: {fix}",
-                back.len(),
-                stances.len(),
-                st.index,
-                -d
-            ));
-        }
+    if ground && let Some((st, d)) = sw.first_back {
+        let (t0, t1) = (st.start_s, st.end_s);
+        let belt = match o.frame {
+            InputFrame::Ground { belt_speed, .. } => belt_speed,
+            InputFrame::Sensor(_) => 0.0,
+        };
+        let fix = if belt == 0.0 {
+            "a treadmill? give the belt speed with --belt-speed M/S (the belt moving \
+                 along sole -x); or the walking direction is -x: check --axes"
+                .to_string()
+        } else {
+            format!(
+                "with --belt-speed {belt} the belt's frame still runs backwards: the \
+                     belt may be faster, or the walking direction is -x (check --axes)"
+            )
+        };
+        out.push(format!(
+            "{} of {count} stances have the centre of pressure running backwards by more \
+                 than the sole's length ({length} m), e.g. stance {} ({t0:.3}-{t1:.3} s): \
+                 {:.3} m: {fix}",
+            sw.back, st.index, -d
+        ));
     }
     out
 }
