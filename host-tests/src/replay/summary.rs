@@ -74,7 +74,8 @@ pub struct Faults {
     /// the frame transform (its `Fz` unknown), or a monitor fault on input it cannot take in
     /// (`NonFinite`, `Saturated`).
     pub loaded_samples: usize,
-    /// Loaded samples the monitor reports as a fault or the exact model cannot judge.
+    /// Loaded samples the monitor reports as a fault (other than `Chatter`, whose samples keep
+    /// their valid numbers) or the exact model cannot judge.
     pub fault_samples: usize,
     /// `fault_samples / loaded_samples` (0 without loaded samples).
     pub fault_share: f64,
@@ -92,6 +93,12 @@ impl Faults {
     pub fn exceeded(&self) -> bool {
         self.fault_samples > 0 && self.fault_share > self.max_fault_share
     }
+}
+
+/// `true` for a monitor state whose numbers are not a verdict on the sample: every fault but
+/// `Chatter` (whose loaded samples keep their valid numbers and feed the evidence).
+fn unjudged(state: State) -> bool {
+    matches!(state, State::Fault(f) if f != soleguard::Fault::Chatter)
 }
 
 /// The default of `--max-fault-percent`, as a share: 1 %.
@@ -256,7 +263,7 @@ impl FigAcc {
             if m.state == State::Tipping {
                 self.first_tip.get_or_insert(r.t);
             }
-            if loaded && !matches!(m.state, State::Fault(_)) {
+            if loaded && !unjudged(m.state) {
                 let u = m.utilization as f64;
                 if self.max_u_t.is_none() || u > self.max_u {
                     self.max_u = u;
@@ -520,11 +527,11 @@ impl Summarizer<'_> {
         let faults = [&row.monitor, &row.exact_monitor]
             .into_iter()
             .flatten()
-            .filter_map(|s| match s.state {
+            .filter(|s| unjudged(s.state))
+            .find_map(|s| match s.state {
                 State::Fault(f) => Some(f),
                 _ => None,
-            })
-            .next();
+            });
         let unreadable = matches!(
             faults,
             Some(soleguard::Fault::NonFinite | soleguard::Fault::Saturated)
