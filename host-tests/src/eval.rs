@@ -132,8 +132,8 @@ fn answer_str(line: &str) -> Result<Value, String> {
     if line.trim().is_empty() {
         return Err("empty line".into());
     }
-    let req: Request =
-        serde_json::from_str(line).map_err(|e| format!("bad request: {}", bounded(&e.to_string())))?;
+    let req: Request = serde_json::from_str(line)
+        .map_err(|e| format!("bad request: {}", bounded(&e.to_string())))?;
     answer(&req)
 }
 
@@ -166,7 +166,8 @@ pub fn answer(req: &Request) -> Result<Value, String> {
         SoleSpec::Rect(RectSpec { l, w }) => Sole::rectangle(l, w),
         SoleSpec::Circle(CircleSpec { r }) => Sole::circle(r),
         SoleSpec::Polygon(ref p) => {
-            soleguard_logs::sole::check_vertices(&p.v).map_err(|e| format!("sole.polygon.v: {e}"))?;
+            soleguard_logs::sole::check_vertices(&p.v)
+                .map_err(|e| format!("sole.polygon.v: {e}"))?;
             Sole::polygon(&p.v)
         }
     }

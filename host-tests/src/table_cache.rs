@@ -194,7 +194,8 @@ pub fn private_dir(dir: &Path, uid: u32) -> Result<CacheDir, String> {
         ));
     }
     let flags = OFlags::RDONLY | OFlags::DIRECTORY | OFlags::NOFOLLOW | OFlags::CLOEXEC;
-    let at = |p: &Path, e: rustix::io::Errno| format!("{}: {}", p.display(), std::io::Error::from(e));
+    let at =
+        |p: &Path, e: rustix::io::Errno| format!("{}: {}", p.display(), std::io::Error::from(e));
     let mut fd = rustix::fs::open("/", flags, Mode::empty()).map_err(|e| at(Path::new("/"), e))?;
     let mut here = PathBuf::from("/");
     let parts: Vec<Component> = dir.components().collect();
@@ -416,7 +417,7 @@ pub enum NodeCheck {
     Passed(f64),
     /// They are not (or could not be checked): why, and the table built for the check, if one
     /// was (today's check builds one: it is used instead of the cached one).
-    Failed(String, Option<Result<OwnedTable, TableError>>),
+    Failed(String, Option<Box<Result<OwnedTable, TableError>>>),
 }
 
 /// Checks a cached table's stored values against what the generator gives at its nodes.
@@ -449,12 +450,12 @@ pub fn check_node_premises(
             Ok(()) => NodeCheck::Passed(t0.elapsed().as_secs_f64()),
             Err(e) => NodeCheck::Failed(
                 format!("it differs from a fresh build: {e}"),
-                Some(Ok(fresh)),
+                Some(Box::new(Ok(fresh))),
             ),
         },
         Err(e) => NodeCheck::Failed(
             format!("it could not be checked: the build to compare with failed ({e})"),
-            Some(Err(e)),
+            Some(Box::new(Err(e))),
         ),
     }
 }
@@ -485,8 +486,8 @@ pub fn same_table(a: &Table, b: &Table) -> Result<(), String> {
                 x.value_scale / y.value_scale
             ));
         }
-        if let Some(i) = (0..x.values.len().max(y.values.len()))
-            .find(|&i| x.values.get(i) != y.values.get(i))
+        if let Some(i) =
+            (0..x.values.len().max(y.values.len())).find(|&i| x.values.get(i) != y.values.get(i))
         {
             return Err(format!("{what}: value {i} differs"));
         }
@@ -592,7 +593,7 @@ pub fn table_for_with(
                                     "{}: the cached table is not used: {e}",
                                     path.display()
                                 ));
-                                built = fresh;
+                                built = fresh.map(|b| *b);
                             }
                         }
                     }
@@ -1213,20 +1214,19 @@ mod tests {
         assert!(e.unwrap_err().contains("relative"));
         // No place known: built in memory, said so, and nothing claims it was cached.
         let mut builds = 0;
-        let (r, notes) = table_for_with(
-            paper(),
-            &Budget::default(),
-            &Err("no place".into()),
-            || {
+        let (r, notes) =
+            table_for_with(paper(), &Budget::default(), &Err("no place".into()), || {
                 builds += 1;
                 Err(Box::new(soleguard_gen::validate::Refusal::Build {
                     attempt: 0,
                     error: soleguard_gen::builder::BuildError::Buffer,
                 }))
-            },
-        );
+            });
         assert!(r.is_err() && builds == 1);
-        assert!(notes[0].contains("not a private cache directory"), "{notes:?}");
+        assert!(
+            notes[0].contains("not a private cache directory"),
+            "{notes:?}"
+        );
         assert!(!notes.iter().any(|n| n.contains("cached as")), "{notes:?}");
         assert!(private_dir(Path::new("relative/dir"), effective_uid()).is_err());
     }
@@ -1268,7 +1268,10 @@ mod tests {
         for mode in [0o1777, 0o777] {
             std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(mode)).unwrap();
             let e = private_dir(&dir.join("inner"), effective_uid()).unwrap_err();
-            assert!(e.contains("its parent") && e.contains("world-writable"), "{e}");
+            assert!(
+                e.contains("its parent") && e.contains("world-writable"),
+                "{e}"
+            );
         }
         std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).unwrap();
         let _ = std::fs::remove_file(&link);
@@ -1343,7 +1346,9 @@ mod tests {
         );
         assert!(moved.join(&name).is_file(), "{notes:?}");
         assert!(
-            notes.iter().any(|n| n.contains("no longer names the cache directory")),
+            notes
+                .iter()
+                .any(|n| n.contains("no longer names the cache directory")),
             "{notes:?}"
         );
         let _ = std::fs::remove_file(&dir);

@@ -33,7 +33,7 @@ fn the_bounds_hold_on_random_loads() {
         Sole::circle(0.12).unwrap(),
         soleguard_host_tests::figures::shoe_hexagon(),
     ];
-    let mut rng = Rng(0x5eed_b0_0d5);
+    let mut rng = Rng(0x0005_eedb_00d5);
     let (mut checked, mut decided) = (0, 0);
     for sole in soles {
         let (_, reach) = sole.extent();
@@ -54,7 +54,10 @@ fn the_bounds_hold_on_random_loads() {
             };
             let g = Wrench::new([f[0], f[1], fz], [0.0, 0.0, mz]);
             let (lo, hi) = exact_bounds(&c, &g, zmp).expect("bounds");
-            assert!(lo <= u && u <= hi, "{sole:?} zmp {zmp:?} f {f:?} mz {mz}: {lo} {u} {hi}");
+            assert!(
+                lo <= u && u <= hi,
+                "{sole:?} zmp {zmp:?} f {f:?} mz {mz}: {lo} {u} {hi}"
+            );
             checked += 1;
             decided += usize::from(hi <= 1.0 || lo > 1.0);
         }
@@ -91,12 +94,19 @@ fn the_summary_is_the_same_with_u_on_every_sample() {
                 .args(extra)
                 .output()
                 .unwrap();
-            assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
             out.stdout
         };
         let (skip, every) = (run(&[]), run(&["--exact-every-sample"]));
         assert!(skip == every, "{}", trace.display());
-        let limit_exact = (run(&["--limit", "exact"]), run(&["--limit", "exact", "--exact-every-sample"]));
+        let limit_exact = (
+            run(&["--limit", "exact"]),
+            run(&["--limit", "exact", "--exact-every-sample"]),
+        );
         assert!(limit_exact.0 == limit_exact.1, "{}", trace.display());
     }
 }

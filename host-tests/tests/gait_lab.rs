@@ -399,7 +399,9 @@ fn bundled_mot_matches_the_csv_stances() {
             // Reported times are from each file's first sample: back to each file's clock.
             let (a, b) = (
                 st[k].as_f64().map(|x| x + mot_start),
-                cs[k].as_f64().map(|x| x + c["start_time_s"].as_f64().unwrap() + t0),
+                cs[k]
+                    .as_f64()
+                    .map(|x| x + c["start_time_s"].as_f64().unwrap() + t0),
             );
             match (a, b) {
                 (Some(a), Some(b)) => assert!((a - b).abs() < tol, "{file} {k}: {a} {b}"),
@@ -704,7 +706,8 @@ fn scale_cached_table(path: &Path, factor: f32) {
 #[test]
 fn run_time_tables_are_cached() {
     // Not the system's temporary folder: it is world-writable, and the cache refuses it.
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("gait-cache-{}", std::process::id()));
+    let dir =
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("gait-cache-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let p = write("cache.mot", mot_text(&["r"], &hand_rows(false)));
     let run = |dir: &Path| {
@@ -730,12 +733,22 @@ fn run_time_tables_are_cached() {
     let intact = std::fs::read(&files[0]).unwrap();
     scale_cached_table(&files[0], 0.999);
     let (second, err2) = run(&dir);
-    assert!(err2.contains("is not used: it differs from a fresh build"), "{err2}");
+    assert!(
+        err2.contains("is not used: it differs from a fresh build"),
+        "{err2}"
+    );
     assert!(err2.contains("value scale"), "{err2}");
     assert_eq!(first, second);
-    assert_eq!(std::fs::read(&files[0]).unwrap(), intact, "rebuilt and cached again");
+    assert_eq!(
+        std::fs::read(&files[0]).unwrap(),
+        intact,
+        "rebuilt and cached again"
+    );
     let (third, err3) = run(&dir);
-    assert!(err3.contains("the cached table passed its checks"), "{err3}");
+    assert!(
+        err3.contains("the cached table passed its checks"),
+        "{err3}"
+    );
     assert!(!err3.contains("building"), "{err3}");
     assert_eq!(first, third);
     assert_eq!(third["monitor_limit"], "run-time table");

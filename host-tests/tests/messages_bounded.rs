@@ -41,7 +41,13 @@ fn a_vertex_beyond_any_sole_is_named() {
     assert!(e.contains("vertex 1") && e.contains("beyond"), "{e}");
     assert!(!e.contains("collinear"), "{e}");
     let t = trace();
-    let e = replay_error(&[&t, "--sole", "polygon:1e300,0;0,0.05;-0.05,0;0,-0.05", "--mu", "0.6"]);
+    let e = replay_error(&[
+        &t,
+        "--sole",
+        "polygon:1e300,0;0,0.05;-0.05,0;0,-0.05",
+        "--mu",
+        "0.6",
+    ]);
     assert!(e.contains("vertex 1") && !e.contains("collinear"), "{e}");
 }
 

@@ -385,7 +385,8 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
     // Not the system's temporary folder: it is world-writable, and the cache refuses it.
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
         .join(format!("soleguard-polygon-rt-{}", std::process::id()));
-    let dir = Ok(dir);
+    let path = dir;
+    let dir = Ok(path.clone());
     let budget = runtime_budget();
     let (built, notes) = table_for(pentagon, &budget, &dir);
     assert!(
@@ -415,5 +416,5 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
     let again = again.unwrap();
     assert!(again.from_cache);
     assert_eq!(format!("{:?}", again.table), format!("{:?}", built.table));
-    let _ = std::fs::remove_dir_all(dir.unwrap());
+    let _ = std::fs::remove_dir_all(&path);
 }

@@ -485,9 +485,15 @@ fn metadata_paths_stay_inside_the_bag_folder() {
     std::os::unix::fs::symlink(&outside, folder.join("link.mcap")).unwrap();
     let abs = outside.to_str().unwrap().to_string();
     for (entry, want) in [
-        ("- ../outside.mcap".to_string(), "not a path inside the bag folder"),
+        (
+            "- ../outside.mcap".to_string(),
+            "not a path inside the bag folder",
+        ),
         (format!("- {abs}"), "not a path inside the bag folder"),
-        ("- /dev/zero".to_string(), "not a path inside the bag folder"),
+        (
+            "- /dev/zero".to_string(),
+            "not a path inside the bag folder",
+        ),
         ("- link.mcap".to_string(), "symlink leading out"),
     ] {
         std::fs::write(
@@ -499,7 +505,10 @@ fn metadata_paths_stay_inside_the_bag_folder() {
         )
         .unwrap();
         let e = fails(&folder, &a);
-        assert!(e.contains("metadata.yaml") && e.contains(want), "{entry}: {e}");
+        assert!(
+            e.contains("metadata.yaml") && e.contains(want),
+            "{entry}: {e}"
+        );
     }
     std::fs::create_dir_all(folder.join("sub.mcap")).unwrap();
     std::fs::write(
@@ -544,10 +553,18 @@ fn huge_topic_names_are_quoted_short() {
     }
     // (A command line holds at most 128 kB: a 100 kB name that is not in the bag.)
     let asked = "x".repeat(100_000);
-    for args in [vec![], vec!["--topic", asked.as_str()], vec!["--topic", "/other"]] {
+    for args in [
+        vec![],
+        vec!["--topic", asked.as_str()],
+        vec!["--topic", "/other"],
+    ] {
         let e = fails(
             &p,
-            &[&args[..], &["--frame", "ground", "--sole", "circle:0.12", "--mu", "0.6"]].concat(),
+            &[
+                &args[..],
+                &["--frame", "ground", "--sole", "circle:0.12", "--mu", "0.6"],
+            ]
+            .concat(),
         );
         assert!(e.len() < 1000, "{} bytes: {}", e.len(), &e[..200]);
         assert!(e.contains(&format!("({} bytes)", long.len())), "{e}");
@@ -763,11 +780,19 @@ fn out_mcap_holds_the_run() {
     let exact_out = d.join("run-exact.mcap");
     let run = replay(
         &trace,
-        &["--sole", "circle:0.12", "--mu", "0.25", "--limit", "exact", "--out-mcap"]
-            .iter()
-            .copied()
-            .chain([exact_out.to_str().unwrap()])
-            .collect::<Vec<_>>(),
+        &[
+            "--sole",
+            "circle:0.12",
+            "--mu",
+            "0.25",
+            "--limit",
+            "exact",
+            "--out-mcap",
+        ]
+        .iter()
+        .copied()
+        .chain([exact_out.to_str().unwrap()])
+        .collect::<Vec<_>>(),
     );
     assert!(run.status.success());
     let bytes = std::fs::read(&exact_out).unwrap();
@@ -782,5 +807,10 @@ fn out_mcap_holds_the_run() {
         .collect();
     written.sort();
     assert_eq!(declared, written);
-    assert!(!declared.iter().any(|t| t == "/soleguard/exact_limit_monitor"), "{declared:?}");
+    assert!(
+        !declared
+            .iter()
+            .any(|t| t == "/soleguard/exact_limit_monitor"),
+        "{declared:?}"
+    );
 }

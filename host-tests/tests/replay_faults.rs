@@ -93,9 +93,15 @@ fn values_beyond_f32_in_every_cell_fail_the_run() {
     assert_eq!(out.status.code(), Some(4));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("!!! TOO MANY FAULTS"), "{text}");
-    let max_u = text.lines().find(|l| l.starts_with("max u (loaded)")).unwrap();
+    let max_u = text
+        .lines()
+        .find(|l| l.starts_with("max u (loaded)"))
+        .unwrap();
     assert!(max_u.trim_end().ends_with('-'), "{max_u}");
-    let share = text.lines().find(|l| l.starts_with("loaded, not judged")).unwrap();
+    let share = text
+        .lines()
+        .find(|l| l.starts_with("loaded, not judged"))
+        .unwrap();
     assert!(share.contains("(100.00 %)"), "{share}");
 }
 
@@ -229,7 +235,10 @@ fn nothing_is_left_in_the_temporary_folder() {
             .unwrap();
         assert!(sent.success());
         let status = child.wait().unwrap();
-        assert!(!status.success(), "{signal}: the run ended before the signal");
+        assert!(
+            !status.success(),
+            "{signal}: the run ended before the signal"
+        );
         assert_eq!(left(), 0, "{signal}");
     }
 }

@@ -14,7 +14,7 @@ pub const MAX_VERTEX_M: f64 = 1.0e100;
 pub fn check_vertices(v: &[[f64; 2]]) -> Result<(), String> {
     match v
         .iter()
-        .position(|p| p.iter().any(|x| !(x.abs() <= MAX_VERTEX_M)))
+        .position(|p| p.iter().any(|x| x.is_nan() || x.abs() > MAX_VERTEX_M))
     {
         Some(i) => Err(format!(
             "vertex {} ({:e}, {:e}) is beyond ±{MAX_VERTEX_M} m: not a sole (metres?)",

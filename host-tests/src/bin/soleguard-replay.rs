@@ -8,9 +8,9 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use soleguard_host_tests::mounting_file::{mounting_path, parse_mounting};
 use soleguard_host_tests::replay::{
-    Bag, DEFAULT_MAX_FAULT_SHARE, EventsCsv, Fan, InputFrame, Kind, McapOut, MonitorLimit, Origin, PlotPoints,
-    ReplayOptions, RowSink, RunSpec, SamplesCsv, Source, Summarizer, exit_status, kind_of,
-    parse_axes, parse_sole, summary_table, table_for,
+    Bag, DEFAULT_MAX_FAULT_SHARE, EventsCsv, Fan, InputFrame, Kind, McapOut, MonitorLimit, Origin,
+    PlotPoints, ReplayOptions, RowSink, RunSpec, SamplesCsv, Source, Summarizer, exit_status,
+    kind_of, parse_axes, parse_sole, summary_table, table_for,
 };
 use soleguard_host_tests::trace::Columns;
 use soleguard_logs::mot::SOLE_AXES;
@@ -282,7 +282,9 @@ fn frame_of(a: &Args, storage: bool) -> Result<InputFrame, String> {
                 .clone()
                 .unwrap_or_else(|| mounting_path(&a.trace));
             let text = read_small(&path, 1 << 20, "mounting file").map_err(|e| {
-                format!("{e} (give the sensor mounting with --mounting FILE, or use --frame ground)")
+                format!(
+                    "{e} (give the sensor mounting with --mounting FILE, or use --frame ground)"
+                )
             })?;
             Ok(InputFrame::Sensor(
                 parse_mounting(&text).map_err(|e| format!("{}: {e}", path.display()))?,
@@ -322,10 +324,7 @@ fn progress_bar(a: &Args, total: Option<u64>) -> ProgressBar {
     }
     let (bar, template) = match total {
         Some(n) => (ProgressBar::new(n), "{bar:40} {pos}/{len} samples {eta}"),
-        None => (
-            ProgressBar::no_length(),
-            "{spinner} {pos} samples",
-        ),
+        None => (ProgressBar::no_length(), "{spinner} {pos} samples"),
     };
     if let Ok(style) = ProgressStyle::with_template(template) {
         bar.set_style(style);
@@ -392,7 +391,11 @@ fn write_json_stance(
 ) -> Result<(), String> {
     use std::io::Write;
     let text = serde_json::to_string(st).map_err(|e| e.to_string())?;
-    let head = if written.get() == 0 { "{\"stances\":[" } else { "," };
+    let head = if written.get() == 0 {
+        "{\"stances\":["
+    } else {
+        ","
+    };
     written.set(written.get() + 1);
     let mut out = std::io::stdout().lock();
     write!(out, "{head}{text}").map_err(|e| format!("stdout: {e}"))

@@ -427,13 +427,9 @@ impl Bag {
         };
         let at = path.display();
         let chosen = match topic {
-            Some(name) => topics.get(name).ok_or_else(|| {
-                format!(
-                    "{at}: no topic `{}`; {}",
-                    excerpt(name),
-                    list()
-                )
-            })?,
+            Some(name) => topics
+                .get(name)
+                .ok_or_else(|| format!("{at}: no topic `{}`; {}", excerpt(name), list()))?,
             None if topics.len() == 1 => topics.values().next().ok_or_else(list)?,
             None => {
                 return Err(format!(
@@ -633,7 +629,9 @@ fn mcap_error(path: &Path, records: usize, e: mcap::McapError) -> String {
         // The crate's text for these hides the cause ("I/O error from writing, or reading a
         // compression stream"): name it.
         mcap::McapError::Io(e) => format!("a chunk does not decompress ({e})"),
-        mcap::McapError::Parse(e) => format!("a record does not parse ({})", excerpt(&e.to_string())),
+        mcap::McapError::Parse(e) => {
+            format!("a record does not parse ({})", excerpt(&e.to_string()))
+        }
         e => excerpt(&e.to_string()),
     };
     format!(

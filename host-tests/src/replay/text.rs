@@ -29,9 +29,9 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
             o.sole, o.mu, o.fz_min, j.loaded_above_fz_n
         ));
         if let Some(t0) = j.start_time_s.filter(|t| *t != 0.0) {
-            let epoch = j
-                .start_time_epoch_ns
-                .map_or(String::new(), |ns| format!(", {ns} ns since the Unix epoch"));
+            let epoch = j.start_time_epoch_ns.map_or(String::new(), |ns| {
+                format!(", {ns} ns since the Unix epoch")
+            });
             out.push_str(&format!(
                 "times are seconds from the first sample (recorded at {t0} s{epoch})\n"
             ));
