@@ -159,19 +159,32 @@ pub fn bounded(text: &str) -> String {
     out
 }
 
+/// Why a request's sole was refused: the model's reason, or a vertex far beyond any sole.
+enum Refused {
+    Sole(SoleError),
+    Vertex(String),
+}
+
+/// The vertex named when there is one, else the model's reason.
+fn refused(vertex: Option<String>, e: SoleError) -> Refused {
+    vertex.map_or(Refused::Sole(e), Refused::Vertex)
+}
+
 /// Answers a parsed request, or says why it cannot be answered.
 pub fn answer(req: &Request) -> Result<Value, String> {
     check_finite(req)?;
     let sole = match req.sole {
-        SoleSpec::Rect(RectSpec { l, w }) => Sole::rectangle(l, w),
-        SoleSpec::Circle(CircleSpec { r }) => Sole::circle(r),
+        SoleSpec::Rect(RectSpec { l, w }) => Sole::rectangle(l, w).map_err(Refused::Sole),
+        SoleSpec::Circle(CircleSpec { r }) => Sole::circle(r).map_err(Refused::Sole),
+        // A refused polygon with a vertex far beyond any sole: that vertex is the cause.
         SoleSpec::Polygon(ref p) => {
-            soleguard_logs::sole::check_vertices(&p.v)
-                .map_err(|e| format!("sole.polygon.v: {e}"))?;
-            Sole::polygon(&p.v)
+            Sole::polygon(&p.v).map_err(|e| refused(soleguard_logs::sole::vertex_beyond(&p.v), e))
         }
     }
-    .map_err(sole_error)?;
+    .map_err(|e| match e {
+        Refused::Sole(e) => sole_error(e),
+        Refused::Vertex(m) => format!("sole.polygon.v: {m}"),
+    })?;
     let law = match req.pressure {
         PressureSpec::Linear => PressureLaw::Linear,
         PressureSpec::Clipped => PressureLaw::Clipped,

@@ -5,25 +5,28 @@
 use crate::excerpt::excerpt;
 use soleguard::Sole;
 
-/// The largest vertex coordinate a polygon sole may have (m): far beyond any foot, and small
-/// enough that the polygon's checks (cross products of vertex differences) cannot overflow.
-pub const MAX_VERTEX_M: f64 = 1.0e100;
+/// A vertex coordinate beyond this (m) is named as the cause when a polygon is refused: no foot
+/// is a kilometre long, and far beyond it the polygon's own checks overflow (a vertex of `1e300`
+/// made "vertex 1 is collinear").
+pub const MAX_VERTEX_M: f64 = 1.0e3;
 
-/// Checks polygon vertices before they are judged as a polygon: each coordinate within
-/// ±[`MAX_VERTEX_M`] (a vertex of `1e300` is a unit error, not a collinear vertex).
-pub fn check_vertices(v: &[[f64; 2]]) -> Result<(), String> {
-    match v
+/// The polygon `v` as a sole; when it is refused and a vertex lies beyond ±[`MAX_VERTEX_M`], the
+/// error names that vertex (metres?) instead of what the overflow made of it.
+pub fn polygon(v: &[[f64; 2]]) -> Result<Sole, String> {
+    Sole::polygon(v).map_err(|e| vertex_beyond(v).unwrap_or_else(|| e.to_string()))
+}
+
+/// The first vertex beyond ±[`MAX_VERTEX_M`], as the sentence a refused polygon's error gives.
+pub fn vertex_beyond(v: &[[f64; 2]]) -> Option<String> {
+    let i = v
         .iter()
-        .position(|p| p.iter().any(|x| x.is_nan() || x.abs() > MAX_VERTEX_M))
-    {
-        Some(i) => Err(format!(
-            "vertex {} ({:e}, {:e}) is beyond ±{MAX_VERTEX_M} m: not a sole (metres?)",
-            i + 1,
-            v[i][0],
-            v[i][1]
-        )),
-        None => Ok(()),
-    }
+        .position(|p| p.iter().any(|x| x.is_nan() || x.abs() > MAX_VERTEX_M))?;
+    Some(format!(
+        "vertex {} ({:e}, {:e}) is beyond ±{MAX_VERTEX_M} m: not a sole (metres?)",
+        i + 1,
+        v[i][0],
+        v[i][1]
+    ))
 }
 
 /// Parses sole text: `circle:R`, `rect:LxW` (half-length × half-width) or
@@ -67,8 +70,7 @@ pub fn parse_sole(s: &str) -> Result<Sole, String> {
             })?;
             v.push([num(x)?, num(y)?]);
         }
-        check_vertices(&v).map_err(|e| format!("`--sole {s}`: {e}"))?;
-        Sole::polygon(&v)
+        return polygon(&v).map_err(|e| format!("`--sole {s}`: {e}"));
     } else {
         return Err(format!(
             "`--sole {s}`: expected circle:R, rect:LxW or polygon:x1,y1;x2,y2;... (metres; L, W \
@@ -135,8 +137,9 @@ pub fn parse_sole_file(text: &str, name: &str) -> Result<Sole, String> {
             ));
         }
     }
-    check_vertices(&v).map_err(|e| format!("{name}: the polygon is refused: {e}"))?;
-    Sole::polygon(&v).map_err(|e| format!("{name}: the polygon is refused: {e}"))
+    polygon(&v)
+        .map_err(|e| format!("{name}: the polygon is refused: {e}"))
+        .map_err(|e| format!("{name}: the polygon is refused: {e}"))
 }
 
 /// The text [`parse_sole`] reads back as the same sole (shortest round-trip decimals).

@@ -10,7 +10,7 @@ use soleguard_host_tests::mounting_file::{mounting_path, parse_mounting};
 use soleguard_host_tests::replay::{
     Bag, DEFAULT_MAX_FAULT_SHARE, EventsCsv, Fan, InputFrame, Kind, McapOut, MonitorLimit, Origin,
     PlotPoints, ReplayOptions, RowSink, RunSpec, SamplesCsv, Source, Summarizer, exit_status,
-    kind_of, parse_axes, parse_sole, summary_table, table_for,
+    kind_of, parse_axes, parse_sole, read_small, summary_table, table_for,
 };
 use soleguard_host_tests::trace::Columns;
 use soleguard_logs::mot::SOLE_AXES;
@@ -216,23 +216,6 @@ fn source_of(a: &Args, kind: Kind) -> Result<Source<'static>, String> {
         a.point.as_deref(),
         a.torque.as_deref(),
     )
-}
-
-/// A small text file (a sole or mounting file) read whole, refused beyond `limit` bytes without
-/// being read further, and when not UTF-8.
-fn read_small(path: &Path, limit: u64, what: &str) -> Result<String, String> {
-    use std::io::Read;
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(limit + 1).read_to_end(&mut bytes))
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    if bytes.len() as u64 > limit {
-        return Err(format!(
-            "{}: longer than {limit} bytes: not a {what}",
-            path.display()
-        ));
-    }
-    String::from_utf8(bytes).map_err(|_| format!("{}: not UTF-8: not a {what}", path.display()))
 }
 
 fn parse_origin(text: &str) -> Result<Origin, String> {

@@ -272,18 +272,7 @@ const MAX_METADATA_BYTES: u64 = 1 << 20;
 /// `..`, not absolute, no symlink leading out) naming a regular file.
 fn read_metadata(dir: &Path) -> Result<(Vec<PathBuf>, Option<String>), String> {
     let meta = dir.join("metadata.yaml");
-    let mut bytes = Vec::new();
-    std::fs::File::open(&meta)
-        .and_then(|f| f.take(MAX_METADATA_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(|e| format!("{}: {e}", meta.display()))?;
-    if bytes.len() as u64 > MAX_METADATA_BYTES {
-        return Err(format!(
-            "{}: longer than {MAX_METADATA_BYTES} bytes: not a rosbag2 metadata file",
-            meta.display()
-        ));
-    }
-    let text = String::from_utf8(bytes)
-        .map_err(|_| format!("{}: not UTF-8: not a rosbag2 metadata file", meta.display()))?;
+    let text = super::input::read_small(&meta, MAX_METADATA_BYTES, "rosbag2 metadata file")?;
     let unquote = |s: &str| s.trim().trim_matches(|c| c == '"' || c == '\'').to_string();
     let mut files = Vec::new();
     let mut storage = None;

@@ -83,6 +83,22 @@ pub fn kind_of(path: &Path) -> Result<Kind, String> {
     Ok(Kind::Csv)
 }
 
+/// A small text file (a sole, mounting or bag metadata file) read whole: refused beyond `limit`
+/// bytes without being read further, and when not UTF-8; `what` names it in the error.
+pub fn read_small(path: &Path, limit: u64, what: &str) -> Result<String, String> {
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(limit + 1).read_to_end(&mut bytes))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    if bytes.len() as u64 > limit {
+        return Err(format!(
+            "{}: longer than {limit} bytes: not a {what}",
+            path.display()
+        ));
+    }
+    String::from_utf8(bytes).map_err(|_| format!("{}: not UTF-8: not a {what}", path.display()))
+}
+
 fn open_file(path: &Path) -> Result<std::fs::File, String> {
     std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))
 }

@@ -34,7 +34,7 @@ mod warnings;
 pub use bag::{Bag, Topic, WrenchType, decode_wrench, is_bag};
 pub use csv_out::{CellWriter, EventsCsv, SAMPLE_COLUMNS, SamplesCsv};
 pub use frame::{InputFrame, Origin, parse_axes, to_ground};
-pub use input::{Kind, Samples, Source, Start, kind_of};
+pub use input::{Kind, Samples, Source, Start, kind_of, read_small};
 pub use mcap_out::{McapOut, TOPICS};
 pub use plots::{PlotPoints, yaw_limits};
 pub use run::{
