@@ -701,8 +701,8 @@ fn scale_cached_table(path: &Path, factor: f32) {
 
 /// A non-shipped rectangle: the first run builds and caches its table; a table planted in its
 /// place scaled by 0.999 (hash recomputed) is caught and rebuilt; the intact one is used again
-/// after its checks. A relative cache directory is refused (built in memory, nothing claims it
-/// was cached).
+/// after its checks. (A relative cache directory is refused and nothing then claims the table
+/// was cached: `table_cache`'s unit tests.)
 #[test]
 fn run_time_tables_are_cached() {
     // Not the system's temporary folder: it is world-writable, and the cache refuses it.
@@ -752,10 +752,5 @@ fn run_time_tables_are_cached() {
     assert!(!err3.contains("building"), "{err3}");
     assert_eq!(first, third);
     assert_eq!(third["monitor_limit"], "run-time table");
-    // A relative SOLEGUARD_CACHE_DIR: refused, built in memory, not "cached as".
-    let (rel, err4) = run(Path::new("relative-cache"));
-    assert!(err4.contains("relative path"), "{err4}");
-    assert!(!err4.contains("cached as"), "{err4}");
-    assert_eq!(first, rel);
     let _ = std::fs::remove_dir_all(&dir);
 }
