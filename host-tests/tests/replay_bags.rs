@@ -327,18 +327,34 @@ fn sample_times(path: &Path) -> Vec<f64> {
 
 /// A zero stamp, a backward one, one 10 s in the future (the first message's too): each is
 /// replaced alone, by the previous time plus the stamp step, although every message is
-/// received 5 ms (five sample periods) after its stamp; the rest keep their stamps.
+/// received 5 ms (five sample periods) after its stamp; the rest keep their stamps. The bag is
+/// long enough for the stance scan and the run to read it at the same time: the counts are one
+/// pass's.
 #[test]
 fn only_the_offending_stamp_is_replaced() {
     let d = dir();
     let p = d.join("stamps.mcap");
-    let stamp = |k: usize| match k {
-        0 | 120 => stamp_ns(k) + 10_000_000_000,
-        _ if k % 50 == 7 => 0,
-        _ if k % 70 == 9 => stamp_ns(k) - 1_000_000_000,
-        _ => stamp_ns(k),
+    #[derive(Clone, Copy, PartialEq)]
+    enum Bad {
+        Ahead,
+        Zero,
+        Back,
+        Good,
+    }
+    let bad = |k: usize| match k {
+        0 | 120 => Bad::Ahead,
+        _ if k % 50 == 7 => Bad::Zero,
+        _ if k % 70 == 9 => Bad::Back,
+        _ => Bad::Good,
     };
-    write_stamped(&p, 200, stamp, |k| stamp_ns(k) + 5_000_000);
+    let stamp = |k: usize| match bad(k) {
+        Bad::Ahead => stamp_ns(k) + 10_000_000_000,
+        Bad::Zero => 0,
+        Bad::Back => stamp_ns(k) - 1_000_000_000,
+        Bad::Good => stamp_ns(k),
+    };
+    let n = samples().len();
+    write_stamped(&p, n, stamp, |k| stamp_ns(k) + 5_000_000);
     let samples = d.join("stamps.csv");
     let args = [
         "--frame",
@@ -350,23 +366,26 @@ fn only_the_offending_stamp_is_replaced() {
         "--samples",
         samples.to_str().unwrap(),
     ];
-    let v = json(&p, &args);
-    assert_eq!(v["samples"], 200);
-    // 4 zero stamps (k = 7, 57, 107, 157), 3 backward (k = 9, 79, 149), 2 ahead (k = 0, 120).
-    let w = warnings(&v);
-    assert!(
-        w.iter().any(|w| w.starts_with(
-            "9 of 200 messages on /ft had a header stamp that was zero (4), not after the \
-             previous sample's time (3) or more than 1 s ahead of its receive time (2), the \
-             first message 1"
-        )),
-        "{w:?}"
-    );
+    let count = |b: Bad| (0..n).filter(|&k| bad(k) == b).count();
+    let (zero, back, ahead) = (count(Bad::Zero), count(Bad::Back), count(Bad::Ahead));
+    for run in [&args[..], &args[..6]] {
+        let v = json(&p, run);
+        assert_eq!(v["samples"], n);
+        let w = warnings(&v);
+        let want = format!(
+            "{} of {n} messages on /ft had a header stamp that was zero ({zero}), not after the \
+             previous sample's time ({back}) or more than 1 s ahead of its receive time \
+             ({ahead}), the first message 1",
+            zero + back + ahead
+        );
+        assert!(w.iter().any(|w| w.starts_with(&want)), "{want}: {w:?}");
+        assert_eq!(v["start_time_epoch_ns"].as_i64(), Some(stamp_ns(0) as i64));
+    }
     let t = sample_times(&samples);
+    assert_eq!(t.len(), n);
     for (k, t) in t.iter().enumerate() {
         assert!((t - k as f64 * 1e-3).abs() < 1e-9, "sample {k}: {t}");
     }
-    assert_eq!(v["start_time_epoch_ns"].as_i64(), Some(stamp_ns(0) as i64));
 }
 
 /// A message on a channel id no channel record declares, a `.db3` row whose topic id names no

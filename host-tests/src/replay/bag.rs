@@ -147,7 +147,8 @@ pub struct Bag {
     /// The topic read.
     pub topic: String,
     kind: WrenchType,
-    /// What the last pass replaced of the header stamps ([`Clock`]).
+    /// What a complete pass replaced of the header stamps ([`Clock`]), and the first sample's
+    /// time.
     pub stamps: Arc<Mutex<StampCounts>>,
 }
 
@@ -511,7 +512,9 @@ impl Bag {
             .collect();
         offsets.sort_by(f64::total_cmp);
         let mut clock = Clock::new(offsets.get(offsets.len() / 2).copied());
-        *self.lock_stamps() = StampCounts::default();
+        // This pass's counts, published when it has read every message (two passes may run at
+        // once: the same bag gives both the same counts).
+        let mut counts = StampCounts::default();
         let mut previous: Option<(f64, usize)> = None;
         let mut index = 0usize;
         let mut failed = false;
@@ -520,10 +523,20 @@ impl Bag {
             if failed {
                 return None;
             }
-            let next = messages.next()?;
+            let Some(next) = messages.next() else {
+                *self.lock_stamps() = counts;
+                return None;
+            };
             index += 1;
             let sample = next.and_then(|(log_time, data)| {
-                self.sample(index, log_time, &data, &mut clock, &mut previous)
+                self.sample(
+                    index,
+                    log_time,
+                    &data,
+                    &mut clock,
+                    &mut previous,
+                    &mut counts,
+                )
             });
             failed = sample.is_err();
             Some(sample)
@@ -542,6 +555,7 @@ impl Bag {
         data: &[u8],
         clock: &mut Clock,
         previous: &mut Option<(f64, usize)>,
+        c: &mut StampCounts,
     ) -> Result<TraceSample, String> {
         let at = || {
             format!(
@@ -553,7 +567,6 @@ impl Bag {
         let (stamp, v) = decode_wrench(self.kind, data).map_err(|e| format!("{}: {e}", at()))?;
         let (t, why) = clock.time(stamp, log_time as f64 * 1e-9);
         {
-            let mut c = self.lock_stamps();
             c.messages += 1;
             match why {
                 Some(Replaced::Zero) => c.zero += 1,
@@ -570,6 +583,8 @@ impl Bag {
                     (None, _) => log_time.min(i64::MAX as u64) as i64,
                     (Some(_), Some(_)) => (t * 1e9).round() as i64,
                 });
+                // The same in every pass: known at once (`Source::start` reads one sample).
+                self.lock_stamps().first_ns = c.first_ns;
             }
         }
         if let Some(x) = v.iter().find(|x| !x.is_finite()) {
