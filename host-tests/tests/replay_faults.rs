@@ -242,3 +242,31 @@ fn nothing_is_left_in_the_temporary_folder() {
         assert_eq!(left(), 0, "{signal}");
     }
 }
+
+/// A bad line late in the file ends the run (exit 1, the line named) before any sample whose
+/// stance is not settled is judged: every `--samples` row written has its stance.
+#[test]
+fn a_late_bad_line_stops_before_unplaced_rows() {
+    let mut rows = walk_rows();
+    rows.truncate(3000);
+    rows.push(vec![
+        "3.0".into(),
+        "1".into(),
+        "2".into(),
+        "abc".into(),
+        "0".into(),
+        "0".into(),
+        "0".into(),
+    ]);
+    let p = write("late-bad", &rows);
+    let samples = dir().join("late-bad-samples.csv");
+    let out = replay(&p, &["--samples", samples.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("line 3002") && e.contains("`abc`"), "{e}");
+    let written = std::fs::read_to_string(&samples).unwrap();
+    for line in written.lines().skip(1) {
+        let stance = line.split(',').nth(1).unwrap();
+        assert!(!stance.is_empty(), "a row without its stance: {line}");
+    }
+}

@@ -441,24 +441,34 @@ fn monitor_sample(o: &ReplayOptions, t: f64, input: &Wrench, ground: &Wrench) ->
 }
 
 /// Reads `source` once to find its stances ([`StanceScanner`]) and sends each as soon as it is
-/// settled; stops early when the run no longer takes them. A read error ends the stream (the
-/// run's own reading meets the same error).
-fn scan_stances(source: &Source, o: &ReplayOptions, out: SyncSender<Stance>) {
-    let Ok(samples) = source.open() else {
-        return;
+/// settled; stops early when the run no longer takes them. A read error is sent on as it is:
+/// the run stops there, before judging a sample whose stance is not settled.
+fn scan_stances(source: &Source, o: &ReplayOptions, out: SyncSender<Result<Stance, String>>) {
+    let samples = match source.open() {
+        Ok(s) => s,
+        Err(e) => {
+            let _ = out.send(Err(e));
+            return;
+        }
     };
     let mut scanner = StanceScanner::new(o.frame, o.fz_min);
     for s in samples {
-        let Ok(s) = s else { return };
+        let s = match s {
+            Ok(s) => s,
+            Err(e) => {
+                let _ = out.send(Err(e));
+                return;
+            }
+        };
         scanner.push(s.t, &o.frame.unplaced(&s.wrench));
         for st in scanner.settled() {
-            if out.send(st).is_err() {
+            if out.send(Ok(st)).is_err() {
                 return;
             }
         }
     }
     for st in scanner.finish() {
-        if out.send(st).is_err() {
+        if out.send(Ok(st)).is_err() {
             return;
         }
     }
@@ -469,7 +479,7 @@ fn scan_stances(source: &Source, o: &ReplayOptions, out: SyncSender<Stance>) {
 fn read_batches(
     source: &Source,
     o: &ReplayOptions,
-    stances: Receiver<Stance>,
+    stances: Receiver<Result<Stance, String>>,
     out: SyncSender<Batch>,
 ) {
     let mut samples = match source.open() {
@@ -497,16 +507,23 @@ fn read_batches(
             let mut starts = None;
             while !no_more && current.as_ref().is_none_or(|st| i >= st.samples.end) {
                 match stances.recv() {
-                    Ok(st) => {
+                    Ok(Ok(st)) => {
                         let st = Arc::new(st);
                         starts = Some(Arc::clone(&st));
                         current = Some(st);
+                    }
+                    Ok(Err(e)) => {
+                        failed = Some(e);
+                        break;
                     }
                     Err(_) => {
                         no_more = true;
                         current = None;
                     }
                 }
+            }
+            if failed.is_some() {
+                break;
             }
             let stance = current.as_deref().filter(|st| st.samples.contains(&i));
             let ground = o.frame.place(&o.frame.unplaced(&s.wrench), s.t, stance);
@@ -678,7 +695,7 @@ pub fn run<L: SlipLimit>(
     let mut stats = RunStats::default();
     std::thread::scope(|scope| -> Result<(), String> {
         let (read_tx, read_rx) = sync_channel::<Batch>(2 * workers.max(1));
-        let (stance_tx, stance_rx) = sync_channel::<Stance>(64);
+        let (stance_tx, stance_rx) = sync_channel::<Result<Stance, String>>(64);
         scope.spawn(move || scan_stances(source, o, stance_tx));
         scope.spawn(move || read_batches(source, o, stance_rx, read_tx));
         let judged: Receiver<Batch> = if workers == 0 {
