@@ -538,10 +538,13 @@ fn read_batches(
             i += 1;
         }
         let last = batch.len() < BATCH || failed.is_some();
-        if !batch.is_empty() && out.send((number, Ok(batch))).is_err() {
-            return;
+        if !batch.is_empty() {
+            if out.send((number, Ok(batch))).is_err() {
+                return;
+            }
+            // Batches are numbered without gaps: the run takes them back in that order.
+            number += 1;
         }
-        number += 1;
         if let Some(e) = failed {
             let _ = out.send((number, Err(e)));
             return;
@@ -773,6 +776,14 @@ pub fn run<L: SlipLimit>(
                     previous = Some((row, it.starts));
                 }
             }
+        }
+        // A batch that never came (its reader or worker ended early) is an error, never a
+        // shorter run.
+        if let Some((number, batch)) = waiting.into_iter().next() {
+            batch?;
+            return Err(format!(
+                "internal: the samples before batch {number} were not judged"
+            ));
         }
         if let Some((mut p, starts)) = previous.take() {
             p.dt = stats.last_dt;
