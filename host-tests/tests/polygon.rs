@@ -411,8 +411,12 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
         assert_eq!(v.unanswered, 0, "{kind:?}: {v:?}");
         assert!(v.model_unanswered <= n / 50, "{kind:?}: {v:?}");
     }
+    // Today the cached table is checked by building it again (`check_node_premises`).
     let (again, notes) = table_for(pentagon, &budget, &dir);
-    assert!(notes.is_empty(), "{notes:?}");
+    assert!(
+        notes.len() == 1 && notes[0].contains("the cached table passed its checks"),
+        "{notes:?}"
+    );
     let again = again.unwrap();
     assert!(again.from_cache);
     assert_eq!(format!("{:?}", again.table), format!("{:?}", built.table));
