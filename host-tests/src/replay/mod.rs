@@ -2,15 +2,15 @@
 //! with its tables) and summarises what happened: states over time, first slip and tip, peak
 //! utilization, per stance and overall.
 //!
-//! A recording ([`Source`]) is read twice, each time as a stream from the file itself (no
-//! temporary copy is made, so nothing is left behind however the tool ends): once to split it
-//! into stances
-//! (runs of samples loaded above `fz_min / 2` that reach `fz_min`, [`StanceScanner`]) and place
-//! the sole of each for ground-frame data (a force plate, a treadmill: [`Origin`], with the belt
-//! in [`InputFrame::Ground`]'s `belt_speed`), then to judge every sample ([`run`]), the exact
-//! model spread over every core. The rows go to sinks ([`RowSink`]): the summary
-//! ([`Summarizer`], with warnings when the data look mis-signed, misplaced or in the wrong
-//! frame), the CSV writers, the plots. Memory stays flat in the recording's length.
+//! A recording ([`Source`]) is read twice at once, each time as a stream from the file itself
+//! (no temporary copy is made, so nothing is left behind however the tool ends): a stance scan
+//! running ahead splits it into stances (runs of samples loaded above `fz_min / 2` that reach
+//! `fz_min`, [`StanceScanner`]) and places the sole of each for ground-frame data (a force plate,
+//! a treadmill: [`Origin`], with the belt in [`InputFrame::Ground`]'s `belt_speed`), while the
+//! run judges every sample ([`run`]), the exact model spread over every core. The stances and
+//! rows go to sinks ([`RowSink`]): the summary ([`Summarizer`], with warnings when the data look
+//! mis-signed, misplaced or in the wrong frame), the CSV writers, the plots. Memory stays flat
+//! in the recording's length and its number of stances.
 //!
 //! With the tables, the monitor also runs a second time with the exact model as its slip limit
 //! (`ExactLimit`, same configuration, same `f32` samples), so the two monitors differ only in the
@@ -134,8 +134,8 @@ pub struct Replay {
     exact_summary: ExactSummary,
 }
 
-/// The first pass: the stances of `source` and their sole placement; `progress(k)` after every
-/// `k` samples.
+/// The stances of `source` and their sole placement, as a list (for a replay kept in memory;
+/// [`run`] finds them as it goes); `progress(k)` after every `k` samples.
 pub fn scan(
     source: &Source,
     options: &ReplayOptions,
