@@ -132,19 +132,59 @@ fn answer_str(line: &str) -> Result<Value, String> {
     if line.trim().is_empty() {
         return Err("empty line".into());
     }
-    let req: Request = serde_json::from_str(line).map_err(|e| format!("bad request: {e}"))?;
+    let req: Request = serde_json::from_str(line)
+        .map_err(|e| format!("bad request: {}", bounded(&e.to_string())))?;
     answer(&req)
+}
+
+/// An error text with every backtick-quoted piece of the input longer than
+/// [`soleguard_logs::excerpt::MAX_CHARS`] cut to an escaped excerpt naming its size, and the
+/// whole cut beyond 400 characters: a 50 MB sole string makes a short error line.
+pub fn bounded(text: &str) -> String {
+    let mut out = String::new();
+    for (k, piece) in text.split('`').enumerate() {
+        if k > 0 {
+            out.push('`');
+        }
+        if k % 2 == 1 && piece.chars().count() > soleguard_logs::excerpt::MAX_CHARS {
+            out.push_str(&soleguard_logs::excerpt::excerpt(piece));
+        } else {
+            out.push_str(piece);
+        }
+    }
+    if out.chars().count() > 400 {
+        let head: String = out.chars().take(400).collect();
+        return format!("{head}… ({} bytes)", text.len());
+    }
+    out
+}
+
+/// Why a request's sole was refused: the model's reason, or a vertex far beyond any sole.
+enum Refused {
+    Sole(SoleError),
+    Vertex(String),
+}
+
+/// The vertex named when there is one, else the model's reason.
+fn refused(vertex: Option<String>, e: SoleError) -> Refused {
+    vertex.map_or(Refused::Sole(e), Refused::Vertex)
 }
 
 /// Answers a parsed request, or says why it cannot be answered.
 pub fn answer(req: &Request) -> Result<Value, String> {
     check_finite(req)?;
     let sole = match req.sole {
-        SoleSpec::Rect(RectSpec { l, w }) => Sole::rectangle(l, w),
-        SoleSpec::Circle(CircleSpec { r }) => Sole::circle(r),
-        SoleSpec::Polygon(ref p) => Sole::polygon(&p.v),
+        SoleSpec::Rect(RectSpec { l, w }) => Sole::rectangle(l, w).map_err(Refused::Sole),
+        SoleSpec::Circle(CircleSpec { r }) => Sole::circle(r).map_err(Refused::Sole),
+        // A refused polygon with a vertex far beyond any sole: that vertex is the cause.
+        SoleSpec::Polygon(ref p) => {
+            Sole::polygon(&p.v).map_err(|e| refused(soleguard_logs::sole::vertex_beyond(&p.v), e))
+        }
     }
-    .map_err(sole_error)?;
+    .map_err(|e| match e {
+        Refused::Sole(e) => sole_error(e),
+        Refused::Vertex(m) => format!("sole.polygon.v: {m}"),
+    })?;
     let law = match req.pressure {
         PressureSpec::Linear => PressureLaw::Linear,
         PressureSpec::Clipped => PressureLaw::Clipped,

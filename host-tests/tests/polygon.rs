@@ -382,11 +382,17 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
     ])
     .unwrap();
     assert!(tables::shipped_for(pentagon).is_none());
-    let dir = std::env::temp_dir().join(format!("soleguard-polygon-rt-{}", std::process::id()));
+    // Not the system's temporary folder: it is world-writable, and the cache refuses it.
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("soleguard-polygon-rt-{}", std::process::id()));
+    let path = dir;
+    let dir = Ok(path.clone());
     let budget = runtime_budget();
     let (built, notes) = table_for(pentagon, &budget, &dir);
     assert!(
-        notes.len() == 1 && notes[0].starts_with("built and certified in "),
+        notes.len() == 2
+            && notes[0].starts_with("built and certified in ")
+            && notes[1].starts_with("cached as "),
         "{notes:?}"
     );
     let built = built.unwrap();
@@ -405,10 +411,14 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
         assert_eq!(v.unanswered, 0, "{kind:?}: {v:?}");
         assert!(v.model_unanswered <= n / 50, "{kind:?}: {v:?}");
     }
+    // Today the cached table is checked by building it again (`check_node_premises`).
     let (again, notes) = table_for(pentagon, &budget, &dir);
-    assert!(notes.is_empty(), "{notes:?}");
+    assert!(
+        notes.len() == 1 && notes[0].contains("the cached table passed its checks"),
+        "{notes:?}"
+    );
     let again = again.unwrap();
     assert!(again.from_cache);
     assert_eq!(format!("{:?}", again.table), format!("{:?}", built.table));
-    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&path);
 }

@@ -8,9 +8,9 @@ use clap::{Parser, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use soleguard_host_tests::mounting_file::{mounting_path, parse_mounting};
 use soleguard_host_tests::replay::{
-    Bag, EventsCsv, Fan, InputFrame, Kind, McapOut, MonitorLimit, Origin, PlotPoints,
-    ReplayOptions, RowSink, RunSpec, SamplesCsv, Source, Summarizer, exit_status, kind_of,
-    parse_axes, parse_sole, scan_and_spill, summary_table, table_for,
+    Bag, DEFAULT_MAX_FAULT_SHARE, EventsCsv, Fan, InputFrame, Kind, McapOut, MonitorLimit, Origin,
+    PlotPoints, ReplayOptions, RowSink, RunSpec, SamplesCsv, Source, Summarizer, exit_status,
+    kind_of, parse_axes, parse_sole, read_small, summary_table, table_for,
 };
 use soleguard_host_tests::trace::Columns;
 use soleguard_logs::mot::SOLE_AXES;
@@ -40,7 +40,9 @@ enum Limit {
     after_help = "Exit status: 0 done; 1 an error (bad input or options, named in the message); \
                   3 the tables' guarantee failed on this recording: on some sample the table \
                   monitor's utilization is below the exact-limit monitor's (a GUARANTEE VIOLATED \
-                  warning says where; --allow-under-exact exits 0 instead)."
+                  warning says where; --allow-under-exact exits 0 instead); 4 more than \
+                  --max-fault-percent (default 1 %) of the loaded samples could not be judged \
+                  (a TOO MANY FAULTS warning counts them by kind; status 3 wins over 4)."
 )]
 struct Args {
     /// The recording: a CSV trace (comma, tab or semicolon; columns by header name, default
@@ -141,6 +143,14 @@ struct Args {
     /// sample (the warning is still printed).
     #[arg(long)]
     allow_under_exact: bool,
+    /// The most loaded samples, in percent, that may be faults (the monitor's Fault(..) or out
+    /// of the exact model's range) before the replay warns loudly and exits with status 4.
+    #[arg(long, default_value_t = 100.0 * DEFAULT_MAX_FAULT_SHARE)]
+    max_fault_percent: f64,
+    /// Compute the exact model's utilization on every sample even when no per-sample output
+    /// needs it (the summary is the same; for checking that it is).
+    #[arg(long)]
+    exact_every_sample: bool,
 }
 
 /// The recording as a source the replay reads twice: a CSV trace or one foot of an OpenSim
@@ -254,10 +264,9 @@ fn frame_of(a: &Args, storage: bool) -> Result<InputFrame, String> {
                 .mounting
                 .clone()
                 .unwrap_or_else(|| mounting_path(&a.trace));
-            let text = std::fs::read_to_string(&path).map_err(|e| {
+            let text = read_small(&path, 1 << 20, "mounting file").map_err(|e| {
                 format!(
-                    "{}: {e} (give the sensor mounting with --mounting FILE, or use --frame ground)",
-                    path.display()
+                    "{e} (give the sensor mounting with --mounting FILE, or use --frame ground)"
                 )
             })?;
             Ok(InputFrame::Sensor(
@@ -298,10 +307,7 @@ fn progress_bar(a: &Args, total: Option<u64>) -> ProgressBar {
     }
     let (bar, template) = match total {
         Some(n) => (ProgressBar::new(n), "{bar:40} {pos}/{len} samples {eta}"),
-        None => (
-            ProgressBar::no_length(),
-            "{spinner} {pos} samples read (stances)",
-        ),
+        None => (ProgressBar::no_length(), "{spinner} {pos} samples"),
     };
     if let Ok(style) = ProgressStyle::with_template(template) {
         bar.set_style(style);
@@ -357,12 +363,54 @@ fn check_outputs(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
+/// Stances the text summary lists (all of them are in --json).
+const TEXT_STANCES: usize = 1000;
+
+/// Writes one stance summary of the --json object to stdout: the object's start before the
+/// first, a comma before the others.
+fn write_json_stance(
+    written: &std::cell::Cell<usize>,
+    st: &soleguard_host_tests::replay::StanceSummary,
+) -> Result<(), String> {
+    use std::io::Write;
+    let text = serde_json::to_string(st).map_err(|e| e.to_string())?;
+    let head = if written.get() == 0 {
+        "{\"stances\":["
+    } else {
+        ","
+    };
+    written.set(written.get() + 1);
+    let mut out = std::io::stdout().lock();
+    write!(out, "{head}{text}").map_err(|e| format!("stdout: {e}"))
+}
+
+/// Ends the --json object: the stances' list, then every other key of `summary`.
+fn finish_json(
+    written: usize,
+    summary: &soleguard_host_tests::replay::JsonSummary,
+) -> Result<(), String> {
+    use std::io::Write;
+    let serde_json::Value::Object(mut rest) =
+        serde_json::to_value(summary).map_err(|e| e.to_string())?
+    else {
+        return Err("internal: the summary is not a JSON object".into());
+    };
+    rest.remove("stances");
+    let mut out = std::io::stdout().lock();
+    let head = if written == 0 { "{\"stances\":[" } else { "" };
+    write!(out, "{head}]").map_err(|e| format!("stdout: {e}"))?;
+    for (k, v) in rest {
+        let k = serde_json::to_string(&k).map_err(|e| e.to_string())?;
+        write!(out, ",{k}:{v}").map_err(|e| format!("stdout: {e}"))?;
+    }
+    writeln!(out, "}}").map_err(|e| format!("stdout: {e}"))
+}
+
 fn run(a: Args) -> Result<ExitCode, String> {
     let sole = match (&a.sole, &a.sole_file) {
         (Some(text), _) => parse_sole(text)?,
         (None, Some(path)) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let text = read_small(path, soleguard_logs::sole::MAX_SOLE_FILE_BYTES, "sole file")?;
             soleguard_logs::sole::parse_sole_file(&text, &path.display().to_string())?
         }
         (None, None) => return Err("--sole or --sole-file is required".into()),
@@ -394,15 +442,14 @@ fn run(a: Args) -> Result<ExitCode, String> {
     options.validate()?;
     let source = source_of(&a, kind)?;
 
-    let bar = progress_bar(&a, None);
-    let (stances, spill) = scan_and_spill(&source, &options, &|k| bar.inc(k))?;
-    let bag_note = match &source {
-        Source::Bag(b) => b.note(),
-        _ => None,
-    };
-    let source = Source::Spilled(&spill);
-    let samples = bar.position();
-    bar.finish_and_clear();
+    if !(a.max_fault_percent.is_finite() && (0.0..=100.0).contains(&a.max_fault_percent)) {
+        return Err(format!(
+            "--max-fault-percent {}: must be a percentage from 0 to 100",
+            a.max_fault_percent
+        ));
+    }
+
+    let start = source.start()?;
 
     let exact = !a.no_exact;
     let (monitor, name) = match a.limit {
@@ -413,11 +460,37 @@ fn run(a: Args) -> Result<ExitCode, String> {
         }
     };
     let compared = matches!(monitor, MonitorLimit::Table(_)) && exact;
+    // Without per-sample outputs, the exact model's u is computed only where it can change the
+    // summary (the rest decided by bounds): the same summary, bit for bit.
+    let summary_only = a.samples.is_none()
+        && a.events.is_none()
+        && a.out_mcap.is_none()
+        && a.plots.is_none()
+        && !a.exact_every_sample;
     let spec = RunSpec {
         monitor: Some((monitor, name.to_string())),
         exact,
+        summary_only,
     };
-    let mut summary = Summarizer::new(&options, &stances, Some(name.to_string()), exact, compared);
+    // Stance summaries leave memory as they finish: --json writes them out at once (the object's
+    // other keys follow at the end), the text keeps the first TEXT_STANCES for its table.
+    let json_stances = std::cell::Cell::new(0usize);
+    let text_stances = std::cell::RefCell::new(Vec::new());
+    let stream: soleguard_host_tests::replay::StanceOut = if a.json {
+        Box::new(|st| write_json_stance(&json_stances, st))
+    } else {
+        Box::new(|st| {
+            let mut kept = text_stances.borrow_mut();
+            if kept.len() < TEXT_STANCES {
+                kept.push(st.clone());
+            }
+            Ok(())
+        })
+    };
+    let mut summary = Summarizer::new(&options, Some(name.to_string()), exact, compared)
+        .streaming(stream)
+        .with_max_fault_share(a.max_fault_percent / 100.0)
+        .with_start(start);
     let name_of = |p: &Path| p.display().to_string();
     let mut samples_csv = match &a.samples {
         Some(p) => Some(SamplesCsv::new(create(p)?, &options, &name_of(p))?),
@@ -430,14 +503,15 @@ fn run(a: Args) -> Result<ExitCode, String> {
     let mut mcap_out = match &a.out_mcap {
         Some(p) => {
             let file = std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            Some(McapOut::new(file, &options, &name_of(p))?)
+            let start_ns = start.map_or(0, |s| {
+                s.epoch_ns
+                    .unwrap_or_else(|| (s.t_s * 1e9).round().clamp(0.0, i64::MAX as f64) as i64)
+            });
+            Some(McapOut::new(file, &options, &name_of(p))?.starting_at(start_ns.max(0) as u64))
         }
         None => None,
     };
-    let mut plots = a
-        .plots
-        .as_ref()
-        .map(|_| PlotPoints::new(&options, samples as usize));
+    let mut plots = a.plots.as_ref().map(|_| PlotPoints::new(&options));
     let mut sinks: Vec<&mut dyn RowSink> = vec![&mut summary];
     if let Some(s) = samples_csv.as_mut() {
         sinks.push(s);
@@ -451,10 +525,8 @@ fn run(a: Args) -> Result<ExitCode, String> {
     if let Some(s) = mcap_out.as_mut() {
         sinks.push(s);
     }
-    let bar = progress_bar(&a, Some(samples));
-    soleguard_host_tests::replay::run(&source, &options, &stances, spec, &mut Fan(sinks), &|k| {
-        bar.inc(k)
-    })?;
+    let bar = progress_bar(&a, None);
+    soleguard_host_tests::replay::run(&source, &options, spec, &mut Fan(sinks), &|k| bar.inc(k))?;
     bar.finish_and_clear();
     if let Some(s) = samples_csv {
         s.finish()?;
@@ -466,17 +538,25 @@ fn run(a: Args) -> Result<ExitCode, String> {
         s.finish()?;
     }
 
+    let bag_note = match &source {
+        Source::Bag(b) => b.note(),
+        _ => None,
+    };
     let mut summary = summary.summary();
     summary.warnings.extend(bag_note);
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string(&summary).map_err(|e| e.to_string())?
-        );
+        for st in &summary.stances {
+            write_json_stance(&json_stances, st)?;
+        }
+        finish_json(json_stances.get(), &summary)?;
     } else {
+        let mut kept = text_stances.take();
+        let room = TEXT_STANCES.saturating_sub(kept.len());
+        kept.extend(summary.stances.iter().take(room).cloned());
+        summary.stances = kept;
         print!("{}", summary_table(&summary, &options));
     }
     if let (Some(dir), Some(p)) = (&a.plots, &plots) {

@@ -2,13 +2,15 @@
 //! with its tables) and summarises what happened: states over time, first slip and tip, peak
 //! utilization, per stance and overall.
 //!
-//! A recording ([`Source`]) is read twice, each time as a stream: once to split it into stances
-//! (runs of samples loaded above `fz_min / 2` that reach `fz_min`, [`StanceScanner`]) and place
-//! the sole of each for ground-frame data (a force plate, a treadmill: [`Origin`], with the belt
-//! in [`InputFrame::Ground`]'s `belt_speed`), then to judge every sample ([`run`]), the exact
-//! model spread over every core. The rows go to sinks ([`RowSink`]): the summary
-//! ([`Summarizer`], with warnings when the data look mis-signed, misplaced or in the wrong
-//! frame), the CSV writers, the plots. Memory stays flat in the recording's length.
+//! A recording ([`Source`]) is read twice at once, each time as a stream from the file itself
+//! (no temporary copy is made, so nothing is left behind however the tool ends): a stance scan
+//! running ahead splits it into stances (runs of samples loaded above `fz_min / 2` that reach
+//! `fz_min`, [`StanceScanner`]) and places the sole of each for ground-frame data (a force plate,
+//! a treadmill: [`Origin`], with the belt in [`InputFrame::Ground`]'s `belt_speed`), while the
+//! run judges every sample ([`run`]), the exact model spread over every core. The stances and
+//! rows go to sinks ([`RowSink`]): the summary ([`Summarizer`], with warnings when the data look
+//! mis-signed, misplaced or in the wrong frame), the CSV writers, the plots. Memory stays flat
+//! in the recording's length and its number of stances.
 //!
 //! With the tables, the monitor also runs a second time with the exact model as its slip limit
 //! (`ExactLimit`, same configuration, same `f32` samples), so the two monitors differ only in the
@@ -32,17 +34,18 @@ mod warnings;
 pub use bag::{Bag, Topic, WrenchType, decode_wrench, is_bag};
 pub use csv_out::{CellWriter, EventsCsv, SAMPLE_COLUMNS, SamplesCsv};
 pub use frame::{InputFrame, Origin, parse_axes, to_ground};
-pub use input::{Kind, Samples, Source, Spill, SpillWriter, kind_of};
+pub use input::{Kind, Samples, Source, Start, kind_of, read_small};
 pub use mcap_out::{McapOut, TOPICS};
 pub use plots::{PlotPoints, yaw_limits};
 pub use run::{
     Comparison, ExactState, Fan, LimitChoice, MonitorLimit, MonitorRecord, Record, Row, RowSink,
-    RunSpec, RunStats, UNDER_EXACT_SLACK, compare, judge_exact, judge_geometry, run,
+    RunSpec, RunStats, UNDER_EXACT_SLACK, compare, exact_bounds, judge_exact, judge_geometry, run,
     runtime_budget, table_for,
 };
 pub use stances::{CopSamples, MAX_KEPT, Stance, StanceScanner, TRIM, find_stances};
 pub use summary::{
-    ExactSummary, Figures, JsonSummary, StanceSummary, Summarizer, sample_durations,
+    DEFAULT_MAX_FAULT_SHARE, ExactSummary, Faults, Figures, JsonSummary, StanceOut, StanceSummary,
+    Summarizer, sample_durations,
 };
 pub use text::summary_table;
 
@@ -81,9 +84,10 @@ impl ReplayOptions {
             .validate()
             .map_err(|e| match e {
                 ConfigError::Mu => format!(
-                    "--mu {:?}: out of the monitor's range (f32, at least {})",
+                    "--mu {:?}: out of the monitor's range (f32, from {} to {})",
                     self.mu,
-                    soleguard::monitor::config::MIN_MU
+                    soleguard::monitor::config::MIN_MU,
+                    soleguard::monitor::config::MAX_MU
                 ),
                 ConfigError::Contact => format!(
                     "--fz-min {:?}: out of the monitor's range for a contact threshold",
@@ -130,43 +134,26 @@ pub struct Replay {
     exact_summary: ExactSummary,
 }
 
-/// The first pass: the stances of `source` and their sole placement; `progress(k)` after every
-/// `k` samples.
+/// The stances of `source` and their sole placement, as a list (for a replay kept in memory;
+/// [`run`] finds them as it goes); `progress(k)` after every `k` samples.
 pub fn scan(
     source: &Source,
     options: &ReplayOptions,
     progress: &dyn Fn(u64),
 ) -> Result<Vec<Stance>, String> {
-    scan_into(source, options, progress, None)
-}
-
-/// [`scan`], also copying the samples into a [`Spill`] for the second pass (a text recording
-/// is then parsed once).
-pub fn scan_and_spill(
-    source: &Source,
-    options: &ReplayOptions,
-    progress: &dyn Fn(u64),
-) -> Result<(Vec<Stance>, Spill), String> {
-    let mut spill = SpillWriter::new()?;
-    let stances = scan_into(source, options, progress, Some(&mut spill))?;
-    Ok((stances, spill.finish()?))
+    scan_into(source, options, progress)
 }
 
 fn scan_into(
     source: &Source,
     options: &ReplayOptions,
     progress: &dyn Fn(u64),
-    mut spill: Option<&mut SpillWriter>,
 ) -> Result<Vec<Stance>, String> {
     let mut scanner = StanceScanner::new(options.frame, options.fz_min);
-    let mut samples = source.open()?;
     let mut k = 0;
-    for s in samples.by_ref() {
+    for s in source.open()? {
         let s = s?;
         scanner.push(s.t, &options.frame.unplaced(&s.wrench));
-        if let Some(w) = spill.as_mut() {
-            w.push(&s)?;
-        }
         k += 1;
         if k == 4096 {
             progress(k);
@@ -204,6 +191,7 @@ impl Replay {
         let spec = RunSpec::<soleguard::ExactLimit> {
             monitor: None,
             exact: true,
+            summary_only: false,
         };
         Self::collect(samples, options, spec)
     }
@@ -225,11 +213,10 @@ impl Replay {
             monitor: Vec::new(),
             exact_monitor: Vec::new(),
         };
-        let mut summary = Summarizer::new(&options, &stances, limit_name.clone(), exact, compared);
+        let mut summary = Summarizer::new(&options, limit_name.clone(), exact, compared);
         let ran = run(
             &source,
             &options,
-            &stances,
             spec,
             &mut Fan(vec![&mut all, &mut summary]),
             &|_| {},
@@ -289,11 +276,18 @@ impl Replay {
 /// `u` was below the exact-limit monitor's.
 pub const GUARANTEE_VIOLATED: u8 = 3;
 
+/// The exit status of a run where more than the allowed share of the loaded samples could not
+/// be judged (`--max-fault-percent`, default 1 %).
+pub const TOO_MANY_FAULTS: u8 = 4;
+
 /// The exit status `soleguard-replay` ends a completed run with: [`GUARANTEE_VIOLATED`] when the
-/// guarantee failed and `allow_under_exact` (`--allow-under-exact`) is not given, else 0.
+/// guarantee failed and `allow_under_exact` (`--allow-under-exact`) is not given, else
+/// [`TOO_MANY_FAULTS`] when more than the allowed share of loaded samples are faults, else 0.
 pub fn exit_status(summary: &JsonSummary, allow_under_exact: bool) -> u8 {
     if summary.guarantee_violated() && !allow_under_exact {
         GUARANTEE_VIOLATED
+    } else if summary.too_many_faults() {
+        TOO_MANY_FAULTS
     } else {
         0
     }
@@ -311,6 +305,7 @@ pub fn attach_monitor_with(
             let spec = RunSpec::<soleguard::ExactLimit> {
                 monitor: Some((MonitorLimit::Exact, "exact limit".into())),
                 exact: true,
+                summary_only: false,
             };
             *replay = Replay::collect(samples, replay.options, spec);
             Ok(())
@@ -333,6 +328,7 @@ pub fn attach_monitor<L: SlipLimit>(
     let spec = RunSpec {
         monitor: Some((MonitorLimit::Table(limit), limit_name.to_string())),
         exact: true,
+        summary_only: false,
     };
     *replay = Replay::collect(samples, replay.options, spec);
     match replay.summary.warnings.first() {

@@ -9,7 +9,7 @@
 //! answer; any other is computed on the spot). The results equal a sequential run's; memory is
 //! a few batches, whatever the recording's length.
 
-use super::stances::Stance;
+use super::stances::{Stance, StanceScanner};
 use super::{ReplayOptions, Source};
 use serde::Serialize;
 use soleguard::monitor::{ContactThresholds, SensorRange};
@@ -180,6 +180,30 @@ pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
     rec
 }
 
+/// Bounds `[lo, hi]` of the exact model's `u` for the ground wrench `g` on `contact`, from two
+/// facts of the limit set (the friction wrenches the sole can give, of which `u` is the gauge):
+/// it lies in the cylinder `|F| ≤ μ Fz` (so `u ≥ |F| / (μ Fz)`), and it is convex and holds the
+/// pure translations (`|F| = μ Fz`, no moment about the ZMP) and the pure rotations about the
+/// ZMP (`±A`, from [`Contact::friction_at_cor`]), so it holds their convex hull, whose gauge
+/// `|k| + |F − k F_A| / (μ Fz)` with `k = τ / τ_A` is `hi ≥ u` (`τ` the moment about the ZMP).
+/// Both are widened by 1e-9 relative (the model's own rounding). `None` where the rotation's
+/// moment is not a usable number. Costs a fraction of `u` itself (one friction integral, no
+/// root finding: 0.4 µs against 25 µs measured).
+pub fn exact_bounds(contact: &Contact, g: &Wrench, zmp: [f64; 2]) -> Option<(f64, f64)> {
+    let (f, mz) = ([g.force[0], g.force[1]], g.moment[2]);
+    let mufz = contact.mu() * contact.fz();
+    let about_zmp = |fx: f64, fy: f64, mz: f64| mz - (zmp[0] * fy - zmp[1] * fx);
+    let a = contact.friction_at_cor(zmp, soleguard::Spin::Ccw);
+    let tau_a = about_zmp(a.fx, a.fy, a.mz);
+    if !(tau_a.is_finite() && tau_a.abs() > 0.0 && mufz > 0.0) {
+        return None;
+    }
+    let k = about_zmp(f[0], f[1], mz) / tau_a;
+    let hi = k.abs() + libm::hypot(f[0] - k * a.fx, f[1] - k * a.fy) / mufz;
+    let lo = libm::hypot(f[0], f[1]) / mufz;
+    (hi.is_finite() && lo.is_finite()).then_some((lo * (1.0 - 1e-9), hi * (1.0 + 1e-9) + 1e-300))
+}
+
 /// Which slip limit the monitor runs with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LimitChoice {
@@ -212,11 +236,10 @@ pub fn table_for(
     let budget = runtime_budget();
     let dir = crate::table_cache::cache_dir();
     let name = crate::table_cache::cache_file_name(sole, &budget);
-    if !dir.join(&name).exists() {
+    if !dir.as_ref().is_ok_and(|d| d.join(&name).exists()) {
         eprintln!(
             "no shipped table for {sole:?}: building, certifying and validating one (minutes for a \
-             polygon; the time it took follows; cached as {})",
-            dir.join(&name).display()
+             polygon; the time it took and where it is cached follow)"
         );
     }
     let (built, notes) = crate::table_cache::table_for(sole, &budget, &dir);
@@ -340,6 +363,11 @@ pub struct Row {
 pub trait RowSink {
     /// Takes the next row.
     fn row(&mut self, row: &Row) -> Result<(), String>;
+
+    /// Takes the next stance, just before its first row.
+    fn stance(&mut self, _stance: &Stance) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// Hands each row to every sink in turn.
@@ -352,6 +380,13 @@ impl RowSink for Fan<'_> {
         }
         Ok(())
     }
+
+    fn stance(&mut self, stance: &Stance) -> Result<(), String> {
+        for s in self.0.iter_mut() {
+            s.stance(stance)?;
+        }
+        Ok(())
+    }
 }
 
 /// The monitors a run has, and whether the exact model judges every sample.
@@ -360,6 +395,10 @@ pub struct RunSpec<L> {
     pub monitor: Option<(MonitorLimit<L>, String)>,
     /// Judge every sample with the exact model (and, with tables, run the exact-limit monitor).
     pub exact: bool,
+    /// Only the summary takes the rows (no per-sample output): the exact model's `u` is then
+    /// computed only where it can change the summary ([`judge_decisive`]); elsewhere the sample's
+    /// exact state is decided by bounds ([`exact_bounds`]) and its `u` left out (`None`).
+    pub summary_only: bool,
 }
 
 /// The slip limit of the run's monitor.
@@ -374,9 +413,11 @@ pub enum MonitorLimit<L> {
 const BATCH: usize = 2048;
 
 /// One sample on its way: read and placed by the reader, judged by a worker.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 struct Item {
     stance: Option<usize>,
+    /// The stance, on the first sample of it.
+    starts: Option<Arc<Stance>>,
     input: Wrench,
     sample: Sample,
     record: Record,
@@ -400,8 +441,48 @@ fn monitor_sample(o: &ReplayOptions, t: f64, input: &Wrench, ground: &Wrench) ->
     }
 }
 
-/// Reads `source` (pass 2), places each sample's sole by its stance and sends batches.
-fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: SyncSender<Batch>) {
+/// Reads `source` once to find its stances ([`StanceScanner`]) and sends each as soon as it is
+/// settled; stops early when the run no longer takes them. A read error is sent on as it is:
+/// the run stops there, before judging a sample whose stance is not settled.
+fn scan_stances(source: &Source, o: &ReplayOptions, out: SyncSender<Result<Stance, String>>) {
+    let samples = match source.open() {
+        Ok(s) => s,
+        Err(e) => {
+            let _ = out.send(Err(e));
+            return;
+        }
+    };
+    let mut scanner = StanceScanner::new(o.frame, o.fz_min);
+    for s in samples {
+        let s = match s {
+            Ok(s) => s,
+            Err(e) => {
+                let _ = out.send(Err(e));
+                return;
+            }
+        };
+        scanner.push(s.t, &o.frame.unplaced(&s.wrench));
+        for st in scanner.settled() {
+            if out.send(Ok(st)).is_err() {
+                return;
+            }
+        }
+    }
+    for st in scanner.finish() {
+        if out.send(Ok(st)).is_err() {
+            return;
+        }
+    }
+}
+
+/// Reads `source`, places each sample's sole by its stance (from `stances`, the concurrent
+/// stance scan, in order) and sends batches.
+fn read_batches(
+    source: &Source,
+    o: &ReplayOptions,
+    stances: Receiver<Result<Stance, String>>,
+    out: SyncSender<Batch>,
+) {
     let mut samples = match source.open() {
         Ok(s) => s,
         Err(e) => {
@@ -409,7 +490,8 @@ fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: Syn
             return;
         }
     };
-    let mut k = 0;
+    let mut current: Option<Arc<Stance>> = None;
+    let mut no_more = false;
     let mut i = 0;
     let mut number = 0;
     loop {
@@ -423,13 +505,32 @@ fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: Syn
                     break;
                 }
             };
-            while k + 1 < stances.len() && i >= stances[k].samples.end {
-                k += 1;
+            let mut starts = None;
+            while !no_more && current.as_ref().is_none_or(|st| i >= st.samples.end) {
+                match stances.recv() {
+                    Ok(Ok(st)) => {
+                        let st = Arc::new(st);
+                        starts = Some(Arc::clone(&st));
+                        current = Some(st);
+                    }
+                    Ok(Err(e)) => {
+                        failed = Some(e);
+                        break;
+                    }
+                    Err(_) => {
+                        no_more = true;
+                        current = None;
+                    }
+                }
             }
-            let stance = stances.get(k).filter(|st| st.samples.contains(&i));
+            if failed.is_some() {
+                break;
+            }
+            let stance = current.as_deref().filter(|st| st.samples.contains(&i));
             let ground = o.frame.place(&o.frame.unplaced(&s.wrench), s.t, stance);
             batch.push(Item {
                 stance: stance.map(|st| st.index),
+                starts: starts.filter(|st| st.samples.contains(&i)),
                 input: s.wrench,
                 sample: monitor_sample(o, s.t, &s.wrench, &ground),
                 record: judge_geometry(o, s.t, &ground),
@@ -438,10 +539,13 @@ fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: Syn
             i += 1;
         }
         let last = batch.len() < BATCH || failed.is_some();
-        if !batch.is_empty() && out.send((number, Ok(batch))).is_err() {
-            return;
+        if !batch.is_empty() {
+            if out.send((number, Ok(batch))).is_err() {
+                return;
+            }
+            // Batches are numbered without gaps: the run takes them back in that order.
+            number += 1;
         }
-        number += 1;
         if let Some(e) = failed {
             let _ = out.send((number, Err(e)));
             return;
@@ -455,7 +559,7 @@ fn read_batches(source: &Source, o: &ReplayOptions, stances: &[Stance], out: Syn
 /// Judges a batch with the exact model and records the exact-limit monitor's queries. The
 /// worker's monitor starts fresh per batch and enters contact at the leave threshold, so it asks
 /// at every sample the run's monitor can ask at.
-fn judge_batch(o: &ReplayOptions, items: &mut [Item], record_queries: bool) {
+fn judge_batch(o: &ReplayOptions, items: &mut [Item], record_queries: bool, summary_only: bool) {
     let mut monitor = record_queries.then(|| {
         let mut config = monitor_config(
             o,
@@ -467,8 +571,13 @@ fn judge_batch(o: &ReplayOptions, items: &mut [Item], record_queries: bool) {
         config.contact.fz_enter = config.contact.fz_leave;
         PolygonMonitor::<RecordingLimit>::new(config).ok()
     });
+    if summary_only {
+        judge_decisive(o, items);
+    }
     for it in items.iter_mut() {
-        it.record = judge_exact(o, it.record.t, &it.record.ground);
+        if !summary_only {
+            it.record = judge_exact(o, it.record.t, &it.record.ground);
+        }
         if let Some(Some(m)) = monitor.as_mut() {
             m.update(it.sample);
             m.drain_events().for_each(drop);
@@ -477,12 +586,84 @@ fn judge_batch(o: &ReplayOptions, items: &mut [Item], record_queries: bool) {
     }
 }
 
-/// Runs the replay over `source` (read a second time; `stances` from the first pass), handing
-/// every row in order to `sink`; `progress(k)` is called after every `k` samples.
+/// The exact model's verdicts on a batch for a summary: every sample gets its exact state, and
+/// its `u` wherever it can be a maximum. Misses nothing the summary reports:
+/// - a sample whose bounds ([`exact_bounds`]) have `hi ≤ 1` is `Stable`, `lo > 1` `Slipping`;
+///   the others are judged by the exact model;
+/// - within the batch, per stance (and for the samples of no stance), the samples are taken
+///   by decreasing `hi` and judged while `hi` is at least the largest exact `u` found so far:
+///   a sample left out has `u ≤ hi <` a judged sample's `u` of the same stance, so it is no
+///   maximum of its stance nor of the recording (maxima are strict: the first largest wins).
+fn judge_decisive(o: &ReplayOptions, items: &mut [Item]) {
+    struct Open {
+        k: usize,
+        contact: Contact,
+        hi: f64,
+    }
+    let mut open: Vec<Open> = Vec::new();
+    for (k, it) in items.iter_mut().enumerate() {
+        let rec = &mut it.record;
+        let Some(zmp) = rec.zmp.filter(|_| rec.exact == ExactState::NotJudged) else {
+            continue;
+        };
+        let g = rec.ground;
+        let contact = match Contact::new(o.sole, o.mu, g.force[2], zmp, PressureLaw::Clipped) {
+            Ok(c) => c,
+            Err(_) => {
+                *rec = judge_exact(o, rec.t, &g);
+                continue;
+            }
+        };
+        match exact_bounds(&contact, &g, zmp) {
+            Some((lo, hi)) if hi <= 1.0 || lo > 1.0 => {
+                rec.exact = if lo > 1.0 {
+                    ExactState::Slipping
+                } else {
+                    ExactState::Stable
+                };
+                open.push(Open { k, contact, hi });
+            }
+            _ => *rec = judge_exact(o, rec.t, &g),
+        }
+    }
+    // Per stance: the largest exact u already known, then the open samples by decreasing hi.
+    let mut best: BTreeMap<Option<usize>, f64> = BTreeMap::new();
+    for it in items.iter() {
+        if let Some(u) = it.record.u {
+            let b = best.entry(it.stance).or_insert(f64::NEG_INFINITY);
+            *b = b.max(u);
+        }
+    }
+    open.sort_by(|a, b| b.hi.total_cmp(&a.hi));
+    for x in open {
+        let it = &mut items[x.k];
+        let b = best.entry(it.stance).or_insert(f64::NEG_INFINITY);
+        if x.hi < *b {
+            continue;
+        }
+        let g = it.record.ground;
+        let u = x.contact.utilization([g.force[0], g.force[1]], g.moment[2]);
+        match u {
+            Ok(u) if u.is_finite() => {
+                it.record.u = Some(u);
+                it.record.exact = if u > 1.0 {
+                    ExactState::Slipping
+                } else {
+                    ExactState::Stable
+                };
+                *b = b.max(u);
+            }
+            _ => it.record = judge_exact(o, it.record.t, &g),
+        }
+    }
+}
+
+/// Runs the replay over `source` (read twice at once: by a stance scan running ahead, and by the
+/// run itself), handing every stance and row in order to `sink`; `progress(k)` is called after
+/// every `k` samples. Memory stays flat in the recording's length and its number of stances.
 pub fn run<L: SlipLimit>(
     source: &Source,
     o: &ReplayOptions,
-    stances: &[Stance],
     spec: RunSpec<L>,
     sink: &mut dyn RowSink,
     progress: &dyn Fn(u64),
@@ -509,6 +690,7 @@ pub fn run<L: SlipLimit>(
         }
     }
     let record_queries = exact_monitor.is_some();
+    let summary_only = spec.summary_only;
     let workers = if spec.exact {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
@@ -517,7 +699,9 @@ pub fn run<L: SlipLimit>(
     let mut stats = RunStats::default();
     std::thread::scope(|scope| -> Result<(), String> {
         let (read_tx, read_rx) = sync_channel::<Batch>(2 * workers.max(1));
-        scope.spawn(move || read_batches(source, o, stances, read_tx));
+        let (stance_tx, stance_rx) = sync_channel::<Result<Stance, String>>(64);
+        scope.spawn(move || scan_stances(source, o, stance_tx));
+        scope.spawn(move || read_batches(source, o, stance_rx, read_tx));
         let judged: Receiver<Batch> = if workers == 0 {
             read_rx
         } else {
@@ -533,7 +717,7 @@ pub fn run<L: SlipLimit>(
                         };
                         let Ok((number, batch)) = next else { return };
                         let batch = batch.map(|mut items| {
-                            judge_batch(o, &mut items, record_queries);
+                            judge_batch(o, &mut items, record_queries, summary_only);
                             items
                         });
                         if tx.send((number, batch)).is_err() {
@@ -548,7 +732,7 @@ pub fn run<L: SlipLimit>(
         // Batches back in order; the previous row waits for the next sample's time (its dt).
         let mut waiting: BTreeMap<usize, Result<Vec<Item>, String>> = BTreeMap::new();
         let mut expected = 0;
-        let mut previous: Option<Row> = None;
+        let mut previous: Option<(Row, Option<Arc<Stance>>)> = None;
         let mut index = 0;
         for (number, batch) in judged.iter() {
             waiting.insert(number, batch);
@@ -582,17 +766,31 @@ pub fn run<L: SlipLimit>(
                         exact_monitor,
                     };
                     index += 1;
-                    if let Some(mut p) = previous.take() {
+                    if let Some((mut p, starts)) = previous.take() {
                         p.dt = (row.record.t - p.record.t).max(0.0);
+                        if let Some(st) = starts {
+                            sink.stance(&st)?;
+                        }
                         sink.row(&p)?;
                         stats.last_dt = p.dt;
                     }
-                    previous = Some(row);
+                    previous = Some((row, it.starts));
                 }
             }
         }
-        if let Some(mut p) = previous.take() {
+        // A batch that never came (its reader or worker ended early) is an error, never a
+        // shorter run.
+        if let Some((number, batch)) = waiting.into_iter().next() {
+            batch?;
+            return Err(format!(
+                "internal: the samples before batch {number} were not judged"
+            ));
+        }
+        if let Some((mut p, starts)) = previous.take() {
             p.dt = stats.last_dt;
+            if let Some(st) = starts {
+                sink.stance(&st)?;
+            }
             sink.row(&p)?;
         }
         stats.samples = index;
@@ -662,7 +860,7 @@ pub fn compare(table: &[MonitorRecord], exact: &[MonitorRecord]) -> Comparison {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::replay::{InputFrame, StanceScanner};
+    use crate::replay::InputFrame;
     use crate::trace::read_trace;
 
     /// The batched run with recorded exact-limit answers gives the sequential exact-limit
@@ -682,11 +880,6 @@ mod tests {
             fz_min: 20.0,
         };
         let source = Source::Memory(&samples);
-        let mut scan = StanceScanner::new(o.frame, o.fz_min);
-        for s in &samples {
-            scan.push(s.t, &o.frame.unplaced(&s.wrench));
-        }
-        let stances = scan.finish();
         struct Keep(Vec<Status>);
         impl RowSink for Keep {
             fn row(&mut self, row: &Row) -> Result<(), String> {
@@ -698,8 +891,9 @@ mod tests {
         let spec = RunSpec::<ExactLimit> {
             monitor: Some((MonitorLimit::Exact, "exact limit".into())),
             exact: true,
+            summary_only: false,
         };
-        let stats = run(&source, &o, &stances, spec, &mut kept, &|_| {}).unwrap();
+        let stats = run(&source, &o, spec, &mut kept, &|_| {}).unwrap();
         let mut m =
             PolygonMonitor::<ExactLimit>::new(monitor_config(&o, ExactLimit::new(o.sole))).unwrap();
         let sequential: Vec<Status> = samples

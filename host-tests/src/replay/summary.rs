@@ -1,9 +1,10 @@
 //! The figures of a replay, per stance and overall, and the `--json` summary, accumulated row by
-//! row ([`Summarizer`]) in memory bounded by the number of stances.
+//! row ([`Summarizer`]), one stance at a time: streamed, memory stays flat in the number of
+//! stances too.
 
 use super::run::{Comparison, ExactState, Row, RowSink};
 use super::stances::Stance;
-use super::warnings::{StanceNotes, Tally, warnings};
+use super::warnings::{StanceNotes, StanceWarnings, Tally, warnings};
 use super::{InputFrame, Origin, ReplayOptions};
 use serde::Serialize;
 use soleguard::State;
@@ -68,6 +69,44 @@ pub struct StanceSummary {
     pub forecast: Option<crate::forecast_study::StanceForecast>,
 }
 
+/// Loaded samples that could not be judged, by why: the monitor's faults and the exact model's
+/// out-of-range samples.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Faults {
+    /// Loaded samples: `Fz` above the contact threshold, or a wrench that is not finite after
+    /// the frame transform (its `Fz` unknown), or a monitor fault on input it cannot take in
+    /// (`NonFinite`, `Saturated`).
+    pub loaded_samples: usize,
+    /// Loaded samples the monitor reports as a fault (other than `Chatter`, whose samples keep
+    /// their valid numbers) or the exact model cannot judge.
+    pub fault_samples: usize,
+    /// `fault_samples / loaded_samples` (0 without loaded samples).
+    pub fault_share: f64,
+    /// The share above which the replay warns and exits with status 4 (`--max-fault-percent`).
+    pub max_fault_share: f64,
+    /// Loaded samples per monitor fault (`Fault(NonFinite)`, …) and `exact OutOfRange`.
+    pub by_kind: BTreeMap<String, usize>,
+    /// Samples (loaded or not) with a finite input value beyond `f32`'s range (±3.4e38): the
+    /// monitor's number type cannot hold it (its verdict is `Fault(NonFinite)`).
+    pub beyond_f32_samples: usize,
+}
+
+impl Faults {
+    /// `true` when more than the allowed share of loaded samples are faults.
+    pub fn exceeded(&self) -> bool {
+        self.fault_samples > 0 && self.fault_share > self.max_fault_share
+    }
+}
+
+/// `true` for a monitor state whose numbers are not a verdict on the sample: every fault but
+/// `Chatter` (whose loaded samples keep their valid numbers and feed the evidence).
+fn unjudged(state: State) -> bool {
+    matches!(state, State::Fault(f) if f != soleguard::Fault::Chatter)
+}
+
+/// The default of `--max-fault-percent`, as a share: 1 %.
+pub const DEFAULT_MAX_FAULT_SHARE: f64 = 0.01;
+
 /// The summary `--json` prints.
 ///
 /// The monitor figures (`first_slip_s`, …) describe the monitor with the chosen slip limit
@@ -88,6 +127,12 @@ pub struct JsonSummary {
     pub origin: String,
     /// The treadmill belt speed used (m/s; 0 for a fixed floor), null for sensor-frame data.
     pub belt_speed_m_s: Option<f64>,
+    /// The first sample's time as the recording gives it (s): every other time here is seconds
+    /// from it. Null for an empty recording.
+    pub start_time_s: Option<f64>,
+    /// A ROS 2 bag's first sample time, nanoseconds since the Unix epoch (exact); null for
+    /// other recordings.
+    pub start_time_epoch_ns: Option<i64>,
     /// The whole recording's figures.
     #[serde(flatten)]
     pub overall: Figures,
@@ -103,8 +148,14 @@ pub struct JsonSummary {
     /// below the exact one, `false` when some has (a warning says so and `soleguard-replay`
     /// exits with status 3), null when nothing was compared.
     pub table_guarantee_held: Option<bool>,
-    /// Per stance ([`super::find_stances`]).
+    /// Loaded samples that could not be judged ([`Faults`]).
+    pub faults: Faults,
+    /// Per stance ([`super::find_stances`]); when the summary streams them
+    /// ([`Summarizer::streaming`]), only the stance still open.
     pub stances: Vec<StanceSummary>,
+    /// Stances in the recording (so far).
+    #[serde(skip)]
+    pub stance_count: usize,
     /// What looks wrong with the data or the options (also printed to stderr).
     pub warnings: Vec<String>,
 }
@@ -113,6 +164,11 @@ impl JsonSummary {
     /// `true` when the table monitor's `u` was below the exact-limit monitor's on some sample.
     pub fn guarantee_violated(&self) -> bool {
         self.table_guarantee_held == Some(false)
+    }
+
+    /// `true` when more than the allowed share of loaded samples could not be judged.
+    pub fn too_many_faults(&self) -> bool {
+        self.faults.exceeded()
     }
 }
 
@@ -210,7 +266,7 @@ impl FigAcc {
             if m.state == State::Tipping {
                 self.first_tip.get_or_insert(r.t);
             }
-            if loaded {
+            if loaded && !unjudged(m.state) {
                 let u = m.utilization as f64;
                 if self.max_u_t.is_none() || u > self.max_u {
                     self.max_u = u;
@@ -285,43 +341,82 @@ struct StanceAcc {
     forecast: Option<crate::forecast_study::LeadTracker>,
 }
 
-/// Builds the [`JsonSummary`] from the rows of a run.
+/// Where finished stance summaries go when they are streamed ([`Summarizer::streaming`]).
+pub type StanceOut<'a> = Box<dyn FnMut(&StanceSummary) -> Result<(), String> + 'a>;
+
+/// Builds the [`JsonSummary`] from the rows of a run, one stance at a time: a stance's summary is
+/// finished when the next stance starts and then kept (or streamed out), so memory is flat in
+/// the number of stances when streamed.
 pub struct Summarizer<'a> {
     options: &'a ReplayOptions,
-    stances: &'a [Stance],
     monitor_limit: Option<String>,
     exact: bool,
     compared: bool,
     samples: usize,
     overall: FigAcc,
-    per_stance: Vec<StanceAcc>,
+    /// The stance being read and its figures so far.
+    current: Option<(Stance, StanceAcc)>,
+    /// Finished stance summaries, when not streamed.
+    kept: Vec<StanceSummary>,
+    stream: Option<StanceOut<'a>>,
+    stance_warnings: StanceWarnings,
+    stance_count: usize,
     tally: Tally,
     comparison: Comparison,
+    faults: Faults,
+    start: Option<super::Start>,
 }
 
 impl<'a> Summarizer<'a> {
-    /// A summary of a run over `stances` (the first pass's) with options `options`; the
-    /// monitor's slip limit name when a monitor runs, `exact` when the exact model judges every
-    /// sample, `compared` when the table monitor is compared with the exact-limit monitor.
+    /// A summary of a run with options `options`; the monitor's slip limit name when a monitor
+    /// runs, `exact` when the exact model judges every sample, `compared` when the table
+    /// monitor is compared with the exact-limit monitor. The stances come with the rows
+    /// ([`RowSink::stance`]).
     pub fn new(
         options: &'a ReplayOptions,
-        stances: &'a [Stance],
         monitor_limit: Option<String>,
         exact: bool,
         compared: bool,
     ) -> Self {
         Summarizer {
             options,
-            stances,
             monitor_limit,
             exact,
             compared,
             samples: 0,
             overall: FigAcc::default(),
-            per_stance: vec![StanceAcc::default(); stances.len()],
+            current: None,
+            kept: Vec::new(),
+            stream: None,
+            stance_warnings: StanceWarnings::default(),
+            stance_count: 0,
             tally: Tally::default(),
             comparison: Comparison::default(),
+            faults: Faults {
+                max_fault_share: DEFAULT_MAX_FAULT_SHARE,
+                ..Faults::default()
+            },
+            start: None,
         }
+    }
+
+    /// Hands each finished stance's summary to `out` instead of keeping it: the
+    /// [`JsonSummary::stances`] of [`Self::summary`] then holds only the stance still open.
+    pub fn streaming(mut self, out: StanceOut<'a>) -> Self {
+        self.stream = Some(out);
+        self
+    }
+
+    /// Warns and fails the run (exit status 4) above this share of faulty loaded samples.
+    pub fn with_max_fault_share(mut self, share: f64) -> Self {
+        self.faults.max_fault_share = share;
+        self
+    }
+
+    /// The recording's first sample time as recorded ([`JsonSummary::start_time_s`]).
+    pub fn with_start(mut self, start: Option<super::Start>) -> Self {
+        self.start = start;
+        self
     }
 
     /// The exact model's figures over the whole recording so far.
@@ -338,7 +433,41 @@ impl<'a> Summarizer<'a> {
         }
     }
 
-    /// The summary of the rows so far.
+    /// The summary of one stance's rows.
+    fn stance_summary(&self, st: &Stance, acc: &StanceAcc) -> StanceSummary {
+        StanceSummary {
+            index: st.index,
+            start_s: st.start_s,
+            end_s: st.end_s,
+            loaded_samples: acc.loaded,
+            origin_m: st.origin,
+            cop_travel_x_m: acc.first_heavy_x.zip(acc.last_heavy_x).map(|(a, b)| b - a),
+            figures: acc
+                .figures
+                .figures(self.options.mu, self.monitor_limit.is_some(), self.exact),
+            forecast: acc.forecast.as_ref().map(|f| f.stance_forecast(self.exact)),
+        }
+    }
+
+    /// Finishes the open stance: its summary kept or streamed, its warnings counted.
+    fn close_stance(&mut self) -> Result<(), String> {
+        let Some((st, acc)) = self.current.take() else {
+            return Ok(());
+        };
+        let summary = self.stance_summary(&st, &acc);
+        self.stance_warnings
+            .add(self.options, &st, &acc.notes, &summary);
+        self.stance_count += 1;
+        match self.stream.as_mut() {
+            Some(out) => out(&summary),
+            None => {
+                self.kept.push(summary);
+                Ok(())
+            }
+        }
+    }
+
+    /// The summary of the rows so far (the open stance included).
     pub fn summary(&self) -> JsonSummary {
         let o = self.options;
         let monitor = self.monitor_limit.is_some();
@@ -354,41 +483,95 @@ impl<'a> Summarizer<'a> {
                 Some(belt_speed),
             ),
         };
-        let stances: Vec<StanceSummary> = self
-            .stances
-            .iter()
-            .zip(&self.per_stance)
-            .map(|(st, acc)| StanceSummary {
-                index: st.index,
-                start_s: st.start_s,
-                end_s: st.end_s,
-                loaded_samples: acc.loaded,
-                origin_m: st.origin,
-                cop_travel_x_m: acc.first_heavy_x.zip(acc.last_heavy_x).map(|(a, b)| b - a),
-                figures: acc.figures.figures(o.mu, monitor, self.exact),
-                forecast: acc.forecast.as_ref().map(|f| f.stance_forecast(self.exact)),
-            })
-            .collect();
+        let mut stances = self.kept.clone();
+        let mut sw = self.stance_warnings;
+        let mut count = self.stance_count;
+        if let Some((st, acc)) = &self.current {
+            let summary = self.stance_summary(st, acc);
+            sw.add(o, st, &acc.notes, &summary);
+            count += 1;
+            stances.push(summary);
+        }
         let c = self.compared.then_some(self.comparison);
-        let notes: Vec<&StanceNotes> = self.per_stance.iter().map(|a| &a.notes).collect();
+        let mut faults = self.faults.clone();
+        if faults.loaded_samples > 0 {
+            faults.fault_share = faults.fault_samples as f64 / faults.loaded_samples as f64;
+        }
         JsonSummary {
             samples: self.samples,
             monitor_limit: self.monitor_limit.clone().unwrap_or("none".into()),
             loaded_above_fz_n: o.fz_min,
             origin: origin.to_string(),
             belt_speed_m_s: belt,
+            start_time_s: self.start.map(|s| s.t_s),
+            start_time_epoch_ns: self.start.and_then(|s| s.epoch_ns),
             overall: self.overall.figures(o.mu, monitor, self.exact),
             table_exact_disagreements: c.map(|c| c.disagreements),
             table_under_exact_samples: c.map(|c| c.under_exact),
             table_missed_slip_samples: c.map(|c| c.missed_slip),
             table_guarantee_held: c.map(|c| c.under_exact == 0),
-            warnings: warnings(o, self.stances, &stances, &notes, &self.tally, c.as_ref()),
+            warnings: warnings(o, &sw, &self.tally, c.as_ref(), &faults),
+            faults,
+            stance_count: count,
             stances,
         }
     }
 }
 
+impl Summarizer<'_> {
+    /// Counts `row` into [`Faults`].
+    fn count_faults(&mut self, row: &Row) {
+        let r = &row.record;
+        let g = &r.ground;
+        let input = [row.input.force, row.input.moment];
+        let beyond = input
+            .iter()
+            .flatten()
+            .any(|x| x.is_finite() && x.abs() > f32::MAX as f64);
+        self.faults.beyond_f32_samples += usize::from(beyond);
+        let faults = [&row.monitor, &row.exact_monitor]
+            .into_iter()
+            .flatten()
+            .filter(|s| unjudged(s.state))
+            .find_map(|s| match s.state {
+                State::Fault(f) => Some(f),
+                _ => None,
+            });
+        let unreadable = matches!(
+            faults,
+            Some(soleguard::Fault::NonFinite | soleguard::Fault::Saturated)
+        );
+        let loaded = g.force[2] > self.options.fz_min || !g.is_finite() || unreadable;
+        if !loaded {
+            return;
+        }
+        self.faults.loaded_samples += 1;
+        let out_of_range = r.exact == ExactState::OutOfRange;
+        if let Some(f) = faults {
+            *self
+                .faults
+                .by_kind
+                .entry(format!("Fault({f:?})"))
+                .or_insert(0) += 1;
+        }
+        if out_of_range {
+            *self
+                .faults
+                .by_kind
+                .entry("exact OutOfRange".into())
+                .or_insert(0) += 1;
+        }
+        self.faults.fault_samples += usize::from(faults.is_some() || out_of_range);
+    }
+}
+
 impl RowSink for Summarizer<'_> {
+    fn stance(&mut self, stance: &Stance) -> Result<(), String> {
+        self.close_stance()?;
+        self.current = Some((stance.clone(), StanceAcc::default()));
+        Ok(())
+    }
+
     fn row(&mut self, row: &Row) -> Result<(), String> {
         let o = self.options;
         self.samples += 1;
@@ -398,8 +581,10 @@ impl RowSink for Summarizer<'_> {
         if let (Some(t), Some(e)) = (&row.monitor, &row.exact_monitor) {
             self.comparison.add(row.record.t, t, e);
         }
-        if let Some(k) = row.stance {
-            let (st, acc) = (&self.stances[k], &mut self.per_stance[k]);
+        self.count_faults(row);
+        if let Some((st, acc)) = self.current.as_mut()
+            && row.stance == Some(st.index)
+        {
             acc.figures.add(row, o.fz_min);
             if let Some(m) = &row.monitor {
                 let f = acc

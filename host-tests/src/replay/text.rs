@@ -28,6 +28,14 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
             "sole {:?}, mu = {}, Fz_min = {} N (maxima over Fz > {} N){placement}\n",
             o.sole, o.mu, o.fz_min, j.loaded_above_fz_n
         ));
+        if let Some(t0) = j.start_time_s.filter(|t| *t != 0.0) {
+            let epoch = j.start_time_epoch_ns.map_or(String::new(), |ns| {
+                format!(", {ns} ns since the Unix epoch")
+            });
+            out.push_str(&format!(
+                "times are seconds from the first sample (recorded at {t0} s{epoch})\n"
+            ));
+        }
         let mon = j.monitor_limit != "none";
         let monitor_head = if mon {
             format!("monitor ({})", j.monitor_limit)
@@ -51,7 +59,7 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
         row(
             &mut out,
             "stances",
-            j.stances.len().to_string(),
+            j.stance_count.to_string(),
             String::new(),
         );
         row(
@@ -92,6 +100,17 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
             f.exact_out_of_range_samples
                 .map_or("-".to_string(), |n| n.to_string()),
             String::new(),
+        );
+        row(
+            &mut out,
+            "loaded, not judged",
+            String::new(),
+            format!(
+                "{} of {} ({:.2} %)",
+                j.faults.fault_samples,
+                j.faults.loaded_samples,
+                100.0 * j.faults.fault_share
+            ),
         );
         let count = |c: Option<usize>| c.map_or("-".to_string(), |c| c.to_string());
         for (name, c) in [
@@ -145,8 +164,18 @@ pub fn summary_table(j: &JsonSummary, o: &ReplayOptions) -> String {
                     out.push_str(&format!("      {}\n", forecast_text(f)));
                 }
             }
+            if j.stance_count > j.stances.len() {
+                out.push_str(&format!(
+                    "  … and {} more stances (all of them in --json)\n",
+                    j.stance_count - j.stances.len()
+                ));
+            }
         }
-        for w in j.warnings.iter().filter(|w| w.starts_with("GUARANTEE")) {
+        for w in j
+            .warnings
+            .iter()
+            .filter(|w| w.starts_with("GUARANTEE") || w.starts_with("TOO MANY FAULTS"))
+        {
             out.push_str(&format!("\n!!! {w}\n"));
         }
         out
