@@ -26,6 +26,12 @@ fn SysTick() {
     WRAPS.fetch_add(1, Ordering::Relaxed);
 }
 
+/// SysTick wraps so far: with a short reload (the stream mode's one per sample period), a count
+/// of periods.
+pub fn wraps() -> u32 {
+    WRAPS.load(Ordering::Relaxed)
+}
+
 /// A free-running 64-bit tick counter on SysTick.
 pub struct Ticks {
     syst: SYST,

@@ -3,11 +3,13 @@
 //! the exact model's (computed on the host by `build.rs`); exits through semihosting with status
 //! 0 when everything matched, 1 otherwise.
 //!
-//! Two modes, chosen on the semihosting command line ([`probe::mode`]):
+//! Three modes, chosen on the semihosting command line ([`probe::mode`]):
 //! - **demo** (`cargo run --release`): logs every transition with defmt and one summary line;
 //! - **benchmark** (`cargo run --release -- bench`): the same replay and check without the event
 //!   log, then instructions per sample and per contact sample (each sample timed alone), the
-//!   baselines, the exact model, flash, RAM and stack.
+//!   baselines, the exact model, flash, RAM and stack;
+//! - **stream** (`stream TRACE [LOOPS]`, `scripts/live-demo.sh`): one trace at its sample rate,
+//!   a status frame per sample on USART1 ([`stream`]).
 #![no_std]
 #![no_main]
 #![deny(unsafe_code)]
@@ -19,6 +21,7 @@ mod cycles;
 mod footprint;
 mod persample;
 mod probe;
+mod stream;
 mod trace;
 
 use core::hint::black_box;
@@ -647,7 +650,6 @@ fn main() -> ! {
     let Some(core) = cortex_m::Peripherals::take() else {
         exit(false)
     };
-    let ticks = Ticks::start(core.SYST);
     // The monitors live in statics, as a sensor interrupt's monitor would.
     let (Some(table), Some(polygon)) = (
         cortex_m::singleton!(: Option<TableMonitor> = None),
@@ -656,10 +658,17 @@ fn main() -> ! {
         exit(false)
     };
     let mut slots = TableSlots { table, polygon };
-    let ok = match probe::mode() {
+    let mode = probe::mode();
+    // The stream paces itself with SysTick; the other modes count instructions with it.
+    if let probe::Mode::Stream(args) = mode {
+        exit(stream::run(core.SYST, &mut slots, args))
+    }
+    let ticks = Ticks::start(core.SYST);
+    let ok = match mode {
         probe::Mode::Demo => demo(&mut slots),
         probe::Mode::Bench => bench(&ticks, &mut slots),
         probe::Mode::Probe { trace, index } => probe::run(&mut slots, trace, index),
+        probe::Mode::Stream(_) => false,
     };
     exit(ok)
 }

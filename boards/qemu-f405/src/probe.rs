@@ -53,6 +53,8 @@ pub enum Mode {
         /// Sample index in the trace.
         index: usize,
     },
+    /// One trace streamed as status frames on USART1 (`stream TRACE [LOOPS]`, `crate::stream`).
+    Stream(crate::stream::Args),
 }
 
 /// `(trace, index)` when the command line asks for a probe.
@@ -73,6 +75,9 @@ pub fn mode() -> Mode {
     let Some(line) = cmdline(&mut buf) else {
         return Mode::Demo;
     };
+    if let Some(args) = crate::stream::parse(line) {
+        return Mode::Stream(args);
+    }
     if let Some((name, index)) = parse(line) {
         let trace = TRACES
             .iter()
