@@ -108,7 +108,8 @@ fn board_run(rng: &mut Rng, t0: u32, n: u32, expect: &mut Expect) -> Vec<u8> {
             }
             4 => {
                 // Noise before it.
-                let z = noise(rng, 1 + rng.below(40) as usize);
+                let len = 1 + rng.below(40) as usize;
+                let z = noise(rng, len);
                 expect.skipped_bytes += z.len() as u64;
                 out.extend_from_slice(&z);
                 out.extend_from_slice(&bytes(f));
@@ -323,10 +324,9 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
         assert_eq!(h.period_us, 1000);
     }
     assert!(expect.crc_errors > 5 && expect.truncated > 5 && expect.out_of_order > 5);
-    // The link events, in order.
+    // The link events, in order (the first connection came before the client subscribed).
     let names = got.event_names();
     let order = [
-        "soleguard-live/connected",
         "soleguard-live/stalled",
         "soleguard-live/resumed",
         "soleguard-live/disconnected",
@@ -370,7 +370,22 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
     assert!(rec_status.iter().zip(ws_status).all(|(a, b)| a == b));
     let ws_transitions = got.transitions.len();
     assert_eq!(per_topic[TRANSITIONS_TOPIC].len(), ws_transitions);
-    assert!(per_topic[LINK_EVENTS_TOPIC].len() >= got.events.len());
+    // The recording started before the client: it has the first connection too.
+    let recorded: Vec<String> = per_topic[LINK_EVENTS_TOPIC]
+        .iter()
+        .map(|p| serde_json::from_slice::<LinkEventMsg>(p).unwrap().name)
+        .collect();
+    let connected = recorded
+        .iter()
+        .filter(|n| *n == "soleguard-live/connected")
+        .count();
+    assert_eq!(connected, 2, "recorded events {recorded:?}");
+    assert!(recorded.ends_with(
+        &got.events
+            .iter()
+            .map(|e| e.name.clone())
+            .collect::<Vec<_>>()
+    ));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -378,7 +393,7 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
 fn slow_and_vanished_clients_do_not_hold_up_the_stream() {
     let board = TcpListener::bind("127.0.0.1:0").unwrap();
     let addr = board.local_addr().unwrap().to_string();
-    let n: u32 = 60_000;
+    let n: u32 = 80_000;
     let live = LiveProcess::start(&[
         "--tcp",
         &addr,
@@ -386,8 +401,6 @@ fn slow_and_vanished_clients_do_not_hold_up_the_stream() {
         "127.0.0.1:0",
         "--rate",
         "8000",
-        "--ws-backlog",
-        "256",
         "--max-frames",
         &n.to_string(),
     ]);
@@ -403,14 +416,16 @@ fn slow_and_vanished_clients_do_not_hold_up_the_stream() {
         .collect();
     let sent = frames.clone();
     let writer = std::thread::spawn(move || {
-        // 60 000 frames in about 1.2 s: ~20 MB of WebSocket traffic the slow client never takes.
+        // 80 000 frames in about 3 s: ~26 MB of WebSocket traffic, more than the slow client's
+        // socket buffers and its queue (16 384 messages) hold; the reading client may fall
+        // behind by that queue (0.6 s) without a loss.
         for chunk in sent.chunks(50) {
             let mut b = Vec::with_capacity(chunk.len() * STATUS_FRAME_LEN);
             for f in chunk {
                 b.extend_from_slice(&bytes(f));
             }
             s.write_all(&b).unwrap();
-            std::thread::sleep(Duration::from_millis(1));
+            std::thread::sleep(Duration::from_millis(2));
         }
         s
     });
