@@ -90,7 +90,13 @@ fn main() {
     // The board: frame i due at t0 + i·period; its write time recorded.
     let mut rng = Rng(20261225);
     let frames: Vec<[u8; 34]> = (0..n)
-        .map(|i| bytes(&make_frame(&mut rng, i as u32 * period_us, 1 + (i / 4000 % 4) as u8)))
+        .map(|i| {
+            bytes(&make_frame(
+                &mut rng,
+                i as u32 * period_us,
+                1 + (i / 4000 % 4) as u8,
+            ))
+        })
         .collect();
     let writer = std::thread::spawn(move || {
         let mut sent_ns = vec![0u64; frames.len()];
@@ -122,8 +128,8 @@ fn main() {
             } => {
                 if topic == STATUS_TOPIC {
                     let m: StatusMsg = serde_json::from_slice(&payload).unwrap();
-                    in_order &= m.seq == received as u64
-                        && m.time_us == received as u32 * period_us;
+                    in_order &=
+                        m.seq == received as u64 && m.time_us == received as u32 * period_us;
                     received += 1;
                     arrival_to_ws.push(recv_ns.saturating_sub(log_time));
                     recv_times.push((m.time_us, recv_ns));

@@ -104,7 +104,9 @@ pub enum LiveError {
 impl std::fmt::Display for LiveError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            LiveError::WsAddress(a) => write!(f, "--ws {a}: expected HOST:PORT, e.g. 127.0.0.1:8765"),
+            LiveError::WsAddress(a) => {
+                write!(f, "--ws {a}: expected HOST:PORT, e.g. 127.0.0.1:8765")
+            }
             LiveError::WsStart(a, e) => write!(f, "WebSocket server on {a}: {e}"),
             LiveError::Mcap(p, e) => write!(f, "--out-mcap {}: {e}", p.display()),
             LiveError::Channel(t, e) => write!(f, "channel {t}: {e}"),
@@ -140,7 +142,10 @@ impl Listener {
 
 impl ServerListener for Listener {
     fn on_client_connect(&self) {
-        self.send(EventKind::ClientConnected, "a Foxglove client connected".into());
+        self.send(
+            EventKind::ClientConnected,
+            "a Foxglove client connected".into(),
+        );
     }
     fn on_client_disconnect(&self) {
         self.send(
@@ -531,10 +536,16 @@ pub fn run(
             break;
         }
         let now = Instant::now();
-        if opts.duration.is_some_and(|d| now.duration_since(start) >= d) {
+        if opts
+            .duration
+            .is_some_and(|d| now.duration_since(start) >= d)
+        {
             break;
         }
-        if opts.max_frames.is_some_and(|m| live.decoder.counts().frames >= m) {
+        if opts
+            .max_frames
+            .is_some_and(|m| live.decoder.counts().frames >= m)
+        {
             break;
         }
         while let Ok((kind, message)) = rx.try_recv() {
@@ -605,9 +616,7 @@ pub fn run(
                     );
                     live.event(EventKind::Stalled, m);
                 }
-                None if !silent_reported
-                    && now.duration_since(live.connected_at) >= opts.stall =>
-                {
+                None if !silent_reported && now.duration_since(live.connected_at) >= opts.stall => {
                     silent_reported = true;
                     let d = live.decoder.counts();
                     let m = format!(

@@ -46,7 +46,13 @@ impl Visit for Text {
 
 impl Subscriber for SdkLog {
     fn enabled(&self, m: &Metadata<'_>) -> bool {
-        m.is_event() && *m.level() <= if self.verbose { Level::DEBUG } else { Level::INFO }
+        m.is_event()
+            && *m.level()
+                <= if self.verbose {
+                    Level::DEBUG
+                } else {
+                    Level::INFO
+                }
     }
     fn new_span(&self, _: &Attributes<'_>) -> Id {
         Id::from_u64(1)

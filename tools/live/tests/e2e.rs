@@ -13,13 +13,18 @@ use std::net::{TcpListener, TcpStream};
 use std::time::Duration;
 
 use common::{FoxgloveClient, LiveProcess, Received, Rng, bytes, make_frame};
-use soleguard::status_frame::{STATUS_FRAME_LEN, StatusFrame, SYNC};
+use soleguard::status_frame::{STATUS_FRAME_LEN, SYNC, StatusFrame};
 use soleguard_live::messages::{
     LINK_EVENTS_TOPIC, LINK_TOPIC, LinkEventMsg, LinkHealth, STATUS_TOPIC, StatusMsg,
     TRANSITIONS_TOPIC, TransitionMsg, state_name,
 };
 
-const ALL: [&str; 4] = [STATUS_TOPIC, TRANSITIONS_TOPIC, LINK_TOPIC, LINK_EVENTS_TOPIC];
+const ALL: [&str; 4] = [
+    STATUS_TOPIC,
+    TRANSITIONS_TOPIC,
+    LINK_TOPIC,
+    LINK_EVENTS_TOPIC,
+];
 
 /// What the test did to the stream, and what `soleguard-live` must therefore report.
 #[derive(Default, Debug)]
@@ -67,7 +72,7 @@ fn board_run(rng: &mut Rng, t0: u32, n: u32, expect: &mut Expect) -> Vec<u8> {
     let mut i = 0usize;
     while i < frames.len() {
         let f = &frames[i];
-        let damage = if i > 0 && i + 2 < frames.len() && i % 23 == 0 {
+        let damage = if i > 0 && i + 2 < frames.len() && i.is_multiple_of(23) {
             (i / 23) % 5
         } else {
             99
@@ -179,9 +184,9 @@ impl Got {
             Received::Data { topic, payload, .. } => {
                 match topic.as_str() {
                     STATUS_TOPIC => self.status.push(serde_json::from_slice(&payload).unwrap()),
-                    TRANSITIONS_TOPIC => {
-                        self.transitions.push(serde_json::from_slice(&payload).unwrap())
-                    }
+                    TRANSITIONS_TOPIC => self
+                        .transitions
+                        .push(serde_json::from_slice(&payload).unwrap()),
                     LINK_TOPIC => self.link.push(serde_json::from_slice(&payload).unwrap()),
                     LINK_EVENTS_TOPIC => {
                         self.events.push(serde_json::from_slice(&payload).unwrap())
@@ -273,7 +278,9 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
     s.flush().unwrap();
     // Let the bytes arrive before the connection goes.
     while got.status.len() < n_before_reset {
-        let r = client.recv(Duration::from_secs(10)).expect("messages before the reset");
+        let r = client
+            .recv(Duration::from_secs(10))
+            .expect("messages before the reset");
         got.take(r);
     }
     drop(s);
@@ -339,7 +346,11 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
             at += 1;
         }
     }
-    assert_eq!(at, order.len(), "link events in order {order:?}, got {names:?}");
+    assert_eq!(
+        at,
+        order.len(),
+        "link events in order {order:?}, got {names:?}"
+    );
     for e in &got.events {
         assert!(e.level == 2 || e.level == 3, "Log level {}", e.level);
         assert!(!e.message.is_empty());
@@ -380,12 +391,14 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
         .filter(|n| *n == "soleguard-live/connected")
         .count();
     assert_eq!(connected, 2, "recorded events {recorded:?}");
-    assert!(recorded.ends_with(
-        &got.events
-            .iter()
-            .map(|e| e.name.clone())
-            .collect::<Vec<_>>()
-    ));
+    assert!(
+        recorded.ends_with(
+            &got.events
+                .iter()
+                .map(|e| e.name.clone())
+                .collect::<Vec<_>>()
+        )
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -448,7 +461,10 @@ fn slow_and_vanished_clients_do_not_hold_up_the_stream() {
     }
     assert_eq!(summary.frames, u64::from(n));
     assert_eq!(summary.dropped, 0);
-    assert!(summary.ws_slow >= 1, "the slow client was reported: {summary:?}");
+    assert!(
+        summary.ws_slow >= 1,
+        "the slow client was reported: {summary:?}"
+    );
     let names = got.event_names();
     let slow_at = names
         .iter()

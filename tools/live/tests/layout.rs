@@ -41,11 +41,9 @@ fn leaves<'a>(v: &'a Value, out: &mut Vec<&'a str>) {
 
 #[test]
 fn layout_names_only_served_topics_and_fields() {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/foxglove-layout.json"
-    ))
-    .unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/foxglove-layout.json"))
+            .unwrap();
     let layout: Value = serde_json::from_str(&text).unwrap();
     let schemas = [
         (STATUS_TOPIC, status_schema()),

@@ -308,8 +308,9 @@ impl FoxgloveClient {
         let deadline = Instant::now() + timeout;
         loop {
             assert!(Instant::now() < deadline, "no message on {topic}");
-            if let Some(Received::Data { topic: t, payload, .. }) =
-                self.recv(Duration::from_millis(200))
+            if let Some(Received::Data {
+                topic: t, payload, ..
+            }) = self.recv(Duration::from_millis(200))
                 && t == topic
             {
                 return serde_json::from_slice(&payload).expect("JSON payload");
