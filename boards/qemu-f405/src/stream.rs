@@ -91,10 +91,13 @@ pub fn parse(line: &str) -> Option<Args> {
     let mut words = line.split_ascii_whitespace();
     words.find(|w| *w == "stream")?;
     let name = words.next().unwrap_or("");
-    let trace = TRACES.iter().position(|t| t.name == name).unwrap_or_else(|| {
-        defmt::error!("stream: no trace {=str}", name);
-        usize::MAX
-    });
+    let trace = TRACES
+        .iter()
+        .position(|t| t.name == name)
+        .unwrap_or_else(|| {
+            defmt::error!("stream: no trace {=str}", name);
+            usize::MAX
+        });
     let loops = match words.next() {
         None => 0,
         Some(w) => w.parse().unwrap_or_else(|_| {
