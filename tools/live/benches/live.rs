@@ -14,12 +14,11 @@
 mod common;
 
 use std::io::Write;
-use std::net::TcpListener;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use common::{FoxgloveClient, LiveProcess, Received, Rng, bytes, make_frame, unix_ns};
+use common::{FoxgloveClient, Received, Rng, bytes, make_frame, start_on_board, unix_ns};
 use soleguard_live::messages::{LINK_TOPIC, LinkHealth, STATUS_TOPIC, StatusMsg};
 
 fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
@@ -53,18 +52,7 @@ fn main() {
     let period_us = (1e6 / rate).round() as u32;
     let n = (seconds * rate) as usize;
 
-    let board = TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = board.local_addr().unwrap().to_string();
-    let live = LiveProcess::start(&[
-        "--tcp",
-        &addr,
-        "--ws",
-        "127.0.0.1:0",
-        "--rate",
-        &rate.to_string(),
-        "--max-frames",
-        &n.to_string(),
-    ]);
+    let (board, live) = start_on_board(&rate.to_string(), &["--max-frames", &n.to_string()]);
     let pid = live.child.id();
     let mut client = FoxgloveClient::connect(live.ws_port);
     client.wait_advertised(&[STATUS_TOPIC, LINK_TOPIC]);

@@ -9,10 +9,10 @@ mod common;
 
 use std::collections::HashMap;
 use std::io::Write;
-use std::net::{TcpListener, TcpStream};
+use std::net::TcpStream;
 use std::time::Duration;
 
-use common::{FoxgloveClient, LiveProcess, Received, Rng, bytes, make_frame};
+use common::{FoxgloveClient, LiveProcess, Received, Rng, bytes, make_frame, start_on_board};
 use soleguard::status_frame::{STATUS_FRAME_LEN, SYNC, StatusFrame};
 use soleguard_live::messages::{
     LINK_EVENTS_TOPIC, LINK_TOPIC, LinkEventMsg, LinkHealth, STATUS_TOPIC, StatusMsg,
@@ -225,8 +225,6 @@ fn connect_client(live: &LiveProcess) -> FoxgloveClient {
 
 #[test]
 fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
-    let board = TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = board.local_addr().unwrap().to_string();
     let dir = std::env::temp_dir().join(format!("soleguard-live-e2e-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mcap_path = dir.join("live.mcap");
@@ -244,22 +242,20 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
     expect.resets += 1;
     let total = expect.delivered.len() as u64;
 
-    let live = LiveProcess::start(&[
-        "--tcp",
-        &addr,
-        "--ws",
-        "127.0.0.1:0",
-        "--rate",
+    let total_s = total.to_string();
+    let (board, live) = start_on_board(
         "1000",
-        "--stall-ms",
-        "300",
-        "--retry-ms",
-        "50",
-        "--out-mcap",
-        mcap_path.to_str().unwrap(),
-        "--max-frames",
-        &total.to_string(),
-    ]);
+        &[
+            "--stall-ms",
+            "300",
+            "--retry-ms",
+            "50",
+            "--out-mcap",
+            mcap_path.to_str().unwrap(),
+            "--max-frames",
+            &total_s,
+        ],
+    );
     let mut client = connect_client(&live);
     let mut got = Got::default();
 
@@ -404,19 +400,8 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
 
 #[test]
 fn slow_and_vanished_clients_do_not_hold_up_the_stream() {
-    let board = TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = board.local_addr().unwrap().to_string();
     let n: u32 = 80_000;
-    let live = LiveProcess::start(&[
-        "--tcp",
-        &addr,
-        "--ws",
-        "127.0.0.1:0",
-        "--rate",
-        "8000",
-        "--max-frames",
-        &n.to_string(),
-    ]);
+    let (board, live) = start_on_board("8000", &["--max-frames", &n.to_string()]);
     // The slow client subscribes and then never reads.
     let mut slow = Some(connect_client(&live).into_inner());
     let mut fast = connect_client(&live);

@@ -7,7 +7,7 @@
 
 use std::collections::HashMap;
 use std::io::{BufRead, BufReader, Read};
-use std::net::TcpStream;
+use std::net::{TcpListener, TcpStream};
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
@@ -142,6 +142,17 @@ impl LiveProcess {
             .expect("read stdout");
         serde_json::from_str(out.trim()).expect("summary JSON")
     }
+}
+
+/// A board (a TCP listener on a free port) and `soleguard-live` reading it at `rate` Hz
+/// (`--tcp`, `--ws 127.0.0.1:0`, `--rate`), with `extra` options.
+pub fn start_on_board(rate: &str, extra: &[&str]) -> (TcpListener, LiveProcess) {
+    let board = TcpListener::bind("127.0.0.1:0").expect("board listener");
+    let addr = board.local_addr().expect("address").to_string();
+    let mut args = vec!["--tcp", &addr, "--ws", "127.0.0.1:0", "--rate", rate];
+    args.extend_from_slice(extra);
+    let live = LiveProcess::start(&args);
+    (board, live)
 }
 
 impl Drop for LiveProcess {
