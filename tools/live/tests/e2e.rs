@@ -12,19 +12,11 @@ use std::io::Write;
 use std::net::TcpStream;
 use std::time::Duration;
 
-use common::{FoxgloveClient, LiveProcess, Received, Rng, bytes, make_frame, start_on_board};
+use common::{Got, Rng, assert_status_matches, bytes, connect_client, make_frame, start_on_board};
 use soleguard::status_frame::{STATUS_FRAME_LEN, SYNC, StatusFrame};
 use soleguard_live::messages::{
-    LINK_EVENTS_TOPIC, LINK_TOPIC, LinkEventMsg, LinkHealth, STATUS_TOPIC, StatusMsg,
-    TRANSITIONS_TOPIC, TransitionMsg, state_name,
+    LINK_EVENTS_TOPIC, LinkEventMsg, LinkHealth, STATUS_TOPIC, TRANSITIONS_TOPIC, state_name,
 };
-
-const ALL: [&str; 4] = [
-    STATUS_TOPIC,
-    TRANSITIONS_TOPIC,
-    LINK_TOPIC,
-    LINK_EVENTS_TOPIC,
-];
 
 /// What the test did to the stream, and what `soleguard-live` must therefore report.
 #[derive(Default, Debug)]
@@ -148,79 +140,6 @@ fn expected_transitions(delivered: &[StatusFrame]) -> Vec<(u32, u8, u8)> {
         prev = Some(f.state);
     }
     out
-}
-
-fn assert_status_matches(got: &StatusMsg, want: &StatusFrame, seq: u64) {
-    assert_eq!(got.seq, seq);
-    let w = StatusMsg::new(seq, want);
-    // Floats cross as JSON numbers (shortest round-trip text): compared bit for bit.
-    assert_eq!(got, &w, "status message {seq}");
-    for (a, b) in [
-        (got.zmp_x, want.zmp[0]),
-        (got.zmp_y, want.zmp[1]),
-        (got.u, want.utilization),
-        (got.mu_required, want.mu_required),
-        (got.tip_margin, want.tip_margin),
-        (got.time_to_slip, want.time_to_slip),
-    ] {
-        assert_eq!(a.to_bits(), b.to_bits(), "message {seq}");
-    }
-}
-
-/// Status, transitions, link health and link events as received.
-#[derive(Default)]
-struct Got {
-    status: Vec<StatusMsg>,
-    transitions: Vec<TransitionMsg>,
-    link: Vec<LinkHealth>,
-    events: Vec<LinkEventMsg>,
-    /// `(topic, payload)` of every message, in order.
-    all: Vec<(String, Vec<u8>)>,
-}
-
-impl Got {
-    fn take(&mut self, r: Received) -> bool {
-        match r {
-            Received::Data { topic, payload, .. } => {
-                match topic.as_str() {
-                    STATUS_TOPIC => self.status.push(serde_json::from_slice(&payload).unwrap()),
-                    TRANSITIONS_TOPIC => self
-                        .transitions
-                        .push(serde_json::from_slice(&payload).unwrap()),
-                    LINK_TOPIC => self.link.push(serde_json::from_slice(&payload).unwrap()),
-                    LINK_EVENTS_TOPIC => {
-                        self.events.push(serde_json::from_slice(&payload).unwrap())
-                    }
-                    t => panic!("unexpected topic {t}"),
-                }
-                self.all.push((topic, payload));
-                true
-            }
-            Received::Text(_) => true,
-            Received::Closed => false,
-        }
-    }
-    fn event_names(&self) -> Vec<&str> {
-        self.events.iter().map(|e| e.name.as_str()).collect()
-    }
-}
-
-fn connect_client(live: &LiveProcess) -> FoxgloveClient {
-    let mut c = FoxgloveClient::connect(live.ws_port);
-    c.wait_advertised(&ALL);
-    for t in ALL {
-        let ch = &c.channels[t];
-        assert_eq!(ch.encoding, "json", "{t}");
-        assert_eq!(ch.schema_encoding, "jsonschema", "{t}");
-        let schema: serde_json::Value = serde_json::from_str(&ch.schema).expect("schema JSON");
-        assert_eq!(schema["type"], "object", "{t}");
-        assert_eq!(schema["title"], ch.schema_name.as_str(), "{t}");
-    }
-    c.subscribe(&ALL);
-    // The link health is published four times a second: once one arrives, all four
-    // subscriptions (made in one message) are in effect.
-    c.wait_for(LINK_TOPIC, Duration::from_secs(10));
-    c
 }
 
 #[test]
