@@ -273,6 +273,15 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
 
     // The recording has the same channels and the same messages.
     let data = std::fs::read(&mcap_path).unwrap();
+    let summary_section = mcap::Summary::read(&data).unwrap().expect("summary");
+    assert!(!summary_section.chunk_indexes.is_empty());
+    assert!(
+        summary_section
+            .chunk_indexes
+            .iter()
+            .all(|c| c.compression == "zstd"),
+        "chunks zstd-compressed"
+    );
     let mut per_topic: HashMap<String, Vec<Vec<u8>>> = HashMap::new();
     for m in mcap::MessageStream::new(&data).unwrap() {
         let m = m.unwrap();
