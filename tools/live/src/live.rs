@@ -7,6 +7,7 @@
 //! oldest messages are dropped, never the stream's reading). Memory is flat: the decoder holds at
 //! most one partial frame, everything else is fixed-size or per client.
 
+use std::io::Write as _;
 use std::net::TcpListener;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -368,7 +369,12 @@ impl Live<'_> {
             EventKind::Stalled => self.health.stalls += 1,
             _ => {}
         }
-        eprintln!("soleguard-live: {}: {message}", kind.name());
+        // Not eprintln!: a closed stderr must not end the stream.
+        let _ = writeln!(
+            std::io::stderr(),
+            "soleguard-live: {}: {message}",
+            kind.name()
+        );
         let msg = LinkEventMsg::new(kind, message, unix_ns());
         self.log_json(|c| &c.events, &msg);
         self.publish_health();

@@ -1,5 +1,6 @@
 //! `soleguard-live`: watch a foot live in Foxglove. See `tools/live/README.md`.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -92,7 +93,11 @@ fn main() -> ExitCode {
             eprintln!("soleguard-live: --duration {d}: expected seconds >= 0");
             return ExitCode::from(2);
         }
-        opts.duration = Some(Duration::from_secs_f64(d));
+        let Ok(d) = Duration::try_from_secs_f64(d) else {
+            eprintln!("soleguard-live: --duration {d}: too long");
+            return ExitCode::from(2);
+        };
+        opts.duration = Some(d);
     }
     if let Some(r) = args.rate
         && !(r.is_finite() && r > 0.0)
@@ -154,7 +159,8 @@ fn main() -> ExitCode {
     });
     match result {
         Ok(summary) => {
-            println!("{}", serde_json::to_string(&summary).unwrap_or_default());
+            let line = serde_json::to_string(&summary).unwrap_or_default();
+            let _ = writeln!(std::io::stdout(), "{line}");
             ExitCode::SUCCESS
         }
         Err(e) => {

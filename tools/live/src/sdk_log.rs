@@ -3,6 +3,7 @@
 //! [`EventKind::ClientSlow`] link event. The SDK throttles that note to one per 30 s.
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::sync::Mutex;
 
 use tracing::field::{Field, Visit};
@@ -74,7 +75,11 @@ impl Subscriber for SdkLog {
                 ));
             }
         } else if level <= Level::WARN || self.verbose {
-            eprintln!("soleguard-live: foxglove {level}: {}", text.0);
+            let _ = writeln!(
+                std::io::stderr(),
+                "soleguard-live: foxglove {level}: {}",
+                text.0
+            );
         }
     }
     fn enter(&self, _: &Id) {}
