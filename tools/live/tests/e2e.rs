@@ -15,7 +15,8 @@ use std::time::Duration;
 use common::{Got, Rng, assert_status_matches, bytes, connect_client, make_frame, start_on_board};
 use soleguard::status_frame::{STATUS_FRAME_LEN, SYNC, StatusFrame};
 use soleguard_live::messages::{
-    LINK_EVENTS_TOPIC, LinkEventMsg, LinkHealth, STATUS_TOPIC, TRANSITIONS_TOPIC, state_name,
+    LINK_EVENTS_TOPIC, LinkEventMsg, LinkHealth, SCENE_TOPIC, STATUS_TOPIC, TRANSITIONS_TOPIC,
+    state_name,
 };
 
 /// What the test did to the stream, and what `soleguard-live` must therefore report.
@@ -165,6 +166,8 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
     let (board, live) = start_on_board(
         "1000",
         &[
+            "--sole",
+            "rect:0.104x0.0708",
             "--stall-ms",
             "300",
             "--retry-ms",
@@ -286,9 +289,14 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
     for m in mcap::MessageStream::new(&data).unwrap() {
         let m = m.unwrap();
         let ch = &m.channel;
-        assert_eq!(ch.message_encoding, "json");
         let schema = ch.schema.as_ref().expect("schema");
-        assert_eq!(schema.encoding, "jsonschema");
+        if ch.topic == SCENE_TOPIC {
+            assert_eq!(ch.message_encoding, "protobuf");
+            assert_eq!(schema.name, "foxglove.SceneUpdate");
+        } else {
+            assert_eq!(ch.message_encoding, "json");
+            assert_eq!(schema.encoding, "jsonschema");
+        }
         per_topic
             .entry(ch.topic.clone())
             .or_default()
@@ -303,6 +311,10 @@ fn damaged_stream_with_stall_and_reset_reaches_foxglove_and_mcap_exactly() {
     let rec_status = &per_topic[STATUS_TOPIC];
     assert_eq!(rec_status.len(), ws_status.len());
     assert!(rec_status.iter().zip(ws_status).all(|(a, b)| a == b));
+    // The 3D scene (--sole) is recorded too, at most one per 33 ms: here the three runs are
+    // written in bursts of a few ms each, so at least one per run.
+    let scenes = per_topic.get(SCENE_TOPIC).map_or(0, Vec::len);
+    assert!((3..100).contains(&scenes), "{scenes} scene messages");
     let ws_transitions = got.transitions.len();
     assert_eq!(per_topic[TRANSITIONS_TOPIC].len(), ws_transitions);
     // The recording started before the client: it has the first connection too.
