@@ -66,11 +66,12 @@ timeout "$([ "$check" = 1 ] && echo 60 || echo 1d)" qemu-system-arm -cpu cortex-
 qemu_pid=$!
 
 if [ "$check" = 0 ]; then
+  ws="${SOLEGUARD_WS:-127.0.0.1:8765}"
   echo "live-demo: board streaming $trace on tcp 127.0.0.1:$uart_port; in Foxglove: Open" \
-       "connection, Foxglove WebSocket, ws://127.0.0.1:8765, then import the layout" \
+       "connection, Foxglove WebSocket, ws://$ws, then import the layout" \
        "tools/live/foxglove-layout.json. Ctrl-C ends." >&2
-  "$live" --tcp "127.0.0.1:$uart_port" --ws "${SOLEGUARD_WS:-127.0.0.1:8765}" --sole "$sole" \
-    --rate 1000 --retry-ms 100 || true
+  "$live" --tcp "127.0.0.1:$uart_port" --ws "$ws" --sole "$sole" --rate 1000 --retry-ms 100 \
+    || true
   exit 0
 fi
 
