@@ -57,11 +57,12 @@ if [ "$check" = 1 ]; then
   monitor=(-monitor "tcp:127.0.0.1:$mon_port,server=on,wait=off")
 fi
 # wait=on: the board starts when soleguard-live has connected, so no frame is written into the
-# void. No -icount: SysTick follows the host clock and paces the stream in real time.
+# void; nodelay: each frame leaves at once, as on a UART (no Nagle). No -icount: SysTick follows
+# the host clock and paces the stream in real time.
 timeout "$([ "$check" = 1 ] && echo 60 || echo 1d)" qemu-system-arm -cpu cortex-m4 \
   -machine netduinoplus2 -display none "${monitor[@]}" \
   -semihosting-config "enable=on,target=native,arg=soleguard,arg=stream,arg=$trace,arg=$loops" \
-  -serial "tcp:127.0.0.1:$uart_port,server=on,wait=on" -kernel "$elf" </dev/null \
+  -serial "tcp:127.0.0.1:$uart_port,server=on,wait=on,nodelay=on" -kernel "$elf" </dev/null \
   > >(defmt-print -e "$elf" > "$work/board.log" 2>&1) &
 qemu_pid=$!
 

@@ -59,6 +59,8 @@ fn main() {
     client.subscribe(&[STATUS_TOPIC, LINK_TOPIC]);
     client.wait_for(LINK_TOPIC, Duration::from_secs(10));
     let (mut s, _) = board.accept().unwrap();
+    // Each frame leaves when written, as on a UART (no Nagle).
+    s.set_nodelay(true).unwrap();
 
     // Memory, once a second.
     let done = Arc::new(AtomicBool::new(false));
