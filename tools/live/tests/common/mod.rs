@@ -197,6 +197,8 @@ pub enum Received {
 pub struct FoxgloveClient {
     ws: WebSocket<MaybeTlsStream<TcpStream>>,
     pub channels: HashMap<String, Advertised>,
+    /// The `serverInfo` message, once received.
+    pub server_info: Option<Value>,
     subscriptions: HashMap<u32, String>,
     next_sub: u32,
 }
@@ -226,6 +228,7 @@ impl FoxgloveClient {
         Self {
             ws,
             channels: HashMap::new(),
+            server_info: None,
             subscriptions: HashMap::new(),
             next_sub: 1,
         }
@@ -256,6 +259,9 @@ impl FoxgloveClient {
                 }
                 Ok(Message::Text(t)) => {
                     let v: Value = serde_json::from_str(t.as_str()).expect("text is JSON");
+                    if v["op"] == "serverInfo" {
+                        self.server_info = Some(v.clone());
+                    }
                     if v["op"] == "advertise" {
                         for c in v["channels"].as_array().expect("channels") {
                             let a = Advertised {
@@ -413,6 +419,8 @@ impl Got {
 pub fn connect_client(live: &LiveProcess) -> FoxgloveClient {
     let mut c = FoxgloveClient::connect(live.ws_port);
     c.wait_advertised(&ALL);
+    let info = c.server_info.as_ref().expect("serverInfo before advertise");
+    assert_eq!(info["name"], "soleguard-live");
     for t in ALL {
         let ch = &c.channels[t];
         assert_eq!(ch.encoding, "json", "{t}");
