@@ -522,7 +522,13 @@ fn maxima_are_over_loaded_samples() {
         .filter(|r| num(r, "fz_n").unwrap() > 20.0)
         .filter_map(|r| num(r, "u_monitor"))
         .fold(0.0, f64::max);
-    assert_eq!(v["max_utilization"].as_f64().unwrap(), loaded_max);
+    // The same sample's `u`: the summary keeps it as computed, the sample row prints it and is
+    // read back, which may differ in the last bit of the f64.
+    let m = v["max_utilization"].as_f64().unwrap();
+    assert!(
+        (m - loaded_max).abs() <= 1e-12 * loaded_max,
+        "{m} vs {loaded_max}"
+    );
     let o = [
         v["stances"][0]["origin_m"][0].as_f64().unwrap(),
         v["stances"][0]["origin_m"][1].as_f64().unwrap(),

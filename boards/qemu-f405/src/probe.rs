@@ -58,6 +58,8 @@ pub enum Mode {
         /// Probe the monitor on the table's answer (no lookup) instead of the table monitor.
         given: bool,
     },
+    /// One trace streamed as status frames on USART1 (`stream TRACE [LOOPS]`, `crate::stream`).
+    Stream(crate::stream::Args),
 }
 
 /// `(trace, index, given)` when the command line asks for a probe.
@@ -78,6 +80,9 @@ pub fn mode() -> Mode {
     let Some(line) = cmdline(&mut buf) else {
         return Mode::Demo;
     };
+    if let Some(args) = crate::stream::parse(line) {
+        return Mode::Stream(args);
+    }
     if let Some((name, index, given)) = parse(line) {
         let trace = TRACES
             .iter()
