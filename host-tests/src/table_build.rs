@@ -91,6 +91,9 @@ pub fn rim_budget(budget: &Budget) -> Budget {
 }
 
 /// Builds and certifies one table on the axes of `template` (its rim ignored).
+// `BuildError` carries the certificate of a build that missed its budget (128 B): passed up
+// once per table build, never per sample, so it is not boxed.
+#[allow(clippy::result_large_err)]
 fn build_part(
     template: &Table,
     shape: TableShape,
@@ -148,6 +151,9 @@ pub fn build_like(
 }
 
 /// [`build_like`] with the rim parts' budget `rb`.
+// `BuildError` carries the certificate of a build that missed its budget (128 B): passed up
+// once per table build, never per sample, so it is not boxed.
+#[allow(clippy::result_large_err)]
 fn build_like_with(
     template: &Table,
     shape: TableShape,
@@ -181,6 +187,9 @@ fn build_like_with(
 
 /// One build of the table of [`build_like_with`], certified and its rim bound checked, not yet
 /// validated.
+// `BuildError` carries the certificate of a build that missed its budget (128 B): passed up
+// once per table build, never per sample, so it is not boxed.
+#[allow(clippy::result_large_err)]
 fn build_once(
     template: &Table,
     shape: TableShape,
