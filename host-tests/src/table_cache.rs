@@ -28,8 +28,8 @@
 //! - **A hash bound to the key**: the file holds its key (the name, with the generator version)
 //!   and a hash of the key and body; damage, truncation or a file of another generator fails it.
 //! - **Checked on load**: the family and a spot check of [`SPOT_LOADS`] seeded random loads
-//!   against the exact model ([`spot_check`]), then [`check_node_premises`] (today a rebuild
-//!   compared bit for bit; the node check once issue 27's tables store rounded-up node values): a
+//!   against the exact model ([`spot_check`]), then [`check_node_premises`] (a rebuild
+//!   compared bit for bit, the only check that tells a table lowered within its margins): a
 //!   table that decodes but is not the certified one (its scale or values changed and the hash
 //!   recomputed, or another family's table) is rebuilt, with a note saying so. The user's own
 //!   directory is no reason to trust a file.
@@ -416,28 +416,24 @@ pub enum NodeCheck {
     /// The table's values are the generator's; how long the check took (s, measured).
     Passed(f64),
     /// They are not (or could not be checked): why, and the table built for the check, if one
-    /// was (today's check builds one: it is used instead of the cached one).
+    /// was (the check builds one: it is used instead of the cached one).
     Failed(String, Option<Box<Result<OwnedTable, TableError>>>),
 }
 
 /// Checks a cached table's stored values against what the generator gives at its nodes.
 ///
-/// **The place of the node-premise check (issue 27).** Once every stored node value is the
-/// exact model's value at that node rounded up (plus the stated inflation), this function is to
-/// recompute every node's premise with the exact model and refuse a table where any stored
-/// value differs: a complete check (a table scaled by 0.999, or one value changed, fails it) in
-/// a fraction of a build's time. That replaces the body below and the `build` argument.
-///
-/// **TODAY (before issue 27): rebuild and compare.** Today's node values are not guaranteed to
-/// be at or above the exact model at the nodes (the generator centres each cell's error band,
-/// then lifts the nodes by a guard), so there is nothing exact to compare a node with; and no
-/// denser spot check catches a scaled table (measured on `RECT_PAPER`: 3 000, 30 000 and
+/// **Why a rebuild, not a node check.** Every stored node is the exact face gauge rounded up and
+/// raised by its ZMP cells' bound and the rounding slack, so `soleguard_gen::premises::check_nodes`
+/// (every node at or above the exact gauge) holds for a correct table — but also for one scaled
+/// by 0.999: every shipped node carries at least 0.2 % of bound and slack (smallest margins
+/// 2.3e-3 to 5.1e-3), and a table lowered within that margin is no longer the one the argument
+/// covers. Nor does a denser spot check catch it (measured on `RECT_PAPER`: 3 000, 30 000 and
 /// 300 000 seeded random loads, 0.1 s, 1.2 s and 13 s, pass it scaled by 0.999 and 0.9999, its
 /// tightest loads being rim-bound ones the scale does not touch). So the table is built again
 /// (`build`, deterministic: the same bits on any number of threads) and compared bit for bit
 /// ([`same_table`]): sound, and as slow as a build (45–52 s measured for `rect:0.1x0.045` on the
-/// shared 2-core machine), so until issue 27 a cache hit saves no time; a cached failure still
-/// does.
+/// shared 2-core machine), so a cache hit saves no time; a cached failure still does. Storing
+/// the ZMP-cell ratios with the table and recomputing them would be a cheaper complete check.
 pub fn check_node_premises(
     table: &Table,
     sole: Sole,
