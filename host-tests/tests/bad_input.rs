@@ -412,3 +412,37 @@ fn polygon_inradius_is_bit_for_bit_the_unit_scaled_copys() {
         "{built} built, {positive} positive"
     );
 }
+
+/// Tiny loads: the lookup answers down to `TINY_LOAD` (`2^-100` of `Fz`) on the main grid as the
+/// rim band does, and the rim bound's `|F|` does not underflow (it read 0 for `|F| = 5e-23`).
+#[test]
+fn tiny_loads_get_a_conservative_answer_on_the_grid_and_in_the_rim_band() {
+    use soleguard::limit_table::TableShape;
+    use soleguard::limit_table::table::TINY_LOAD;
+    use soleguard::tables::RECT_PAPER;
+    let TableShape::Rectangle { aspect } = RECT_PAPER.shape else {
+        panic!("RECT_PAPER is a rectangle")
+    };
+    // Pure translations (τ about the ZMP = 0): the exact u is |F| (in units of Fz).
+    let at = |z: [f32; 2], f: [f32; 2]| {
+        let mz = z[0] * f[1] - aspect * z[1] * f[0];
+        RECT_PAPER.utilization(z, f, mz)
+    };
+    for s in [1e-12f32, 1e-20, 1e-28, 2.0 * TINY_LOAD] {
+        let f = [0.6 * s, 0.8 * s];
+        // Main grid, a rim part, the rim bound (past the rim parts' 99.95 %).
+        for z in [[0.3f32, 0.2], [0.97, 0.2], [0.99999, 0.2]] {
+            let u = at(z, f).unwrap_or_else(|| panic!("{s:e} at {z:?}: no answer"));
+            assert!(u >= s * (1.0 - 1e-5), "{s:e} at {z:?}: {u:e} below |F|");
+            assert!(u <= 2.0 * s, "{s:e} at {z:?}: {u:e}");
+        }
+    }
+    // Below TINY_LOAD the grid has no answer (a defined `None`), zero is 0.
+    assert_eq!(at([0.3, 0.2], [TINY_LOAD / 4.0, 0.0]), None);
+    assert_eq!(at([0.3, 0.2], [0.0, 0.0]), Some(0.0));
+    // The rim bound's |F| for forces whose squares underflow.
+    for s in [5e-23f32, 1e-30, 1e-38] {
+        let u = at([0.99999, 0.2], [0.6 * s, 0.8 * s]).unwrap();
+        assert!(u >= s * (1.0 - 1e-5), "{s:e}: {u:e}");
+    }
+}

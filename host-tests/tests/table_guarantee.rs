@@ -141,41 +141,87 @@ fn the_issue_polygon_kinds_get_conservative_tables() {
     }
 }
 
-/// Step 2's premise between its check ZMPs: on random cells of shipped tables, the support
-/// ratio at random ZMPs of the cell (off the check lattice) and random twist directions is at
-/// least the ratio the generator bounded at the check ZMPs.
+/// Step 2's check between its check ZMPs, on every part of every shipped table (main grids and
+/// rim parts): in the outermost row of ZMP cells (where the contact patch shrinks fastest) and
+/// in random cells, random (ZMP, twist) pairs, then a climb from the lowest towards a smaller
+/// ratio. Each must stay at or above the cell's ratio from its check ZMPs. A numerical check of
+/// the premise the argument does not prove (`docs/guarantees.md`), sized as printed.
 #[test]
 fn the_zmp_cell_ratio_holds_between_its_check_zmps() {
     let mut rng = XorShift::new(20_261_225);
+    let grid = ZmpBoundGrid::default();
+    let mut worst = (f64::INFINITY, String::new());
+    let mut pairs = 0usize;
     for (name, table) in [
         ("CIRCLE", tables::CIRCLE),
         ("RECT_PAPER", tables::RECT_PAPER),
+        ("CHAMFERED_RECT", tables::CHAMFERED_RECT),
         ("SHOE_HEXAGON", tables::SHOE_HEXAGON),
     ] {
-        let model = ExactSurface::new(&table).unwrap();
-        let cells = zmp_bound::zmp_cells(&table);
-        let mut worst_gap = f64::INFINITY;
-        for _ in 0..3 {
-            let cell = (rng.next_u64() % cells as u64) as usize;
-            let b = zmp_bound::cell_bound(&table, &model, cell, &ZmpBoundGrid::default()).unwrap();
-            for _ in 0..400 {
-                let w = [rng.unit(), rng.unit()];
-                let v = [
-                    rng.range(-1.0, 1.0),
-                    rng.range(-1.0, 1.0),
-                    rng.range(-1.0, 1.0),
-                ];
-                let r = zmp_bound::support_ratio(&table, &model, cell, w, v).unwrap();
-                worst_gap = worst_gap.min(r - b.ratio);
-                assert!(
-                    r >= b.ratio,
-                    "{name} cell {cell} at {w:?}, twist {v:?}: {r} < {}",
-                    b.ratio
+        for (pi, part) in std::iter::once(&table).chain(table.rim).enumerate() {
+            let model = ExactSurface::new(part).unwrap();
+            let cells = zmp_bound::zmp_cells(part);
+            let cc1 = part.zmp[1].cells().max(1);
+            let two = part.zmp[1].cells() > 0;
+            // The outermost cell along the gauge axis at a random second coordinate, and a
+            // random cell.
+            let outer = (part.zmp[0].cells() - 1) * cc1 + (rng.next_u64() % cc1 as u64) as usize;
+            let random = (rng.next_u64() % cells as u64) as usize;
+            for cell in [outer, random] {
+                let b = zmp_bound::cell_bound(part, &model, cell, &grid).unwrap();
+                let ratio = |w: [f64; 2], v: [f64; 3]| {
+                    let w = [
+                        w[0].clamp(0.0, 1.0),
+                        if two { w[1].clamp(0.0, 1.0) } else { 0.0 },
+                    ];
+                    zmp_bound::support_ratio(part, &model, cell, w, v).unwrap()
+                };
+                let mut low = (f64::INFINITY, [0.0; 2], [0.0; 3]);
+                for _ in 0..300 {
+                    let w = [rng.unit(), rng.unit()];
+                    let v = [
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                        rng.range(-1.0, 1.0),
+                    ];
+                    let r = ratio(w, v);
+                    if r < low.0 {
+                        low = (r, w, v);
+                    }
+                }
+                // Climb: random steps from the lowest pair, kept when lower, shrinking.
+                let mut step = 0.2;
+                for k in 0..200 {
+                    let w = [
+                        low.1[0] + step * (rng.unit() - 0.5),
+                        low.1[1] + step * (rng.unit() - 0.5),
+                    ];
+                    let v = low.2.map(|x| x + step * (rng.unit() - 0.5));
+                    let r = ratio(w, v);
+                    if r < low.0 {
+                        low = (r, w, v);
+                    }
+                    if k % 40 == 39 {
+                        step *= 0.5;
+                    }
+                }
+                pairs += 500;
+                let gap = low.0 - b.ratio;
+                let at = format!(
+                    "{name} part {pi} cell {cell} at w {:?}, twist {:?}: {:.6} against {:.6}",
+                    low.1, low.2, low.0, b.ratio
                 );
+                if gap < worst.0 {
+                    worst = (gap, at.clone());
+                }
+                assert!(gap >= 0.0, "{at}");
             }
         }
-        println!("{name}: smallest support ratio minus the cell's bound {worst_gap:+.2e}");
     }
+    println!(
+        "{pairs} (ZMP, twist) pairs; smallest support ratio minus its cell's bound {:+.2e} ({})",
+        worst.0, worst.1
+    );
 }
 
 /// Step 1's premise on every shipped table: each stored node, as the lookup reads it, is at or

@@ -440,6 +440,66 @@ fn lookup_reproduces_node_values() {
     assert!((u - expect).abs() < 1e-5 * expect, "{u} vs {expect}");
 }
 
+/// The ZMP bound's corner weights are the lookup's: at a direction node (where the direction
+/// interpolation returns the node) the lookup over a ZMP cell equals `Σ λ_i node_i`.
+#[test]
+fn weights_match_the_lookup() {
+    let mut t = Table {
+        shape: TableShape::Rectangle { aspect: 0.68 },
+        zmp: [Axis::new(&RECT_X), Axis::new(&RECT_Y)],
+        direction: Axis::new(&DIR),
+        rotation_sub: 2,
+        rotation: &[],
+        value_scale: 1.0 / 64.0,
+        values: &[],
+        rim: &[],
+        outline: Outline::NONE,
+    };
+    let rotation = vec![1.0f32; t.rotation_len()];
+    // Node values that differ at every corner of every cell.
+    let values: Vec<u16> = (0..t.values_len())
+        .map(|i| 1000 + ((i * 7919) % 3001) as u16)
+        .collect();
+    t.rotation = &rotation;
+    t.values = &values;
+    let mut rng = Lcg(7);
+    let (j0, j1) = (3, 6);
+    let (x, y) = (t.direction.node(j0), t.direction.node(j1));
+    let cc1 = t.zmp[1].cells();
+    let mut checked = 0;
+    for cell in 0..crate::zmp_bound::zmp_cells(&t) {
+        let (c0, c1) = (cell / cc1, cell % cc1);
+        let (lo0, hi0) = t.zmp[0].cell_bounds(c0);
+        let (lo1, hi1) = t.zmp[1].cell_bounds(c1);
+        for _ in 0..20 {
+            let w = [rng.next(), rng.next()];
+            let z = [
+                lo0 + (hi0 - lo0) * w[0] as f32,
+                lo1 + (hi1 - lo1) * w[1] as f32,
+            ];
+            // The fractions the lookup sees (f32 rounding of z).
+            let (_, f0) = t.zmp[0].locate(z[0]).unwrap();
+            let (_, f1) = t.zmp[1].locate(z[1]).unwrap();
+            let lambda = crate::zmp_bound::corner_weights(true, [f0 as f64, f1 as f64]);
+            let expect: f64 = (0..4)
+                .map(|k| {
+                    let v = values[t.index(c0 + (k & 1), c1 + (k >> 1), 0, j0, j1)];
+                    lambda[k] * v as f64 / 64.0
+                })
+                .sum();
+            // A load along the direction node (1, x, y) at ZMP z: τ about the ZMP = y (1/σ = 1).
+            let mz = y + (z[0] * x - 0.68 * z[1]);
+            let u = t.utilization(z, [1.0, x], mz).unwrap() as f64;
+            assert!(
+                (u - expect).abs() <= 1e-5 * expect,
+                "cell {cell} w {w:?}: lookup {u} vs weights {expect}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 100);
+}
+
 #[test]
 fn rectangle_rotation_grid_holding_every_check_point_is_refused() {
     // rotation_sub a multiple of check_sub: every check ZMP would sit on a 1/σ node.
@@ -555,5 +615,60 @@ fn trial_bound_grids() {
             mean,
             t0.elapsed().as_secs_f64()
         );
+        // `$SOLEGUARD_TRIAL_PROBE=N`: the N cells of smallest ratio, searched between their
+        // check ZMPs (random pairs, then a climb) for a support ratio below the cell's bound.
+        let probe: usize = std::env::var("SOLEGUARD_TRIAL_PROBE")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0);
+        let mut order: Vec<usize> = (0..out.len()).collect();
+        order.sort_by(|&a, &b| out[a].ratio.total_cmp(&out[b].ratio));
+        let mut rng = Lcg(11);
+        let mut gap = f64::INFINITY;
+        for &c in order.iter().take(probe) {
+            let two = t.zmp[1].cells() > 0;
+            let ratio = |w: [f64; 2], v: [f64; 3]| {
+                let w = [
+                    w[0].clamp(0.0, 1.0),
+                    if two { w[1].clamp(0.0, 1.0) } else { 0.0 },
+                ];
+                crate::zmp_bound::support_ratio(&t, &model, c, w, v).unwrap_or(f64::INFINITY)
+            };
+            let mut low = (f64::INFINITY, [0.0; 2], [0.0; 3]);
+            for _ in 0..400 {
+                let (w, v) = ([rng.next(), rng.next()], [rng.sym(), rng.sym(), rng.sym()]);
+                let r = ratio(w, v);
+                if r < low.0 {
+                    low = (r, w, v);
+                }
+            }
+            let mut step = 0.2;
+            for k in 0..400 {
+                let w = [
+                    low.1[0] + step * (rng.next() - 0.5),
+                    low.1[1] + step * (rng.next() - 0.5),
+                ];
+                let v = low.2.map(|x| x + step * (rng.next() - 0.5));
+                let r = ratio(w, v);
+                if r < low.0 {
+                    low = (r, w, v);
+                }
+                if k % 50 == 49 {
+                    step *= 0.5;
+                }
+            }
+            gap = gap.min(low.0 - out[c].ratio);
+            std::println!(
+                "  cell {c}: bound {:.6}, lowest found {:.6} at w {:?} v {:?} (gap {:+.2e})",
+                out[c].ratio,
+                low.0,
+                low.1,
+                low.2,
+                low.0 - out[c].ratio
+            );
+        }
+        if probe > 0 {
+            std::println!("  smallest gap over {probe} cells: {gap:+.2e}");
+        }
     }
 }

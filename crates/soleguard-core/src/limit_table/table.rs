@@ -369,7 +369,7 @@ impl Table<'_> {
         if !self.strictly_inside(l.zmp) {
             return None;
         }
-        let force = libm::sqrtf(l.force[0] * l.force[0] + l.force[1] * l.force[1]);
+        let force = force_norm(l.force);
         let tau = libm::fabsf(l.tau) + tau_error;
         // A non-finite (or `f32`-overflowed normalised) load has no answer, as inside the grid.
         if !(force.is_finite() && tau.is_finite()) {
@@ -421,8 +421,10 @@ impl Table<'_> {
         let c = l.tau * self.rotation_inv_at(i0, w0, i1, w1, dims[1])?;
         let q = [l.force[0], l.force[1], c];
         let (face, norm, u, v, inv) = to_face_parts(q)?;
-        // A load this small (or NaN) has no direction the table resolves.
-        if !(norm > 1e-15) {
+        // Below `2^-100` (about 7.9e-31 of `Fz`, or NaN) a face coordinate could carry the
+        // absolute rounding of a subnormal product; above it that rounding is at most `2^-48`
+        // of `|q_k|`, within the lookup's arithmetic slack, and the result is a normal `f32`.
+        if !(norm >= TINY_LOAD) {
             return None;
         }
         let (j0, v0) = self.direction.locate_near_ratio(u, inv);
@@ -542,6 +544,22 @@ pub fn tau_rounding(shape: TableShape, zmp: [f32; 2], force: [f32; 2], mz: f32) 
     let terms =
         libm::fabsf(mz) + libm::fabsf(zmp[0] * force[1]) + libm::fabsf(a * zmp[1] * force[0]);
     4.0 * f32::EPSILON * terms
+}
+
+/// The smallest `|q_k|` (largest component of `(fx, fy, τ/σ̂)`, units of `Fz`) the lookup
+/// resolves: `2^-100`. Smaller non-zero loads have no table answer (`None`).
+pub const TINY_LOAD: f32 = 7.888_609e-31;
+
+/// `|F|` of a tangential force, scaled so that neither its square underflows (below about
+/// `1e-19`) nor overflows: the rim bound's `|F|` for every finite force.
+fn force_norm([fx, fy]: [f32; 2]) -> f32 {
+    let m = libm::fabsf(fx).max(libm::fabsf(fy));
+    if !(m > 0.0) || !m.is_finite() {
+        // Zero, or non-finite (NaN or ±∞ propagate to the caller's finiteness check).
+        return m + libm::fabsf(fx) + libm::fabsf(fy);
+    }
+    let (a, b) = (fx / m, fy / m);
+    m * libm::sqrtf(a * a + b * b)
 }
 
 /// A table cell for [`interpolate`]: the index of its first node in `values`, the index steps
