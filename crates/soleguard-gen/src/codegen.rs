@@ -1,9 +1,9 @@
 //! The generated Rust source of a certified table: its statics as bit-exact literals.
 
-use crate::build_script::BuiltPart;
 use crate::builder::RimCheck;
+use crate::built::BuiltPart;
 use crate::report::report_lines;
-use crate::spec::{Job, Part};
+use crate::spec::{Job, Part, grid_text};
 use crate::{Segment, TableShape};
 use std::fmt::Write as _;
 
@@ -29,23 +29,6 @@ pub(crate) fn axis_lit(segs: &[Segment]) -> String {
     }
     s.push_str("])");
     s
-}
-
-pub(crate) fn grid_text(j: &Job, p: &Part) -> String {
-    let axis = |segs: &[Segment]| {
-        segs.iter()
-            .map(|s| format!("[{}, {}]/{}", s.start, s.end, s.cells))
-            .collect::<Vec<_>>()
-            .join(" + ")
-    };
-    let zmp = if p.segs[1].is_empty() {
-        format!("r/R {}", axis(&p.segs[0]))
-    } else if let TableShape::Polygon { .. } = j.shape {
-        format!("gauge {}, chain {}", axis(&p.segs[0]), axis(&p.segs[1]))
-    } else {
-        format!("px/l {}, py/w {}", axis(&p.segs[0]), axis(&p.segs[1]))
-    };
-    format!("{zmp}; 3 faces × ({})²", axis(&p.segs[2]))
 }
 
 /// The `Table { .. }` expression of part `p` (its data in statics named after it).

@@ -24,6 +24,7 @@ pub(crate) use soleguard_core::model;
 
 pub mod build_script;
 pub mod builder;
+pub(crate) mod built;
 pub mod certify;
 pub mod codegen;
 mod errors;

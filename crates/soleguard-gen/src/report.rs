@@ -1,9 +1,8 @@
 //! `REPORT.md` of a spec folder: one row and one worst point per table part, the rim bound.
 
-use crate::build_script::BuiltPart;
 use crate::builder::RimCheck;
-use crate::codegen::grid_text;
-use crate::spec::Job;
+use crate::built::BuiltPart;
+use crate::spec::{Job, grid_text};
 use std::path::Path;
 
 /// Prefixes of the report lines a generated table carries (as `// ` comments), from which

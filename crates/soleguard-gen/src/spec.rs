@@ -230,3 +230,21 @@ pub(crate) fn geometry<'a>(j: &'a Job, p: &'a Part) -> Table<'a> {
         rim: &[],
     }
 }
+
+/// The grid of part `p` in words (`REPORT.md`'s grid column).
+pub(crate) fn grid_text(j: &Job, p: &Part) -> String {
+    let axis = |segs: &[Segment]| {
+        segs.iter()
+            .map(|s| format!("[{}, {}]/{}", s.start, s.end, s.cells))
+            .collect::<Vec<_>>()
+            .join(" + ")
+    };
+    let zmp = if p.segs[1].is_empty() {
+        format!("r/R {}", axis(&p.segs[0]))
+    } else if let TableShape::Polygon { .. } = j.shape {
+        format!("gauge {}, chain {}", axis(&p.segs[0]), axis(&p.segs[1]))
+    } else {
+        format!("px/l {}, py/w {}", axis(&p.segs[0]), axis(&p.segs[1]))
+    };
+    format!("{zmp}; 3 faces × ({})²", axis(&p.segs[2]))
+}

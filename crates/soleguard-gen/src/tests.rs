@@ -541,7 +541,7 @@ fn trial_spec() {
     }
     let mut built = Vec::new();
     for p in &j.parts {
-        let b = crate::build_script::build_part(&j, p, 0);
+        let b = crate::built::build_part(&j, p, 0);
         std::println!(
             "{}: {} B, {:.1} s, max {:.4} beyond {:.4} p99 {:.4} min {:.2e} (u = 2); ZMP factor {:.4} at {:?}, checks {:?}",
             p.name,
@@ -557,7 +557,7 @@ fn trial_spec() {
         );
         built.push(b);
     }
-    let v = crate::build_script::validate_built(&j, &built);
+    let v = crate::built::validate_built(&j, &built);
     std::println!("validation: {v:?}");
 }
 
