@@ -501,6 +501,17 @@ pub fn run(
         }
         None => None,
     };
+    if let Some(s) = &server {
+        // Before any client can connect (`on_ready` announces the port): every connection the
+        // SDK accepts inherits the listener's TCP_NODELAY (`nodelay.rs`; the SDK has no option).
+        if let Err(e) = crate::nodelay::set_on_listener(s.port()) {
+            let _ = writeln!(
+                std::io::stderr(),
+                "soleguard-live: warning: TCP_NODELAY not set on the WebSocket listener ({e}): \
+                 messages to clients may wait for Nagle's algorithm"
+            );
+        }
+    }
     on_ready(server.as_ref().map(|s| s.port()));
 
     let start = Instant::now();
