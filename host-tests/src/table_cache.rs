@@ -27,12 +27,17 @@
 //!   over the target (a rename replaces a symlink, never follows it).
 //! - **A hash bound to the key**: the file holds its key (the name, with the generator version)
 //!   and a hash of the key and body; damage, truncation or a file of another generator fails it.
+//! - **A tag only this cache gives** ([`KEY_FILE`], [`CacheDir::key`]): an HMAC-SHA-256 of the
+//!   file under the directory's own random key (`0600`, ours, 32 bytes, else not used). The
+//!   cache tags only a table it built and certified, or one it found the same bit for bit as a
+//!   fresh build; any other file (a table scaled by 0.999 with its hash recomputed, a copy from
+//!   another machine, a file tagged under another directory's key) carries no valid tag.
 //! - **Checked on load**: the family and a spot check of [`SPOT_LOADS`] seeded random loads
-//!   against the exact model ([`spot_check`]), then [`check_node_premises`] (a rebuild
-//!   compared bit for bit, the only check that tells a table lowered within its margins): a
-//!   table that decodes but is not the certified one (its scale or values changed and the hash
-//!   recomputed, or another family's table) is rebuilt, with a note saying so. The user's own
-//!   directory is no reason to trust a file.
+//!   against the exact model ([`spot_check`]); then a table whose tag verifies is used as it is
+//!   (a hit costs the read, the tag and the spot check), and one without is compared with a
+//!   fresh build ([`check_node_premises`], as slow as a build): used if the same (and tagged),
+//!   else the fresh build is, with a note saying so. The user's own directory is no reason to
+//!   trust a file; the user's own key is.
 
 use crate::table_build::{OwnedTable, TableError, build_for, shape_of};
 use soleguard::Sole;
@@ -48,8 +53,55 @@ use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// File magic and format version.
-const MAGIC: &[u8; 8] = b"SGTCACH1";
+/// File magic and format version (2: the tag of [`KEY_FILE`]'s key after the body and its hash).
+const MAGIC: &[u8; 8] = b"SGTCACH2";
+
+/// The cache directory's key file: 32 random bytes, mode `0600`, made at the first use of the
+/// directory. Only a holder of the key (the user, or a process running as the user) can tag a
+/// cache file; a table is tagged only by the cache itself, after building and certifying it (or
+/// after comparing it bit for bit with a fresh build).
+pub const KEY_FILE: &str = "table-key";
+
+/// Bytes of the key and of a tag (HMAC-SHA-256).
+const KEY_LEN: usize = 32;
+
+/// HMAC-SHA-256 (RFC 2104) of `msg` under `key` (at most one block, 64 bytes).
+fn hmac_sha256(key: &[u8], msg: &[u8]) -> [u8; KEY_LEN] {
+    use sha2::{Digest, Sha256};
+    assert!(key.len() <= 64, "a key of at most one block");
+    let mut block = [0u8; 64];
+    block[..key.len()].copy_from_slice(key);
+    let pad = |b: u8| block.map(|k| k ^ b);
+    let inner = Sha256::new()
+        .chain_update(pad(0x36))
+        .chain_update(msg)
+        .finalize();
+    Sha256::new()
+        .chain_update(pad(0x5c))
+        .chain_update(inner)
+        .finalize()
+        .into()
+}
+
+/// Sets the tag (the last [`KEY_LEN`] bytes of an [`encode`]d file) to the HMAC of the rest
+/// under `key`.
+fn seal(bytes: &mut [u8], key: &[u8; KEY_LEN]) {
+    let n = bytes.len() - KEY_LEN;
+    let tag = hmac_sha256(key, &bytes[..n]);
+    bytes[n..].copy_from_slice(&tag);
+}
+
+/// `true` when the file's tag is the HMAC of the rest under `key` (compared in constant time).
+fn tag_verifies(bytes: &[u8], key: &[u8; KEY_LEN]) -> bool {
+    let Some(n) = bytes.len().checked_sub(KEY_LEN) else {
+        return false;
+    };
+    let want = hmac_sha256(key, &bytes[..n]);
+    want.iter()
+        .zip(&bytes[n..])
+        .fold(0u8, |d, (a, b)| d | (a ^ b))
+        == 0
+}
 
 fn template_of(sole: Sole) -> &'static Table<'static> {
     match sole {
@@ -370,6 +422,77 @@ impl CacheDir {
                 let _ = rustix::fs::unlinkat(&self.fd, &tmp, rustix::fs::AtFlags::empty());
             })
     }
+
+    /// This directory's key ([`KEY_FILE`]), made now if there is none: 32 bytes from
+    /// `/dev/urandom`, written to an exclusive `0600` temporary file and linked in under its
+    /// name (`linkat` never replaces: of two processes making one at once, both use the
+    /// first). `Err` says why there is no key to use (then no cached table is trusted on its
+    /// tag).
+    pub fn key(&self) -> Result<[u8; KEY_LEN], String> {
+        if let Some(k) = self.read_key()? {
+            return Ok(k);
+        }
+        let mut k = [0u8; KEY_LEN];
+        std::fs::File::open("/dev/urandom")
+            .and_then(|mut f| f.read_exact(&mut k))
+            .map_err(|e| format!("/dev/urandom: {e}"))?;
+        let tmp = temporary_name(KEY_FILE);
+        self.write_new(&tmp, &k)
+            .map_err(|e| format!("{KEY_FILE}: {e}"))?;
+        let linked = rustix::fs::linkat(
+            &self.fd,
+            &tmp,
+            &self.fd,
+            KEY_FILE,
+            rustix::fs::AtFlags::empty(),
+        );
+        let _ = rustix::fs::unlinkat(&self.fd, &tmp, rustix::fs::AtFlags::empty());
+        match linked {
+            Ok(()) | Err(rustix::io::Errno::EXIST) => {}
+            Err(e) => return Err(format!("{KEY_FILE}: {}", std::io::Error::from(e))),
+        }
+        self.read_key()?
+            .ok_or_else(|| format!("{KEY_FILE} vanished as it was made"))
+    }
+
+    /// The key file's bytes, if it is one to trust: a regular file (a symlink is not followed),
+    /// ours, readable and writable by us alone (mode `0600` or stricter: anyone who can read it
+    /// can tag a file), exactly [`KEY_LEN`] bytes. `Ok(None)` when there is none.
+    fn read_key(&self) -> Result<Option<[u8; KEY_LEN]>, String> {
+        use rustix::fs::{FileType, Mode, OFlags};
+        let flags = OFlags::RDONLY | OFlags::NOFOLLOW | OFlags::NONBLOCK | OFlags::CLOEXEC;
+        let fd = match rustix::fs::openat(&self.fd, KEY_FILE, flags, Mode::empty()) {
+            Ok(fd) => fd,
+            Err(rustix::io::Errno::NOENT) => return Ok(None),
+            Err(rustix::io::Errno::LOOP) => {
+                return Err(format!("{KEY_FILE} is a symlink (not followed)"));
+            }
+            Err(e) => return Err(format!("{KEY_FILE}: {}", std::io::Error::from(e))),
+        };
+        let st = rustix::fs::fstat(&fd).map_err(|e| format!("{KEY_FILE}: {e}"))?;
+        let (owner, mode) = (st.st_uid as u32, st.st_mode as u32);
+        if FileType::from_raw_mode(st.st_mode) != FileType::RegularFile {
+            return Err(format!("{KEY_FILE} is not a regular file"));
+        }
+        if owner != self.uid || mode & 0o077 != 0 {
+            return Err(format!(
+                "{KEY_FILE} is owned by user {owner} with mode {:o}: only our own file that no \
+                 one else can read or write (0600) is used",
+                mode & 0o7777
+            ));
+        }
+        if st.st_size != KEY_LEN as i64 {
+            return Err(format!(
+                "{KEY_FILE} has {} bytes, not {KEY_LEN}",
+                st.st_size
+            ));
+        }
+        let mut k = [0u8; KEY_LEN];
+        std::fs::File::from(fd)
+            .read_exact(&mut k)
+            .map_err(|e| format!("{KEY_FILE}: {e}"))?;
+        Ok(Some(k))
+    }
 }
 
 /// Seeded random loads a table read from the cache must pass before it is used.
@@ -432,8 +555,10 @@ pub enum NodeCheck {
 /// tightest loads being rim-bound ones the scale does not touch). So the table is built again
 /// (`build`, deterministic: the same bits on any number of threads) and compared bit for bit
 /// ([`same_table`]): sound, and as slow as a build (45–52 s measured for `rect:0.1x0.045` on the
-/// shared 2-core machine), so a cache hit saves no time; a cached failure still does. Storing
-/// the ZMP-cell ratios with the table and recomputing them would be a cheaper complete check.
+/// shared 2-core machine). It is the check of a file the cache did not tag ([`KEY_FILE`]); a
+/// tagged file is the cache's own, unchanged, and needs no rebuild. (Storing the ZMP-cell
+/// ratios with the table and recomputing the nodes from them would leave open whether the
+/// stored ratios are the generator's: that again takes a build, or a tag.)
 pub fn check_node_premises(
     table: &Table,
     sole: Sole,
@@ -551,8 +676,22 @@ pub fn table_for_with(
     let path = cache
         .as_ref()
         .map_or_else(|| PathBuf::from(&name), |c| c.path().join(&name));
+    // No key: no cached table is trusted on its tag (each is compared with a fresh build), and
+    // the tables written carry none.
+    let key = cache.as_ref().and_then(|c| {
+        c.key()
+            .inspect_err(|e| {
+                notes.push(format!(
+                    "{}: no key for the cache files' tags ({e}): a cached table is compared \
+                     with a fresh build before it is used",
+                    c.path().display()
+                ))
+            })
+            .ok()
+    });
     let mut build = Some(build);
     let mut built = None;
+    let t_read = Instant::now();
     if let Some(c) = &cache {
         match c.read(&name) {
             Ok(Some(bytes)) => match decode(&bytes, &name) {
@@ -562,6 +701,25 @@ pub fn table_for_with(
                          ({e}): rebuilding",
                         path.display()
                     )),
+                    // Tagged under this directory's key: these are the bytes the cache wrote
+                    // after building and certifying the table, unchanged.
+                    Ok(_) if key.as_ref().is_some_and(|k| tag_verifies(&bytes, k)) => {
+                        notes.push(format!(
+                            "{}: the cached table passed its checks (its tag verified, and \
+                             its spot check: {:.2} s, measured)",
+                            path.display(),
+                            t_read.elapsed().as_secs_f64()
+                        ));
+                        return (
+                            Ok(CachedTable {
+                                table,
+                                certificate,
+                                from_cache: true,
+                                path,
+                            }),
+                            notes,
+                        );
+                    }
                     Ok(_) => {
                         let rebuild = || match build.take() {
                             Some(b) => b(),
@@ -570,10 +728,22 @@ pub fn table_for_with(
                         match check_node_premises(&table, sole, rebuild) {
                             NodeCheck::Passed(secs) => {
                                 notes.push(format!(
-                                    "{}: the cached table passed its checks ({secs:.1} s, \
+                                    "{}: the cached table passed its checks (no valid tag: \
+                                     the same bit for bit as a fresh build, {secs:.1} s, \
                                      measured)",
                                     path.display()
                                 ));
+                                // The generator's table: tagged, a hit next time.
+                                if let (Some(c), Some(k)) = (&cache, &key) {
+                                    let mut tagged = bytes.clone();
+                                    seal(&mut tagged, k);
+                                    if let Err(e) = c.write_atomic(&name, &tagged) {
+                                        notes.push(format!(
+                                            "{}: {e}: its tag is not stored",
+                                            path.display()
+                                        ));
+                                    }
+                                }
                                 return (
                                     Ok(CachedTable {
                                         table,
@@ -586,7 +756,8 @@ pub fn table_for_with(
                             }
                             NodeCheck::Failed(e, fresh) => {
                                 notes.push(format!(
-                                    "{}: the cached table is not used: {e}",
+                                    "{}: the cached table has no valid tag (not written by this \
+                                     cache, or changed since), and is not used: {e}",
                                     path.display()
                                 ));
                                 built = fresh.map(|b| *b);
@@ -638,7 +809,10 @@ pub fn table_for_with(
                 owned.certificate, owned.rim_certificates, owned.rim_check, owned.validation
             );
             let table = leak_owned(owned);
-            let bytes = encode(&Entry::Built(table, certificate.clone()), &name);
+            let mut bytes = encode(&Entry::Built(table, certificate.clone()), &name);
+            if let Some(k) = &key {
+                seal(&mut bytes, k);
+            }
             (bytes, Ok((table, certificate)))
         }
         Err(e) => {
@@ -647,7 +821,11 @@ pub fn table_for_with(
                 "the build failed after {:.1} s (measured)",
                 t0.elapsed().as_secs_f64()
             ));
-            (encode(&Entry::Failed(text.clone()), &name), Err(text))
+            let mut bytes = encode(&Entry::Failed(text.clone()), &name);
+            if let Some(k) = &key {
+                seal(&mut bytes, k);
+            }
+            (bytes, Err(text))
         }
     };
     if let Some(c) = &cache {
@@ -795,6 +973,8 @@ fn encode(entry: &Entry, key: &str) -> Vec<u8> {
     }
     let sum = Fnv::new().bytes(&w.0).0;
     w.0.extend(sum.to_le_bytes());
+    // The tag, zero until [`seal`]ed (as a file written by someone without the key).
+    w.0.extend([0u8; KEY_LEN]);
     w.0
 }
 
@@ -897,6 +1077,7 @@ impl Reader<'_> {
 
 /// The entry in `bytes` when its magic, key and checksum match and the table validates.
 fn decode(bytes: &[u8], key: &str) -> Option<Entry<'static>> {
+    let bytes = &bytes[..bytes.len().checked_sub(KEY_LEN)?];
     let (body, sum) = bytes.split_at_checked(bytes.len().checked_sub(8)?)?;
     if Fnv::new().bytes(body).0 != u64::from_le_bytes(sum.try_into().ok()?) {
         return None;
@@ -1069,8 +1250,8 @@ mod tests {
         Box::leak(v.into_boxed_slice())
     }
 
-    /// Today's node check builds the table again: a planted table, even the intact one, is not
-    /// used when that build fails (it cannot be checked).
+    /// A table without a valid tag is compared with a fresh build: a planted table, even the
+    /// intact one, is not used when that build fails (it cannot be checked).
     #[test]
     fn a_table_that_cannot_be_checked_is_not_used() {
         let dir = private("intact");
@@ -1369,5 +1550,171 @@ mod tests {
         assert_eq!(std::fs::read(&outside).unwrap(), b"keep");
         let _ = std::fs::remove_file(&outside);
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// RFC 4231, test case 2.
+    #[test]
+    fn hmac_sha256_is_rfc_4231() {
+        let tag = hmac_sha256(b"Jefe", b"what do ya want for nothing?");
+        let hex: String = tag.iter().map(|b| format!("{b:02x}")).collect();
+        assert_eq!(
+            hex,
+            "5bdcc146bf60754e6a042426089575c75a003f089d2739839dec58b964ec3843"
+        );
+    }
+
+    /// Plants `table` as [`plant`] does, tagged under the directory's own key.
+    fn plant_tagged(dir: &Path, table: Table) -> PathBuf {
+        let path = plant(dir, table);
+        let key = private_dir(dir, effective_uid()).unwrap().key().unwrap();
+        let mut bytes = std::fs::read(&path).unwrap();
+        seal(&mut bytes, &key);
+        std::fs::write(&path, bytes).unwrap();
+        path
+    }
+
+    /// The directory's key is made once, `0600`, 32 bytes, and read back the same.
+    #[test]
+    fn the_key_is_made_private_once() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = private("key");
+        let c = private_dir(&dir, effective_uid()).unwrap();
+        let k = c.key().unwrap();
+        assert_eq!(c.key().unwrap(), k);
+        assert_eq!(
+            private_dir(&dir, effective_uid()).unwrap().key().unwrap(),
+            k
+        );
+        let m = std::fs::metadata(dir.join(KEY_FILE)).unwrap();
+        assert_eq!((m.len(), m.permissions().mode() & 0o777), (32, 0o600));
+        let other = private("key-other");
+        assert_ne!(
+            private_dir(&other, effective_uid()).unwrap().key().unwrap(),
+            k
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+        let _ = std::fs::remove_dir_all(&other);
+    }
+
+    /// The table the cache wrote (tagged under the directory's key) is used as it is: no build.
+    #[test]
+    fn a_tagged_table_is_used_without_a_build() {
+        let dir = private("tagged");
+        plant_tagged(&dir, soleguard::tables::RECT_PAPER);
+        let (r, notes, builds) = lookup(&dir);
+        let t = r.unwrap();
+        assert!(t.from_cache && builds == 0, "{notes:?}");
+        assert!(notes[0].contains("tag verified"), "{notes:?}");
+        assert_eq!(same_table(&t.table, &soleguard::tables::RECT_PAPER), Ok(()));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The tables the spot check passes (value scale ×0.999 and ×0.9999, main grid or a rim
+    /// part; one stored value one step lower): planted with a valid hash and no tag, tagged
+    /// under another directory's key, or tagged here and changed afterwards (hash recomputed,
+    /// tag kept), none is used without a build (the build here fails, so none comes back).
+    #[test]
+    fn scaled_or_changed_tables_are_not_used() {
+        let t = soleguard::tables::RECT_PAPER;
+        let mut changed: Vec<(String, Table)> = Vec::new();
+        for factor in [0.999f32, 0.9999] {
+            changed.push((
+                format!("scale x{factor}"),
+                Table {
+                    value_scale: t.value_scale * factor,
+                    ..t
+                },
+            ));
+            let mut rim = t.rim.to_vec();
+            rim[0].value_scale *= factor;
+            changed.push((
+                format!("rim part 1 x{factor}"),
+                Table {
+                    rim: Box::leak(rim.into_boxed_slice()),
+                    ..t
+                },
+            ));
+        }
+        let mut values = t.values.to_vec();
+        values[17] -= 1;
+        changed.push((
+            "value 17 - 1".into(),
+            Table {
+                values: leak(values),
+                ..t
+            },
+        ));
+        let elsewhere = private("elsewhere");
+        let foreign = private_dir(&elsewhere, effective_uid())
+            .unwrap()
+            .key()
+            .unwrap();
+        for (what, table) in &changed {
+            assert!(
+                spot_check(table, paper()).is_ok(),
+                "{what}: the spot check passes it"
+            );
+            let name = cache_file_name(paper(), &Budget::default());
+            // No tag (as any writer without the key), and tagged under another key.
+            for tag in [None, Some(foreign)] {
+                let dir = private("scaled");
+                let path = plant(&dir, *table);
+                if let Some(k) = tag {
+                    let mut bytes = std::fs::read(&path).unwrap();
+                    seal(&mut bytes, &k);
+                    std::fs::write(&path, bytes).unwrap();
+                }
+                let (r, notes, builds) = lookup(&dir);
+                assert!(r.is_err() && builds == 1, "{what}, {tag:?}: {notes:?}");
+                assert!(notes[0].contains("no valid tag"), "{what}: {notes:?}");
+                let _ = std::fs::remove_dir_all(&dir);
+            }
+            // Tagged here as the intact table, then changed with its hash recomputed.
+            let dir = private("retagged");
+            let path = plant_tagged(&dir, t);
+            let tagged = std::fs::read(&path).unwrap();
+            let tag = &tagged[tagged.len() - KEY_LEN..];
+            let mut bytes = encode(&Entry::Built(*table, "planted".into()), &name);
+            let n = bytes.len();
+            bytes[n - KEY_LEN..].copy_from_slice(tag);
+            std::fs::write(&path, bytes).unwrap();
+            let (r, notes, builds) = lookup(&dir);
+            assert!(r.is_err() && builds == 1, "{what}: {notes:?}");
+            assert!(notes[0].contains("no valid tag"), "{what}: {notes:?}");
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+        let _ = std::fs::remove_dir_all(&elsewhere);
+    }
+
+    /// A key file others can read (they could tag a file), a symlinked or short one: no table
+    /// is trusted on its tag, and a note says why.
+    #[test]
+    fn a_key_file_others_can_read_or_a_symlinked_one_is_not_used() {
+        use std::os::unix::fs::PermissionsExt;
+        for case in ["0640", "0604", "symlink", "short"] {
+            let dir = private("key-mode");
+            plant_tagged(&dir, soleguard::tables::RECT_PAPER);
+            let key = dir.join(KEY_FILE);
+            match case {
+                "symlink" => {
+                    let real = dir.join("real-key");
+                    std::fs::rename(&key, &real).unwrap();
+                    std::os::unix::fs::symlink(&real, &key).unwrap();
+                }
+                "short" => std::fs::write(&key, [1u8; 16]).unwrap(),
+                mode => std::fs::set_permissions(
+                    &key,
+                    std::fs::Permissions::from_mode(u32::from_str_radix(mode, 8).unwrap()),
+                )
+                .unwrap(),
+            }
+            let (r, notes, builds) = lookup(&dir);
+            assert!(r.is_err() && builds == 1, "{case}: {notes:?}");
+            assert!(
+                notes[0].contains("no key for the cache files' tags"),
+                "{case}: {notes:?}"
+            );
+            let _ = std::fs::remove_dir_all(&dir);
+        }
     }
 }

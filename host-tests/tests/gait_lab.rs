@@ -699,15 +699,17 @@ fn scale_cached_table(path: &Path, factor: f32) {
     at += 1 + 4 + 2;
     let scale = f32::from_le_bytes(b[at..at + 4].try_into().unwrap());
     b[at..at + 4].copy_from_slice(&(scale * factor).to_le_bytes());
-    let body = b.len() - 8;
+    // Then the hash (8) of the body, recomputed here, and the tag (32), kept: only the cache
+    // holds the key that would tag the scaled table.
+    let body = b.len() - 8 - 32;
     let sum = soleguard_gen::key::Fnv::new().bytes(&b[..body]).0;
-    b[body..].copy_from_slice(&sum.to_le_bytes());
+    b[body..body + 8].copy_from_slice(&sum.to_le_bytes());
     std::fs::write(path, b).unwrap();
 }
 
 /// A non-shipped rectangle: the first run builds and caches its table; a table planted in its
-/// place scaled by 0.999 (hash recomputed) is caught and rebuilt; the intact one is used again
-/// after its checks. (A relative cache directory is refused and nothing then claims the table
+/// place scaled by 0.999 (hash recomputed, so only its tag tells) is caught and rebuilt; the
+/// intact one is used again on its tag, without a build. (A relative cache directory is refused and nothing then claims the table
 /// was cached: `table_cache`'s unit tests.)
 #[test]
 fn run_time_tables_are_cached() {
@@ -734,8 +736,10 @@ fn run_time_tables_are_cached() {
     let files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|f| f.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bin"))
         .collect();
     assert_eq!(files.len(), 1);
+    assert!(dir.join("table-key").is_file(), "the directory's key");
     let intact = std::fs::read(&files[0]).unwrap();
     scale_cached_table(&files[0], 0.999);
     let (second, err2) = run(&dir);
@@ -751,8 +755,9 @@ fn run_time_tables_are_cached() {
         "rebuilt and cached again"
     );
     let (third, err3) = run(&dir);
+    // The intact table, tagged by the cache: used on its tag and spot check, no rebuild.
     assert!(
-        err3.contains("the cached table passed its checks"),
+        err3.contains("the cached table passed its checks (its tag verified"),
         "{err3}"
     );
     assert!(!err3.contains("building"), "{err3}");

@@ -411,7 +411,8 @@ fn a_run_time_polygon_table_is_certified_and_cached() {
         assert_eq!(v.unanswered, 0, "{kind:?}: {v:?}");
         assert!(v.model_unanswered <= n / 50, "{kind:?}: {v:?}");
     }
-    // Today the cached table is checked by building it again (`check_node_premises`).
+    // The cached table is the cache's own (its tag verifies): used after its spot check,
+    // without the rebuild an untagged file takes (`check_node_premises`; 266 s measured here).
     let (again, notes) = table_for(pentagon, &budget, &dir);
     assert!(
         notes.len() == 1 && notes[0].contains("the cached table passed its checks"),

@@ -159,6 +159,12 @@ pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
     };
     let u = Contact::new(opts.sole, opts.mu, g.force[2], zmp, PressureLaw::Clipped)
         .and_then(|c| c.utilization([g.force[0], g.force[1]], g.moment[2]));
+    set_exact(&mut rec, u);
+    rec
+}
+
+/// The exact state and `u` of a record from the exact model's answer.
+fn set_exact(rec: &mut Record, u: Result<f64, ContactError>) {
     match u {
         Ok(u) if u.is_finite() => {
             rec.u = Some(u);
@@ -177,7 +183,6 @@ pub fn judge_exact(opts: &ReplayOptions, t: f64, g: &Wrench) -> Record {
             rec.model_error = Some(e);
         }
     }
-    rec
 }
 
 /// Bounds `[lo, hi]` of the exact model's `u` for the ground wrench `g` on `contact`, from two
@@ -623,7 +628,12 @@ fn judge_decisive(o: &ReplayOptions, items: &mut [Item]) {
                 };
                 open.push(Open { k, contact, hi });
             }
-            _ => *rec = judge_exact(o, rec.t, &g),
+            // The exact model on the contact already fitted: the same numbers as
+            // `judge_exact` (the same `Contact::new` inputs), without fitting it twice.
+            _ => set_exact(
+                rec,
+                contact.utilization([g.force[0], g.force[1]], g.moment[2]),
+            ),
         }
     }
     // Per stance: the largest exact u already known, then the open samples by decreasing hi.
@@ -642,18 +652,12 @@ fn judge_decisive(o: &ReplayOptions, items: &mut [Item]) {
             continue;
         }
         let g = it.record.ground;
-        let u = x.contact.utilization([g.force[0], g.force[1]], g.moment[2]);
-        match u {
-            Ok(u) if u.is_finite() => {
-                it.record.u = Some(u);
-                it.record.exact = if u > 1.0 {
-                    ExactState::Slipping
-                } else {
-                    ExactState::Stable
-                };
-                *b = b.max(u);
-            }
-            _ => it.record = judge_exact(o, it.record.t, &g),
+        set_exact(
+            &mut it.record,
+            x.contact.utilization([g.force[0], g.force[1]], g.moment[2]),
+        );
+        if let Some(u) = it.record.u {
+            *b = b.max(u);
         }
     }
 }
