@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-$(mktemp -d)}
 mkdir -p "$out"
-cargo build --release -q -p soleguard-host-tests --bin soleguard-replay
+cargo build --locked --release -q -p soleguard-host-tests --bin soleguard-replay
 bin=${CARGO_TARGET_DIR:-target}/release/soleguard-replay
 for n in ${2:-1e5 1e6 1e7}; do
   python3 - "$n" "$out/bench-$n.csv" <<'PY'

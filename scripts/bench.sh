@@ -10,4 +10,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh qemu defmt arm
 cd boards/qemu-f405
-exec cargo run --release -- bench
+exec cargo run --locked --release -- bench

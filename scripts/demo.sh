@@ -8,4 +8,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh qemu defmt
 cd boards/qemu-f405
-exec cargo run --release
+exec cargo run --locked --release

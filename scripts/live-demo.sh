@@ -30,12 +30,12 @@ mounting="traces/$trace.mounting.toml"
 sole=$(sed -n 's/^sole = "\(.*\)"$/\1/p' "$mounting")
 
 bash scripts/setup.sh qemu defmt
-(cd boards/qemu-f405 && cargo build --release -q)
-fw_target=$(cd boards/qemu-f405 && cargo metadata --format-version 1 --no-deps \
+(cd boards/qemu-f405 && cargo build --locked --release -q)
+fw_target=$(cd boards/qemu-f405 && cargo metadata --locked --format-version 1 --no-deps \
   | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
 elf="$fw_target/thumbv7em-none-eabihf/release/soleguard-qemu-f405"
-cargo build --release -q -p soleguard-live
-live_target=$(cargo metadata --format-version 1 --no-deps \
+cargo build --locked --release -q -p soleguard-live
+live_target=$(cargo metadata --locked --format-version 1 --no-deps \
   | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
 live="$live_target/release/soleguard-live"
 

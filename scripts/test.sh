@@ -8,23 +8,23 @@ bash scripts/setup.sh host arm qemu
 # makes from the specs now: one fresh build of every table (~2 min), compared byte for byte.
 # On failure: `SOLEGUARD_BLESS_TABLES=1 cargo build -p soleguard --release` and commit.
 echo "== tables: the committed certified tables are current" >&2
-SOLEGUARD_REGENERATE_TABLES=1 cargo build -p soleguard --release
+SOLEGUARD_REGENERATE_TABLES=1 cargo build --locked -p soleguard --release
 
 echo "== host: library, exact model, tables, monitor, tools" >&2
-cargo test --workspace --release
+cargo test --locked --workspace --release
 
 echo "== library builds for the MCU (no std leak), with and without defmt" >&2
-cargo build -p soleguard --release --target thumbv7em-none-eabihf
-cargo build -p soleguard --release --target thumbv7em-none-eabihf --features defmt
+cargo build --locked -p soleguard --release --target thumbv7em-none-eabihf
+cargo build --locked -p soleguard --release --target thumbv7em-none-eabihf --features defmt
 
 echo "== firmware builds for every board" >&2
 for b in boards/*/; do
-  [ -f "$b/Cargo.toml" ] && (cd "$b" && cargo build --release)
+  [ -f "$b/Cargo.toml" ] && (cd "$b" && cargo build --locked --release)
 done
 
 # boards/panic-check linking (above) proves the monitor's update path has no panic;
 # the check can fail: a deliberate out-of-bounds index must break the link.
-if out=$(cd boards/panic-check && cargo build --release --features self-test 2>&1); then
+if out=$(cd boards/panic-check && cargo build --locked --release --features self-test 2>&1); then
   echo "panic-check: the self-test linked, so the check proves nothing" >&2
   exit 1
 elif grep -q soleguard_panic_path_survived <<<"$out"; then
@@ -40,7 +40,9 @@ bash ffi/tests/c/run.sh host
 bash ffi/tests/c/run.sh arm
 
 echo "== ADS131M06 driver: mock-bus framing tests on the host, build for the MCU" >&2
-(cd boards/ads131m06 && cargo test --release && cargo build --release --target thumbv7em-none-eabihf)
+(cd boards/ads131m06 && cargo test --locked --release && cargo build --locked --release --target thumbv7em-none-eabihf)
 
 echo "== ankle board firmware (STM32F405RG) flash/RAM size" >&2
-arm-none-eabi-size boards/ankle-f405/target/thumbv7em-none-eabihf/release/ankle-f405
+ankle_target=$(cd boards/ankle-f405 && cargo metadata --locked --format-version 1 --no-deps \
+  | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')
+arm-none-eabi-size "$ankle_target/thumbv7em-none-eabihf/release/ankle-f405"

@@ -20,14 +20,14 @@ bash "$here/traces2c.sh" "$out/bundled_traces.h" "${traces[@]}"
 
 case "${1:-}" in
   host)
-    cargo build -p soleguard-ffi --profile ffi
+    cargo build --locked -p soleguard-ffi --profile ffi
     lib="$target_dir/ffi/libsoleguard_ffi.a"
     gcc -std=c11 -Wall -Wextra -Werror -pedantic -O2 -I ffi/include -I "$out" \
       "$here/monitor_test.c" "$lib" -lm -lpthread -ldl -o "$out/monitor_test"
     "$out/monitor_test"
     ;;
   arm)
-    cargo build -p soleguard-ffi --profile ffi --target thumbv7em-none-eabihf
+    cargo build --locked -p soleguard-ffi --profile ffi --target thumbv7em-none-eabihf
     lib="$target_dir/thumbv7em-none-eabihf/ffi/libsoleguard_ffi.a"
     flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16)
     cflags=(-std=c11 -Wall -Wextra -Werror -O2 -ffunction-sections -fdata-sections -I ffi/include -I "$out")
