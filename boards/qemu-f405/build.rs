@@ -29,11 +29,10 @@ use soleguard::{
 use soleguard_logs::mounting::{mounting_f32, mounting_path, parse_generator, parse_mounting};
 use soleguard_logs::trace::{TraceSample, read_trace};
 
-/// The baselines of `host-tests` (contact wrench cone, ellipsoid limit surface): the firmware's
-/// `src/baselines.rs` must give the same verdicts on the same samples.
-#[path = "../../host-tests/src/baselines.rs"]
-#[allow(dead_code)]
-mod baselines;
+/// The baselines of `soleguard-baselines` (contact wrench cone, ellipsoid limit surface), as the
+/// host tests run them: the firmware's `src/baselines.rs` must give the same verdicts on the same
+/// samples.
+use soleguard_baselines as baselines;
 
 /// The baseline verdicts are also compared at this fraction of the trace's `μ`, where many
 /// contact samples are outside (at the trace's `μ` a walking trace is inside everywhere).
@@ -332,7 +331,7 @@ fn emit(traces: &[Prepared]) -> String {
     }
     out.push_str("];\n");
     // The rectangle trace the baselines are timed on (the first one), with the centred
-    // pure-spin capacity of its sole at `μ = Fz = 1` (host-tests' `mz_max_centred`).
+    // pure-spin capacity of its sole at `μ = Fz = 1` (`soleguard_baselines::mz_max_centred`).
     let rect = traces
         .iter()
         .enumerate()
@@ -362,7 +361,6 @@ fn main() {
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo:rerun-if-changed=build.rs");
-    println!("cargo:rerun-if-changed=../../host-tests/src/baselines.rs");
 
     let dir = manifest.join("../../traces");
     println!("cargo:rerun-if-changed={}", dir.display());

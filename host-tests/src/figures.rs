@@ -10,6 +10,7 @@
 //!   `Mz_max(F)` for `F` along y, ZMP at `o`, of the rectangle beside a chamfered rectangle and a
 //!   shoe-like hexagon whose origin is the ankle's projection.
 
+use crate::baselines::mz_max_centred;
 use crate::plots::{PlotResult, Series, line_chart, palette};
 use soleguard::{Contact, PressureLaw, Sole, Spin};
 use std::path::{Path, PathBuf};
@@ -47,29 +48,6 @@ pub fn circle_contact() -> Contact {
         PressureLaw::Linear,
     )
     .expect("the paper's circle is a valid contact")
-}
-
-/// Closed-form largest friction moment with the ZMP at the centre (Eq. 37, CoR at `o`), N·m:
-/// circle `(2/3) μ Fz R`; rectangle `μFz/(4lw) (2/3) [2lwd + l³ ln((w+d)/l) + w³ ln((l+d)/w)]`;
-/// polygon (no closed form): the exact model's.
-pub fn mz_max_closed_form(sole: &Sole, mu: f64, fz: f64) -> f64 {
-    match *sole {
-        Sole::Circle { r } => 2.0 / 3.0 * mu * fz * r,
-        Sole::Rectangle { l, w } => {
-            let d = (l * l + w * w).sqrt();
-            mu * fz / (4.0 * l * w)
-                * (2.0 / 3.0)
-                * (2.0 * l * w * d
-                    + l.powi(3) * ((w + d) / l).ln()
-                    + w.powi(3) * ((l + d) / w).ln())
-        }
-        // No closed form: the exact model's pure-rotation limit (CoR at o, Eq. 37).
-        Sole::Polygon(_) => {
-            soleguard::Contact::new(*sole, mu, fz, [0.0, 0.0], soleguard::PressureLaw::Clipped)
-                .and_then(|c| c.limits([0.0, 0.0]))
-                .map_or(f64::NAN, |l| l.mz_max)
-        }
-    }
 }
 
 /// Contact-wrench-cone yaw bound `τz_max` (Caron et al. 2015) for a rectangle `X = l`, `Y = w`
@@ -305,14 +283,14 @@ pub fn write_figures(dir: &Path) -> Result<Vec<PathBuf>, Box<dyn std::error::Err
                 Series::new(
                     "ellipsoid",
                     palette::GREEN,
-                    ellipse(mz_max_closed_form(&circle_sole, MU, FZ)),
+                    ellipse(mz_max_centred(&circle_sole, MU, FZ)),
                 )
                 .dashed(),
             ],
             &[],
         )
     })?;
-    let rect_mz_max = mz_max_closed_form(&rect_sole, MU, FZ);
+    let rect_mz_max = mz_max_centred(&rect_sole, MU, FZ);
     for (fig, file, dir, what) in [
         (
             12,

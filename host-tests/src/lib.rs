@@ -2,7 +2,6 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
-pub mod baselines;
 pub mod eval;
 pub mod eval_request;
 pub mod eval_table;
@@ -20,3 +19,6 @@ pub mod validate;
 // re-exported under the module names the tools and tests use.
 pub use soleguard_logs::mounting as mounting_file;
 pub use soleguard_logs::trace;
+// The baselines (contact wrench cone, ellipsoid limit surface) live in `soleguard-baselines`
+// (shared with `boards/qemu-f405`'s build script, which counts their verdicts on the traces).
+pub use soleguard_baselines as baselines;

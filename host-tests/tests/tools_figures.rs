@@ -3,6 +3,7 @@
 //! translation gives `|F| = μ Fz` with no moment about the centre (ZMP at the centre).
 
 use soleguard::{Sole, Spin};
+use soleguard_host_tests::baselines::mz_max_centred;
 use soleguard_host_tests::figures::*;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -30,7 +31,7 @@ fn coupled_curves_end_at_the_closed_forms() {
         let curve = coupled_curve(&c, dir, &lambda_grid(scale, 400));
         let first = curve[0];
         let last = curve[curve.len() - 1];
-        let mz_max = mz_max_closed_form(&sole, MU, FZ);
+        let mz_max = mz_max_centred(&sole, MU, FZ);
         // Pure rotation about o: no force, the closed-form largest moment.
         assert!(
             first.force < 1e-9 * MU * FZ,
@@ -51,7 +52,7 @@ fn coupled_curves_end_at_the_closed_forms() {
         }
     }
     // The paper's numbers (Sect. 4.2 quotes the circle's limit): (2/3) μ Fz R = 8.467 N·m.
-    assert!((mz_max_closed_form(&Sole::Circle { r: R }, MU, FZ) - 8.4672).abs() < 1e-4);
+    assert!((mz_max_centred(&Sole::Circle { r: R }, MU, FZ) - 8.4672).abs() < 1e-4);
 }
 
 #[test]
@@ -59,7 +60,7 @@ fn ellipsoid_and_wrench_cone_lie_outside_the_exact_limit_surface() {
     // Both alternatives promise more yaw capacity than distributed friction delivers.
     for (dir, fdir) in [([1.0, 0.0], [0.0, 1.0]), ([0.0, 1.0], [1.0, 0.0])] {
         let c = rect_contact();
-        let mz_max = mz_max_closed_form(&Sole::Rectangle { l: L, w: W }, MU, FZ);
+        let mz_max = mz_max_centred(&Sole::Rectangle { l: L, w: W }, MU, FZ);
         for p in coupled_curve(&c, dir, &lambda_grid(L, 200)) {
             let e = ellipsoid_yaw_max(mz_max, MU * FZ, p.force.min(MU * FZ)).unwrap();
             assert!(
@@ -83,7 +84,7 @@ fn axis_scans_of_figs_5_to_9() {
     let rect = rect_contact();
     // CoR at o: no force, moment -Mz_max for s = +1 (friction opposes counter-clockwise spin).
     let f0 = rect.friction_at_cor([0.0, 0.0], Spin::Ccw);
-    let mz_max = mz_max_closed_form(&Sole::Rectangle { l: L, w: W }, MU, FZ);
+    let mz_max = mz_max_centred(&Sole::Rectangle { l: L, w: W }, MU, FZ);
     assert!(f0.fx.abs() < 1e-9 && f0.fy.abs() < 1e-9);
     assert!(rel(-f0.mz, mz_max) < 1e-6);
     // CoR on the x axis: the force is along y only; far away it tends to μ Fz (Figs. 5–6).
@@ -109,7 +110,7 @@ fn polygon_sections_end_at_rotation_and_translation() {
     // closes towards |F| = μ Fz with the translational moment (0 for the ZMP at o); a sole
     // inside another resists less moment at zero force.
     let rect = limit_section(Sole::rectangle(L, W).unwrap(), [0.0, 1.0], 60);
-    let closed = mz_max_closed_form(&Sole::Rectangle { l: L, w: W }, MU, FZ);
+    let closed = mz_max_centred(&Sole::Rectangle { l: L, w: W }, MU, FZ);
     assert!(rel(rect[0].1, closed) < 1e-9, "{} vs {closed}", rect[0].1);
     for sole in [
         Sole::rectangle(L, W).unwrap(),

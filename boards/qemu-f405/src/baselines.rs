@@ -1,7 +1,7 @@
 //! The slip checks a user would pick instead of soleguard, timed on the same contact samples:
 //! the contact wrench cone of Caron, Pham & Nakamura (2015) and the ellipsoid limit
 //! surface of Howe & Cutkosky (1996), each behind the same sensor → sole transform as the monitor.
-//! The formulas are those of `host-tests/src/baselines.rs`; `build.rs` runs that file on the same
+//! The formulas are those of `crates/soleguard-baselines`; `build.rs` runs that crate on the same
 //! samples and the firmware requires the same verdict counts (see `main.rs`).
 
 use soleguard::model::wrench::{Mounting, Wrench, cross, rotate};
@@ -59,7 +59,7 @@ pub const CWC_ROWS: usize = 16;
 /// (along x) and half-width `y` with friction pyramids of coefficient `mu` at its corners
 /// (Caron, Pham & Nakamura 2015, Eq. 7), `w = (fx, fy, fz, τx, τy, τz)` about the sole centre.
 /// Rows 0–3: `|fx|, |fy| ≤ μ fz`; 4–7: `|τx| ≤ y fz`, `|τy| ≤ x fz`; 8–15: the yaw bounds
-/// `±(y fx ∓ μ τx) ± (x fy ∓ μ τy) ∓ τz ≤ μ (x + y) fz` (host-tests' `contact_wrench_cone`).
+/// `±(y fx ∓ μ τx) ± (x fy ∓ μ τy) ∓ τz ≤ μ (x + y) fz` (`soleguard_baselines::contact_wrench_cone`).
 pub const fn cwc_face_matrix(x: f32, y: f32, mu: f32) -> [[f32; 6]; CWC_ROWS] {
     let c = -(x + y) * mu;
     [
@@ -105,7 +105,7 @@ pub fn cwc_contains(u: &[[f32; 6]; CWC_ROWS], w: &Wrench<f32>) -> bool {
     inside
 }
 
-/// The same cone in host-tests' closed form (`contact_wrench_cone`): the 16 rows with their
+/// The same cone in `soleguard-baselines`' closed form (`contact_wrench_cone`): the 16 rows with their
 /// common terms shared, `|·|` for each pair of rows.
 #[inline]
 pub fn cwc_closed_contains(x: f32, y: f32, mu: f32, w: &Wrench<f32>) -> bool {
@@ -124,7 +124,7 @@ pub fn cwc_closed_contains(x: f32, y: f32, mu: f32, w: &Wrench<f32>) -> bool {
         & (tz <= tz_max)
 }
 
-/// The ellipsoid limit surface `(|F|/(μ Fz))² + (Mz_p/(k μ Fz))² ≤ 1` (host-tests'
+/// The ellipsoid limit surface `(|F|/(μ Fz))² + (Mz_p/(k μ Fz))² ≤ 1` (`soleguard-baselines`'
 /// `ellipsoid_utilization ≤ 1`), `Mz_p` the yaw moment about the ZMP `p = (-My, Mx)/Fz` and
 /// `k μ Fz` the centred pure-spin capacity (`k = mz_max_centred(sole, 1, 1)`, from `build.rs`).
 /// Multiplied through by `k² μ² Fz⁴ > 0`, without a division or root:

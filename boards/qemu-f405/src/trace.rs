@@ -113,8 +113,9 @@ impl Trace {
     }
 }
 
-/// The rectangle trace the baselines (`src/baselines.rs`) are timed on, and what host-tests'
-/// baseline formulas (run by `build.rs` on the same samples) say about its contact samples.
+/// The rectangle trace the baselines (`src/baselines.rs`) are timed on, and what the baseline
+/// formulas of `soleguard-baselines` (run by `build.rs` on the same samples) say about its
+/// contact samples.
 #[derive(Clone, Copy)]
 pub struct RectBaseline {
     /// Index of the trace in [`TRACES`].
@@ -125,19 +126,20 @@ pub struct RectBaseline {
     pub w: f32,
     /// Friction coefficient.
     pub mu: f32,
-    /// Centred pure-spin capacity at `μ = Fz = 1` (m): host-tests' `mz_max_centred(sole, 1, 1)`.
+    /// Centred pure-spin capacity at `μ = Fz = 1` (m):
+    /// `soleguard_baselines::mz_max_centred(sole, 1, 1)`.
     pub k: f32,
     /// Contact samples of the trace.
     pub contact_samples: u32,
-    /// Contact samples outside host-tests' contact wrench cone (friction pyramids of `μ`).
+    /// Contact samples outside `soleguard-baselines`' contact wrench cone (friction pyramids of `μ`).
     pub cwc_outside: u32,
-    /// Contact samples outside host-tests' ellipsoid limit surface.
+    /// Contact samples outside `soleguard-baselines`' ellipsoid limit surface.
     pub ellipsoid_outside: u32,
     /// A smaller friction coefficient (a fraction of `mu`) at which the verdicts are compared too.
     pub check_mu: f32,
-    /// Contact samples outside host-tests' contact wrench cone at `check_mu`.
+    /// Contact samples outside `soleguard-baselines`' contact wrench cone at `check_mu`.
     pub cwc_outside_check_mu: u32,
-    /// Contact samples outside host-tests' ellipsoid limit surface at `check_mu`.
+    /// Contact samples outside `soleguard-baselines`' ellipsoid limit surface at `check_mu`.
     pub ellipsoid_outside_check_mu: u32,
 }
 

@@ -1,12 +1,18 @@
 //! The slip tests other people use, side by side with the exact model: the contact
 //! wrench cone of Caron, Pham & Nakamura (ICRA 2015) and the ellipsoid limit surface of
 //! Howe & Cutkosky (1996). Formulas as in `docs/model.md`, "Other models, for comparison".
+//!
+//! Used by the host tests and tools (`soleguard-host-tests`, as its `baselines` module) and by
+//! `boards/qemu-f405`'s build script, whose counts of their verdicts on the bundled traces the
+//! firmware's own `f32` forms must reproduce.
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
 
 use soleguard::model::sole::Sole;
 use soleguard::{SlipLimit, SlipQuery};
 
 /// Largest friction moment about the sole centre with the ZMP at the centre and no tangential
-/// force (N·m): circle `(2/3) μ Fz R`; rectangle
+/// force (N·m; Eq. 37, CoR at `o`; also where the figures' coupled curves start): circle `(2/3) μ Fz R`; rectangle
 /// `μ Fz / (4 l w) · (2/3) [2 l w d + l³ ln((w + d)/l) + w³ ln((l + d)/w)]`, `d = √(l² + w²)`;
 /// polygon: the exact model's (NaN if it refuses the contact).
 pub fn mz_max_centred(sole: &Sole<f64>, mu: f64, fz: f64) -> f64 {
