@@ -68,7 +68,8 @@
 //!   [`Event`]s; [`monitor::yaw`] for swing-foot yaw compensation.
 //! - [`tables`]: the shipped certified tables ([`tables::CIRCLE`], [`tables::RECT_PAPER`]) and
 //!   [`LimitTable`], which binds one to a sole; [`limit_table`] the table format and lookup
-//!   (the generator that builds and certifies tables is the host-side crate `soleguard-gen`).
+//!   (the generator that builds and certifies tables is the host-side crate `soleguard-gen`);
+//!   [`outlines`] the vertices of the shipped polygon tables.
 //! - [`model`]: the exact `f64` contact model ([`Contact`]): friction for a centre of rotation,
 //!   moment limits, utilization. [`ExactLimit`] answers the same [`SlipLimit`] question as a
 //!   table, for host-side checks.
@@ -82,6 +83,7 @@
 pub mod calibration;
 pub mod exact_limit;
 pub mod monitor;
+pub mod outlines;
 pub mod slip_limit;
 pub mod status_frame;
 pub mod tables;

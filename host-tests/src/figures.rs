@@ -12,7 +12,7 @@
 
 use crate::baselines::mz_max_centred;
 use crate::plots::{PlotResult, Series, line_chart, palette};
-use soleguard::{Contact, PressureLaw, Sole, Spin};
+use soleguard::{Contact, PressureLaw, Sole, Spin, outlines};
 use std::path::{Path, PathBuf};
 
 /// Friction coefficient of the paper's figures.
@@ -105,34 +105,17 @@ pub fn coupled_curve(c: &Contact, dir: [f64; 2], lambdas: &[f64]) -> Vec<Coupled
         .collect()
 }
 
-/// The chamfered rectangle of the figure (m): the paper's half-sizes, 15 mm chamfers.
+/// The chamfered rectangle of the figure: the shipped outline
+/// ([`soleguard::outlines::CHAMFERED_RECT`]: the paper's half-sizes, 15 mm chamfers).
 pub fn chamfered_rectangle() -> Sole {
-    let c = 0.015;
-    Sole::polygon(&[
-        [-L + c, -W],
-        [L - c, -W],
-        [L, -W + c],
-        [L, W - c],
-        [L - c, W],
-        [-L + c, W],
-        [-L, W - c],
-        [-L, -W + c],
-    ])
-    .expect("a convex polygon")
+    Sole::polygon(&outlines::CHAMFERED_RECT).expect("a convex polygon")
 }
 
-/// The shoe-like hexagon of the figure (m): 0.25 m long, 0.10 m wide at the forefoot, 0.07 m at
-/// the heel, origin at the ankle's projection 6 cm in front of the heel.
+/// The shoe-like hexagon of the figure: the shipped outline
+/// ([`soleguard::outlines::SHOE_HEXAGON`]: 0.25 m long, 0.10 m wide at the forefoot, 0.07 m at
+/// the heel, origin at the ankle's projection 6 cm in front of the heel).
 pub fn shoe_hexagon() -> Sole {
-    Sole::polygon(&[
-        [-0.06, -0.035],
-        [0.08, -0.05],
-        [0.19, -0.03],
-        [0.19, 0.03],
-        [0.08, 0.05],
-        [-0.06, 0.035],
-    ])
-    .expect("a convex polygon")
+    Sole::polygon(&outlines::SHOE_HEXAGON).expect("a convex polygon")
 }
 
 /// The limit surface's section for forces `t μ Fz dir` (`t` from 0 to 0.999, unit `dir`), ZMP
