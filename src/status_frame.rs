@@ -273,8 +273,10 @@ pub fn decode(bytes: &[u8]) -> Result<StatusFrame, FrameError> {
     })
 }
 
-/// CRC-16/CCITT-FALSE: polynomial `1021h`, seed `FFFFh`, MSB first, no final XOR.
-fn crc16_ccitt_false(bytes: &[u8]) -> u16 {
+/// CRC-16/CCITT-FALSE of `bytes` (the frame's CRC): polynomial `x¹⁶ + x¹² + x⁵ + 1` (`1021h`),
+/// seed `FFFFh`, MSB first, no reflection, no final XOR. Bit by bit, no table (no flash for one).
+/// Also the output CRC of the ADS131M0x ADCs, whose driver (`boards/ads131m06`) uses this one.
+pub fn crc16_ccitt_false(bytes: &[u8]) -> u16 {
     bytes.iter().fold(0xFFFF, |crc, &b| {
         (0..8).fold(crc ^ ((b as u16) << 8), |c, _| {
             if c & 0x8000 != 0 {
@@ -292,7 +294,10 @@ mod tests {
 
     #[test]
     fn crc_check_value() {
+        // The standard check input of every CRC catalogue entry.
         assert_eq!(crc16_ccitt_false(b"123456789"), 0x29B1);
+        // No input: the seed.
+        assert_eq!(crc16_ccitt_false(&[]), 0xFFFF);
     }
 
     #[test]

@@ -85,10 +85,11 @@
 
 use embedded_hal::{delay::DelayNs, digital::InputPin, spi::SpiDevice};
 
-mod crc;
 mod types;
 
-pub use crc::crc16_ccitt;
+/// The device's output CRC, CRC-16/CCITT-FALSE (polynomial `1021h`, seed `FFFFh`, MSB first, no
+/// reflection, no final XOR): the one soleguard's status frame uses, from there.
+pub use soleguard::status_frame::crc16_ccitt_false as crc16_ccitt;
 pub use types::{Channel, Frame, Gain, Osr, WordLength, counts_to_volts};
 
 /// Words in one SPI frame: response/command, six channels, CRC.
