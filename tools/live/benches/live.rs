@@ -10,16 +10,15 @@
 //! due time (Linux sleeps overshoot by ~50–100 µs, so frames sometimes go two or three at once,
 //! as from a USB CDC link).
 
-#[path = "../tests/common/mod.rs"]
-mod common;
-
 use std::io::Write;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use common::{FoxgloveClient, Received, Rng, bytes, make_frame, start_on_board, unix_ns};
 use soleguard_live::messages::{LINK_TOPIC, LinkHealth, STATUS_TOPIC, StatusMsg};
+use soleguard_live_testkit::{
+    FoxgloveClient, Received, Rng, bytes, make_frame, start_on_board, unix_ns,
+};
 
 fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
     args.iter()
@@ -52,7 +51,11 @@ fn main() {
     let period_us = (1e6 / rate).round() as u32;
     let n = (seconds * rate) as usize;
 
-    let (board, live) = start_on_board(&rate.to_string(), &["--max-frames", &n.to_string()]);
+    let (board, live) = start_on_board(
+        env!("CARGO_BIN_EXE_soleguard-live"),
+        &rate.to_string(),
+        &["--max-frames", &n.to_string()],
+    );
     let pid = live.child.id();
     let mut client = FoxgloveClient::connect(live.ws_port);
     client.wait_advertised(&[STATUS_TOPIC, LINK_TOPIC]);

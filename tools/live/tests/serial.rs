@@ -39,19 +39,22 @@ fn serial_port_unplug_and_replug() {
         .collect();
 
     let total = (n1 + n2).to_string();
-    let live = LiveProcess::start(&[
-        link.to_str().unwrap(),
-        "--baud",
-        "115200",
-        "--ws",
-        "127.0.0.1:0",
-        "--rate",
-        "1000",
-        "--retry-ms",
-        "50",
-        "--max-frames",
-        &total,
-    ]);
+    let live = LiveProcess::start(
+        common::LIVE,
+        &[
+            link.to_str().unwrap(),
+            "--baud",
+            "115200",
+            "--ws",
+            "127.0.0.1:0",
+            "--rate",
+            "1000",
+            "--retry-ms",
+            "50",
+            "--max-frames",
+            &total,
+        ],
+    );
     let mut client = connect_client(&live);
     let mut got = Got::default();
     // Plugged in after the start (the name did not exist: unreachable, retried every 50 ms).
