@@ -28,13 +28,22 @@ extern crate std;
 #[cfg(target_os = "none")]
 mod panic;
 
-mod api;
+mod config;
+mod instance;
 mod limit;
+mod monitor;
 mod result;
 mod storage;
+#[cfg(test)]
+mod test_support;
 mod types;
 
-pub use api::*;
+pub use config::{soleguard_config_check, soleguard_config_default};
+pub use instance::{
+    SOLEGUARD_EVENT_CAPACITY, SOLEGUARD_MONITOR_ALIGN, SOLEGUARD_MONITOR_SIZE, SoleguardMonitor,
+    SoleguardMonitorStorage,
+};
+pub use monitor::*;
 pub use result::SoleguardResult;
 pub use types::*;
 

@@ -40,3 +40,11 @@ impl SoleguardResult {
         }
     }
 }
+
+/// `Ok(())` or the error as the C return code.
+pub(crate) fn code(r: Result<(), SoleguardResult>) -> SoleguardResult {
+    match r {
+        Ok(()) => SoleguardResult::Ok,
+        Err(e) => e,
+    }
+}

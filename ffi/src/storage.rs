@@ -15,6 +15,15 @@ pub(crate) fn aligned<T>(ptr: *const T) -> Result<NonNull<T>, SoleguardResult> {
     Ok(p)
 }
 
+/// An optional output pointer: `None` for null, an error if misaligned.
+pub(crate) fn optional<T>(ptr: *mut T) -> Result<Option<NonNull<T>>, SoleguardResult> {
+    if ptr.is_null() {
+        Ok(None)
+    } else {
+        aligned(ptr.cast_const()).map(Some)
+    }
+}
+
 /// Storage of `len` bytes at `ptr` that can hold a `T`: non-null, aligned, large enough.
 pub(crate) fn storage_for<T>(ptr: *mut c_void, len: usize) -> Result<NonNull<T>, SoleguardResult> {
     let p = aligned(ptr.cast::<T>())?;

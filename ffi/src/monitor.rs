@@ -1,201 +1,21 @@
-//! The `extern "C"` functions. Each checks its pointers (null, alignment, and for the monitor
-//! handle that `soleguard_monitor_init` set it up) before touching memory, then calls the safe
-//! monitor; no function panics.
-//!
-//! Pointer rules for every function: a non-null pointer must point to memory of its type that is
-//! valid for the access (read for `const`, write otherwise) and that no other pointer argument
-//! overlaps. A monitor must not be used from two contexts at once (e.g. an interrupt and the main
-//! loop) without a lock.
+//! The monitor functions: set-up in caller storage, one sample, the last status, the event
+//! queue, reset and release. Each checks its pointers and the handle ([`crate::instance`])
+//! before it touches memory, then calls the safe monitor.
 
 use core::ffi::c_void;
-use core::ptr::NonNull;
 
+use soleguard::Status;
 use soleguard::monitor::Monitor;
-use soleguard::{Config, Status};
 
-use crate::limit::{self, Limit};
-use crate::result::SoleguardResult;
-use crate::storage::{aligned, storage_for};
-use crate::types::{
-    SOLEGUARD_MAX_VERTICES, SoleguardConfig, SoleguardConfigError, SoleguardEvent, SoleguardSample,
-    SoleguardStatus,
+use crate::config::read_config;
+use crate::instance::{
+    Instance, MAGIC, RELEASED, SoleguardMonitor, checked, instance, instance_mut,
 };
-
-/// Capacity of a monitor's event queue; when it is full the oldest event is dropped and counted.
-pub const SOLEGUARD_EVENT_CAPACITY: usize = 8;
-
-/// Bytes of storage a monitor needs (the exact size of the Rust state; 32-bit targets).
-#[cfg(target_pointer_width = "32")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 740;
-/// Alignment (bytes) the monitor's storage needs (32-bit targets).
-#[cfg(target_pointer_width = "32")]
-pub const SOLEGUARD_MONITOR_ALIGN: usize = 4;
-/// Bytes of storage a monitor needs (the exact size of the Rust state; 64-bit targets).
-#[cfg(target_pointer_width = "64")]
-pub const SOLEGUARD_MONITOR_SIZE: usize = 768;
-/// Alignment (bytes) the monitor's storage needs (64-bit targets).
-#[cfg(target_pointer_width = "64")]
-pub const SOLEGUARD_MONITOR_ALIGN: usize = 8;
-
-/// Storage for one monitor with the right size and alignment, for a `static` or a stack variable.
-#[repr(C, align(8))]
-pub struct SoleguardMonitorStorage {
-    /// Opaque; pass the storage to `soleguard_monitor_init`.
-    pub bytes: [u8; SOLEGUARD_MONITOR_SIZE],
-}
-
-/// A monitor living in caller storage, as `soleguard_monitor_init` returns it (opaque).
-pub struct SoleguardMonitor {
-    _opaque: [u8; 0],
-}
-
-/// "SOLG": marks storage that `soleguard_monitor_init` set up.
-const MAGIC: u32 = 0x534f_4c47;
-/// "DEAD": marks storage whose monitor `soleguard_monitor_deinit` released.
-const RELEASED: u32 = 0x4445_4144;
-
-/// What lives in the caller's storage. `magic` first, at offset 0, so it can be checked before
-/// the rest is trusted.
-#[repr(C)]
-struct Instance {
-    magic: u32,
-    last: Status,
-    monitor: Monitor<Limit, SOLEGUARD_EVENT_CAPACITY, SOLEGUARD_MAX_VERTICES>,
-}
-
-// The documented constants are the real layout: a change of the monitor's state fails the build
-// here (and then the header check) instead of silently overrunning C storage.
-const _: () = assert!(size_of::<Instance>() == SOLEGUARD_MONITOR_SIZE);
-const _: () = assert!(align_of::<Instance>() == SOLEGUARD_MONITOR_ALIGN);
-const _: () = assert!(size_of::<SoleguardMonitorStorage>() >= SOLEGUARD_MONITOR_SIZE);
-const _: () = assert!(align_of::<SoleguardMonitorStorage>() >= SOLEGUARD_MONITOR_ALIGN);
-
-/// `Ok(())` or the error as the C return code.
-fn code(r: Result<(), SoleguardResult>) -> SoleguardResult {
-    match r {
-        Ok(()) => SoleguardResult::Ok,
-        Err(e) => e,
-    }
-}
-
-/// An optional output pointer: `None` for null, an error if misaligned.
-fn optional<T>(ptr: *mut T) -> Result<Option<NonNull<T>>, SoleguardResult> {
-    if ptr.is_null() {
-        Ok(None)
-    } else {
-        aligned(ptr.cast_const()).map(Some)
-    }
-}
-
-/// Reads the configuration and checks it, with the slip limit it selects.
-///
-/// # Safety
-/// `config` is non-null and aligned (checked by the caller of this function), readable, and not
-/// written during the call.
-unsafe fn read_config(
-    config: NonNull<SoleguardConfig>,
-) -> Result<Config<Limit>, SoleguardConfigError> {
-    // SAFETY: `config` is non-null, aligned and readable, and nothing writes it during the call
-    // (this function's contract); every bit pattern is a valid `SoleguardConfig` (integers and
-    // floats only). Read in place: no copy of it on the set-up's stack.
-    let c = unsafe { config.as_ref() };
-    let sole = c.sole()?;
-    // Every field first, so a bad sole size is named as such rather than as "no table".
-    c.config_with((), sole).validate()?;
-    let limit = limit::for_sole(&sole)?;
-    Ok(c.config_with(limit, sole))
-}
-
-/// The storage behind a handle, once it is checked: non-null, aligned, and marked by
-/// `soleguard_monitor_init`.
-///
-/// # Safety
-/// A non-null, aligned `monitor` points to at least `SOLEGUARD_MONITOR_SIZE` readable bytes.
-unsafe fn checked(monitor: *const SoleguardMonitor) -> Result<NonNull<Instance>, SoleguardResult> {
-    let p = aligned(monitor.cast::<Instance>())?;
-    // SAFETY: non-null and aligned for `Instance` (so for its first field, a `u32` at offset 0
-    // of a `repr(C)` struct) and readable (contract).
-    let magic = unsafe { p.as_ptr().cast::<u32>().read() };
-    match magic {
-        MAGIC => Ok(p),
-        RELEASED => Err(SoleguardResult::Released),
-        _ => Err(SoleguardResult::NotInitialized),
-    }
-}
-
-/// The monitor behind a handle, for reading.
-///
-/// # Safety
-/// As [`checked`], and nothing writes the storage for `'a`.
-unsafe fn instance<'a>(monitor: *const SoleguardMonitor) -> Result<&'a Instance, SoleguardResult> {
-    // SAFETY: the contract of `checked` is part of this function's.
-    let p = unsafe { checked(monitor) }?;
-    // SAFETY: the magic word says `soleguard_monitor_init` wrote a whole `Instance` here; no
-    // one writes it for `'a` (contract).
-    Ok(unsafe { p.as_ref() })
-}
-
-/// The monitor behind a handle, for updating.
-///
-/// # Safety
-/// As [`checked`], the storage is writable, and nothing else accesses it for `'a`.
-unsafe fn instance_mut<'a>(
-    monitor: *mut SoleguardMonitor,
-) -> Result<&'a mut Instance, SoleguardResult> {
-    // SAFETY: the contract of `checked` is part of this function's.
-    let mut p = unsafe { checked(monitor) }?;
-    // SAFETY: the magic word says `soleguard_monitor_init` wrote a whole `Instance` here; the
-    // memory is exclusively ours for `'a` (contract).
-    Ok(unsafe { p.as_mut() })
-}
-
-/// Fills `config` with the library defaults: contact 20 N / 10 N (pull fault below −50 N), tip
-/// risk below 20 % margin (left at 25 %), slip risk from `u = 0.8`, slipping from `u = 1`,
-/// debounce 3 ms in / 5 ms out with a 20 ms hold, the ATI Mini45's full scale, 100 ms maximum
-/// gap, sensor axes equal to sole axes at the sole centre. The sole (`NONE`) and `mu` (NaN) are
-/// left for the caller.
-///
-/// # Safety
-/// `config` is null or points to writable memory for one `SoleguardConfig`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn soleguard_config_default(config: *mut SoleguardConfig) -> SoleguardResult {
-    code((|| {
-        let p = aligned(config.cast_const())?;
-        // SAFETY: non-null, aligned, writable (contract).
-        unsafe { p.as_ptr().write(SoleguardConfig::library_default()) };
-        Ok(())
-    })())
-}
-
-/// Checks `config` without creating a monitor. Returns `SOLEGUARD_RESULT_INVALID_CONFIG` when it
-/// is rejected; `reason` (may be null) receives why, or `SOLEGUARD_CONFIG_ERROR_NONE`.
-///
-/// # Safety
-/// `config` is null or readable and not written during the call; `reason` is null or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn soleguard_config_check(
-    config: *const SoleguardConfig,
-    reason: *mut SoleguardConfigError,
-) -> SoleguardResult {
-    code((|| {
-        let c = aligned(config)?;
-        let reason = optional(reason)?;
-        // SAFETY: `c` is checked non-null and aligned, and readable (contract).
-        let verdict = unsafe { read_config(c) };
-        let why = verdict
-            .as_ref()
-            .err()
-            .copied()
-            .unwrap_or(SoleguardConfigError::None);
-        if let Some(r) = reason {
-            // SAFETY: non-null, aligned, writable (contract).
-            unsafe { r.as_ptr().write(why) };
-        }
-        verdict
-            .map(|_| ())
-            .map_err(|_| SoleguardResult::InvalidConfig)
-    })())
-}
+use crate::result::{SoleguardResult, code};
+use crate::storage::{aligned, optional, storage_for};
+use crate::types::{
+    SoleguardConfig, SoleguardConfigError, SoleguardEvent, SoleguardSample, SoleguardStatus,
+};
 
 /// Creates a monitor in `storage` (`storage_size` bytes, at least `SOLEGUARD_MONITOR_SIZE`,
 /// aligned to `SOLEGUARD_MONITOR_ALIGN`; a `SoleguardMonitorStorage` is both) from `config`, and
@@ -398,80 +218,14 @@ pub unsafe extern "C" fn soleguard_monitor_deinit(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::types::{SoleguardSoleShape, SoleguardStateKind};
+    use crate::config::soleguard_config_check;
+    use crate::instance::{
+        SOLEGUARD_EVENT_CAPACITY, SOLEGUARD_MONITOR_SIZE, SoleguardMonitorStorage,
+    };
+    use crate::limit::{self, Limit};
+    use crate::test_support::{SHOE, blank_event, circle_config, polygon_config, samples};
+    use crate::types::{SOLEGUARD_MAX_VERTICES, SoleguardSoleShape, SoleguardStateKind};
     use soleguard::{Sample, Wrench};
-
-    /// An event slot for `pop_event` to fill.
-    fn blank_event() -> SoleguardEvent {
-        SoleguardEvent::from(&soleguard::Event {
-            t: 0,
-            from: soleguard::State::Stable,
-            to: soleguard::State::Stable,
-            zmp: [0.0; 2],
-            utilization: 0.0,
-            mu_required: 0.0,
-        })
-    }
-
-    fn circle_config() -> SoleguardConfig {
-        let mut c = SoleguardConfig::library_default();
-        c.sole_shape = SoleguardSoleShape::Circle as u32;
-        c.sole_size = [0.12, 0.0];
-        c.mu = 0.6;
-        c
-    }
-
-    /// The shoe-like hexagon the shipped `SHOE_HEXAGON` table serves (m).
-    const SHOE: [[f32; 2]; 6] = [
-        [-0.06, -0.035],
-        [0.08, -0.05],
-        [0.19, -0.03],
-        [0.19, 0.03],
-        [0.08, 0.05],
-        [-0.06, 0.035],
-    ];
-
-    /// [`circle_config`] with a polygon sole: the first vertices of `v`, `n` of them declared.
-    fn polygon_config(v: &[[f32; 2]], n: u32) -> SoleguardConfig {
-        let mut c = circle_config();
-        c.sole_shape = SoleguardSoleShape::Polygon as u32;
-        c.sole_vertex_count = n;
-        for (o, i) in c.sole_vertices.iter_mut().zip(v) {
-            *o = *i;
-        }
-        c
-    }
-
-    /// A deterministic stream of loads around the paper's stance (xorshift), with contact
-    /// changes, large yaw moments, ZMPs beyond the edge and the odd NaN.
-    fn samples(n: usize) -> impl Iterator<Item = SoleguardSample> {
-        let mut x: u32 = 0x9e37_79b9;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 17;
-            x ^= x << 5;
-            x as f32 / u32::MAX as f32
-        };
-        (0..n).map(move |i| {
-            let fz = if next() < 0.1 {
-                5.0
-            } else {
-                80.0 + 150.0 * next()
-            };
-            let (px, py) = (0.3 * (next() - 0.5), 0.3 * (next() - 0.5));
-            let mut force = [-(120.0 * (next() - 0.5)), -(120.0 * (next() - 0.5)), -fz];
-            let moment = [-(py * fz), px * fz, -(16.0 * (next() - 0.5))];
-            if next() < 0.01 {
-                force[0] = f32::NAN;
-            }
-            SoleguardSample {
-                t_us: 1000 * i as u32,
-                force,
-                moment,
-                saturated: u8::from(next() < 0.005),
-            }
-        })
-    }
 
     #[test]
     fn the_c_api_reports_exactly_what_the_monitor_says() {
@@ -590,99 +344,6 @@ mod tests {
         assert_eq!(
             SoleguardResult::name(SoleguardResult::Released as i32),
             c"SOLEGUARD_RESULT_RELEASED"
-        );
-    }
-
-    #[test]
-    fn implausible_mu_and_debounce_are_refused() {
-        let check = |c: &SoleguardConfig| {
-            let mut why = SoleguardConfigError::None;
-            // SAFETY: pointers to live locals.
-            let r = unsafe { soleguard_config_check(c, &mut why) };
-            (r, why)
-        };
-        let invalid = SoleguardResult::InvalidConfig;
-        for mu in [10.5, 1.0e30, f32::MAX, f32::INFINITY, f32::NAN, 0.0] {
-            let mut c = circle_config();
-            c.mu = mu;
-            assert_eq!(check(&c), (invalid, SoleguardConfigError::Mu), "{mu}");
-        }
-        let mut c = circle_config();
-        c.mu = 10.0;
-        assert_eq!(check(&c), (SoleguardResult::Ok, SoleguardConfigError::None));
-        for bad in [0, 1_000_001, u32::MAX] {
-            for field in 0..3 {
-                let mut c = circle_config();
-                let d = &mut c.debounce;
-                *[&mut d.enter_us, &mut d.leave_us, &mut d.hold_us][field] = bad;
-                assert_eq!(check(&c), (invalid, SoleguardConfigError::Debounce));
-            }
-        }
-        // The defaults are the library's, in µs.
-        let d = SoleguardConfig::library_default().debounce;
-        let lib = soleguard::monitor::Debounce::default();
-        assert_eq!(
-            (d.enter_us, d.leave_us, d.hold_us),
-            (lib.enter_us, lib.leave_us, lib.hold_us)
-        );
-    }
-
-    #[test]
-    fn polygon_soles_are_read_and_refused_by_name() {
-        let check = |c: &SoleguardConfig| {
-            let mut why = SoleguardConfigError::None;
-            // SAFETY: pointers to live locals.
-            let r = unsafe { soleguard_config_check(c, &mut why) };
-            (r, why)
-        };
-        let invalid = SoleguardResult::InvalidConfig;
-        let c = polygon_config(&SHOE, 6);
-        assert_eq!(c.sole().unwrap(), soleguard::Sole::polygon(&SHOE).unwrap());
-        // The shipped hexagon table serves it, and its twice-as-large copy.
-        assert_eq!(check(&c), (SoleguardResult::Ok, SoleguardConfigError::None));
-        assert_eq!(
-            check(&polygon_config(&SHOE.map(|p| [2.0 * p[0], 2.0 * p[1]]), 6)),
-            (SoleguardResult::Ok, SoleguardConfigError::None)
-        );
-        // Valid, but no table ships for the hexagon about another origin.
-        let moved = SHOE.map(|p| [p[0] - 0.02, p[1]]);
-        assert_eq!(
-            check(&polygon_config(&moved, 6)),
-            (invalid, SoleguardConfigError::NoTable)
-        );
-        let mut cw = SHOE;
-        cw.reverse();
-        assert_eq!(
-            check(&polygon_config(&cw, 6)),
-            (invalid, SoleguardConfigError::PolygonClockwise)
-        );
-        for n in [0, 2, 17, u32::MAX] {
-            let e = check(&polygon_config(&SHOE, n));
-            assert_eq!(
-                e,
-                (invalid, SoleguardConfigError::PolygonVertexCount),
-                "{n}"
-            );
-        }
-        let dent = [
-            [-0.1, -0.1],
-            [0.1, -0.1],
-            [0.0, -0.05],
-            [0.1, 0.1],
-            [-0.1, 0.1],
-        ];
-        assert_eq!(
-            check(&polygon_config(&dent, 5)),
-            (invalid, SoleguardConfigError::PolygonNotConvex)
-        );
-        let off = SHOE.map(|[x, y]| [x + 0.1, y]);
-        let e = check(&polygon_config(&off, 6));
-        assert_eq!(e, (invalid, SoleguardConfigError::PolygonOriginOutside));
-        let mut nan = SHOE;
-        nan[2][1] = f32::NAN;
-        assert_eq!(
-            check(&polygon_config(&nan, 6)),
-            (invalid, SoleguardConfigError::SoleNonFinite)
         );
     }
 
