@@ -187,7 +187,8 @@ fn a_polygon_listed_from_another_vertex_binds_to_its_table() {
 /// force a fifth of μ fz.
 #[test]
 fn eval_table_limits_at_the_edge_blame_the_edge_not_the_force() {
-    let v = "[[-0.06, -0.035], [0.08, -0.05], [0.19, -0.03], [0.19, 0.03], [0.08, 0.05], [-0.06, 0.035]]";
+    // The shipped hexagon as the request's JSON array: `[[-0.06, -0.035], [0.08, -0.05], ...]`.
+    let v = format!("{:?}", soleguard::outlines::SHOE_HEXAGON);
     let line = |x: f64| {
         format!(
             r#"{{"sole": {{"polygon": {{"v": {v}}}}}, "model": "table", "pressure": "clipped", "mu": 0.6, "fz": 100, "zmp": [{x}, 0.0], "query": {{"limits": {{"f": [10, 5]}}}}}}"#
