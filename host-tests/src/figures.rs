@@ -10,8 +10,9 @@
 //!   `Mz_max(F)` for `F` along y, ZMP at `o`, of the rectangle beside a chamfered rectangle and a
 //!   shoe-like hexagon whose origin is the ankle's projection.
 
+use crate::baselines::mz_max_centred;
 use crate::plots::{PlotResult, Series, line_chart, palette};
-use soleguard::{Contact, PressureLaw, Sole, Spin};
+use soleguard::{Contact, PressureLaw, Sole, Spin, outlines};
 use std::path::{Path, PathBuf};
 
 /// Friction coefficient of the paper's figures.
@@ -47,29 +48,6 @@ pub fn circle_contact() -> Contact {
         PressureLaw::Linear,
     )
     .expect("the paper's circle is a valid contact")
-}
-
-/// Closed-form largest friction moment with the ZMP at the centre (Eq. 37, CoR at `o`), N·m:
-/// circle `(2/3) μ Fz R`; rectangle `μFz/(4lw) (2/3) [2lwd + l³ ln((w+d)/l) + w³ ln((l+d)/w)]`;
-/// polygon (no closed form): the exact model's.
-pub fn mz_max_closed_form(sole: &Sole, mu: f64, fz: f64) -> f64 {
-    match *sole {
-        Sole::Circle { r } => 2.0 / 3.0 * mu * fz * r,
-        Sole::Rectangle { l, w } => {
-            let d = (l * l + w * w).sqrt();
-            mu * fz / (4.0 * l * w)
-                * (2.0 / 3.0)
-                * (2.0 * l * w * d
-                    + l.powi(3) * ((w + d) / l).ln()
-                    + w.powi(3) * ((l + d) / w).ln())
-        }
-        // No closed form: the exact model's pure-rotation limit (CoR at o, Eq. 37).
-        Sole::Polygon(_) => {
-            soleguard::Contact::new(*sole, mu, fz, [0.0, 0.0], soleguard::PressureLaw::Clipped)
-                .and_then(|c| c.limits([0.0, 0.0]))
-                .map_or(f64::NAN, |l| l.mz_max)
-        }
-    }
 }
 
 /// Contact-wrench-cone yaw bound `τz_max` (Caron et al. 2015) for a rectangle `X = l`, `Y = w`
@@ -127,34 +105,17 @@ pub fn coupled_curve(c: &Contact, dir: [f64; 2], lambdas: &[f64]) -> Vec<Coupled
         .collect()
 }
 
-/// The chamfered rectangle of the figure (m): the paper's half-sizes, 15 mm chamfers.
+/// The chamfered rectangle of the figure: the shipped outline
+/// ([`soleguard::outlines::CHAMFERED_RECT`]: the paper's half-sizes, 15 mm chamfers).
 pub fn chamfered_rectangle() -> Sole {
-    let c = 0.015;
-    Sole::polygon(&[
-        [-L + c, -W],
-        [L - c, -W],
-        [L, -W + c],
-        [L, W - c],
-        [L - c, W],
-        [-L + c, W],
-        [-L, W - c],
-        [-L, -W + c],
-    ])
-    .expect("a convex polygon")
+    Sole::polygon(&outlines::CHAMFERED_RECT).expect("a convex polygon")
 }
 
-/// The shoe-like hexagon of the figure (m): 0.25 m long, 0.10 m wide at the forefoot, 0.07 m at
-/// the heel, origin at the ankle's projection 6 cm in front of the heel.
+/// The shoe-like hexagon of the figure: the shipped outline
+/// ([`soleguard::outlines::SHOE_HEXAGON`]: 0.25 m long, 0.10 m wide at the forefoot, 0.07 m at
+/// the heel, origin at the ankle's projection 6 cm in front of the heel).
 pub fn shoe_hexagon() -> Sole {
-    Sole::polygon(&[
-        [-0.06, -0.035],
-        [0.08, -0.05],
-        [0.19, -0.03],
-        [0.19, 0.03],
-        [0.08, 0.05],
-        [-0.06, 0.035],
-    ])
-    .expect("a convex polygon")
+    Sole::polygon(&outlines::SHOE_HEXAGON).expect("a convex polygon")
 }
 
 /// The limit surface's section for forces `t μ Fz dir` (`t` from 0 to 0.999, unit `dir`), ZMP
@@ -305,14 +266,14 @@ pub fn write_figures(dir: &Path) -> Result<Vec<PathBuf>, Box<dyn std::error::Err
                 Series::new(
                     "ellipsoid",
                     palette::GREEN,
-                    ellipse(mz_max_closed_form(&circle_sole, MU, FZ)),
+                    ellipse(mz_max_centred(&circle_sole, MU, FZ)),
                 )
                 .dashed(),
             ],
             &[],
         )
     })?;
-    let rect_mz_max = mz_max_closed_form(&rect_sole, MU, FZ);
+    let rect_mz_max = mz_max_centred(&rect_sole, MU, FZ);
     for (fig, file, dir, what) in [
         (
             12,
