@@ -7,9 +7,21 @@ use std::path::{Path, PathBuf};
 
 fn main() {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"));
-    let core = manifest.join("../soleguard-core/src");
+    // Where soleguard-core's sources are, from its build script: beside this crate in the
+    // repository, in the registry (or a vendor folder) when built from a package.
+    let core = PathBuf::from(
+        std::env::var_os("DEP_SOLEGUARD_CORE_SRC").expect("soleguard-core's build script sets it"),
+    );
     let gen_src = manifest.join("src");
-    let lock = manifest.join("../../Cargo.lock");
+    // The `libm` version: from the workspace's lock file in the repository; from a package, from
+    // the lock file `cargo package` put beside its manifest (the versions it was verified with).
+    let packaged = manifest.join("Cargo.lock");
+    let lock = if packaged.is_file() {
+        packaged
+    } else {
+        manifest.join("../../Cargo.lock")
+    };
+    println!("cargo:rerun-if-env-changed=DEP_SOLEGUARD_CORE_SRC");
     for p in [&core, &gen_src, &lock] {
         println!("cargo:rerun-if-changed={}", p.display());
     }
