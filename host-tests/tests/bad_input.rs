@@ -447,3 +447,62 @@ fn tiny_loads_get_a_conservative_answer_on_the_grid_and_in_the_rim_band() {
         assert!(u >= s * (1.0 - 1e-5), "{s:e}: {u:e}");
     }
 }
+
+/// The rim bound past the rim parts: a pure translation on an axis (τ exactly 0) and subnormal
+/// loads (whose moment about the ZMP the `f32` fold can drop) are never below the exact model.
+/// They were, by 2e-7 relative (|F| returned unrounded) and by up to the whole answer.
+#[test]
+fn the_rim_bound_is_not_below_exact_for_pure_translations_or_subnormal_loads() {
+    use soleguard::tables::{CIRCLE, RECT_PAPER, SHOE_HEXAGON};
+    use soleguard_gen::surface::{ExactSurface, LimitSurface, LoadedSurface};
+    let cases: [(&str, soleguard::limit_table::Table, [f32; 2], [f32; 2], f32); 5] = [
+        (
+            "circle",
+            CIRCLE,
+            [0.999_995_95, 0.0],
+            [0.752_034_07, 0.0],
+            0.0,
+        ),
+        ("rectangle", RECT_PAPER, [0.999_98, 0.0], [1.3, 0.0], 0.0),
+        (
+            "rectangle",
+            RECT_PAPER,
+            [0.0, 0.998_75],
+            [1e-45, 0.0],
+            -1e-45,
+        ),
+        (
+            "hexagon",
+            SHOE_HEXAGON,
+            [0.4159, 0.259_937_58],
+            [1e-45, 1e-45],
+            0.0,
+        ),
+        (
+            "rectangle",
+            RECT_PAPER,
+            [-0.999_999_94, 0.999_999_94],
+            [-1e-45, -1e-45],
+            3e-45,
+        ),
+    ];
+    for (name, t, z, f, mz) in cases {
+        let model = ExactSurface::new(&t).unwrap();
+        // The ZMP on the reference sole: a rectangle's table axes are (px/l, py/w).
+        let pos = match t.shape {
+            soleguard::limit_table::TableShape::Rectangle { aspect } => {
+                [z[0] as f64, aspect as f64 * z[1] as f64]
+            }
+            _ => [z[0] as f64, z[1] as f64],
+        };
+        let exact = model
+            .load(pos)
+            .and_then(|c| LoadedSurface::utilization(&c, [f[0] as f64, f[1] as f64], mz as f64))
+            .unwrap_or_else(|| panic!("{name} {z:?}: no exact answer"));
+        let u = t.utilization(z, f, mz).unwrap() as f64;
+        assert!(
+            u >= exact,
+            "{name} {z:?} {f:?} {mz:e}: table {u:e} below exact {exact:e}"
+        );
+    }
+}

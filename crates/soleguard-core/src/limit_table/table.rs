@@ -375,11 +375,20 @@ impl Table<'_> {
         if !(force.is_finite() && tau.is_finite()) {
             return None;
         }
+        // |F| rounded in `f32` (the fold's rotation, the division by `Fz`, `force_norm`): raised
+        // by 4 ulp, and by the smallest subnormal, which a subnormal |F| may have lost.
+        let force = if force > 0.0 {
+            force * (1.0 + 4.0 * f32::EPSILON) + SMALLEST_SUBNORMAL
+        } else {
+            0.0
+        };
+        // τ exactly 0 (every term of it a product with a zero factor, [`tau_rounding`]): a pure
+        // translation.
         if tau == 0.0 {
             return Some(force);
         }
         let inv_sigma = self.rim_sigma_inv(l.zmp)?;
-        let u = force * (1.0 + 4.0 * f32::EPSILON) + tau * inv_sigma;
+        let u = force + tau * inv_sigma;
         // `∞ · |τ|` within rounding of the rim: the largest finite demand.
         if u.is_nan() {
             None
@@ -543,8 +552,19 @@ pub fn tau_rounding(shape: TableShape, zmp: [f32; 2], force: [f32; 2], mz: f32) 
     };
     let terms =
         libm::fabsf(mz) + libm::fabsf(zmp[0] * force[1]) + libm::fabsf(a * zmp[1] * force[0]);
-    4.0 * f32::EPSILON * terms
+    // Products with a zero factor are exact; otherwise each of the three roundings may also lose
+    // up to half the smallest subnormal, which no relative bound holds (for subnormal loads the
+    // products can underflow to 0 and the moment about the ZMP vanish).
+    let zero = |a: f32, b: f32| a == 0.0 || b == 0.0;
+    if mz == 0.0 && zero(zmp[0], force[1]) && zero(zmp[1], force[0]) {
+        0.0
+    } else {
+        4.0 * f32::EPSILON * terms + 3.0 * SMALLEST_SUBNORMAL
+    }
 }
+
+/// `2^-149`, the smallest positive `f32`: the absolute rounding a subnormal result may carry.
+const SMALLEST_SUBNORMAL: f32 = f32::from_bits(1);
 
 /// The smallest `|q_k|` (largest component of `(fx, fy, τ/σ̂)`, units of `Fz`) the lookup
 /// resolves: `2^-100`. Smaller non-zero loads have no table answer (`None`).
