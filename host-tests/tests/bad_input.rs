@@ -455,7 +455,8 @@ fn tiny_loads_get_a_conservative_answer_on_the_grid_and_in_the_rim_band() {
 fn the_rim_bound_is_not_below_exact_for_pure_translations_or_subnormal_loads() {
     use soleguard::tables::{CIRCLE, RECT_PAPER, SHOE_HEXAGON};
     use soleguard_gen::surface::{ExactSurface, LimitSurface, LoadedSurface};
-    let cases: [(&str, soleguard::limit_table::Table, [f32; 2], [f32; 2], f32); 5] = [
+    // (sole, table, ZMP in table axes, force and moment in units of Fz and Fz·L)
+    let cases = [
         (
             "circle",
             CIRCLE,
